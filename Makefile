@@ -1,0 +1,31 @@
+# The two set-up commands of the README: `make run` and `make test`.
+# Each creates .venv if missing and installs the package with what it needs.
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: run test simulate clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+
+$(STAMP): setup.py setup.cfg package.xml | $(PY)
+	$(PY) -m pip install -q -e '.[ros,test]'
+	touch $@
+
+## run: the paper's mission through the three ROS nodes, recorded and reported
+run: $(STAMP)
+	$(VENV)/bin/simulate $(ARGS)
+
+## simulate: the same scenario through the ROS-free core simulator
+simulate: $(STAMP)
+	$(VENV)/bin/simulate $(ARGS)
+
+## test: the test suite
+test: $(STAMP)
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+clean:
+	rm -rf $(VENV) build install log *.egg-info

@@ -1,0 +1,44 @@
+"""`simulate`: run a scenario through the core simulator (no ROS) and print its metrics."""
+import argparse
+import json
+import sys
+import time
+
+from .errors import ConfigError
+from .scenario import Scenario
+from .simulator import simulate
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="simulate", description=__doc__)
+    ap.add_argument("--params-file", default=None, help="ROS 2 params file (default: the paper's scenario)")
+    ap.add_argument("--mode", choices=("smc_sign", "smc_tanh", "fsmc"), help="override the controller mode")
+    ap.add_argument("--disturbance", choices=("none", "paper"), help="override the plant disturbance")
+    ap.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    a = ap.parse_args(argv)
+    ov = {"fsmc_controller": {}, "plant_sim": {}}
+    if a.mode:
+        ov["fsmc_controller"]["mode"] = a.mode
+    if a.disturbance:
+        ov["plant_sim"]["disturbance"] = a.disturbance
+    try:
+        sc = Scenario.from_params_file(a.params_file, ov)
+    except ConfigError as exc:
+        print(f"simulate: {exc}", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    res = simulate(sc)
+    wall = time.perf_counter() - t0
+    m = res.metrics()
+    if a.json:
+        print(json.dumps(m, indent=2))
+    else:
+        from .metrics import format_table
+        print(f"mode {sc.controller['mode']}, model {sc.plant['model']}, disturbance {sc.plant['disturbance']}: "
+              f"{m['duration']:.1f} s simulated in {wall * 1e3:.0f} ms wall")
+        print(format_table(m))
+    return 0 if res.complete else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,91 @@
+"""Environmental disturbances: the paper's sinusoids, ocean current, odometry noise.
+
+All random processes take a numpy Generator so that a seed reproduces a run exactly.
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .nav import NavState
+
+# Section V: d_u = 3 sin(0.1 t - pi/4) N, d_w = 10 sin(...) N, d_r = 0.2 sin(...) N m.
+PAPER_AMPLITUDE = (3.0, 0.0, 10.0, 0.0, 0.0, 0.2)
+PAPER_OMEGA = 0.1
+PAPER_PHASE = -math.pi / 4.0
+
+
+@dataclass(frozen=True)
+class SinusoidDisturbance:
+    """d(t) = A sin(omega t + phase), per generalized FRD DOF (X, Y, Z, K, M, N)."""
+    amplitude: tuple = PAPER_AMPLITUDE
+    omega: float = PAPER_OMEGA
+    phase: float = PAPER_PHASE
+
+    def __call__(self, t):
+        s = math.sin(self.omega * t + self.phase)
+        return tuple(a * s for a in self.amplitude)
+
+
+@dataclass(frozen=True)
+class ConstantDisturbance:
+    """d = const; a test device for the adaptation."""
+    value: tuple = (0.0,) * 6
+
+    def __call__(self, t):
+        return self.value
+
+
+NO_DISTURBANCE = ConstantDisturbance()
+
+
+class Current:
+    """Water current in NED [m/s], held over each plant step.
+
+    Constant (sigma = 0), or first-order Gauss-Markov about a mean in each horizontal
+    axis: V' = -mu (V - V_mean) + w, discretised exactly:
+    V_{k+1} - V_mean = e^{-mu dt} (V_k - V_mean) + sigma sqrt(1 - e^{-2 mu dt}) n_k,
+    so sigma is the stationary standard deviation.
+    """
+
+    def __init__(self, mean_ned=(0.0, 0.0, 0.0), mu=0.0, sigma=0.0, rng=None):
+        self.mean = np.asarray(mean_ned, dtype=float)
+        self.mu, self.sigma = float(mu), float(sigma)
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.velocity = tuple(self.mean.tolist())
+
+    def advance(self, dt):
+        if self.sigma <= 0.0 or self.mu <= 0.0:
+            return
+        a = math.exp(-self.mu * dt)
+        dev = np.asarray(self.velocity) - self.mean
+        dev[:2] = a * dev[:2] + self.sigma * math.sqrt(1.0 - a * a) * self.rng.standard_normal(2)
+        self.velocity = tuple((self.mean + dev).tolist())
+
+
+@dataclass
+class OdometryNoise:
+    """Zero-mean Gaussian noise added to the reported state (not to the true one)."""
+    position: float = 0.0   # m, per axis
+    angle: float = 0.0      # rad
+    velocity: float = 0.0   # m/s, per axis
+    rate: float = 0.0       # rad/s
+    rng: np.random.Generator | None = None
+
+    def __post_init__(self):
+        if self.rng is None:
+            self.rng = np.random.default_rng(0)
+
+    @property
+    def active(self):
+        return any(s > 0.0 for s in (self.position, self.angle, self.velocity, self.rate))
+
+    def apply(self, nav):
+        if not self.active:
+            return nav
+        sd = np.repeat([self.position, self.angle, self.velocity, self.rate], 3)
+        n = self.rng.standard_normal(12) * sd
+        vals = np.asarray(nav.as_tuple()[1:]) + n
+        from .angles import wrap_pi
+        vals[5] = wrap_pi(float(vals[5]))
+        return NavState(nav.t, *(float(v) for v in vals))

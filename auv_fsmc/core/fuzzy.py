@@ -1,0 +1,52 @@
+"""The adaptive fuzzy disturbance estimate of section IV.2 (eq. 15-18).
+
+Five Gaussian sets on the sliding variable s, w_r(s) = exp(-(s - c_r)^2 / (2 sigma^2)),
+centres [-1, -0.52, 0, 0.52, 1], deviation sigma = pi/12. The normalised basis
+eps_r = w_r / sum(w) (eq. 17) is computed as a softmax of the exponents, so an input far
+outside [-1, 1] (where every w_r underflows to 0 and the plain quotient is 0/0) still gives
+a valid basis: the outermost set takes the weight 1.
+"""
+import math
+
+PAPER_CENTRES = (-1.0, -0.52, 0.0, 0.52, 1.0)
+PAPER_SIGMA = math.pi / 12.0
+_S_CLIP = 1e6  # beyond this the basis is one-hot anyway; keeps (s - c)^2 finite
+
+
+def basis(s, centres=PAPER_CENTRES, sigma=PAPER_SIGMA):
+    """eps(s), eq. 16-17: normalised Gaussian memberships (they sum to 1)."""
+    s = min(max(s, -_S_CLIP), _S_CLIP)
+    k = -0.5 / (sigma * sigma)
+    a = [k * (s - c) * (s - c) for c in centres]
+    amax = max(a)
+    w = [math.exp(ai - amax) for ai in a]
+    tot = sum(w)
+    return [wi / tot for wi in w]
+
+
+class FuzzyEstimator:
+    """d_hat = B^T eps(s) (eq. 17) with B adapted by B' = -theta s eps(s) (eq. 18).
+
+    The sign follows from V = m s^2 / 2 + B~^T B~ / (2 theta) (eq. 20) for the closed loop
+    m s' = d_hat - d_p - k tanh(s/phi), where d_p is the disturbance on the left-hand side of
+    eq. 8 (the paper's convention): V' = -s k tanh(s/phi) + s xi <= 0 outside a bound set by
+    the approximation error xi. The estimate d_hat therefore tends to d_p, i.e. to minus the
+    disturbance force acting on the vehicle, and the control law adds it.
+    Projection: each B_r is kept in [-b_max, b_max].
+    """
+
+    def __init__(self, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, b_max=1e3, B0=None):
+        self.centres, self.sigma, self.b_max = tuple(centres), float(sigma), float(b_max)
+        self.B = list(B0) if B0 is not None else [0.0] * len(self.centres)
+
+    def basis(self, s):
+        return basis(s, self.centres, self.sigma)
+
+    def estimate(self, eps):
+        return sum(b * e for b, e in zip(self.B, eps))
+
+    def adapt(self, s, eps, theta, dt):
+        """One explicit-Euler step of eq. 18, with projection onto |B_r| <= b_max."""
+        g = -theta * s * dt
+        bm = self.b_max
+        self.B = [min(max(b + g * e, -bm), bm) for b, e in zip(self.B, eps)]

@@ -1,0 +1,24 @@
+"""Fixed-step Runge-Kutta 4 (the paper's solver, dt = 0.1 s); inputs are held over the step.
+
+The state is either a numpy array or a tuple of components (floats, or arrays of many
+vehicles); the same four stages serve both.
+"""
+import numpy as np
+
+
+def _axpy(x, h, k):
+    if isinstance(x, np.ndarray):
+        return x + h * k
+    return tuple(a + h * b for a, b in zip(x, k))
+
+
+def rk4_step(f, t, x, h):
+    """One classical RK4 step of x' = f(t, x) from t to t + h."""
+    k1 = f(t, x)
+    k2 = f(t + 0.5 * h, _axpy(x, 0.5 * h, k1))
+    k3 = f(t + 0.5 * h, _axpy(x, 0.5 * h, k2))
+    k4 = f(t + h, _axpy(x, h, k3))
+    if isinstance(x, np.ndarray):
+        return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    h6 = h / 6.0
+    return tuple(a + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4))

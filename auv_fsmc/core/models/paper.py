@@ -1,0 +1,69 @@
+"""The paper's semi-decoupled surge/sway/heave/yaw model (section II, eq. 8, Table 1).
+
+State x = (x, y, z, psi, u, v, w, r): NED position [m], heading [rad], FRD body
+velocities [m/s] and yaw rate [rad/s]. Roll and pitch are zero. Written out (c, d from Table 1):
+
+    m_u u' = tau_X + d_X + c_u v r - d_u u_r|u_r|
+    m_v v' = tau_Y + d_Y - c_v u r - d_v v_r|v_r|
+    m_w w' = tau_Z + d_Z           - d_w w_r|w_r|
+    m_r r' = tau_N + d_N - c_r u v - d_r r|r|
+    x' = u cos psi - v sin psi,  y' = u sin psi + v cos psi,  z' = w,  psi' = r   (eq. 1)
+
+with (u_r, v_r, w_r) the velocity relative to the water (damping acts on it; Coriolis
+on the velocity over ground). Neutral buoyancy: g(eta) = 0.
+
+`deriv` is written on plain components so that the same code steps one vehicle in
+floats (fast, no small-array overhead) or many vehicles at once with numpy arrays.
+"""
+import math
+
+import numpy as np
+
+from ..angles import wrap_pi
+from ..nav import NavState
+
+
+class PaperModel:
+    n = 8
+    name = "paper"
+
+    def __init__(self, vehicle):
+        self.p = vehicle.semi
+
+    def deriv(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), xp=math):
+        """State derivative. x: 8 components; tau, d: 6 generalized FRD forces (X,Y,Z,K,M,N);
+        vc_ned: water current velocity in NED [m/s]. xp = math for floats, numpy for arrays."""
+        p = self.p
+        _, _, _, psi, u, v, w, r = x
+        c, s = xp.cos(psi), xp.sin(psi)
+        ur = u - (vc_ned[0] * c + vc_ned[1] * s)
+        vr = v - (-vc_ned[0] * s + vc_ned[1] * c)
+        wr = w - vc_ned[2]
+        return (
+            u * c - v * s,
+            u * s + v * c,
+            w,
+            r,
+            (tau[0] + d[0] + p.c_u * v * r - p.d_u * ur * abs(ur)) / p.m_u,
+            (tau[1] + d[1] - p.c_v * u * r - p.d_v * vr * abs(vr)) / p.m_v,
+            (tau[2] + d[2] - p.d_w * wr * abs(wr)) / p.m_w,
+            (tau[5] + d[5] - p.c_r * u * v - p.d_r * r * abs(r)) / p.m_r,
+        )
+
+    def initial_state(self, eta, nu):
+        """State from eta = (x, y, z, phi, theta, psi) and nu = (u, v, w, p, q, r); roll/pitch dropped."""
+        return (float(eta[0]), float(eta[1]), float(eta[2]), float(eta[5]),
+                float(nu[0]), float(nu[1]), float(nu[2]), float(nu[5]))
+
+    def nav(self, t, x):
+        X, Y, Z, psi, u, v, w, r = x
+        return NavState(t, X, Y, Z, 0.0, 0.0, wrap_pi(float(psi)), u, v, w, 0.0, 0.0, r)
+
+    def kinetic_energy(self, x):
+        p = self.p
+        u, v, w, r = x[4], x[5], x[6], x[7]
+        return 0.5 * (p.m_u * u * u + p.m_v * v * v + p.m_w * w * w + p.m_r * r * r)
+
+    def batch_deriv(self, t, X, tau, d, vc_ned):
+        """Vectorised over vehicles: X is (8, N), tau and d are (6, N) or broadcastable."""
+        return np.array(self.deriv(t, tuple(X), tau, d, vc_ned, xp=np))

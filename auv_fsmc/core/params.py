@@ -1,0 +1,236 @@
+"""Parameter schemas of the three nodes, and their validation.
+
+One schema per node: name, default, type, description, allowed range or choices, and
+whether it may change at run time. The ROS adapters turn each `Spec` into a
+ParameterDescriptor; the core validates the same specs when it reads a params file, so
+a bad value gives the same message everywhere: it names the parameter, the value and
+what is allowed.
+"""
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from .disturbances import PAPER_AMPLITUDE, PAPER_OMEGA, PAPER_PHASE
+from .errors import ConfigError
+from .fuzzy import PAPER_CENTRES, PAPER_SIGMA
+
+INF = math.inf
+
+
+@dataclass(frozen=True)
+class Spec:
+    name: str
+    default: object
+    description: str
+    lo: float | None = None        # numeric lower bound
+    hi: float | None = None        # numeric upper bound
+    lo_open: bool = False          # lower bound excluded (> lo)
+    choices: tuple | None = None
+    length: int | None = None      # exact length of an array
+    read_only: bool = True
+
+    @property
+    def kind(self):
+        d = self.default
+        if isinstance(d, bool):
+            return "bool"
+        if isinstance(d, int):
+            return "int"
+        if isinstance(d, float):
+            return "float"
+        if isinstance(d, str):
+            return "str"
+        if isinstance(d, (list, tuple)):
+            return "float_array"
+        raise TypeError(d)
+
+    def allowed(self):
+        if self.choices:
+            return f"one of {list(self.choices)}"
+        parts = []
+        if self.length is not None:
+            parts.append(f"a list of {self.length} finite numbers")
+        elif self.kind == "float_array":
+            parts.append("a list of finite numbers")
+        if self.lo is not None:
+            parts.append(f"{'>' if self.lo_open else '>='} {self.lo:g}")
+        if self.hi is not None and self.hi != INF:
+            parts.append(f"<= {self.hi:g}")
+        if not parts:
+            parts.append("finite" if self.kind in ("float", "int") else f"a {self.kind}")
+        return ", ".join(parts)
+
+    def check(self, value):
+        """The value converted to the spec's type, or ConfigError."""
+        bad = ConfigError(f"parameter {self.name} = {value!r} is not allowed: must be {self.allowed()}")
+        kind = self.kind
+        if kind == "str":
+            if not isinstance(value, str) or (self.choices and value not in self.choices):
+                raise bad
+            return value
+        if kind == "bool":
+            if not isinstance(value, bool):
+                raise bad
+            return value
+        if kind == "float_array":
+            if not isinstance(value, (list, tuple)) or not all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value):
+                raise bad
+            if self.length is not None and len(value) != self.length:
+                raise bad
+            return [float(v) for v in value]
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise bad
+        if kind == "int" and (not float(value).is_integer()):
+            raise bad
+        v = int(value) if kind == "int" else float(value)
+        if not math.isfinite(v):
+            raise bad
+        if self.lo is not None and (v < self.lo or (self.lo_open and v == self.lo)):
+            raise bad
+        if self.hi is not None and v > self.hi:
+            raise bad
+        return v
+
+
+def _pos(name, default, desc, hi=INF, read_only=True):
+    return Spec(name, float(default), desc, lo=0.0, hi=hi, lo_open=True, read_only=read_only)
+
+
+def _nonneg(name, default, desc, hi=INF, read_only=True):
+    return Spec(name, float(default), desc, lo=0.0, hi=hi, read_only=read_only)
+
+
+PLANT = (
+    Spec("model", "paper", "vehicle model: the paper's semi-decoupled model (eq. 8) or the 6-DOF vectorial model (eq. 1-2)",
+         choices=("paper", "fossen6dof")),
+    Spec("vehicle_file", "vehicles/paper.yaml", "vehicle parameter YAML; relative paths are under the package's config/"),
+    _pos("dt", 0.1, "integration step and odometry period [s] (RK4, wrench held)", hi=10.0),
+    Spec("time_mode", "lockstep", "lockstep: step when the command for the last odometry arrives; realtime: wall timer",
+         choices=("lockstep", "realtime")),
+    _pos("real_time_factor", 1.0, "realtime mode: simulated seconds per wall second", hi=1000.0),
+    _pos("command_timeout", 1.0, "lockstep: wall seconds to wait for cmd_wrench before applying zero wrench; "
+         "realtime: age after which a command is stale [s]", hi=3600.0),
+    _pos("t_max", 600.0, "simulated time after which the plant stops stepping [s]", hi=1e7),
+    Spec("disturbance", "none", "external force model: none, or the paper's sinusoids (section V)",
+         choices=("none", "paper")),
+    Spec("disturbance_amplitude", list(PAPER_AMPLITUDE), "sinusoid amplitudes, FRD (X, Y, Z [N], K, M, N [N m])", length=6),
+    _nonneg("disturbance_omega", PAPER_OMEGA, "sinusoid angular frequency [rad/s]"),
+    Spec("disturbance_phase", PAPER_PHASE, "sinusoid phase [rad]", lo=-10.0, hi=10.0),
+    Spec("current_ned", [0.0, 0.0, 0.0], "mean water current, NED [m/s]", length=3),
+    _nonneg("current_mu", 0.0, "Gauss-Markov current: inverse time constant [1/s] (0 = constant current)"),
+    _nonneg("current_sigma", 0.0, "Gauss-Markov current: stationary standard deviation per horizontal axis [m/s]"),
+    _nonneg("noise_position", 0.0, "odometry noise, position standard deviation [m]"),
+    _nonneg("noise_angle", 0.0, "odometry noise, attitude standard deviation [rad]"),
+    _nonneg("noise_velocity", 0.0, "odometry noise, linear velocity standard deviation [m/s]"),
+    _nonneg("noise_rate", 0.0, "odometry noise, angular rate standard deviation [rad/s]"),
+    Spec("seed", 0, "seed of the current and noise processes", lo=0, hi=2**31 - 1),
+    Spec("initial_position_ned", [0.0, 0.0, 0.0], "initial position, NED [m]", length=3),
+    Spec("initial_euler", [0.0, 0.0, 0.0], "initial roll, pitch, yaw, NED/FRD [rad]", length=3),
+    Spec("initial_velocity", [0.0] * 6, "initial body velocity u, v, w [m/s], p, q, r [rad/s], FRD", length=6),
+    Spec("world_frame", "world", "frame_id of odometry poses (ENU)"),
+    Spec("body_frame", "base_link", "child_frame_id of odometry twists (FLU)"),
+)
+
+PAPER_WAYPOINTS = [0.0, 0.0, 0.0, 2.0, 0.0, 2.0, 25.0, 0.0, 3.0, 47.0, 0.0, 1.0, 100.0, 0.0, 0.0, 40.0, 0.0, 2.0]
+
+GUIDANCE = (
+    Spec("waypoints", list(PAPER_WAYPOINTS), "route as a flat list [x1, y1, z1, x2, ...], NED [m]"),
+    _pos("lookahead", 4.0, "LOS look-ahead distance Delta [m] (eq. 5)", read_only=False),
+    _pos("acceptance_radius", 1.0, "radius R of the sphere of acceptance [m] (eq. 7)"),
+    _pos("cruise_speed", 1.0, "desired surge speed [m/s]", hi=20.0, read_only=False),
+    _nonneg("ilos_sigma", 0.0, "integral LOS gain (0 = plain LOS)"),
+    _pos("min_speed_sideslip", 0.2, "speed below which the sideslip correction beta = asin(v/U) is off [m/s]"),
+    Spec("world_frame", "world", "frame_id of the path and the reference (ENU)"),
+    Spec("body_frame", "base_link", "child_frame_id of the reference twist (FLU)"),
+)
+
+
+def _dof_specs(dof, lam, k, phi, theta, tau_max, lam_used=True):
+    unit = "N m" if dof == "yaw" else "N"
+    specs = []
+    if lam_used:
+        specs.append(_pos(f"{dof}.lam", lam, f"{dof}: sliding surface slope lambda [1/s] (eq. 9)", read_only=False))
+    specs += [
+        _pos(f"{dof}.k", k, f"{dof}: switching gain k [{unit}] (eq. 12-14)", read_only=False),
+        _pos(f"{dof}.phi", phi, f"{dof}: boundary layer thickness phi (eq. 14)", read_only=False),
+        _pos(f"{dof}.theta", theta, f"{dof}: fuzzy adaptation gain theta (eq. 18)", read_only=False),
+        _pos(f"{dof}.tau_max", tau_max, f"{dof}: actuator limit [{unit}]", read_only=False),
+    ]
+    return specs
+
+
+CONTROLLER = (
+    Spec("mode", "fsmc", "control law: SMC with sgn (eq. 12), SMC with tanh (eq. 14), or FSMC (eq. 14-18)",
+         choices=("smc_sign", "smc_tanh", "fsmc"), read_only=False),
+    *_dof_specs("surge", 1.0, 50.0, 0.1, 20.0, 300.0, lam_used=False),
+    *_dof_specs("heave", 0.5, 30.0, 0.1, 60.0, 500.0),
+    *_dof_specs("yaw", 0.5, 25.0, 0.3, 3.0, 100.0),
+    Spec("vehicle_file", "vehicles/paper.yaml", "vehicle file the model estimates m_hat, X_hat, c_hat come from"),
+    _pos("estimate_scale.inertia", 1.0, "factor on the estimated inertias m_hat (model mismatch)", hi=100.0),
+    _pos("estimate_scale.damping", 1.0, "factor on the estimated drags X_hat (model mismatch)", hi=100.0),
+    _nonneg("estimate_scale.coriolis", 1.0, "factor on the estimated Coriolis coefficients c_hat (model mismatch)", hi=100.0),
+    Spec("fuzzy.centres", list(PAPER_CENTRES), "centres of the five Gaussian sets on s (section V)", length=5),
+    _pos("fuzzy.sigma", PAPER_SIGMA, "deviation of the Gaussian sets (section V: pi/12)"),
+    _pos("fuzzy.b_max", 1000.0, "projection bound on each fuzzy weight |B_r|"),
+    _pos("fuzzy.adapt_band", 1.0, "adapt only while |s| <= this (the sets' universe of discourse)"),
+    _pos("max_adapt_dt", 1.0, "longest interval integrated by one adaptation step [s]"),
+    _pos("input_timeout", 1.0, "age of odometry or reference after which the command is zero wrench [s]", read_only=False),
+    Spec("body_frame", "base_link", "frame_id of cmd_wrench (FLU)"),
+)
+
+SCHEMAS = {"plant_sim": PLANT, "los_guidance": GUIDANCE, "fsmc_controller": CONTROLLER}
+
+
+def flatten(d, prefix=""):
+    """Nested dict -> dotted keys, as ROS 2 reads nested params YAML."""
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+# Parameters every ROS 2 node has; a params file may set them for any node.
+ROS_RESERVED = ("use_sim_time", "start_type_description_service")
+
+
+def validate(schema, values, node="node"):
+    """Defaults overlaid with `values` (flat dict), each checked against its spec."""
+    specs = {s.name: s for s in schema}
+    unknown = sorted(k for k in set(values) - set(specs)
+                     if k not in ROS_RESERVED and not k.startswith("qos_overrides."))
+    if unknown:
+        raise ConfigError(f"{node}: unknown parameter(s) {unknown}; known: {sorted(specs)}")
+    out = {}
+    for name, spec in specs.items():
+        out[name] = spec.check(values.get(name, spec.default))
+    return out
+
+
+def read_params_file(path):
+    """A ROS 2 params file -> {node_name: {param: value}} (flat dotted names).
+
+    Accepts `node: {ros__parameters: {...}}` and the wildcard `/**` section, which
+    applies to every node; node-specific values win."""
+    path = Path(path)
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise ConfigError(f"params file {path}: cannot be read ({exc.strerror or exc})") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"params file {path}: malformed YAML ({exc})") from None
+    if not isinstance(doc, dict):
+        raise ConfigError(f"params file {path}: top level must be a mapping of node names")
+    sections = {}
+    for node, body in doc.items():
+        if not isinstance(body, dict) or not isinstance(body.get("ros__parameters", {}), dict):
+            raise ConfigError(f"params file {path}: section {node!r} must hold a ros__parameters mapping")
+        sections[str(node).lstrip("/")] = flatten(body.get("ros__parameters", {}))
+    common = sections.pop("**", {})
+    return {name: {**common, **sections.get(name, {})} for name in set(sections) | set(SCHEMAS)}

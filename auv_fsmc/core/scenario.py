@@ -1,0 +1,89 @@
+"""Build the core objects of a scenario from validated node parameters.
+
+The ROS nodes and the core simulator both come through here, so a params file means
+the same thing to both.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import params as P
+from .control import DOFS, ControllerConfig, DofGains, DofModel, SlidingModeController
+from .disturbances import NO_DISTURBANCE, Current, OdometryNoise, SinusoidDisturbance
+from .guidance import LOSGuidance
+from .models import make_model
+from .paths import default_params_file, resolve_config
+from .plant import Plant
+from .vehicle import load_vehicle
+
+
+def make_plant(p):
+    """Plant from validated plant_sim parameters."""
+    vehicle = load_vehicle(resolve_config(p["vehicle_file"]))
+    model = make_model(p["model"], vehicle)
+    rng = np.random.default_rng(p["seed"])
+    current_rng, noise_rng = rng.spawn(2)
+    disturbance = NO_DISTURBANCE
+    if p["disturbance"] == "paper":
+        disturbance = SinusoidDisturbance(tuple(p["disturbance_amplitude"]), p["disturbance_omega"],
+                                          p["disturbance_phase"])
+    current = Current(p["current_ned"], p["current_mu"], p["current_sigma"], current_rng)
+    noise = OdometryNoise(p["noise_position"], p["noise_angle"], p["noise_velocity"], p["noise_rate"], noise_rng)
+    eta = list(p["initial_position_ned"]) + list(p["initial_euler"])
+    x0 = model.initial_state(eta, p["initial_velocity"])
+    return Plant(model, p["dt"], x0, disturbance, current, noise)
+
+
+def make_guidance(p):
+    return LOSGuidance([p["waypoints"][i:i + 3] for i in range(0, len(p["waypoints"]), 3)],
+                       p["lookahead"], p["acceptance_radius"], p["cruise_speed"],
+                       p["ilos_sigma"], p["min_speed_sideslip"])
+
+
+def controller_config(p, vehicle=None):
+    """ControllerConfig from validated fsmc_controller parameters."""
+    if vehicle is None:
+        vehicle = load_vehicle(resolve_config(p["vehicle_file"]))
+    sd = vehicle.semi
+    si, sx, sc = p["estimate_scale.inertia"], p["estimate_scale.damping"], p["estimate_scale.coriolis"]
+    model = {
+        "surge": DofModel(sd.m_u * si, sd.d_u * sx, sd.c_u * sc),
+        "heave": DofModel(sd.m_w * si, sd.d_w * sx, 0.0),
+        "yaw": DofModel(sd.m_r * si, sd.d_r * sx, sd.c_r * sc),
+    }
+    gains = {d: DofGains(lam=p.get(f"{d}.lam", 1.0), k=p[f"{d}.k"], phi=p[f"{d}.phi"],
+                         theta=p[f"{d}.theta"], tau_max=p[f"{d}.tau_max"]) for d in DOFS}
+    return ControllerConfig(mode=p["mode"], gains=gains, model=model, centres=tuple(p["fuzzy.centres"]),
+                            sigma=p["fuzzy.sigma"], b_max=p["fuzzy.b_max"], max_adapt_dt=p["max_adapt_dt"],
+                            adapt_band=p["fuzzy.adapt_band"])
+
+
+def make_controller(p):
+    return SlidingModeController(controller_config(p))
+
+
+@dataclass
+class Scenario:
+    """Validated parameters of the three nodes."""
+    plant: dict
+    guidance: dict
+    controller: dict
+
+    @classmethod
+    def from_params_file(cls, path=None, overrides=None):
+        """Read a ROS 2 params file (default: the paper's) and validate each node's section.
+        overrides: {node_name: {param: value}} applied on top."""
+        sections = P.read_params_file(path or default_params_file())
+        overrides = overrides or {}
+        vals = {}
+        for node, schema in P.SCHEMAS.items():
+            merged = {**sections.get(node, {}), **overrides.get(node, {})}
+            vals[node] = P.validate(schema, merged, node)
+        return cls(vals["plant_sim"], vals["los_guidance"], vals["fsmc_controller"])
+
+    @classmethod
+    def defaults(cls):
+        return cls(*(P.validate(P.SCHEMAS[n], {}, n) for n in ("plant_sim", "los_guidance", "fsmc_controller")))
+
+    def build(self):
+        return make_plant(self.plant), make_guidance(self.guidance), make_controller(self.controller)

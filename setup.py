@@ -1,0 +1,36 @@
+"""ament_python package auv_fsmc; also pip-installable (see the README)."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "auv_fsmc"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "test.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/config/vehicles", glob("config/vehicles/*.yaml")),
+    ],
+    python_requires=">=3.10",
+    # On a ROS install these come from rosdep (package.xml); pip users get them here.
+    install_requires=["numpy", "scipy", "PyYAML"],
+    extras_require={
+        # The pip-only ROS 2 Jazzy wheels; a colcon build on a real Jazzy install does not need them.
+        "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
+        "test": ["pytest", "hypothesis", "pytest-timeout", "colcon-common-extensions", "catkin_pkg"],
+    },
+    zip_safe=True,
+    maintainer="auv_fsmc maintainers",
+    maintainer_email="maintainers@auv-fsmc.dev",
+    description="Fuzzy sliding mode AUV tracking control (Sun et al.) as ROS 2 nodes over a ROS-free core",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "simulate = auv_fsmc.core.cli:main",
+        ],
+    },
+)

@@ -1,0 +1,103 @@
+"""SMC/FSMC (eq. 9-18): steady states under a constant unknown disturbance, saturation, adaptation."""
+import math
+
+import numpy as np
+import pytest
+
+from auv_fsmc.core.control import SlidingModeController
+from auv_fsmc.core.disturbances import ConstantDisturbance
+from auv_fsmc.core.guidance import Reference
+from auv_fsmc.core.models import PaperModel
+from auv_fsmc.core.plant import Plant
+from auv_fsmc.core.scenario import Scenario, controller_config
+
+SC = Scenario.defaults()
+
+
+def hold(mode, d6, T=300.0, z_d=2.0, psi_d=0.5, u_d=0.0, **over):
+    """Exact model, constant disturbance force d6 on the vehicle; hold depth, heading and speed."""
+    p = dict(SC.controller, mode=mode, **over)
+    ctrl = SlidingModeController(controller_config(p))
+    plant = Plant(PaperModel(ctrl_vehicle()), 0.1, disturbance=ConstantDisturbance(tuple(d6)))
+    for _ in range(int(T / 0.1)):
+        nav = plant.measure()
+        ref = Reference(nav.t, psi_d, 0.0, z_d, 0.0, u_d)
+        out = ctrl.step(nav, ref)
+        plant.step(out.tau)
+    return plant.true_nav(), out
+
+
+def ctrl_vehicle():
+    from auv_fsmc.core.paths import resolve_config
+    from auv_fsmc.core.vehicle import load_vehicle
+    return load_vehicle(resolve_config(SC.controller["vehicle_file"]))
+
+
+D = (8.0, 0.0, 12.0, 0.0, 0.0, 3.0)
+
+
+def test_smc_tanh_keeps_the_boundary_layer_offset():
+    """m s' = d - k tanh(s/phi) settles at s = phi atanh(d/k); with x~' = 0, x~ = s / lam."""
+    g = SC.controller
+    nav, out = hold("smc_tanh", D)
+    z_err = g["heave.phi"] * math.atanh(D[2] / g["heave.k"]) / g["heave.lam"]
+    psi_err = g["yaw.phi"] * math.atanh(D[5] / g["yaw.k"]) / g["yaw.lam"]
+    u_err = g["surge.phi"] * math.atanh(D[0] / g["surge.k"])
+    assert nav.z - 2.0 == pytest.approx(z_err, rel=1e-3)
+    assert nav.psi - 0.5 == pytest.approx(psi_err, rel=1e-3)
+    assert nav.u - 0.0 == pytest.approx(u_err, rel=1e-3)
+
+
+def test_fsmc_learns_the_disturbance_and_removes_the_offset():
+    nav, out = hold("fsmc", D, T=400.0)
+    assert abs(nav.z - 2.0) < 1e-3 and abs(nav.psi - 0.5) < 1e-3 and abs(nav.u) < 1e-3
+    # d_hat -> -d: the estimate is the force the law adds to cancel the disturbance (eq. 13)
+    assert out.dofs["heave"].d_hat == pytest.approx(-D[2], rel=1e-2)
+    assert out.dofs["yaw"].d_hat == pytest.approx(-D[5], rel=1e-2)
+    assert out.dofs["surge"].d_hat == pytest.approx(-D[0], rel=1e-2)
+
+
+def test_fsmc_tracks_at_least_ten_times_better_than_smc_tanh_under_a_constant_force():
+    n_t, _ = hold("smc_tanh", D)
+    n_f, _ = hold("fsmc", D, T=400.0)
+    assert abs(n_f.z - 2.0) * 10 < abs(n_t.z - 2.0)
+
+
+def test_commands_saturate_and_adaptation_freezes_while_saturated():
+    over = {"heave.tau_max": 5.0}
+    p = dict(SC.controller, mode="fsmc", **over)
+    ctrl = SlidingModeController(controller_config(p))
+    plant = Plant(PaperModel(ctrl_vehicle()), 0.1, disturbance=ConstantDisturbance((0, 0, 50.0, 0, 0, 0)))
+    prev, frozen = None, 0
+    for _ in range(3000):
+        nav = plant.measure()
+        out = ctrl.step(nav, Reference(nav.t, 0.0, 0.0, 2.0, 0.0, 0.0))
+        assert abs(out.tau[2]) <= 5.0
+        if prev is not None and prev.dofs["heave"].saturated:
+            assert out.dofs["heave"].B == prev.dofs["heave"].B
+            frozen += 1
+        prev = out
+        plant.step(out.tau)
+    assert out.dofs["heave"].saturated and frozen > 2500
+
+
+def test_weights_stay_bounded_under_a_large_disturbance_for_a_long_time():
+    """Projection keeps every |B_r| <= b_max even when the disturbance exceeds what can be learned."""
+    p = dict(SC.controller, mode="fsmc", **{"fuzzy.b_max": 20.0, "heave.tau_max": 1e4})
+    ctrl = SlidingModeController(controller_config(p))
+    plant = Plant(PaperModel(ctrl_vehicle()), 0.1, disturbance=ConstantDisturbance((0, 0, 200.0, 0, 0, 0)))
+    for _ in range(5000):
+        nav = plant.measure()
+        out = ctrl.step(nav, Reference(nav.t, 0.0, 0.0, 2.0, 0.0, 0.0))
+        plant.step(out.tau)
+        assert max(abs(b) for b in out.dofs["heave"].B) <= 20.0
+    assert max(abs(b) for b in out.dofs["heave"].B) == pytest.approx(20.0)
+
+
+def test_sign_mode_uses_the_sign_function():
+    p = dict(SC.controller, mode="smc_sign")
+    ctrl = SlidingModeController(controller_config(p))
+    from helpers import nav
+    out = ctrl.step(nav(z=1.0), Reference(0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+    # z~ = 1, s = lam > 0, tau_z = m_hat (0 - lam * 0) - k sgn(s)
+    assert out.tau[2] == pytest.approx(-SC.controller["heave.k"])
