@@ -17,7 +17,7 @@ $(STAMP): setup.py setup.cfg package.xml | $(PY)
 
 ## run: the paper's mission through the three ROS nodes, recorded and reported
 run: $(STAMP)
-	$(VENV)/bin/simulate $(ARGS)
+	ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST $(VENV)/bin/mission_runner $(ARGS)
 
 ## simulate: the same scenario through the ROS-free core simulator
 simulate: $(STAMP)

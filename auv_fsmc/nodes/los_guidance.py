@@ -1,0 +1,105 @@
+"""los_guidance: answers each odom with the LOS reference for its stamp (auv_fsmc.core.guidance).
+
+Publishes guidance/reference (nav_msgs/Odometry, the desired state), guidance/status
+(sensor_msgs/JointState used as named scalars) and, latched, guidance/path (nav_msgs/Path)
+and guidance/waypoints (visualization_msgs/MarkerArray).
+"""
+from nav_msgs.msg import Odometry, Path
+from geometry_msgs.msg import PoseStamped
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from visualization_msgs.msg import Marker, MarkerArray
+
+from ..core import frames as F
+from ..core.params import GUIDANCE
+from ..core.scenario import make_guidance
+from . import qos
+from .messages import STATUS_FIELDS, BadMessage, fill_reference, odometry_to_nav, stamp_to_ns, status_values
+from .ros_params import check_update, declare_schema
+from .runtime import main_for
+
+
+class LosGuidanceNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("los_guidance", **kwargs)
+        self.p = declare_schema(self, GUIDANCE)
+        self.g = make_guidance(self.p)
+        self.pub_ref = self.create_publisher(Odometry, "guidance/reference", qos.DATA)
+        self.pub_status = self.create_publisher(JointState, "guidance/status", qos.DATA)
+        self.pub_path = self.create_publisher(Path, "guidance/path", qos.LATCHED)
+        self.pub_markers = self.create_publisher(MarkerArray, "guidance/waypoints", qos.LATCHED)
+        self.create_subscription(Odometry, "odom", self._on_odom, qos.DATA)
+        self.add_on_set_parameters_callback(self._on_set)
+        self._ref, self._status = Odometry(), JointState(name=list(STATUS_FIELDS))
+        self._last_ns = None
+        self.rejected = 0
+        self.complete = False
+        self._publish_route()
+        self.get_logger().info(f"{len(self.g.wps)} waypoints, lookahead {self.g.delta} m, "
+                               f"acceptance radius {self.g.R} m, cruise {self.g.U} m/s")
+
+    def _publish_route(self):
+        frame = self.p["world_frame"]
+        path = Path()
+        path.header.frame_id = frame
+        markers = MarkerArray()
+        for i, (x, y, z) in enumerate(self.g.wps):
+            ps = PoseStamped()
+            ps.header.frame_id = frame
+            ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = F.ned_to_enu(x, y, z)
+            ps.pose.orientation.w = 1.0
+            path.poses.append(ps)
+            m = Marker()
+            m.header.frame_id, m.ns, m.id = frame, "waypoints", i
+            m.type, m.action = Marker.SPHERE, Marker.ADD
+            m.pose = ps.pose
+            m.scale.x = m.scale.y = m.scale.z = 2.0 * self.g.R   # the sphere of acceptance, eq. 7
+            m.color.r, m.color.g, m.color.b, m.color.a = 1.0, 0.6, 0.0, 0.4
+            markers.markers.append(m)
+        self.pub_path.publish(path)
+        self.pub_markers.publish(markers)
+
+    def _on_set(self, params):
+        ok, reason, vals = check_update(GUIDANCE, params)
+        if ok:
+            if "lookahead" in vals:
+                self.g.delta = vals["lookahead"]
+            if "cruise_speed" in vals:
+                self.g.U = vals["cruise_speed"]
+        return SetParametersResult(successful=ok, reason=reason)
+
+    def _on_odom(self, msg):
+        ns = stamp_to_ns(msg.header.stamp)
+        if ns == self._last_ns:        # a re-sent odom: answer it again, unchanged
+            self.pub_ref.publish(self._ref)
+            self.pub_status.publish(self._status)
+            return
+        try:
+            if self._last_ns is not None and ns < self._last_ns:
+                raise BadMessage("odometry stamp went backwards")
+            nav = odometry_to_nav(msg)
+        except BadMessage as exc:
+            self.rejected += 1
+            self.get_logger().warn(f"odom rejected: {exc}", throttle_duration_sec=2.0)
+            return
+        self._last_ns = ns
+        ref = self.g.update(nav)
+        fill_reference(self._ref, ref, ns, self.p["world_frame"], self.p["body_frame"])
+        self._status.header.stamp = self._ref.header.stamp
+        self._status.position = status_values(ref)
+        self.pub_ref.publish(self._ref)
+        self.pub_status.publish(self._status)
+        if ref.complete and not self.complete:
+            self.complete = True
+            self.get_logger().info(f"mission complete at t = {nav.t:.1f} s")
+
+
+    @property
+    def last_stamp_ns(self):
+        """Stamp [ns] of the last odometry answered."""
+        return self._last_ns
+
+
+def main(args=None):
+    return main_for(LosGuidanceNode, "los_guidance", args)

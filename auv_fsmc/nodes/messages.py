@@ -1,0 +1,147 @@
+"""Translation between ROS messages (REP-103: ENU world, FLU body) and core types (NED/FRD).
+
+All frame algebra is in auv_fsmc.core.frames; this module only moves numbers in and out
+of message fields, validates what comes in, and converts time stamps.
+"""
+import math
+
+from builtin_interfaces.msg import Time
+
+from ..core import frames as F
+from ..core.guidance import Reference
+from ..core.nav import NavState
+from ..core.runlog import STATE_FIELDS, STATUS_FIELDS  # noqa: F401  (re-exported)
+
+NS = 1_000_000_000
+
+
+def ns_to_stamp(ns, stamp=None):
+    stamp = stamp if stamp is not None else Time()
+    stamp.sec, stamp.nanosec = divmod(int(ns), NS)
+    return stamp
+
+
+def stamp_to_ns(stamp):
+    return stamp.sec * NS + stamp.nanosec
+
+
+def stamp_to_s(stamp):
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+class BadMessage(ValueError):
+    """An incoming message that must not be used; the text says why."""
+
+
+def _finite(*vals):
+    return all(math.isfinite(v) for v in vals)
+
+
+# -- odometry ---------------------------------------------------------------------------------
+
+def fill_odometry(msg, nav, stamp_ns, world_frame, body_frame):
+    """NavState (NED/FRD) -> nav_msgs/Odometry (pose ENU in world_frame, twist FLU in body_frame)."""
+    ns_to_stamp(stamp_ns, msg.header.stamp)
+    msg.header.frame_id, msg.child_frame_id = world_frame, body_frame
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    p.x, p.y, p.z = F.ned_to_enu(nav.x, nav.y, nav.z)
+    o.x, o.y, o.z, o.w = F.quat_enu_flu_from_euler_ned(nav.phi, nav.theta, nav.psi)
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    lin.x, lin.y, lin.z = F.frd_to_flu(nav.u, nav.v, nav.w)
+    ang.x, ang.y, ang.z = F.frd_to_flu(nav.p, nav.q, nav.r)
+    return msg
+
+
+def odometry_to_nav(msg, world_frame=None, body_frame=None, quat_tol=1e-3):
+    """nav_msgs/Odometry -> NavState; raises BadMessage for NaN/inf, a non-unit quaternion or wrong frames."""
+    if world_frame is not None and msg.header.frame_id != world_frame:
+        raise BadMessage(f"odometry frame_id {msg.header.frame_id!r}, expected {world_frame!r}")
+    if body_frame is not None and msg.child_frame_id != body_frame:
+        raise BadMessage(f"odometry child_frame_id {msg.child_frame_id!r}, expected {body_frame!r}")
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    vals = (p.x, p.y, p.z, o.x, o.y, o.z, o.w, lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+    if not _finite(*vals):
+        raise BadMessage("odometry has a NaN or infinite field")
+    qn = math.sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w)
+    if abs(qn - 1.0) > quat_tol:
+        raise BadMessage(f"odometry quaternion norm {qn:.6f} is not 1")
+    x, y, z = F.enu_to_ned(p.x, p.y, p.z)
+    phi, theta, psi = F.euler_ned_from_quat_enu_flu(o.x / qn, o.y / qn, o.z / qn, o.w / qn)
+    u, v, w = F.flu_to_frd(lin.x, lin.y, lin.z)
+    pp, q, r = F.flu_to_frd(ang.x, ang.y, ang.z)
+    return NavState(stamp_to_s(msg.header.stamp), x, y, z, phi, theta, psi, u, v, w, pp, q, r)
+
+
+# -- reference --------------------------------------------------------------------------------
+
+def fill_reference(msg, ref, stamp_ns, world_frame, body_frame):
+    """Reference -> nav_msgs/Odometry: the desired state (see the README's topic table).
+
+    orientation = desired heading (level), position x/y = LOS aim point and z = -desired depth
+    (ENU), twist in the desired level body frame (FLU): linear.x = u_d, linear.z = desired climb
+    rate -z_d', angular.z = desired FLU yaw rate -psi_d'."""
+    ns_to_stamp(stamp_ns, msg.header.stamp)
+    msg.header.frame_id, msg.child_frame_id = world_frame, body_frame
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    p.x, p.y, p.z = F.ned_to_enu(ref.x_aim, ref.y_aim, ref.z_d)
+    o.x, o.y, o.z, o.w = F.quat_enu_flu_from_euler_ned(0.0, 0.0, ref.psi_d)
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    lin.x, lin.y, lin.z = ref.u_d, 0.0, -ref.z_dot_d
+    ang.x, ang.y, ang.z = 0.0, 0.0, -ref.r_d
+    return msg
+
+
+def reference_from_msg(msg):
+    """nav_msgs/Odometry reference -> core Reference (accelerations zero); raises BadMessage."""
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    if not _finite(p.x, p.y, p.z, o.x, o.y, o.z, o.w, lin.x, lin.z, ang.z):
+        raise BadMessage("reference has a NaN or infinite field")
+    qn = math.sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w)
+    if abs(qn - 1.0) > 1e-3:
+        raise BadMessage(f"reference quaternion norm {qn:.6f} is not 1")
+    _, _, psi_d = F.euler_ned_from_quat_enu_flu(o.x / qn, o.y / qn, o.z / qn, o.w / qn)
+    x_aim, y_aim, z_d = F.enu_to_ned(p.x, p.y, p.z)
+    return Reference(stamp_to_s(msg.header.stamp), psi_d, -ang.z, z_d, -lin.z, lin.x, x_aim, y_aim)
+
+
+# -- wrench -----------------------------------------------------------------------------------
+
+def fill_wrench(msg, tau, stamp_ns, body_frame):
+    """Generalized FRD force (X, Y, Z, K, M, N) -> geometry_msgs/WrenchStamped in FLU."""
+    ns_to_stamp(stamp_ns, msg.header.stamp)
+    msg.header.frame_id = body_frame
+    f, m = msg.wrench.force, msg.wrench.torque
+    f.x, f.y, f.z = F.frd_to_flu(tau[0], tau[1], tau[2])
+    m.x, m.y, m.z = F.frd_to_flu(tau[3], tau[4], tau[5])
+    return msg
+
+
+def wrench_to_tau(msg):
+    """geometry_msgs/WrenchStamped (FLU) -> FRD tuple; raises BadMessage on NaN/inf."""
+    f, m = msg.wrench.force, msg.wrench.torque
+    if not _finite(f.x, f.y, f.z, m.x, m.y, m.z):
+        raise BadMessage("wrench has a NaN or infinite field")
+    return F.flu_to_frd(f.x, f.y, f.z) + F.flu_to_frd(m.x, m.y, m.z)
+
+
+# -- named scalars (sensor_msgs/JointState used as a stamped, plottable record) ---------------
+
+
+
+def controller_state_names(dofs):
+    return [f"{d}.{f}" for d in dofs for f in STATE_FIELDS]
+
+
+def controller_state_values(out, dofs):
+    vals = []
+    for d in dofs:
+        s = out.dofs[d]
+        B = list(s.B) + [0.0] * (5 - len(s.B))
+        vals += [s.error, s.s, s.d_hat, *B[:5], 1.0 if s.saturated else 0.0, s.tau]
+    return vals
+
+
+def status_values(ref):
+    return [float(ref.target + 1), ref.cross_track, ref.along_track, 1.0 if ref.complete else 0.0]

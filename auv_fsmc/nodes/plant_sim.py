@@ -1,0 +1,136 @@
+"""plant_sim: integrates the AUV model (auv_fsmc.core.plant) and publishes odometry and /clock.
+
+Lock-step (default): publish odom for step k at sim time t_k, wait for the cmd_wrench stamped
+t_k, integrate to t_{k+1}, publish /clock and the next odom. While waiting, the same odom is
+re-sent every resend period (a no-op for the other nodes, which answer a repeated stamp with
+their cached answer) so a late-joining or lossy peer cannot stall the run; after
+command_timeout the step is taken with zero wrench and counted.
+Real-time: a wall timer steps at dt / real_time_factor with the latest command, or zero wrench
+when it is older than command_timeout.
+"""
+import time
+
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from ..core.params import PLANT
+from ..core.scenario import make_plant
+from . import qos
+from .messages import BadMessage, fill_odometry, ns_to_stamp, stamp_to_ns, wrench_to_tau
+from .ros_params import declare_schema
+from .runtime import main_for
+from .tf import TfBroadcaster
+
+ZERO = (0.0,) * 6
+
+
+class PlantSim(Node):
+    def __init__(self, **kwargs):
+        super().__init__("plant_sim", **kwargs)
+        self.p = declare_schema(self, PLANT)
+        self.plant = make_plant(self.p)
+        self.dt_ns = int(round(self.p["dt"] * 1e9))
+        self.lockstep = self.p["time_mode"] == "lockstep"
+        self.pub_odom = self.create_publisher(Odometry, "odom", qos.DATA)
+        self.pub_clock = self.create_publisher(Clock, "/clock", qos.CLOCK)
+        self.create_subscription(WrenchStamped, "cmd_wrench", self._on_cmd, qos.DATA)
+        self.tf = TfBroadcaster(self, self.p["world_frame"], self.p["body_frame"])
+        self._odom, self._clock = Odometry(), Clock()
+        self.stats = {"steps": 0, "timeouts": 0, "resends": 0, "rejected": 0, "stale_commands": 0}
+        self.finished = False
+        self._waiting = False
+        self._latest = None  # realtime: (tau, wall receive time)
+        wall = RosClock(clock_type=ClockType.STEADY_TIME)
+        self.timeout = self.p["command_timeout"]
+        if self.lockstep:
+            self._resend = min(0.1, self.timeout / 4.0)
+            self._started = False
+            self.create_timer(min(0.02, self._resend), self._watchdog, clock=wall)
+        else:
+            self.create_timer(self.p["dt"] / self.p["real_time_factor"], self._realtime_step, clock=wall)
+            self._publish_state()
+        self.get_logger().info(
+            f"{self.p['model']} model, dt {self.p['dt']} s, {self.p['time_mode']}, disturbance {self.p['disturbance']}")
+
+    @property
+    def t_ns(self):
+        return self.plant.k * self.dt_ns
+
+    def _publish_state(self):
+        nav = self.plant.measure()  # once per step: the noise sequence is the core simulator's
+        fill_odometry(self._odom, nav, self.t_ns, self.p["world_frame"], self.p["body_frame"])
+        ns_to_stamp(self.t_ns, self._clock.clock)
+        self._send()
+        self.tf.send(self._odom)
+        self._waiting = True
+        self._wait_start = time.monotonic()
+
+    def _send(self):
+        self._last_send = time.monotonic()
+        self.pub_clock.publish(self._clock)
+        self.pub_odom.publish(self._odom)
+
+    def _advance(self, tau):
+        if self.plant.t + 1e-9 >= self.p["t_max"]:
+            self._waiting, self.finished = False, True
+            return
+        self.plant.step(tau)
+        self.stats["steps"] += 1
+        self._publish_state()
+
+    def _on_cmd(self, msg):
+        try:
+            tau = wrench_to_tau(msg)
+        except BadMessage as exc:
+            self.stats["rejected"] += 1
+            self.get_logger().warn(f"cmd_wrench rejected: {exc}", throttle_duration_sec=2.0)
+            return
+        if not self.lockstep:
+            self._latest = (tau, time.monotonic())
+            return
+        if self._waiting and stamp_to_ns(msg.header.stamp) == self.t_ns:
+            self._waiting = False
+            self._advance(tau)
+        else:
+            self.stats["stale_commands"] += 1
+
+    def _watchdog(self):
+        if self.finished:
+            return
+        if not self._started:
+            self._started = True
+            self._publish_state()
+            return
+        if not self._waiting:
+            return
+        now = time.monotonic()
+        if now - self._wait_start > self.timeout:
+            self.stats["timeouts"] += 1
+            self.get_logger().warn(f"no cmd_wrench for t = {self.plant.t:.2f} s within {self.timeout} s: "
+                                   "zero wrench applied", throttle_duration_sec=2.0)
+            self._waiting = False
+            self._advance(ZERO)
+        elif now - self._last_send > self._resend:
+            self.stats["resends"] += 1
+            self._send()
+
+    def _realtime_step(self):
+        if self.finished:
+            return
+        tau = ZERO
+        if self._latest is not None and time.monotonic() - self._latest[1] <= self.timeout:
+            tau = self._latest[0]
+        else:
+            self.stats["timeouts"] += 1
+        self._advance(tau)
+
+    def on_exit(self):
+        self.get_logger().info(f"stopped at t = {self.plant.t:.1f} s: {self.stats}")
+
+
+def main(args=None):
+    return main_for(PlantSim, "plant_sim", args)

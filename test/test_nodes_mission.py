@@ -1,0 +1,74 @@
+"""The three nodes in one process, lock-step: route completed, equal to the core, deterministic."""
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+
+from auv_fsmc.core.paths import config_dir  # noqa: E402
+from auv_fsmc.core.scenario import Scenario  # noqa: E402
+from auv_fsmc.core.simulator import simulate  # noqa: E402
+from auv_fsmc.nodes.mission_runner import Mission  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+
+def ros_run(ros, params="paper.yaml", overrides=None):
+    m = Mission(config_dir() / params, overrides, context=ros.context)
+    try:
+        return m.run(wall_limit=120.0), dict(m.plant.stats)
+    finally:
+        m.destroy()
+
+
+def core_run(params="paper.yaml", overrides=None):
+    return simulate(Scenario.from_params_file(config_dir() / params, overrides))
+
+
+@pytest.fixture(scope="module")
+def paper_pair():
+    from rosutil import RosContext
+    ctx = RosContext()
+    try:
+        return ros_run(ctx), core_run()
+    finally:
+        ctx.shutdown()
+
+
+def test_the_nodes_complete_the_paper_route(paper_pair):
+    (res, stats), _ = paper_pair
+    assert res.complete
+    assert [k for _, k in res.arrivals] == [1, 2, 3, 4, 5]
+    m = res.metrics()
+    # the bounds of the core's closed-loop test (test_simulator.py): the same numbers must come out
+    assert m["heave"]["rms_after_transient"] < 0.05 and m["surge"]["rms_after_transient"] < 0.05
+    assert m["cross_track_rms"] < 1.0
+    assert stats["timeouts"] == 0       # every step was answered in time
+
+
+def test_lockstep_run_reproduces_the_core_simulator(paper_pair):
+    """Same series up to float rounding of the message conversions: the heading goes through a
+    quaternion and back (~1e-16 rad each way) and stamps through integer nanoseconds; the loop is
+    stable, so those roundings stay at 1e-9 or below instead of growing."""
+    (res, _), core = paper_pair
+    assert res.t.shape == core.t.shape
+    np.testing.assert_allclose(res.t, core.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(res.nav, core.nav, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(res.tau, core.tau, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(res.B, core.B, rtol=0, atol=1e-9)
+    assert [k for _, k in res.arrivals] == [k for _, k in core.arrivals]
+    np.testing.assert_allclose([t for t, _ in res.arrivals], [t for t, _ in core.arrivals], atol=1e-9)
+
+
+def test_disturbed_mismatched_case_equals_the_core_too(ros):
+    ov = {"fsmc_controller": {"mode": "smc_tanh"}, "plant_sim": {"noise_position": 0.02, "seed": 5}}
+    res, _ = ros_run(ros, "paper_disturbed.yaml", ov)
+    core = core_run("paper_disturbed.yaml", ov)
+    assert res.complete and core.complete
+    np.testing.assert_allclose(res.nav, core.nav, rtol=0, atol=1e-8)
+
+
+def test_two_lockstep_runs_are_identical(ros, paper_pair):
+    (first, _), _ = paper_pair
+    second, _ = ros_run(ros)
+    np.testing.assert_array_equal(first.nav, second.nav)
+    np.testing.assert_array_equal(first.tau, second.tau)
