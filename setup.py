@@ -35,6 +35,7 @@ setup(
             "los_guidance = auv_fsmc.nodes.los_guidance:main",
             "fsmc_controller = auv_fsmc.nodes.fsmc_controller:main",
             "mission_runner = auv_fsmc.nodes.mission_runner:main",
+            "contract_check = auv_fsmc.contracts.checks:main",
         ],
     },
 )

@@ -234,3 +234,27 @@ def read_params_file(path):
         sections[str(node).lstrip("/")] = flatten(body.get("ros__parameters", {}))
     common = sections.pop("**", {})
     return {name: {**common, **sections.get(name, {})} for name in set(sections) | set(SCHEMAS)}
+
+
+def markdown_tables():
+    """The README's parameter tables, generated from the schemas (a test keeps them in sync)."""
+    out = []
+    for node, schema in SCHEMAS.items():
+        out.append(f"#### `{node}`\n")
+        out.append("| parameter | default | allowed | run-time | meaning |")
+        out.append("|---|---|---|---|---|")
+        for s in schema:
+            d = s.default
+            if isinstance(d, float):
+                d = f"{d:.6g}"
+            elif isinstance(d, list) and len(d) > 6:
+                d = "the paper's route"
+            elif isinstance(d, list):
+                d = "[" + ", ".join(f"{v:.4g}" for v in d) + "]"
+            out.append(f"| `{s.name}` | `{d}` | {s.allowed()} | {'no' if s.read_only else 'yes'} | {s.description} |")
+        out.append("")
+    return "\n".join(out)
+
+
+if __name__ == "__main__":
+    print(markdown_tables())

@@ -6,6 +6,7 @@ per odom (a hand-made set-point, another planner) is used as the latest set-poin
 is younger than input_timeout. A repeated odom stamp is answered with the cached command.
 With no fresh odom for input_timeout the node commands zero wrench and says so.
 """
+import sys
 import time
 
 from geometry_msgs.msg import WrenchStamped
@@ -135,7 +136,8 @@ class FsmcControllerNode(Node):
         return self._answered
 
     def on_exit(self):
-        self.get_logger().info(f"stopped: {self.stats}")
+        # after SIGINT the context is down and /rosout unusable: plain stderr
+        print(f"[{self.get_name()}] stopped: {self.stats}", file=sys.stderr)
 
 
 def main(args=None):

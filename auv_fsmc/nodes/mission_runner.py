@@ -22,7 +22,7 @@ from .fsmc_controller import FsmcControllerNode
 from .los_guidance import LosGuidanceNode
 from .plant_sim import PlantSim
 from .run_recorder import RunRecorder
-from .runtime import make_executor
+from .runtime import init_or_explain, make_executor
 
 
 def _overrides(pairs):
@@ -110,11 +110,12 @@ def main(argv=None):
         ov["plant_sim"]["model"] = args.model
     out = Path(args.out or Path("runs") / datetime.now().strftime("%Y%m%d-%H%M%S"))
     context = rclpy.Context()
-    rclpy.init(args=ros_args, context=context)
+    if not init_or_explain("mission_runner", ros_args, context):
+        return 2
     try:
         try:
             mission = Mission(args.params_file, ov, context=context, executor=args.executor)
-        except ConfigError as exc:
+        except (ConfigError, RuntimeError) as exc:
             print(f"mission_runner: error: {exc}", file=sys.stderr)
             return 2
         t_max = mission.plant.p["t_max"]

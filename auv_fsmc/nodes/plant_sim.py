@@ -8,6 +8,7 @@ command_timeout the step is taken with zero wrench and counted.
 Real-time: a wall timer steps at dt / real_time_factor with the latest command, or zero wrench
 when it is older than command_timeout.
 """
+import sys
 import time
 
 from geometry_msgs.msg import WrenchStamped
@@ -129,7 +130,8 @@ class PlantSim(Node):
         self._advance(tau)
 
     def on_exit(self):
-        self.get_logger().info(f"stopped at t = {self.plant.t:.1f} s: {self.stats}")
+        # after SIGINT the context is down and /rosout unusable: plain stderr
+        print(f"[{self.get_name()}] stopped at t = {self.plant.t:.1f} s: {self.stats}", file=sys.stderr)
 
 
 def main(args=None):

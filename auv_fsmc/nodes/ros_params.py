@@ -33,6 +33,9 @@ def declare_schema(node, schema):
                               + (" (write floats with a decimal point, e.g. 50.0)" if "DOUBLE" in str(exc) else "")
                               ) from None
         except InvalidParameterValueException as exc:
+            given = getattr(node, "_parameter_overrides", {}).get(spec.name)
+            if given is not None:
+                spec.check(given.value)  # raises our message: name, value, allowed range
             raise ConfigError(f"parameter {spec.name} is not allowed ({exc}): must be {spec.allowed()}") from None
         values[spec.name] = spec.check(p.value if not isinstance(p.value, (bytes, bytearray)) else list(p.value))
     return values

@@ -1,4 +1,5 @@
 """Running nodes: executor choice and a console-script main with clean start-up errors."""
+import os
 import sys
 
 import rclpy
@@ -7,10 +8,11 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from ..core.errors import ConfigError
 
 
-def make_executor(kind="auto", context=None):
+def make_executor(kind=None, context=None):
     """`events`: rclpy's EventsExecutor (about 5x faster here; no guard conditions, which these
     nodes do not use); `single`: SingleThreadedExecutor, the portable fallback; `auto`: events
-    when this rclpy ships it."""
+    when this rclpy ships it. Default: $AUV_FSMC_EXECUTOR, else auto."""
+    kind = kind or os.environ.get("AUV_FSMC_EXECUTOR", "auto")
     if kind in ("auto", "events"):
         try:
             from rclpy.experimental.events_executor import EventsExecutor
@@ -21,10 +23,22 @@ def make_executor(kind="auto", context=None):
     return SingleThreadedExecutor(context=context)
 
 
+def init_or_explain(prog, args=None, context=None):
+    """rclpy.init, turning rcl's start-up failures (an unreadable or malformed --params-file,
+    bad --ros-args) into one line on stderr; returns False then."""
+    try:
+        rclpy.init(args=args if args is not None else sys.argv, context=context)
+        return True
+    except Exception as exc:  # rcl raises RCLError, a RuntimeError subclass, from C
+        print(f"{prog}: error: cannot start: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return False
+
+
 def main_for(node_cls, prog, args=None):
     """Console-script body: init, build the node (a ConfigError exits 2 with its message), spin
     until SIGINT/SIGTERM, shut down cleanly."""
-    rclpy.init(args=args if args is not None else sys.argv)
+    if not init_or_explain(prog, args):
+        return 2
     try:
         try:
             node = node_cls()
@@ -34,7 +48,11 @@ def main_for(node_cls, prog, args=None):
         executor = make_executor()
         executor.add_node(node)
         try:
-            executor.spin()
+            # spin_once in a loop, not spin(): this rclpy's EventsExecutor.spin() neither fires
+            # steady-clock timers nor returns on SIGINT; the loop ends when rclpy's signal
+            # handler shuts the context down.
+            while rclpy.ok():
+                executor.spin_once(timeout_sec=0.1)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:

@@ -1,0 +1,197 @@
+"""Black-box checks of the wire contract (README, "Topics") for one role.
+
+Each check drives the node under test through its topics only, with a probe node, and
+reports (name, passed, detail). Sign checks use REP-103: FLU body, ENU world.
+"""
+import math
+import time
+
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+
+from ..core.guidance import Reference
+from ..core.nav import NavState
+from ..nodes import qos
+from ..nodes.messages import (BadMessage, fill_odometry, fill_reference, fill_wrench, odometry_to_nav,
+                              stamp_to_ns, wrench_to_tau)
+
+ROLES = ("plant", "guidance", "controller")
+
+
+class Probe(Node):
+    def __init__(self, context, namespace=""):
+        super().__init__("contract_probe", context=context, namespace=namespace)
+        self.inbox = {}
+
+    def listen(self, topic, typ):
+        self.inbox[topic] = []
+        self.create_subscription(typ, topic, self.inbox[topic].append, qos.DATA)
+        return self.create_publisher  # (for symmetry)
+
+    def wait_for(self, executor, pred, timeout):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.02)
+            got = pred()
+            if got:
+                return got
+        return None
+
+
+def _finite_odom(msg):
+    try:
+        odometry_to_nav(msg)
+        return True, ""
+    except BadMessage as exc:
+        return False, str(exc)
+
+
+def _nav(t, **kw):
+    base = dict(x=0.0, y=0.0, z=2.0, phi=0.0, theta=0.0, psi=0.0, u=0.5, v=0.0, w=0.0, p=0.0, q=0.0, r=0.0)
+    base.update(kw)
+    return NavState(t, **base)
+
+
+def check_plant(probe, ex, timeout, world="world", body="base_link"):
+    res = []
+    probe.listen("odom", Odometry)
+    cmd = probe.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
+    first = probe.wait_for(ex, lambda: probe.inbox["odom"][:1], timeout)
+    res.append(("plant publishes odom", bool(first), "" if first else f"nothing on odom in {timeout} s"))
+    if not first:
+        return res
+    m = first[0]
+    ok, why = _finite_odom(m)
+    res.append(("odom is finite with a unit quaternion", ok, why))
+    res.append(("odom frames are world/base_link", (m.header.frame_id, m.child_frame_id) == (world, body),
+                f"{m.header.frame_id!r} -> {m.child_frame_id!r}"))
+    # answer each odom with 200 N forward (FLU +x) for a few steps: stamps must advance, u must grow
+    w, seen, u0 = WrenchStamped(), [], odometry_to_nav(m).u if ok else 0.0
+    last = m
+    for _ in range(10):
+        fill_wrench(w, (200.0, 0, 0, 0, 0, 0), stamp_to_ns(last.header.stamp), body)
+        cmd.publish(w)
+        ns0 = stamp_to_ns(last.header.stamp)
+        nxt = probe.wait_for(ex, lambda: [o for o in probe.inbox["odom"] if stamp_to_ns(o.header.stamp) > ns0],
+                             timeout)
+        if not nxt:
+            break
+        last = nxt[0]
+        seen.append(stamp_to_ns(last.header.stamp))
+    res.append(("odom stamps advance as commands are answered", len(seen) == 10 and seen == sorted(seen),
+                f"{len(seen)} of 10 steps"))
+    if seen:
+        u1 = odometry_to_nav(last).u
+        res.append(("forward force (FLU +x) accelerates the vehicle forward", u1 > u0, f"u {u0:.3f} -> {u1:.3f}"))
+    return res
+
+
+def check_guidance(probe, ex, timeout, world="world", body="base_link"):
+    res = []
+    probe.listen("guidance/reference", Odometry)
+    pub = probe.create_publisher(Odometry, "odom", qos.DATA)
+    ok_all, detail = True, ""
+    for k in range(3):
+        ns = (k + 1) * 100_000_000
+        odom = fill_odometry(Odometry(), _nav(ns * 1e-9, x=0.3 * k, y=1.0), ns, world, body)
+        pub.publish(odom)
+        got = probe.wait_for(ex, lambda: [r for r in probe.inbox["guidance/reference"]
+                                          if stamp_to_ns(r.header.stamp) == ns], timeout)
+        if not got:
+            # publish again in case of discovery delay
+            pub.publish(odom)
+            got = probe.wait_for(ex, lambda: [r for r in probe.inbox["guidance/reference"]
+                                              if stamp_to_ns(r.header.stamp) == ns], timeout)
+        if not got:
+            ok_all, detail = False, f"no reference stamped like odom {ns} ns"
+            break
+        r = got[0]
+        fin, why = _finite_odom(r)
+        if not fin:
+            ok_all, detail = False, why
+            break
+    res.append(("each odom is answered by a reference with its stamp, finite, unit quaternion", ok_all, detail))
+    return res
+
+
+def check_controller(probe, ex, timeout, world="world", body="base_link"):
+    """The command answers the odom's stamp and pushes towards the reference in every DOF."""
+    res = []
+    probe.listen("cmd_wrench", WrenchStamped)
+    po = probe.create_publisher(Odometry, "odom", qos.DATA)
+    pr = probe.create_publisher(Odometry, "guidance/reference", qos.DATA)
+    # at rest at 2 m, heading north; desired: 5 m deep, heading 0.5 rad (to starboard), 1 m/s
+    ns = 100_000_000
+    odom = fill_odometry(Odometry(), _nav(0.1, u=0.0), ns, world, body)
+    ref = fill_reference(Odometry(), Reference(0.1, 0.5, 0.0, 5.0, 0.0, 1.0, 10.0, 5.0), ns, world, body)
+    got = None
+    for _ in range(3):
+        po.publish(odom)
+        pr.publish(ref)
+        got = probe.wait_for(ex, lambda: [c for c in probe.inbox["cmd_wrench"]
+                                          if stamp_to_ns(c.header.stamp) == ns], timeout)
+        if got:
+            break
+    res.append(("odom + reference are answered by cmd_wrench with the odom's stamp", bool(got),
+                "" if got else f"no cmd_wrench stamped {ns} ns in {timeout} s"))
+    if not got:
+        return res
+    c = got[0]
+    try:
+        tau = wrench_to_tau(c)
+        res.append(("cmd_wrench is finite", True, ""))
+    except BadMessage as exc:
+        res.append(("cmd_wrench is finite", False, str(exc)))
+        return res
+    f = c.wrench
+    res.append(("cmd_wrench frame is base_link", c.header.frame_id == body, repr(c.header.frame_id)))
+    res.append(("too slow: forward force (FLU force.x > 0)", f.force.x > 0, f"force.x = {f.force.x:.3g}"))
+    res.append(("too shallow: downward force (FLU force.z < 0)", f.force.z < 0, f"force.z = {f.force.z:.3g}"))
+    res.append(("desired heading to starboard: clockwise torque (FLU torque.z < 0)", f.torque.z < 0,
+                f"torque.z = {f.torque.z:.3g}"))
+    assert all(math.isfinite(v) for v in tau)
+    return res
+
+
+CHECKS = {"plant": check_plant, "guidance": check_guidance, "controller": check_controller}
+
+
+def run_checks(role, context, executor, namespace="", timeout=5.0):
+    probe = Probe(context, namespace)
+    executor.add_node(probe)
+    try:
+        return CHECKS[role](probe, executor, timeout)
+    finally:
+        executor.remove_node(probe)
+        probe.destroy_node()
+
+
+def main(argv=None):
+    import argparse
+    import sys
+
+    import rclpy
+
+    from ..nodes.runtime import make_executor
+    ap = argparse.ArgumentParser(prog="contract_check", description="check a running node against the wire contract")
+    ap.add_argument("role", choices=ROLES)
+    ap.add_argument("--namespace", default="", help="namespace of the node under test, e.g. /auv1")
+    ap.add_argument("--timeout", type=float, default=5.0)
+    a, ros_args = ap.parse_known_args(argv)
+    ctx = rclpy.Context()
+    rclpy.init(args=ros_args, context=ctx)
+    try:
+        ex = make_executor(context=ctx)
+        results = run_checks(a.role, ctx, ex, a.namespace, a.timeout)
+        for name, ok, detail in results:
+            print(f"{'PASS' if ok else 'FAIL'}  {name}{'  (' + detail + ')' if detail else ''}")
+        failed = sum(not ok for _, ok, _ in results)
+        print(f"{len(results) - failed} passed, {failed} failed")
+        return 1 if failed else 0
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

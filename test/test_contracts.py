@@ -1,0 +1,52 @@
+"""Our nodes pass the role contracts that a vehicle-driver author can run against theirs."""
+import pytest
+
+pytest.importorskip("rclpy")
+
+from auv_fsmc.contracts import run_checks  # noqa: E402
+from auv_fsmc.nodes.fsmc_controller import FsmcControllerNode  # noqa: E402
+from auv_fsmc.nodes.los_guidance import LosGuidanceNode  # noqa: E402
+from auv_fsmc.nodes.plant_sim import PlantSim  # noqa: E402
+from auv_fsmc.nodes.runtime import make_executor  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.mark.parametrize("role,cls", [("plant", PlantSim), ("guidance", LosGuidanceNode),
+                                      ("controller", FsmcControllerNode)])
+def test_role_contract(ros, role, cls):
+    node = cls(context=ros.context, namespace="/auv7")
+    ex = make_executor(context=ros.context)
+    ex.add_node(node)
+    try:
+        results = run_checks(role, ros.context, ex, namespace="/auv7", timeout=5.0)
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+    failed = [r for r in results if not r[1]]
+    assert not failed, failed
+    assert len(results) >= 1
+
+
+def test_contract_catches_a_wrong_sign_controller(ros, monkeypatch):
+    """A controller that publishes FRD numbers as if they were FLU fails the sign checks."""
+    import auv_fsmc.nodes.fsmc_controller as fc
+    from auv_fsmc.nodes import messages
+
+    def frd_on_the_wire(msg, tau, stamp_ns, body_frame):
+        messages.ns_to_stamp(stamp_ns, msg.header.stamp)
+        msg.header.frame_id = body_frame
+        msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = tau[0], tau[1], tau[2]
+        msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = tau[3], tau[4], tau[5]
+        return msg
+    monkeypatch.setattr(fc, "fill_wrench", frd_on_the_wire)
+    node = FsmcControllerNode(context=ros.context)
+    ex = make_executor(context=ros.context)
+    ex.add_node(node)
+    try:
+        results = dict((n, ok) for n, ok, _ in run_checks("controller", ros.context, ex, timeout=5.0))
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+    assert not results["too shallow: downward force (FLU force.z < 0)"]
+    assert not results["desired heading to starboard: clockwise torque (FLU torque.z < 0)"]

@@ -1,0 +1,54 @@
+"""Bad configuration through the real console scripts: exit code 2 and a message that names
+the parameter, the value and what is allowed."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rclpy")
+from rosutil import fresh_domain_id  # noqa: E402
+
+BIN = Path(sys.executable).parent
+pytestmark = pytest.mark.ros
+
+
+def run(exe, *ros_args, timeout=30):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(fresh_domain_id()), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    return subprocess.run([str(BIN / exe), "--ros-args", *ros_args], capture_output=True, text=True,
+                          timeout=timeout, env=env)
+
+
+CASES = [
+    ("plant_sim", ["-p", "dt:=-1.0"], "parameter dt = -1.0 is not allowed: must be > 0"),
+    ("plant_sim", ["-p", "dt:=0.0"], "parameter dt = 0.0 is not allowed: must be > 0"),
+    ("plant_sim", ["-p", "dt:=.nan"], "parameter dt = nan is not allowed"),
+    ("plant_sim", ["-p", "dt:=1"], "parameter dt has the wrong type"),
+    ("plant_sim", ["-p", "model:=submarine"], "parameter model = 'submarine' is not allowed: must be one of"),
+    ("plant_sim", ["-p", "vehicle_file:=/no/such.yaml"], "vehicle file /no/such.yaml: cannot be read"),
+    ("plant_sim", ["-p", "time_mode:=fast"], "parameter time_mode = 'fast' is not allowed"),
+    ("plant_sim", ["-p", "initial_velocity:=[1.0, 2.0]"], "must be a list of 6 finite numbers"),
+    ("los_guidance", ["-p", "waypoints:=[0.0, 0.0, 0.0, 1.0]"], "must be a multiple of 3"),
+    ("los_guidance", ["-p", "waypoints:=[0.0, 0.0, 0.0]"], "at least 2 are needed"),
+    ("los_guidance", ["-p", "waypoints:=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]"], "zero length"),
+    ("los_guidance", ["-p", "lookahead:=0.0"], "parameter lookahead = 0.0 is not allowed: must be > 0"),
+    ("los_guidance", ["-p", "acceptance_radius:=50.0"], "acceptance_radius = 50.0 is not allowed: must be smaller"),
+    ("fsmc_controller", ["-p", "mode:=pid"], "parameter mode = 'pid' is not allowed"),
+    ("fsmc_controller", ["-p", "heave.k:=-3.0"], "parameter heave.k = -3.0 is not allowed: must be > 0"),
+    ("fsmc_controller", ["-p", "yaw.lam:=0.0"], "parameter yaw.lam = 0.0 is not allowed: must be > 0"),
+    ("fsmc_controller", ["-p", "surge.phi:=.inf"], "parameter surge.phi = inf is not allowed"),
+]
+
+
+@pytest.mark.parametrize("exe,args,message", CASES, ids=[f"{c[0]}:{c[1][1]}" for c in CASES])
+def test_bad_parameter_stops_the_node_with_a_clear_error(exe, args, message):
+    p = run(exe, *args)
+    assert p.returncode == 2, p.stderr
+    assert message in p.stderr
+    assert "Traceback" not in p.stderr
+
+
+def test_missing_params_file(tmp_path):
+    p = run("plant_sim", "--params-file", str(tmp_path / "none.yaml"))
+    assert p.returncode != 0 and "Traceback" not in p.stderr
