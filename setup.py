@@ -17,11 +17,12 @@ setup(
     ],
     python_requires=">=3.10",
     # On a ROS install these come from rosdep (package.xml); pip users get them here.
-    install_requires=["numpy", "scipy", "PyYAML", "tqdm"],
+    install_requires=["numpy", "scipy", "PyYAML", "tqdm", "mcap>=1.2", "zstandard", "matplotlib"],
     extras_require={
         # The pip-only ROS 2 Jazzy wheels; a colcon build on a real Jazzy install does not need them.
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
-        "test": ["pytest", "hypothesis", "pytest-timeout", "colcon-common-extensions", "catkin_pkg"],
+        "test": ["pytest", "hypothesis", "pytest-timeout", "colcon-common-extensions", "catkin_pkg",
+                 "rosbags", "mcap-ros2-support"],
     },
     zip_safe=True,
     maintainer="auv_fsmc maintainers",
@@ -36,6 +37,8 @@ setup(
             "fsmc_controller = auv_fsmc.nodes.fsmc_controller:main",
             "mission_runner = auv_fsmc.nodes.mission_runner:main",
             "contract_check = auv_fsmc.contracts.checks:main",
+            "mcap_recorder = auv_fsmc.recording.recorder_node:main",
+            "mission_report = auv_fsmc.recording.report:main",
         ],
     },
 )

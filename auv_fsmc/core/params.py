@@ -30,6 +30,7 @@ class Spec:
     choices: tuple | None = None
     length: int | None = None      # exact length of an array
     read_only: bool = True
+    items: str = "float"           # element type of an array default: float or str
 
     @property
     def kind(self):
@@ -43,7 +44,7 @@ class Spec:
         if isinstance(d, str):
             return "str"
         if isinstance(d, (list, tuple)):
-            return "float_array"
+            return "str_array" if self.items == "str" else "float_array"
         raise TypeError(d)
 
     def allowed(self):
@@ -54,6 +55,8 @@ class Spec:
             parts.append(f"a list of {self.length} finite numbers")
         elif self.kind == "float_array":
             parts.append("a list of finite numbers")
+        elif self.kind == "str_array":
+            parts.append("a list of strings")
         if self.lo is not None:
             parts.append(f"{'>' if self.lo_open else '>='} {self.lo:g}")
         if self.hi is not None and self.hi != INF:
@@ -74,6 +77,10 @@ class Spec:
             if not isinstance(value, bool):
                 raise bad
             return value
+        if kind == "str_array":
+            if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+                raise bad
+            return [str(v) for v in value]
         if kind == "float_array":
             if not isinstance(value, (list, tuple)) or not all(
                     isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value):
@@ -132,6 +139,8 @@ PLANT = (
     Spec("initial_velocity", [0.0] * 6, "initial body velocity u, v, w [m/s], p, q, r [rad/s], FRD", length=6),
     Spec("world_frame", "world", "frame_id of odometry poses (ENU)"),
     Spec("body_frame", "base_link", "child_frame_id of odometry twists (FLU)"),
+    Spec("min_subscribers", 0, "lock-step: publish the first odom only once it has this many subscribers", lo=0,
+         hi=1000),
 )
 
 PAPER_WAYPOINTS = [0.0, 0.0, 0.0, 2.0, 0.0, 2.0, 25.0, 0.0, 3.0, 47.0, 0.0, 1.0, 100.0, 0.0, 0.0, 40.0, 0.0, 2.0]
@@ -179,6 +188,17 @@ CONTROLLER = (
     _pos("max_adapt_dt", 1.0, "longest interval integrated by one adaptation step [s]"),
     _pos("input_timeout", 1.0, "age of odometry or reference after which the command is zero wrench [s]", read_only=False),
     Spec("body_frame", "base_link", "frame_id of cmd_wrench (FLU)"),
+)
+
+RECORDER = (
+    Spec("output", "", "the .mcap file to write (its directory becomes a rosbag2 bag directory); "
+         "empty: runs/<time>/bag/bag_0.mcap"),
+    Spec("topics", [], "topics to record; empty: every topic discovered", items="str"),
+    Spec("exclude", ["/rosout", "/parameter_events"], "topics never recorded", items="str"),
+    Spec("chunk_size", 262144, "bytes of messages per zstd chunk", lo=1024, hi=1 << 30),
+    _pos("max_chunk_interval", 1.0, "longest wall time a message waits in memory before its chunk is written "
+         "(what a crash can lose) [s]", hi=3600.0),
+    _pos("discovery_period", 0.5, "how often new topics are looked for [s]", hi=3600.0),
 )
 
 SCHEMAS = {"plant_sim": PLANT, "los_guidance": GUIDANCE, "fsmc_controller": CONTROLLER}

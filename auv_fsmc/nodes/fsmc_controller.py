@@ -8,6 +8,7 @@ With no fresh odom for input_timeout the node commands zero wrench and says so.
 """
 import sys
 import time
+from collections import Counter
 
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
@@ -50,6 +51,7 @@ class FsmcControllerNode(Node):
         self._answered = None    # stamp ns of the last odom answered
         self._synced = False     # the reference source answers each odom stamp
         self._pending = None
+        self.published = Counter()
         self.stale = False
         self.stats = {"commands": 0, "rejected_odom": 0, "rejected_reference": 0, "stale": 0}
         self.create_timer(0.1, self._check_stale, clock=RosClock(clock_type=ClockType.STEADY_TIME))
@@ -73,7 +75,7 @@ class FsmcControllerNode(Node):
         ns = stamp_to_ns(msg.header.stamp)
         if self._odom is not None and ns == self._odom[0]:
             if self._answered == ns:
-                self.pub_cmd.publish(self._cmd)     # a re-sent odom: same answer
+                self._send(self.pub_cmd, self._cmd)     # a re-sent odom: same answer
             return
         try:
             if self._odom is not None and ns < self._odom[0]:
@@ -116,8 +118,12 @@ class FsmcControllerNode(Node):
         self._answered = ns
         self.stale = False
         self.stats["commands"] += 1
-        self.pub_cmd.publish(self._cmd)
-        self.pub_state.publish(self._state)
+        self._send(self.pub_cmd, self._cmd)
+        self._send(self.pub_state, self._state)
+
+    def _send(self, pub, msg):
+        pub.publish(msg)
+        self.published[pub.topic_name] += 1
 
     def _check_stale(self):
         if self._odom is None:
@@ -128,7 +134,7 @@ class FsmcControllerNode(Node):
             self.stale = True
             self.stats["stale"] += 1
             fill_wrench(self._cmd, ZERO, self._odom[0], self.p["body_frame"])
-            self.pub_cmd.publish(self._cmd)
+            self._send(self.pub_cmd, self._cmd)
 
     @property
     def answered_ns(self):

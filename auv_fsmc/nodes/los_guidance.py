@@ -4,6 +4,8 @@ Publishes guidance/reference (nav_msgs/Odometry, the desired state), guidance/st
 (sensor_msgs/JointState used as named scalars) and, latched, guidance/path (nav_msgs/Path)
 and guidance/waypoints (visualization_msgs/MarkerArray).
 """
+from collections import Counter
+
 from nav_msgs.msg import Odometry, Path
 from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import SetParametersResult
@@ -32,6 +34,7 @@ class LosGuidanceNode(Node):
         self.create_subscription(Odometry, "odom", self._on_odom, qos.DATA)
         self.add_on_set_parameters_callback(self._on_set)
         self._ref, self._status = Odometry(), JointState(name=list(STATUS_FIELDS))
+        self.published = Counter()
         self._last_ns = None
         self.rejected = 0
         self.complete = False
@@ -57,8 +60,12 @@ class LosGuidanceNode(Node):
             m.scale.x = m.scale.y = m.scale.z = 2.0 * self.g.R   # the sphere of acceptance, eq. 7
             m.color.r, m.color.g, m.color.b, m.color.a = 1.0, 0.6, 0.0, 0.4
             markers.markers.append(m)
-        self.pub_path.publish(path)
-        self.pub_markers.publish(markers)
+        self._send(self.pub_path, path)
+        self._send(self.pub_markers, markers)
+
+    def _send(self, pub, msg):
+        pub.publish(msg)
+        self.published[pub.topic_name] += 1
 
     def _on_set(self, params):
         ok, reason, vals = check_update(GUIDANCE, params)
@@ -72,8 +79,8 @@ class LosGuidanceNode(Node):
     def _on_odom(self, msg):
         ns = stamp_to_ns(msg.header.stamp)
         if ns == self._last_ns:        # a re-sent odom: answer it again, unchanged
-            self.pub_ref.publish(self._ref)
-            self.pub_status.publish(self._status)
+            self._send(self.pub_ref, self._ref)
+            self._send(self.pub_status, self._status)
             return
         try:
             if self._last_ns is not None and ns < self._last_ns:
@@ -88,8 +95,8 @@ class LosGuidanceNode(Node):
         fill_reference(self._ref, ref, ns, self.p["world_frame"], self.p["body_frame"])
         self._status.header.stamp = self._ref.header.stamp
         self._status.position = status_values(ref)
-        self.pub_ref.publish(self._ref)
-        self.pub_status.publish(self._status)
+        self._send(self.pub_ref, self._ref)
+        self._send(self.pub_status, self._status)
         if ref.complete and not self.complete:
             self.complete = True
             self.get_logger().info(f"mission complete at t = {nav.t:.1f} s")

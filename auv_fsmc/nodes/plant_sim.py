@@ -10,6 +10,7 @@ when it is older than command_timeout.
 """
 import sys
 import time
+from collections import Counter
 
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
@@ -43,6 +44,8 @@ class PlantSim(Node):
         self._odom, self._clock = Odometry(), Clock()
         self.stats = {"steps": 0, "timeouts": 0, "resends": 0, "rejected": 0, "stale_commands": 0}
         self.finished = False
+        self.hold = False    # set by an in-process runner to delay the first step until all are matched
+        self.published = Counter()
         self._waiting = False
         self._latest = None  # realtime: (tau, wall receive time)
         wall = RosClock(clock_type=ClockType.STEADY_TIME)
@@ -74,6 +77,8 @@ class PlantSim(Node):
         self._last_send = time.monotonic()
         self.pub_clock.publish(self._clock)
         self.pub_odom.publish(self._odom)
+        self.published["/clock"] += 1
+        self.published[self.pub_odom.topic_name] += 1
 
     def _advance(self, tau):
         if self.plant.t + 1e-9 >= self.p["t_max"]:
@@ -103,6 +108,8 @@ class PlantSim(Node):
         if self.finished:
             return
         if not self._started:
+            if self.hold or self.pub_odom.get_subscription_count() < self.p["min_subscribers"]:
+                return
             self._started = True
             self._publish_state()
             return

@@ -6,7 +6,7 @@ from ..core.errors import ConfigError
 
 _TYPES = {"bool": ParameterType.PARAMETER_BOOL, "int": ParameterType.PARAMETER_INTEGER,
           "float": ParameterType.PARAMETER_DOUBLE, "str": ParameterType.PARAMETER_STRING,
-          "float_array": ParameterType.PARAMETER_DOUBLE_ARRAY}
+          "float_array": ParameterType.PARAMETER_DOUBLE_ARRAY, "str_array": ParameterType.PARAMETER_STRING_ARRAY}
 
 
 def descriptor(spec):
@@ -26,8 +26,12 @@ def declare_schema(node, schema):
     Raises ConfigError naming the parameter, the value and what is allowed."""
     values = {}
     for spec in schema:
+        default = spec.default
+        if isinstance(default, list) and not default:   # an empty array has no type of its own
+            from rclpy.parameter import Parameter
+            default = Parameter.Type.STRING_ARRAY if spec.kind == "str_array" else Parameter.Type.DOUBLE_ARRAY
         try:
-            p = node.declare_parameter(spec.name, spec.default, descriptor(spec))
+            p = node.declare_parameter(spec.name, default, descriptor(spec))
         except InvalidParameterTypeException as exc:
             raise ConfigError(f"parameter {spec.name} has the wrong type ({exc}): must be {spec.allowed()}"
                               + (" (write floats with a decimal point, e.g. 50.0)" if "DOUBLE" in str(exc) else "")
@@ -37,7 +41,9 @@ def declare_schema(node, schema):
             if given is not None:
                 spec.check(given.value)  # raises our message: name, value, allowed range
             raise ConfigError(f"parameter {spec.name} is not allowed ({exc}): must be {spec.allowed()}") from None
-        values[spec.name] = spec.check(p.value if not isinstance(p.value, (bytes, bytearray)) else list(p.value))
+        value = p.value if p.value is not None else spec.default
+        values[spec.name] = spec.check(list(value) if isinstance(value, (tuple, bytes, bytearray)) or
+                                       type(value).__name__ == "array" else value)
     return values
 
 

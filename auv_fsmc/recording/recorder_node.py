@@ -1,0 +1,166 @@
+"""mcap_recorder: records topics of a live system, raw (serialized), into an MCAP bag.
+
+It subscribes to each topic with the type it is published with and without deserializing,
+so any type records. QoS follows rosbag2: reliable (transient-local) when every publisher
+offers it; keep-last 1000 so that a busy moment does not drop messages. log_time is the
+receive time on the node's clock (sim time with use_sim_time), publish_time the publisher's
+source timestamp where the executor delivers message info (SingleThreadedExecutor), else
+the receive time (rclpy's EventsExecutor cannot deliver message info).
+A write error (disk full, file gone) is reported once and stops recording; the system goes on.
+"""
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+import yaml
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from ..core.errors import ConfigError
+from ..core.params import RECORDER
+from ..nodes.ros_params import declare_schema
+from . import msgdefs
+from .bag_writer import BagError, BagWriter
+
+DEPTH = 1000
+
+
+def default_output():
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    return Path("runs") / stamp / "bag" / "bag_0.mcap"
+
+
+class McapRecorder(Node):
+    def __init__(self, output=None, topic_types=None, time_source=None, message_info=True, run_params=None,
+                 **kwargs):
+        """topic_types: {topic: 'pkg/msg/Type' or ('pkg/msg/Type', offered QoSProfile)} to subscribe
+        at once (no discovery wait);
+        time_source: callable -> ns for log_time (default: the node's clock);
+        message_info: ask for publish times (not with the EventsExecutor)."""
+        super().__init__("mcap_recorder", **kwargs)
+        self.p = declare_schema(self, RECORDER)
+        path = Path(output or self.p["output"] or default_output())
+        if path.suffix != ".mcap":
+            path = path / f"{path.name}_0.mcap"
+        try:
+            self.writer = BagWriter(path, chunk_size=self.p["chunk_size"])
+        except BagError as exc:
+            raise ConfigError(f"parameter output = {str(path)!r}: {exc}") from None
+        if run_params is not None:
+            self.writer.add_metadata("auv_fsmc/params", {"yaml": yaml.safe_dump(run_params, sort_keys=False)})
+        self.path = path
+        self._now = time_source or (lambda: self.get_clock().now().nanoseconds)
+        self._info = message_info
+        self._subs = {}
+        self.failed = None
+        self.explicit = set(self.p["topics"])
+        for topic, spec in (topic_types or {}).items():
+            type_name, offered = spec if isinstance(spec, tuple) else (spec, None)
+            qos = None
+            if offered is not None:
+                qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH, reliability=offered.reliability,
+                                 durability=offered.durability)
+            self._subscribe(topic, type_name, qos, [offered] if offered is not None else [])
+        wall = RosClock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(self.p["discovery_period"], self._discover, clock=wall)
+        self.create_timer(min(self.p["max_chunk_interval"], 0.25), self._maybe_flush, clock=wall)
+        self.get_logger().info(f"recording to {path}")
+
+    # -- subscriptions ----------------------------------------------------------------------
+    def _resolve(self, topic):
+        return topic if topic.startswith("/") else self.resolve_topic_name(topic)
+
+    def _wanted(self, topic):
+        if topic in self.p["exclude"]:
+            return False
+        if self.explicit:
+            return topic in {self._resolve(t) for t in self.explicit}
+        return True
+
+    def _qos(self, topic):
+        pubs = self.get_publishers_info_by_topic(topic)
+        rel = ReliabilityPolicy.RELIABLE if pubs and all(
+            p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in pubs) else (
+            ReliabilityPolicy.BEST_EFFORT if pubs else ReliabilityPolicy.RELIABLE)
+        dur = DurabilityPolicy.TRANSIENT_LOCAL if pubs and all(
+            p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs) else DurabilityPolicy.VOLATILE
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH, reliability=rel, durability=dur), \
+            [p.qos_profile for p in pubs]
+
+    def _subscribe(self, topic, type_name, qos=None, offered=()):
+        topic = self._resolve(topic)
+        if topic in self._subs:
+            return
+        try:
+            cls = msgdefs.message_class(type_name)
+        except msgdefs.DefinitionNotFound as exc:
+            self.get_logger().warn(f"not recording {topic}: {exc}", throttle_duration_sec=10.0)
+            return
+        if qos is None:
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+        self.writer.add_topic(topic, type_name, offered)
+        w, now = self.writer, self._now
+
+        def record(data, info=None):
+            if self.failed:
+                return
+            t = now()
+            try:
+                w.write(topic, data, t, info["source_timestamp"] if info else t)
+            except BagError as exc:
+                self.failed = str(exc)
+                self.get_logger().error(f"recording stopped: {exc}")
+        def with_info(data, info):      # two arguments: rclpy then passes the message info
+            record(data, info)
+        cb = with_info if self._info else (lambda data: record(data))
+        self._subs[topic] = self.create_subscription(cls, topic, cb, qos, raw=True)
+
+    def _discover(self):
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._subs or not self._wanted(topic) or not types:
+                continue
+            if not self.get_publishers_info_by_topic(topic):
+                continue
+            qos, offered = self._qos(topic)
+            self._subscribe(topic, types[0], qos, offered)
+
+    def _maybe_flush(self):
+        if self.failed:
+            return
+        if self.writer.pending and time.monotonic() - self.writer.last_flush >= self.p["max_chunk_interval"]:
+            try:
+                self.writer.flush()
+            except BagError as exc:
+                self.failed = str(exc)
+                self.get_logger().error(f"recording stopped: {exc}")
+
+    @property
+    def subscribed(self):
+        return dict(self._subs)
+
+    def close(self):
+        """Finish the file (summary, rosbag2 metadata, metadata.yaml)."""
+        try:
+            self.writer.close()
+        except BagError as exc:
+            self.failed = str(exc)
+            print(f"[mcap_recorder] cannot finish the bag: {exc}", file=sys.stderr)
+
+    def on_exit(self):
+        self.close()
+        c = self.writer.counts
+        print(f"[mcap_recorder] {sum(c.values())} messages on {len(c)} topics in {self.path}", file=sys.stderr)
+
+
+def main(args=None):
+    from ..nodes.runtime import main_for
+
+    class _Recorder(McapRecorder):
+        def __init__(self, **kw):
+            super().__init__(message_info=True, **kw)
+    import os
+    os.environ.setdefault("AUV_FSMC_EXECUTOR", "single")   # message info needs it; I/O-bound anyway
+    return main_for(_Recorder, "mcap_recorder", args)

@@ -1,0 +1,136 @@
+"""MCAP recording: lossless, in rosbag2's layout, readable by two independent readers."""
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("rclpy")
+from rclpy.serialization import deserialize_message  # noqa: E402
+
+from auv_fsmc.core.paths import config_dir  # noqa: E402
+from auv_fsmc.core.scenario import Scenario  # noqa: E402
+from auv_fsmc.core.simulator import simulate  # noqa: E402
+from auv_fsmc.nodes.mission_runner import Mission  # noqa: E402
+from auv_fsmc.recording import msgdefs  # noqa: E402
+from auv_fsmc.recording.reader import read_bag  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    from rosutil import RosContext
+    ctx = RosContext()
+    out = tmp_path_factory.mktemp("rec") / "bag" / "bag_0.mcap"
+    m = Mission(config_dir() / "paper_disturbed.yaml", context=ctx.context, record=out)
+    try:
+        res = m.run(wall_limit=120.0)
+        published = m._published()
+    finally:
+        m.destroy()
+        ctx.shutdown()
+    return out, res, published
+
+
+def test_every_published_message_is_in_the_file(recorded):
+    path, res, published = recorded
+    counts = read_bag(path).counts()
+    assert set(published) <= set(counts)
+    for topic, n in published.items():
+        assert counts[topic] == n, topic
+    assert counts["/odom"] > 1500
+
+
+def test_the_recorded_run_is_the_core_simulation(recorded):
+    _, res, _ = recorded
+    core = simulate(Scenario.from_params_file(config_dir() / "paper_disturbed.yaml"))
+    assert res.complete and res.t.shape == core.t.shape
+    np.testing.assert_allclose(res.nav, core.nav, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(res.tau, core.tau, rtol=0, atol=1e-6)
+
+
+def test_rosbag2_layout(recorded):
+    from mcap.reader import make_reader
+    path, _, _ = recorded
+    with open(path, "rb") as f:
+        r = make_reader(f)
+        assert r.get_header().profile == "ros2"
+        summary = r.get_summary()
+        schemas = {s.name: s for s in summary.schemas.values()}
+        odom = schemas["nav_msgs/msg/Odometry"]
+        assert odom.encoding == "ros2msg"
+        text = odom.data.decode()
+        assert text.startswith(msgdefs.msg_text("nav_msgs/msg/Odometry"))
+        assert "\n" + "=" * 80 + "\nMSG: std_msgs/Header\n" in text
+        assert "MSG: geometry_msgs/PoseWithCovariance" in text and "MSG: builtin_interfaces/Time" in text
+        for ch in summary.channels.values():
+            assert ch.message_encoding == "cdr"
+            assert ch.metadata["topic_type_hash"].startswith("RIHS01_")
+            q = yaml.safe_load(ch.metadata["offered_qos_profiles"])
+            assert q[0]["reliability"] in ("reliable", "best_effort") and "history" in q[0]
+        assert all(c.compression == "zstd" for c in summary.chunk_indexes)
+        meta = {m.name: m.metadata for m in r.iter_metadata()}
+    info = yaml.safe_load(meta["rosbag2"]["serialized_metadata"])
+    assert info["version"] == 9 and info["storage_identifier"] == "mcap"
+    assert info["message_count"] == sum(read_bag(path).counts().values())
+    d = yaml.safe_load((path.parent / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert d["relative_file_paths"] == [path.name] and d["message_count"] == info["message_count"]
+    odom_hash = json.loads((msgdefs._find("nav_msgs", "msg", "Odometry", ".json")).read_text())["type_hashes"][0]
+    assert {c.topic: c.metadata["topic_type_hash"] for c in summary.channels.values()}["/odom"] == \
+        odom_hash["hash_string"]
+
+
+def _ours(path):
+    out = {}
+    for m in read_bag(path).messages:
+        out.setdefault(m.topic, []).append(deserialize_message(m.data, msgdefs.message_class(m.type_name)))
+    return out
+
+
+def test_rosbags_reads_file_and_directory_with_equal_values(recorded):
+    from rosbags.highlevel import AnyReader
+    path, _, _ = recorded
+    ours = _ours(path)
+    for target in (path.parent, path):
+        with AnyReader([target]) as reader:
+            seen = {}
+            for conn, t, raw in reader.messages():
+                seen.setdefault(conn.topic, []).append(reader.deserialize(raw, conn.msgtype))
+        assert {k: len(v) for k, v in seen.items()} == {k: len(v) for k, v in ours.items()}
+    for a, b in zip(seen["/odom"], ours["/odom"]):
+        assert (a.header.stamp.sec, a.header.stamp.nanosec) == (b.header.stamp.sec, b.header.stamp.nanosec)
+        assert a.pose.pose.position.x == b.pose.pose.position.x and a.pose.pose.orientation.w == \
+            b.pose.pose.orientation.w and a.twist.twist.angular.z == b.twist.twist.angular.z
+    for a, b in zip(seen["/cmd_wrench"], ours["/cmd_wrench"]):
+        assert (a.wrench.force.x, a.wrench.force.z, a.wrench.torque.z) == \
+            (b.wrench.force.x, b.wrench.force.z, b.wrench.torque.z)
+    for a, b in zip(seen["/controller/state"], ours["/controller/state"]):
+        assert list(a.name) == list(b.name) and list(a.position) == list(b.position)
+
+
+def test_mcap_ros2_decodes_every_message_with_equal_values(recorded):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    path, _, _ = recorded
+    ours = _ours(path)
+    got = {}
+    with open(path, "rb") as f:
+        for schema, channel, message, decoded in make_reader(f, decoder_factories=[DecoderFactory()]) \
+                .iter_decoded_messages(log_time_order=True):
+            got.setdefault(channel.topic, []).append(decoded)
+    assert {k: len(v) for k, v in got.items()} == {k: len(v) for k, v in ours.items()}
+    for a, b in zip(got["/guidance/reference"], ours["/guidance/reference"]):
+        assert a.pose.pose.position.z == b.pose.pose.position.z and a.twist.twist.linear.x == b.twist.twist.linear.x
+    assert len(got["/guidance/path"][0].poses) == 6
+
+
+def test_report_writes_tables_and_figures(recorded, tmp_path):
+    from auv_fsmc.recording.report import write_report
+    path, res, _ = recorded
+    files = write_report([path, path.parent], tmp_path, labels=["a", "b"])
+    for k in ("trajectory", "tracking_surge", "tracking_heave", "tracking_yaw", "fuzzy_weights"):
+        assert files[k].stat().st_size > 10_000
+    m = json.loads(files["json"].read_text())
+    assert m[0]["heave"]["rms_after_transient"] == pytest.approx(res.metrics()["heave"]["rms_after_transient"])
+    assert "## Comparison" in files["markdown"].read_text()
