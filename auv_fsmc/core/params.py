@@ -259,7 +259,7 @@ def read_params_file(path):
 def markdown_tables():
     """The README's parameter tables, generated from the schemas (a test keeps them in sync)."""
     out = []
-    for node, schema in SCHEMAS.items():
+    for node, schema in {**SCHEMAS, "mcap_recorder": RECORDER}.items():
         out.append(f"#### `{node}`\n")
         out.append("| parameter | default | allowed | run-time | meaning |")
         out.append("|---|---|---|---|---|")
@@ -269,6 +269,8 @@ def markdown_tables():
                 d = f"{d:.6g}"
             elif isinstance(d, list) and len(d) > 6:
                 d = "the paper's route"
+            elif isinstance(d, list) and s.kind == "str_array":
+                d = "[" + ", ".join(d) + "]"
             elif isinstance(d, list):
                 d = "[" + ", ".join(f"{v:.4g}" for v in d) + "]"
             out.append(f"| `{s.name}` | `{d}` | {s.allowed()} | {'no' if s.read_only else 'yes'} | {s.description} |")
