@@ -39,6 +39,8 @@ setup(
             "contract_check = auv_fsmc.contracts.checks:main",
             "mcap_recorder = auv_fsmc.recording.recorder_node:main",
             "mission_report = auv_fsmc.recording.report:main",
+            "mcap_replay = auv_fsmc.recording.replay:main",
+            "mcap_rerun = auv_fsmc.recording.rerun:main",
         ],
     },
 )

@@ -4,6 +4,7 @@ The file is read sequentially, record by record, with chunk CRCs checked; a file
 its summary (the recorder crashed) is read up to its last complete chunk and reported as
 truncated. Errors name the file and what is wrong.
 """
+import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -116,9 +117,10 @@ def read_bag(path, topics=None):
                 truncated, problem = True, "the file ends inside a record (the writer did not finish it)"
             except CRCValidationError as exc:
                 truncated, problem = True, f"a chunk fails its CRC check ({exc})"
-            except (RecordLengthLimitExceeded, McapError, ValueError, KeyError) as exc:
-                if isinstance(exc, BagReadError):
-                    raise
+            except BagReadError:
+                raise
+            except (RecordLengthLimitExceeded, McapError, ValueError, KeyError, struct.error, Exception) as exc:
+                # a damaged record: struct errors, zstd errors, impossible lengths...
                 truncated, problem = True, f"a corrupt record ({type(exc).__name__}: {exc})"
     except OSError as exc:
         raise BagReadError(f"{p}: cannot be read ({exc.strerror or exc})") from None
