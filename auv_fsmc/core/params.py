@@ -186,8 +186,14 @@ CONTROLLER = (
     _pos("fuzzy.b_max", 1000.0, "projection bound on each fuzzy weight |B_r|"),
     _pos("fuzzy.adapt_band", 1.0, "adapt only while |s| <= this (the sets' universe of discourse)"),
     _pos("max_adapt_dt", 1.0, "longest interval integrated by one adaptation step [s]"),
-    _pos("input_timeout", 1.0, "age of odometry or reference after which the command is zero wrench [s]", read_only=False),
-    Spec("body_frame", "base_link", "frame_id of cmd_wrench (FLU)"),
+    _pos("input_timeout", 1.0, "wall age of odometry (or of the reference for the latest odometry) after which "
+         "the safe command is given [s]", read_only=False),
+    Spec("safe_action", "zero", "with odometry but no usable reference: zero wrench, or hold the current depth "
+         "and heading at zero speed (with no usable odometry it is always zero wrench)", choices=("zero", "hold"),
+         read_only=False),
+    _nonneg("extra_latency", 0.0, "emulate a slower computer: wait this long before each command [s]", hi=10.0),
+    Spec("world_frame", "world", "expected frame_id of odometry (ENU)"),
+    Spec("body_frame", "base_link", "frame_id of cmd_wrench and expected child_frame_id of odometry (FLU)"),
 )
 
 RECORDER = (

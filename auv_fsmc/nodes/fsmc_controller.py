@@ -4,8 +4,14 @@ A command is computed when the odom for t_k and the reference stamped t_k are bo
 (lock-step, whichever arrives last triggers it). A reference that does not come stamped
 per odom (a hand-made set-point, another planner) is used as the latest set-point while it
 is younger than input_timeout. A repeated odom stamp is answered with the cached command.
-With no fresh odom for input_timeout the node commands zero wrench and says so.
+
+Faults: an odom with NaN/inf, a non-unit quaternion or wrong frames is rejected, counted
+and answered with zero wrench (so a lock-step plant does not stall); a backwards stamp is
+rejected. With odom but no usable reference for input_timeout the node gives the safe
+action (zero wrench, or hold depth and heading); with no odom for input_timeout it commands
+zero wrench. It recovers when data returns; `diagnostics` says which state it is in.
 """
+import math
 import sys
 import time
 from collections import Counter
@@ -18,13 +24,14 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from ..core.control import DOFS
+from ..core.control import DOFS, SlidingModeController
+from ..core.guidance import Reference
 from ..core.params import CONTROLLER
 from ..core.paths import resolve_config
 from ..core.scenario import controller_config
-from ..core.control import SlidingModeController
 from ..core.vehicle import load_vehicle
 from . import qos
+from .health import ERROR, OK, WARN, Health
 from .messages import (BadMessage, controller_state_names, controller_state_values, fill_wrench,
                        odometry_to_nav, reference_from_msg, stamp_to_ns)
 from .ros_params import check_update, declare_schema
@@ -49,12 +56,16 @@ class FsmcControllerNode(Node):
         self._odom = None        # (stamp ns, NavState, wall time)
         self._ref = None         # (stamp ns, Reference, wall time)
         self._answered = None    # stamp ns of the last odom answered
+        self._last_stamp = None  # newest odom stamp seen (valid or not)
         self._synced = False     # the reference source answers each odom stamp
+        self._hold = None        # the hold reference while in the safe action
         self._pending = None
         self.published = Counter()
-        self.stale = False
-        self.stats = {"commands": 0, "rejected_odom": 0, "rejected_reference": 0, "stale": 0}
-        self.create_timer(0.1, self._check_stale, clock=RosClock(clock_type=ClockType.STEADY_TIME))
+        self.stats = {"commands": 0, "rejected_odom": 0, "rejected_reference": 0, "safe_commands": 0,
+                      "zero_commands_no_odom": 0}
+        self.health = Health(self, self.stats)
+        self.mode_state = "waiting"
+        self.create_timer(0.05, self._check_stale, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"mode {self.p['mode']}")
 
     # -- parameters -----------------------------------------------------------------------
@@ -73,20 +84,27 @@ class FsmcControllerNode(Node):
     # -- inputs ---------------------------------------------------------------------------
     def _on_odom(self, msg):
         ns = stamp_to_ns(msg.header.stamp)
-        if self._odom is not None and ns == self._odom[0]:
+        if ns == self._last_stamp:
             if self._answered == ns:
                 self._send(self.pub_cmd, self._cmd)     # a re-sent odom: same answer
             return
+        if self._last_stamp is not None and ns < self._last_stamp:
+            self._reject("odometry stamp went backwards")
+            return
+        self._last_stamp = ns
         try:
-            if self._odom is not None and ns < self._odom[0]:
-                raise BadMessage("odometry stamp went backwards")
-            nav = odometry_to_nav(msg)
+            nav = odometry_to_nav(msg, self.p["world_frame"], self.p["body_frame"])
         except BadMessage as exc:
-            self.stats["rejected_odom"] += 1
-            self.get_logger().warn(f"odom rejected: {exc}", throttle_duration_sec=2.0)
+            self._reject(str(exc))
+            self._publish(ns, ZERO, None)          # answer it, safely, so lock-step goes on
             return
         self._odom = (ns, nav, time.monotonic())
         self._try_compute()
+
+    def _reject(self, why):
+        self.stats["rejected_odom"] += 1
+        self.get_logger().warn(f"odom rejected: {why}", throttle_duration_sec=2.0)
+        self.health.set(WARN, f"odom rejected: {why}")
 
     def _on_ref(self, msg):
         try:
@@ -94,47 +112,85 @@ class FsmcControllerNode(Node):
         except BadMessage as exc:
             self.stats["rejected_reference"] += 1
             self.get_logger().warn(f"reference rejected: {exc}", throttle_duration_sec=2.0)
+            self.health.set(WARN, f"reference rejected: {exc}")
             return
         self._ref = (stamp_to_ns(msg.header.stamp), ref, time.monotonic())
         self._try_compute()
 
     def _try_compute(self):
-        if self._odom is None or self._ref is None or self._answered == self._odom[0]:
+        if self._odom is None or self._answered == self._odom[0]:
             return
         o_ns, nav, _ = self._odom
-        r_ns, ref, r_wall = self._ref
+        r_ns, ref, r_wall = self._ref if self._ref is not None else (None, None, None)
         if r_ns == o_ns:
             self._synced = True
-        elif self._synced or time.monotonic() - r_wall > self.p["input_timeout"]:
-            return      # wait for the reference of this stamp / no usable set-point
+        elif ref is None or self._synced or time.monotonic() - r_wall > self.p["input_timeout"]:
+            if self._hold is not None:
+                self._safe(o_ns, nav)      # already in the safe action: answer at once
+            return      # else wait for the reference of this stamp; the stale check acts on timeout
+        if self._hold is not None:
+            self._hold = None
+            self.get_logger().info("reference back: normal control")
+        self._set_state("tracking", OK, "tracking")
         self._compute(o_ns, nav, ref)
+
+    def _safe(self, ns, nav):
+        """The safe action for odometry without a usable reference."""
+        if self._hold is None:
+            self.get_logger().warn(f"no usable reference for {self.p['input_timeout']} s: "
+                                   f"safe action '{self.p['safe_action']}'")
+            self._hold = Reference(nav.t, nav.psi, 0.0, nav.z, 0.0, 0.0, nav.x, nav.y)
+        self._set_state("safe", WARN, f"no reference: safe action {self.p['safe_action']}")
+        self.stats["safe_commands"] += 1
+        if self.p["safe_action"] == "hold":
+            self._compute(ns, nav, Reference(nav.t, self._hold.psi_d, 0.0, self._hold.z_d, 0.0, 0.0))
+        else:
+            self._publish(ns, ZERO, None)
 
     def _compute(self, ns, nav, ref):
         self._apply_pending()
         out = self.ctrl.step(nav, ref)
-        fill_wrench(self._cmd, out.tau, ns, self.p["body_frame"])
-        self._state.header.stamp = self._cmd.header.stamp
-        self._state.position = controller_state_values(out, DOFS)
+        tau = out.tau if all(math.isfinite(v) for v in out.tau) else ZERO   # never let a NaN out
+        self._publish(ns, tau, out)
+
+    def _publish(self, ns, tau, out):
+        if self.p["extra_latency"] > 0.0:
+            time.sleep(self.p["extra_latency"])
+        fill_wrench(self._cmd, tau, ns, self.p["body_frame"])
         self._answered = ns
-        self.stale = False
         self.stats["commands"] += 1
         self._send(self.pub_cmd, self._cmd)
-        self._send(self.pub_state, self._state)
+        if out is not None:
+            self._state.header.stamp = self._cmd.header.stamp
+            self._state.position = controller_state_values(out, DOFS)
+            self._send(self.pub_state, self._state)
 
     def _send(self, pub, msg):
         pub.publish(msg)
         self.published[pub.topic_name] += 1
 
+    def _set_state(self, state, level, message):
+        if state != self.mode_state or level != self.health.level:
+            self.mode_state = state
+            self.health.set(level, message)
+
+    # -- stale inputs ---------------------------------------------------------------------
     def _check_stale(self):
         if self._odom is None:
             return
-        if time.monotonic() - self._odom[2] > self.p["input_timeout"]:
-            if not self.stale:
-                self.get_logger().warn(f"no odom for {self.p['input_timeout']} s: commanding zero wrench")
-            self.stale = True
-            self.stats["stale"] += 1
-            fill_wrench(self._cmd, ZERO, self._odom[0], self.p["body_frame"])
-            self._send(self.pub_cmd, self._cmd)
+        o_ns, nav, o_wall = self._odom
+        if time.monotonic() - o_wall <= self.p["input_timeout"]:
+            return
+        if self._answered != o_ns:
+            self._safe(o_ns, nav)   # odometry, but no usable reference for it
+            return
+        # the odometry stream has stopped: zero wrench (stamped with the last odometry)
+        if self.mode_state != "no_odom":
+            self.get_logger().warn(f"no odom for {self.p['input_timeout']} s: commanding zero wrench")
+        self._set_state("no_odom", ERROR, "no odometry: zero wrench")
+        self.stats["zero_commands_no_odom"] += 1
+        fill_wrench(self._cmd, ZERO, o_ns, self.p["body_frame"])
+        self._send(self.pub_cmd, self._cmd)
 
     @property
     def answered_ns(self):

@@ -17,6 +17,7 @@ from ..core import frames as F
 from ..core.params import GUIDANCE
 from ..core.scenario import make_guidance
 from . import qos
+from .health import OK, WARN, Health
 from .messages import STATUS_FIELDS, BadMessage, fill_reference, odometry_to_nav, stamp_to_ns, status_values
 from .ros_params import check_update, declare_schema
 from .runtime import main_for
@@ -36,7 +37,8 @@ class LosGuidanceNode(Node):
         self._ref, self._status = Odometry(), JointState(name=list(STATUS_FIELDS))
         self.published = Counter()
         self._last_ns = None
-        self.rejected = 0
+        self.stats = {"rejected_odom": 0, "references": 0}
+        self.health = Health(self, self.stats)
         self.complete = False
         self._publish_route()
         self.get_logger().info(f"{len(self.g.wps)} waypoints, lookahead {self.g.delta} m, "
@@ -85,13 +87,17 @@ class LosGuidanceNode(Node):
         try:
             if self._last_ns is not None and ns < self._last_ns:
                 raise BadMessage("odometry stamp went backwards")
-            nav = odometry_to_nav(msg)
+            nav = odometry_to_nav(msg, self.p["world_frame"], self.p["body_frame"])
         except BadMessage as exc:
-            self.rejected += 1
+            self.stats["rejected_odom"] += 1
             self.get_logger().warn(f"odom rejected: {exc}", throttle_duration_sec=2.0)
+            self.health.set(WARN, f"odom rejected: {exc}")
             return
         self._last_ns = ns
         ref = self.g.update(nav)
+        self.stats["references"] += 1
+        if self.health.level != OK:
+            self.health.set(OK, "guiding")
         fill_reference(self._ref, ref, ns, self.p["world_frame"], self.p["body_frame"])
         self._status.header.stamp = self._ref.header.stamp
         self._status.position = status_values(ref)
@@ -99,6 +105,7 @@ class LosGuidanceNode(Node):
         self._send(self.pub_status, self._status)
         if ref.complete and not self.complete:
             self.complete = True
+            self.health.set(OK, "mission complete")
             self.get_logger().info(f"mission complete at t = {nav.t:.1f} s")
 
 

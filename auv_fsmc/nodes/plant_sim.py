@@ -22,6 +22,7 @@ from rosgraph_msgs.msg import Clock
 from ..core.params import PLANT
 from ..core.scenario import make_plant
 from . import qos
+from .health import OK, WARN, Health
 from .messages import BadMessage, fill_odometry, ns_to_stamp, stamp_to_ns, wrench_to_tau
 from .ros_params import declare_schema
 from .runtime import main_for
@@ -41,8 +42,9 @@ class PlantSim(Node):
         self.pub_clock = self.create_publisher(Clock, "/clock", qos.CLOCK)
         self.create_subscription(WrenchStamped, "cmd_wrench", self._on_cmd, qos.DATA)
         self.tf = TfBroadcaster(self, self.p["world_frame"], self.p["body_frame"])
-        self._odom, self._clock = Odometry(), Clock()
-        self.stats = {"steps": 0, "timeouts": 0, "resends": 0, "rejected": 0, "stale_commands": 0}
+        self._odom, self._clock_msg = Odometry(), Clock()
+        self.stats = {"steps": 0, "timeouts": 0, "resends": 0, "rejected": 0, "stale_commands": 0, "missed": 0}
+        self.health = Health(self, self.stats)
         self.finished = False
         self.hold = False    # set by an in-process runner to delay the first step until all are matched
         self.published = Counter()
@@ -67,7 +69,7 @@ class PlantSim(Node):
     def _publish_state(self):
         nav = self.plant.measure()  # once per step: the noise sequence is the core simulator's
         fill_odometry(self._odom, nav, self.t_ns, self.p["world_frame"], self.p["body_frame"])
-        ns_to_stamp(self.t_ns, self._clock.clock)
+        ns_to_stamp(self.t_ns, self._clock_msg.clock)
         self._send()
         self.tf.send(self._odom)
         self._waiting = True
@@ -75,7 +77,7 @@ class PlantSim(Node):
 
     def _send(self):
         self._last_send = time.monotonic()
-        self.pub_clock.publish(self._clock)
+        self.pub_clock.publish(self._clock_msg)
         self.pub_odom.publish(self._odom)
         self.published["/clock"] += 1
         self.published[self.pub_odom.topic_name] += 1
@@ -90,16 +92,21 @@ class PlantSim(Node):
 
     def _on_cmd(self, msg):
         try:
+            if msg.header.frame_id not in (self.p["body_frame"], ""):
+                raise BadMessage(f"cmd_wrench frame_id {msg.header.frame_id!r}, expected {self.p['body_frame']!r}")
             tau = wrench_to_tau(msg)
         except BadMessage as exc:
             self.stats["rejected"] += 1
             self.get_logger().warn(f"cmd_wrench rejected: {exc}", throttle_duration_sec=2.0)
+            self.health.set(WARN, f"cmd_wrench rejected: {exc}")
             return
         if not self.lockstep:
-            self._latest = (tau, time.monotonic())
+            self._latest = (tau, time.monotonic(), stamp_to_ns(msg.header.stamp))
             return
         if self._waiting and stamp_to_ns(msg.header.stamp) == self.t_ns:
             self._waiting = False
+            if self.health.level != OK:
+                self.health.set(OK, "stepping")
             self._advance(tau)
         else:
             self.stats["stale_commands"] += 1
@@ -120,6 +127,7 @@ class PlantSim(Node):
             self.stats["timeouts"] += 1
             self.get_logger().warn(f"no cmd_wrench for t = {self.plant.t:.2f} s within {self.timeout} s: "
                                    "zero wrench applied", throttle_duration_sec=2.0)
+            self.health.set(WARN, "commands time out: zero wrench")
             self._waiting = False
             self._advance(ZERO)
         elif now - self._last_send > self._resend:
@@ -132,8 +140,11 @@ class PlantSim(Node):
         tau = ZERO
         if self._latest is not None and time.monotonic() - self._latest[1] <= self.timeout:
             tau = self._latest[0]
+            if self._latest[2] < self.t_ns:
+                self.stats["missed"] += 1      # the answer to the last odometry has not come yet
         else:
             self.stats["timeouts"] += 1
+            self.stats["missed"] += 1
         self._advance(tau)
 
     def on_exit(self):

@@ -52,7 +52,12 @@ def main_for(node_cls, prog, args=None):
             # steady-clock timers nor returns on SIGINT; the loop ends when rclpy's signal
             # handler shuts the context down.
             while rclpy.ok():
-                executor.spin_once(timeout_sec=0.1)
+                try:
+                    executor.spin_once(timeout_sec=0.1)
+                except Exception:
+                    if rclpy.ok():
+                        raise
+                    # SIGINT shut the context down while a callback was publishing: a clean stop
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
