@@ -37,6 +37,7 @@ setup(
             "fsmc_controller = auv_fsmc.nodes.fsmc_controller:main",
             "mission_runner = auv_fsmc.nodes.mission_runner:main",
             "contract_check = auv_fsmc.contracts.checks:main",
+            "fault_relay = auv_fsmc.nodes.fault_relay:main",
             "mcap_recorder = auv_fsmc.recording.recorder_node:main",
             "mission_report = auv_fsmc.recording.report:main",
             "mcap_replay = auv_fsmc.recording.replay:main",

@@ -38,6 +38,10 @@ CASES = [
     ("fsmc_controller", ["-p", "heave.k:=-3.0"], "parameter heave.k = -3.0 is not allowed: must be > 0"),
     ("fsmc_controller", ["-p", "yaw.lam:=0.0"], "parameter yaw.lam = 0.0 is not allowed: must be > 0"),
     ("fsmc_controller", ["-p", "surge.phi:=.inf"], "parameter surge.phi = inf is not allowed"),
+    ("fsmc_controller", ["-p", "heave.theta:=0.0"], "parameter heave.theta = 0.0 is not allowed: must be > 0"),
+    ("fsmc_controller", ["-p", "safe_action:=surface"], "parameter safe_action = 'surface' is not allowed"),
+    ("plant_sim", ["-p", "model:=fossen6dof", "-p", "vehicle_file:=vehicles/paper.yaml", "-p", "dt:=-0.1"],
+     "parameter dt = -0.1 is not allowed"),
 ]
 
 
@@ -49,6 +53,26 @@ def test_bad_parameter_stops_the_node_with_a_clear_error(exe, args, message):
     assert "Traceback" not in p.stderr
 
 
-def test_missing_params_file(tmp_path):
+def test_missing_and_malformed_params_files(tmp_path):
     p = run("plant_sim", "--params-file", str(tmp_path / "none.yaml"))
-    assert p.returncode != 0 and "Traceback" not in p.stderr
+    assert p.returncode == 2 and "cannot start" in p.stderr and "Traceback" not in p.stderr
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("plant_sim: {ros__parameters: [1, 2\n")
+    p = run("plant_sim", "--params-file", str(bad))
+    assert p.returncode == 2 and "cannot start" in p.stderr and "Traceback" not in p.stderr
+
+
+@pytest.mark.parametrize("exe", ["plant_sim", "fsmc_controller"])
+@pytest.mark.parametrize("content,message", [
+    ("semi_decoupled: {m_u: -82.5, m_v: 226, m_w: 226, m_r: 10.84, c_u: 226, c_v: 82.5, c_r: 133.5, "
+     "d_u: 100, d_v: 215, d_w: 215, d_r: 9}", "m_u = -82.5 is not allowed: must be > 0"),
+    ("semi_decoupled: {m_u: 82.5, m_v: 226, m_w: 226, m_r: 10.84, c_u: 226, c_v: 82.5, c_r: 133.5, "
+     "d_u: -100, d_v: 215, d_w: 215, d_r: 9}", "d_u = -100.0 is not allowed: must be >= 0"),
+    ("semi_decoupled: {m_u: 82.5", "malformed YAML"),
+    ("rigid_body: {mass: 30.0, inertia: {Ixx: 0.0, Iyy: 1.0, Izz: 1.0}}", "Ixx = 0.0 is not allowed"),
+])
+def test_bad_vehicle_file_stops_the_node(tmp_path, exe, content, message):
+    f = tmp_path / "vehicle.yaml"
+    f.write_text(content + "\n")
+    p = run(exe, "-p", f"vehicle_file:={f}")
+    assert p.returncode == 2 and message in p.stderr and "Traceback" not in p.stderr, p.stderr

@@ -1,0 +1,161 @@
+"""Faults during a mission: a lossy, late odometry link; a controller killed and restarted;
+a controller too slow for real time."""
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+
+from auv_fsmc.core.paths import config_dir  # noqa: E402
+from auv_fsmc.core.scenario import Scenario  # noqa: E402
+from auv_fsmc.core.simulator import simulate  # noqa: E402
+from auv_fsmc.nodes import qos  # noqa: E402
+from auv_fsmc.nodes.fault_relay import FaultRelay  # noqa: E402
+from auv_fsmc.nodes.fsmc_controller import FsmcControllerNode  # noqa: E402
+from auv_fsmc.nodes.los_guidance import LosGuidanceNode  # noqa: E402
+from auv_fsmc.nodes.plant_sim import PlantSim  # noqa: E402
+from auv_fsmc.nodes.run_recorder import RunRecorder  # noqa: E402
+from auv_fsmc.nodes.runtime import make_executor  # noqa: E402
+from rosutil import fresh_domain_id  # noqa: E402
+
+BIN = Path(sys.executable).parent
+PARAMS = str(config_dir() / "paper.yaml")
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+
+def test_lossy_late_odometry_link_in_lockstep(ros):
+    """20 % of odom dropped at random and the rest 50 ms late: lock-step re-sends what was
+    lost, so the paper's route is flown exactly as without faults (the core's series), only slower."""
+    args = ["--ros-args", "--params-file", PARAMS]
+    plant = PlantSim(context=ros.context, cli_args=args + ["-r", "odom:=odom_raw"])
+    relay = FaultRelay(context=ros.context, cli_args=["--ros-args", "-p", "drop:=0.2", "-p", "delay:=0.05"])
+    guid = LosGuidanceNode(context=ros.context, cli_args=args)
+    ctrl = FsmcControllerNode(context=ros.context, cli_args=args)
+    rec = RunRecorder(context=ros.context)
+    nodes = [plant, relay, guid, ctrl, rec]
+    ex = make_executor(context=ros.context)
+    for n in nodes:
+        ex.add_node(n)
+    try:
+        end = time.monotonic() + 400
+        while not guid.complete and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.05)
+        for _ in range(40):
+            ex.spin_once(timeout_sec=0.02)
+    finally:
+        ex.shutdown()
+        for n in nodes:
+            n.destroy_node()
+    assert guid.complete
+    assert relay.counts["dropped"] > 0.15 * relay.counts["in"]
+    assert plant.stats["resends"] >= relay.counts["dropped"] * 0.5 and plant.stats["timeouts"] == 0
+    res = rec.log.to_result()
+    core = simulate(Scenario.from_params_file(PARAMS))
+    assert [k for _, k in res.arrivals] == [1, 2, 3, 4, 5]
+    np.testing.assert_allclose(res.nav, core.nav, rtol=0, atol=1e-9)
+
+
+def _spawn(name, domain, tmp=None, **params):
+    """A console script on `domain`, with the paper's params file and `params` on top (node-specific
+    entries of a params file win over `-p`, so the overrides come as a second file)."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    args = ["--params-file", PARAMS]
+    if params:
+        import yaml
+        f = Path(tmp) / f"{name}_overrides.yaml"
+        f.write_text(yaml.safe_dump({name: {"ros__parameters": params}}))
+        args += ["--params-file", str(f)]
+    return subprocess.Popen([str(BIN / name), "--ros-args", *args], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+class Listener:
+    def __init__(self, domain):
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=domain)
+        self.node = rclpy.create_node("listener", context=self.ctx)
+        self.status, self.diag = [], {}
+        self.node.create_subscription(JointState, "guidance/status", lambda m: self.status.append(list(m.position)),
+                                      qos.DATA)
+        self.node.create_subscription(DiagnosticArray, "diagnostics", self._on_diag, 10)
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(self.node)
+
+    def _on_diag(self, m):
+        for st in m.status:
+            self.diag[st.name] = {kv.key: kv.value for kv in st.values}
+
+    def spin_until(self, pred, timeout):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and not pred():
+            self.ex.spin_once(timeout_sec=0.05)
+        return pred()
+
+    def close(self):
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.ctx)
+
+
+def _stop(procs):
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    return [p.communicate(timeout=30)[0] for p in procs]
+
+
+def test_controller_killed_and_restarted_mid_mission(tmp_path):
+    domain = fresh_domain_id()
+    lis = Listener(domain)
+    plant = _spawn("plant_sim", domain, tmp_path, command_timeout=0.3)
+    guid = _spawn("los_guidance", domain)
+    ctrl = _spawn("fsmc_controller", domain)
+    procs = [plant, guid]
+    try:
+        # fly to past the second waypoint, then kill the controller outright
+        assert lis.spin_until(lambda: lis.status and lis.status[-1][0] >= 3, 120), "no progress"
+        ctrl.send_signal(signal.SIGKILL)
+        ctrl.communicate(timeout=10)
+        # while it is gone the plant steps with zero wrench after each timeout
+        assert lis.spin_until(lambda: int(lis.diag.get("/plant_sim", {}).get("timeouts", "0")) >= 3, 30)
+        ctrl2 = _spawn("fsmc_controller", domain)
+        procs.append(ctrl2)
+        assert lis.spin_until(lambda: lis.status and lis.status[-1][3] > 0.5, 180), "mission not completed"
+    finally:
+        outs = _stop(procs)
+        lis.close()
+    targets = [int(s[0]) for s in lis.status]
+    assert targets == sorted(targets) and targets[-1] == 6
+    assert all("Traceback" not in o for o in outs), outs
+
+
+def test_realtime_plant_never_waits_for_a_slow_controller(tmp_path):
+    """Real time at 20 ms steps, a controller that needs 60 ms per command: the plant keeps
+    stepping on the wall clock and counts the steps whose command had not come."""
+    domain = fresh_domain_id()
+    lis = Listener(domain)
+    plant = _spawn("plant_sim", domain, tmp_path, time_mode="realtime", real_time_factor=5.0, command_timeout=0.5)
+    guid = _spawn("los_guidance", domain)
+    ctrl = _spawn("fsmc_controller", domain, tmp_path, extra_latency=0.06)
+    procs = [plant, guid, ctrl]
+    try:
+        ok = lis.spin_until(lambda: int(lis.diag.get("/plant_sim", {}).get("steps", "0")) >= 150, 60)
+        d = dict(lis.diag.get("/plant_sim", {}))
+        c = dict(lis.diag.get("/fsmc_controller", {}))
+        assert lis.spin_until(lambda: "/fsmc_controller" in lis.diag, 5)
+        c = dict(lis.diag["/fsmc_controller"])
+    finally:
+        _stop(procs)
+        lis.close()
+    assert ok, d
+    steps, missed, commands = int(d["steps"]), int(d["missed"]), int(c["commands"])
+    assert missed > steps // 2            # most steps went ahead without the answer to the last odom
+    assert commands < steps               # the plant did not wait for the controller
