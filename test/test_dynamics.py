@@ -176,3 +176,15 @@ def test_rk4_agrees_with_solve_ivp_at_fourth_order(model_name, vehicle):
     # Convergence order: 4 for smooth dynamics (ratio 16 per halving); the damping |nu|nu is only
     # C^1 where a velocity crosses zero, which costs an order locally, so the bound is 2^3.
     assert err[1] / err[2] > 8.0 and err[0] / err[1] > 8.0
+
+
+@pytest.mark.parametrize("vehicle", [PAPER, REMUS], ids=["paper", "remus100"])
+def test_6dof_fast_path_equals_the_matrix_form(vehicle):
+    """The float fast path of eq. 2 and its matrix form agree for random states, wrenches and currents."""
+    m = Fossen6DOFModel(vehicle)
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        x = np.concatenate([rng.normal(size=3), rng.uniform(-1.2, 1.2, 3), rng.normal(size=6)])
+        tau, d, vc = rng.normal(size=6) * 20, rng.normal(size=6), rng.normal(size=3) * 0.5
+        np.testing.assert_allclose(m.deriv(0.0, tuple(x), tuple(tau), tuple(d), tuple(vc)),
+                                   m.deriv_matrix(0.0, x, tau, d, vc), rtol=1e-10, atol=1e-10)

@@ -29,7 +29,8 @@ def test_guidance_output_is_finite(seq):
         assert -math.pi <= ref.psi_d < math.pi
 
 
-refs = st.builds(Reference, st.just(0.0), ang, vel, pos, vel, st.floats(0, 20))
+refs = st.builds(Reference, st.just(0.0), ang, vel, pos, vel, st.floats(0, 20), pos, pos, vel, vel, vel,
+                 st.integers(0, 10), pos, pos, st.booleans())
 
 
 @given(st.sampled_from(MODES), st.lists(st.tuples(navs, refs), min_size=1, max_size=5))

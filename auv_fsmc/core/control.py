@@ -19,6 +19,7 @@ the whole reaching transient into that one weight (wind-up), which is not a dist
 """
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from .angles import wrap_pi
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA, FuzzyEstimator
@@ -56,8 +57,7 @@ class ControllerConfig:
     adapt_band: float = 1.0     # adapt only while |s| <= adapt_band (the sets' universe of discourse)
 
 
-@dataclass(frozen=True)
-class DofState:
+class DofState(NamedTuple):
     error: float       # x~ (surge: u - u_d)
     s: float
     d_hat: float
@@ -66,8 +66,7 @@ class DofState:
     saturated: bool
 
 
-@dataclass(frozen=True)
-class ControlOutput:
+class ControlOutput(NamedTuple):
     t: float
     tau: tuple          # generalized FRD wrench (X, Y, Z, K, M, N)
     dofs: dict          # dof -> DofState
@@ -75,43 +74,45 @@ class ControlOutput:
 
 class SlidingModeController:
     def __init__(self, config: ControllerConfig):
-        self.cfg = config
         self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, config.b_max) for d in DOFS}
-        self._last = None  # (t, {dof: (s, eps, saturated)}) of the previous step
+        self.cfg = config
+        self._last = None  # (t, [(s, eps, saturated) per DOF]) of the previous step
+
+    @property
+    def cfg(self):
+        return self._cfg
+
+    @cfg.setter
+    def cfg(self, config):
+        """A new configuration (gains changed at run time); the fuzzy weights are kept."""
+        self._cfg = config
+        self._sign = config.mode == "smc_sign"
+        self._fsmc = config.mode == "fsmc"
+        self._per_dof = [(config.gains[d], config.model[d], self.fuzzy[d]) for d in DOFS]
 
     def reset(self):
         for f in self.fuzzy.values():
             f.B = [0.0] * len(f.centres)
         self._last = None
 
-    def _switch(self, s, g):
-        if self.cfg.mode == "smc_sign":
-            return (s > 0.0) - (s < 0.0)  # eq. 12
-        return math.tanh(s / g.phi)        # eq. 14
-
-    def _errors(self, nav, ref):
-        """(x~, x~', x', x_d'' - lam x~', dof coupling inputs) per DOF."""
-        u, v, r = nav.u, nav.v, nav.r
-        z_dot, psi_dot = nav.z_dot, nav.psi_dot
-        return {
-            "surge": (nav.u - ref.u_d, None, u, ref.u_dot_d, -v * r),
-            "heave": (nav.z - ref.z_d, z_dot - ref.z_dot_d, z_dot, ref.z_ddot_d, 0.0),
-            "yaw": (wrap_pi(nav.psi - ref.psi_d), psi_dot - ref.r_d, psi_dot, ref.r_dot_d, u * v),
-        }
-
     def step(self, nav, ref):
         """Command for the odometry `nav` and reference `ref` (both at time nav.t)."""
-        cfg = self.cfg
+        cfg = self._cfg
         prev = self._last
         dt = 0.0
         if prev is not None:
             dt = min(max(nav.t - prev[0], 0.0), cfg.max_adapt_dt)
-        out, memo = {}, {}
-        for dof, (err, err_dot, xd, acc_d, coupling) in self._errors(nav, ref).items():
-            g, mdl, fz = cfg.gains[dof], cfg.model[dof], self.fuzzy[dof]
-            if cfg.mode == "fsmc" and prev is not None:
-                s_p, eps_p, sat_p = prev[1][dof]
-                if not sat_p and abs(s_p) <= cfg.adapt_band:
+        u, v, r = nav.u, nav.v, nav.r
+        z_dot, psi_dot = nav.z_dot, nav.psi_dot
+        # per DOF: x~, x~' (None: first order), x', x_d'', the coupling input of c_hat
+        errs = ((u - ref.u_d, None, u, ref.u_dot_d, -v * r),
+                (nav.z - ref.z_d, z_dot - ref.z_dot_d, z_dot, ref.z_ddot_d, 0.0),
+                (wrap_pi(nav.psi - ref.psi_d), psi_dot - ref.r_d, psi_dot, ref.r_dot_d, u * v))
+        states, memo = [], []
+        for i, ((err, err_dot, xd, acc_d, coupling), (g, mdl, fz)) in enumerate(zip(errs, self._per_dof)):
+            if self._fsmc and prev is not None:
+                s_p, eps_p, sat_p = prev[1][i]
+                if not sat_p and -cfg.adapt_band <= s_p <= cfg.adapt_band:
                     fz.adapt(s_p, eps_p, g.theta, dt)  # eq. 18, forward Euler over the last period
             if err_dot is None:       # surge: first order, s = u - u_d
                 s = err
@@ -119,14 +120,18 @@ class SlidingModeController:
             else:                     # eq. 9 and the m_hat term of eq. 13
                 s = err_dot + g.lam * err
                 ff = mdl.m * (acc_d - g.lam * err_dot)
-            eps = fz.basis(s)
-            d_hat = fz.estimate(eps) if cfg.mode == "fsmc" else 0.0
-            tau = mdl.c * coupling + mdl.X * abs(xd) * xd + d_hat + ff - g.k * self._switch(s, g)  # eq. 13
-            sat = abs(tau) > g.tau_max
+            if self._fsmc:
+                eps = fz.basis(s)
+                d_hat = fz.estimate(eps)
+            else:
+                eps, d_hat = None, 0.0
+            sw = ((s > 0.0) - (s < 0.0)) if self._sign else math.tanh(s / g.phi)   # eq. 12 / eq. 14
+            tau = mdl.c * coupling + mdl.X * abs(xd) * xd + d_hat + ff - g.k * sw  # eq. 13
+            sat = tau > g.tau_max or tau < -g.tau_max
             if sat:
-                tau = math.copysign(g.tau_max, tau)
-            out[dof] = DofState(err, s, d_hat, tuple(fz.B), tau, sat)
-            memo[dof] = (s, eps, sat)
+                tau = g.tau_max if tau > 0.0 else -g.tau_max
+            states.append(DofState(err, s, d_hat, tuple(fz.B), tau, sat))
+            memo.append((s, eps, sat))
         self._last = (nav.t, memo)
-        tau6 = (out["surge"].tau, 0.0, out["heave"].tau, 0.0, 0.0, out["yaw"].tau)
-        return ControlOutput(nav.t, tau6, out)
+        return ControlOutput(nav.t, (states[0].tau, 0.0, states[1].tau, 0.0, 0.0, states[2].tau),
+                             dict(zip(DOFS, states)))

@@ -13,15 +13,18 @@ PAPER_SIGMA = math.pi / 12.0
 _S_CLIP = 1e6  # beyond this the basis is one-hot anyway; keeps (s - c)^2 finite
 
 
-def basis(s, centres=PAPER_CENTRES, sigma=PAPER_SIGMA):
+def basis(s, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, _exp=math.exp):
     """eps(s), eq. 16-17: normalised Gaussian memberships (they sum to 1)."""
-    s = min(max(s, -_S_CLIP), _S_CLIP)
+    if s > _S_CLIP:
+        s = _S_CLIP
+    elif s < -_S_CLIP:
+        s = -_S_CLIP
     k = -0.5 / (sigma * sigma)
     a = [k * (s - c) * (s - c) for c in centres]
     amax = max(a)
-    w = [math.exp(ai - amax) for ai in a]
-    tot = sum(w)
-    return [wi / tot for wi in w]
+    w = [_exp(ai - amax) for ai in a]
+    inv = 1.0 / sum(w)
+    return [wi * inv for wi in w]
 
 
 class FuzzyEstimator:
@@ -43,10 +46,13 @@ class FuzzyEstimator:
         return basis(s, self.centres, self.sigma)
 
     def estimate(self, eps):
-        return sum(b * e for b, e in zip(self.B, eps))
+        return sum([b * e for b, e in zip(self.B, eps)])
 
     def adapt(self, s, eps, theta, dt):
         """One explicit-Euler step of eq. 18, with projection onto |B_r| <= b_max."""
         g = -theta * s * dt
         bm = self.b_max
-        self.B = [min(max(b + g * e, -bm), bm) for b, e in zip(self.B, eps)]
+        B = [b + g * e for b, e in zip(self.B, eps)]
+        if max(B) > bm or min(B) < -bm:
+            B = [bm if b > bm else (-bm if b < -bm else b) for b in B]
+        self.B = B

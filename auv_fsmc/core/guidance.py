@@ -16,7 +16,7 @@ Integral LOS (optional, sigma > 0) for steady currents: e is replaced by e + sig
 e_int' = Delta e / ((e + sigma e_int)^2 + Delta^2) (Borhaug et al. 2008).
 """
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from .angles import wrap_pi
 from .errors import ConfigError
@@ -24,8 +24,7 @@ from .errors import ConfigError
 _EPS = 1e-9
 
 
-@dataclass(frozen=True)
-class Reference:
+class Reference(NamedTuple):
     """Desired state at time t (NED): heading psi_d [rad] and its rates, depth z_d [m, down]
     and its rates, surge speed u_d [m/s] and its rate, the LOS aim point, and the status."""
     t: float

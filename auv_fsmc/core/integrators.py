@@ -7,18 +7,28 @@ import numpy as np
 
 
 def _axpy(x, h, k):
-    if isinstance(x, np.ndarray):
-        return x + h * k
-    return tuple(a + h * b for a, b in zip(x, k))
+    return x + h * k
 
 
 def rk4_step(f, t, x, h):
     """One classical RK4 step of x' = f(t, x) from t to t + h."""
+    if not isinstance(x, np.ndarray):
+        return _rk4_components(f, t, x, h)
+    F = lambda t, x: np.asarray(f(t, x))  # noqa: E731
+    k1 = F(t, x)
+    k2 = F(t + 0.5 * h, _axpy(x, 0.5 * h, k1))
+    k3 = F(t + 0.5 * h, _axpy(x, 0.5 * h, k2))
+    k4 = F(t + h, _axpy(x, h, k3))
+    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def _rk4_components(f, t, x, h):
+    """The same four stages on a tuple of components, with comprehensions instead of array
+    operations (for one vehicle in floats this is several times faster than small arrays)."""
+    hh = 0.5 * h
     k1 = f(t, x)
-    k2 = f(t + 0.5 * h, _axpy(x, 0.5 * h, k1))
-    k3 = f(t + 0.5 * h, _axpy(x, 0.5 * h, k2))
-    k4 = f(t + h, _axpy(x, h, k3))
-    if isinstance(x, np.ndarray):
-        return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    k2 = f(t + hh, tuple([a + hh * b for a, b in zip(x, k1)]))
+    k3 = f(t + hh, tuple([a + hh * b for a, b in zip(x, k2)]))
+    k4 = f(t + h, tuple([a + h * b for a, b in zip(x, k3)]))
     h6 = h / 6.0
-    return tuple(a + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4))
+    return tuple([a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)])

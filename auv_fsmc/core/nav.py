@@ -1,13 +1,14 @@
 """The navigation state that the plant reports and guidance and control consume."""
-from dataclasses import dataclass
+import math
+from typing import NamedTuple
 
 
-@dataclass(frozen=True)
-class NavState:
+class NavState(NamedTuple):
     """Vehicle state in the core's frames.
 
     Position x, y, z [m] in NED; Euler angles phi, theta, psi [rad] (ZYX, NED/FRD);
     body velocities u, v, w [m/s] and p, q, r [rad/s] in FRD; t [s].
+    (A NamedTuple: cheap to create in the per-step hot path.)
     """
     t: float
     x: float
@@ -26,17 +27,18 @@ class NavState:
     @property
     def z_dot(self):
         """Depth rate [m/s, down] from eq. 1 (third row of R_b^n nu)."""
-        import math
+        if self.phi == 0.0 and self.theta == 0.0:
+            return self.w
         cf, sf, ct, st = math.cos(self.phi), math.sin(self.phi), math.cos(self.theta), math.sin(self.theta)
         return -st * self.u + ct * sf * self.v + ct * cf * self.w
 
     @property
     def psi_dot(self):
         """Yaw rate [rad/s] from eq. 1 (third row of T(Theta) omega)."""
-        import math
+        if self.phi == 0.0 and self.theta == 0.0:
+            return self.r
         cf, sf, ct = math.cos(self.phi), math.sin(self.phi), math.cos(self.theta)
         return (sf * self.q + cf * self.r) / ct
 
     def as_tuple(self):
-        return (self.t, self.x, self.y, self.z, self.phi, self.theta, self.psi,
-                self.u, self.v, self.w, self.p, self.q, self.r)
+        return tuple(self)

@@ -1,7 +1,7 @@
 """The simulated vehicle: a model, its RK4 integration, disturbances and sensors."""
-import numpy as np
+import math
 
-from .disturbances import NO_DISTURBANCE, Current, OdometryNoise
+from .disturbances import NO_DISTURBANCE, ConstantDisturbance, Current, OdometryNoise
 from .integrators import rk4_step
 
 
@@ -20,16 +20,19 @@ class Plant:
         self.x = x0 if x0 is not None else model.initial_state((0.0,) * 6, (0.0,) * 6)
         self._tau = (0.0,) * 6
 
-    def _f(self, t, x):
-        return self.model.deriv(t, x, self._tau, self.disturbance(t), self.current.velocity)
-
     def step(self, tau):
         """Integrate from t to t + dt with tau held; returns the new true NavState."""
-        tau = tuple(float(v) for v in tau)
-        if len(tau) != 6 or not all(np.isfinite(tau)):
+        tau = tuple(tau)
+        if len(tau) != 6 or not all(map(math.isfinite, tau)):
             raise ValueError(f"tau must be 6 finite numbers, got {tau!r}")
         self._tau = tau
-        self.x = rk4_step(self._f, self.t, self.x, self.dt)
+        deriv, dist, vc = self.model.deriv, self.disturbance, self.current.velocity
+        if isinstance(dist, ConstantDisturbance):   # the same d at every RK4 stage
+            d = dist.value
+            f = lambda t, x: deriv(t, x, tau, d, vc)  # noqa: E731
+        else:
+            f = lambda t, x: deriv(t, x, tau, dist(t), vc)  # noqa: E731
+        self.x = rk4_step(f, self.t, self.x, self.dt)
         self.current.advance(self.dt)
         self.k += 1
         self.t = self.t0 + self.k * self.dt  # from the step count: no drift over long runs
@@ -40,4 +43,5 @@ class Plant:
 
     def measure(self):
         """The odometry that the plant reports: the true state plus sensor noise."""
-        return self.noise.apply(self.true_nav())
+        nav = self.model.nav(self.t, self.x)
+        return self.noise.apply(nav) if self.noise.active else nav

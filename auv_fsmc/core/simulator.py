@@ -5,6 +5,7 @@ t_k, guidance answers with the reference for t_k, the controller with the wrench
 and the plant integrates that wrench to t_{k+1}. Logs are preallocated.
 """
 import math
+import operator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -43,32 +44,38 @@ def simulate(scenario: Scenario | None = None, t_max=None, objects=None):
     plant, guidance, controller = objects or scenario.build()
     t_max = scenario.plant["t_max"] if t_max is None else t_max
     n = int(math.floor(t_max / plant.dt + 1e-9)) + 1
-    nB = len(controller.cfg.centres)
-    log = SimResult(np.zeros(n), np.zeros((n, 13)), np.zeros((n, 13)), np.zeros((n, len(REF_FIELDS))),
-                    np.zeros((n, 6)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)),
-                    np.zeros((n, 3, nB)), np.zeros((n, 3), dtype=bool))
-    k = 0
+    # preallocated row logs (plain lists: a row store is ~50 ns, a numpy row assignment ~1 us)
+    navs, trues, refs, outs = [None] * n, [None] * n, [None] * n, [None] * n
+    noisy = plant.noise.active
+    K = 0
     for k in range(n):
         nav = plant.measure()
         ref = guidance.update(nav)
         out = controller.step(nav, ref)
-        log.t[k] = nav.t
-        log.nav[k] = nav.as_tuple()
-        log.nav_true[k] = plant.true_nav().as_tuple()
-        log.ref[k] = [getattr(ref, f) for f in REF_FIELDS]
-        log.tau[k] = out.tau
-        for i, d in enumerate(DOFS):
-            st = out.dofs[d]
-            log.error[k, i], log.s[k, i], log.d_hat[k, i] = st.error, st.s, st.d_hat
-            log.B[k, i] = st.B
-            log.saturated[k, i] = st.saturated
+        navs[k], refs[k], outs[k] = nav, ref, out
+        trues[k] = plant.true_nav() if noisy else nav
+        K = k + 1
         if ref.complete:
             break
-        if k + 1 < n:
+        if K < n:
             plant.step(out.tau)
-    K = k + 1
-    for name in ("t", "nav", "nav_true", "ref", "tau", "error", "s", "d_hat", "B", "saturated"):
-        setattr(log, name, getattr(log, name)[:K])
-    log.arrivals = list(guidance.arrivals)
-    log.complete = guidance.complete
-    return log
+    return _result(navs[:K], trues[:K], refs[:K], outs[:K], guidance)
+
+
+def _result(navs, trues, refs, outs, guidance):
+    """The logged rows as arrays (one C-level conversion per array)."""
+    K = len(navs)
+    nav_arr = np.array(navs, dtype=float).reshape(K, 13)
+    get_ref = operator.attrgetter(*REF_FIELDS)
+    per_dof = [[o.dofs[name] for o in outs] for name in DOFS]          # 3 x K DofStates
+
+    def field(i):
+        return np.array([[row[i] for row in col] for col in per_dof], dtype=float).T.reshape(K, 3)
+    return SimResult(
+        t=nav_arr[:, 0].copy(), nav=nav_arr, nav_true=np.array(trues, dtype=float).reshape(K, 13),
+        ref=np.array([get_ref(r) for r in refs], dtype=float).reshape(K, len(REF_FIELDS)),
+        tau=np.array([o.tau for o in outs], dtype=float).reshape(K, 6),
+        error=field(0), s=field(1), d_hat=field(2),
+        B=np.array([[row.B for row in col] for col in per_dof], dtype=float).transpose(1, 0, 2).reshape(K, 3, -1),
+        saturated=field(5) > 0.5,
+        arrivals=list(guidance.arrivals), complete=guidance.complete)

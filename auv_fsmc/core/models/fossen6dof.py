@@ -12,7 +12,11 @@ cos(theta)cos(phi) where the yaw row has cos(theta)sin(phi): a typo). nu_r = nu 
 with nu_c the water current in body axes; for a current constant in NED,
 nu_c' = -S(omega) nu_c (linear part).
 
-State x = (eta, nu): 12 numbers, numpy array.
+State x = (eta, nu): 12 numbers (a tuple in the fast path; `deriv_matrix` takes arrays).
+`deriv` evaluates eq. 2 in plain floats with C(nu) nu formed directly as cross products,
+C(nu) nu = [-a x nu_2; -a x nu_1 - b x nu_2] with [a; b] = M nu (the m2c parametrisation),
+which is several times faster than forming the 6x6 matrices per stage; `deriv_matrix` is the
+same equation in matrix form, kept as the readable reference (tests hold the two equal).
 """
 import math
 
@@ -36,6 +40,25 @@ def m2c(M, nu):
     return C
 
 
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _matvec(M, x):
+    return tuple([row[0] * x[0] + row[1] * x[1] + row[2] * x[2] + row[3] * x[3] + row[4] * x[4] + row[5] * x[5]
+                  for row in M])
+
+
+def _coriolis(M, nu):
+    """C(nu) nu for the m2c parametrisation of M: [-a x nu2; -a x nu1 - b x nu2], [a; b] = M nu."""
+    ab = _matvec(M, nu)
+    a, b = ab[:3], ab[3:]
+    n1, n2 = nu[:3], nu[3:]
+    c1 = _cross(n2, a)                      # -a x nu2
+    c2a, c2b = _cross(n1, a), _cross(n2, b)  # -a x nu1, -b x nu2
+    return (c1[0], c1[1], c1[2], c2a[0] + c2b[0], c2a[1] + c2b[1], c2a[2] + c2b[2])
+
+
 class Fossen6DOFModel:
     n = 12
     name = "fossen6dof"
@@ -50,6 +73,14 @@ class Fossen6DOFModel:
         self.M_A = self.p.M_A
         self.M = self.M_RB + self.M_A
         self.M_inv = np.linalg.inv(self.M)
+        # plain-float copies for the fast path
+        self._MRB = [list(map(float, row)) for row in self.M_RB]
+        self._MA = [list(map(float, row)) for row in self.M_A]
+        self._Minv = [list(map(float, row)) for row in self.M_inv]
+        self._Dl = list(map(float, self.p.D_lin))
+        self._Dq = list(map(float, self.p.D_quad))
+        p = self.p
+        self._gW = (float(p.W), float(p.B), *map(float, p.r_g), *map(float, p.r_b))
 
     def restoring(self, eta):
         """g(eta), Fossen 2011 eq. 4.6."""
@@ -70,11 +101,52 @@ class Fossen6DOFModel:
 
     def potential_energy(self, eta):
         """Potential of weight and buoyancy [J] (NED: z down), whose gradient gives g(eta)."""
+        eta = np.asarray(eta, dtype=float)
         p = self.p
         R = rotation_nb(eta[3], eta[4], eta[5])
         return -p.W * (eta[2] + R[2] @ p.r_g) + p.B * (eta[2] + R[2] @ p.r_b)
 
     def deriv(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0)):
+        """Eq. 1-2 in plain floats. x: 12 components; tau, d: 6 generalized FRD forces."""
+        X, Y, Z, phi, th, psi, u, v, w, p, q, r = x
+        cf, sf, ct, st, cp, sp = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th), math.cos(psi), math.sin(psi)
+        R = ((cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st),
+             (sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf),
+             (-st, ct * sf, ct * cf))
+        tt = st / ct
+        eta_dot = (R[0][0] * u + R[0][1] * v + R[0][2] * w,
+                   R[1][0] * u + R[1][1] * v + R[1][2] * w,
+                   R[2][0] * u + R[2][1] * v + R[2][2] * w,
+                   p + sf * tt * q + cf * tt * r,
+                   cf * q - sf * r,
+                   (sf * q + cf * r) / ct)
+        nu = (u, v, w, p, q, r)
+        vn, ve, vd = vc_ned
+        if vn or ve or vd:   # nu_c = R^T V_c; nu_c' = -omega x nu_c (current constant in NED)
+            uc = R[0][0] * vn + R[1][0] * ve + R[2][0] * vd
+            vcb = R[0][1] * vn + R[1][1] * ve + R[2][1] * vd
+            wc = R[0][2] * vn + R[1][2] * ve + R[2][2] * vd
+            nur = (u - uc, v - vcb, w - wc, p, q, r)
+            ncd = _cross((p, q, r), (uc, vcb, wc))
+            ncd = (-ncd[0], -ncd[1], -ncd[2], 0.0, 0.0, 0.0)
+            MA_ncd = _matvec(self._MA, ncd)
+        else:
+            nur, MA_ncd = nu, (0.0,) * 6
+        c_rb = _coriolis(self._MRB, nu)
+        c_a = _coriolis(self._MA, nur)
+        Dl, Dq = self._Dl, self._Dq
+        W, B, xg, yg, zg, xb, yb, zb = self._gW
+        g = ((W - B) * st, -(W - B) * ct * sf, -(W - B) * ct * cf,
+             -(yg * W - yb * B) * ct * cf + (zg * W - zb * B) * ct * sf,
+             (zg * W - zb * B) * st + (xg * W - xb * B) * ct * cf,
+             -(xg * W - xb * B) * ct * sf - (yg * W - yb * B) * st)
+        rhs = [tau[i] + d[i] + MA_ncd[i] - c_rb[i] - c_a[i] - (Dl[i] + Dq[i] * abs(nur[i])) * nur[i] - g[i]
+               for i in range(6)]
+        return eta_dot + _matvec(self._Minv, rhs)
+
+    def deriv_matrix(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0)):
+        """Eq. 1-2 in matrix form (numpy): the readable reference of `deriv`."""
+        x = np.asarray(x, dtype=float)
         eta, nu = x[:6], x[6:]
         R = rotation_nb(eta[3], eta[4], eta[5])
         eta_dot = np.empty(6)
@@ -91,7 +163,7 @@ class Fossen6DOFModel:
         return np.concatenate([eta_dot, self.M_inv @ rhs])
 
     def initial_state(self, eta, nu):
-        return np.concatenate([np.asarray(eta, dtype=float), np.asarray(nu, dtype=float)])
+        return tuple(float(v) for v in eta) + tuple(float(v) for v in nu)
 
     def nav(self, t, x):
         v = [float(a) for a in x]
@@ -99,5 +171,5 @@ class Fossen6DOFModel:
         return NavState(t, *v)
 
     def kinetic_energy(self, x):
-        nu = x[6:]
+        nu = np.asarray(x[6:], dtype=float)
         return 0.5 * nu @ self.M @ nu
