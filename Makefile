@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test simulate clean
+.PHONY: run test simulate bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -29,3 +29,7 @@ test: $(STAMP)
 
 clean:
 	rm -rf $(VENV) build install log *.egg-info
+
+## bench: the benchmark suite (docs/benchmarks.md and .json)
+bench: $(STAMP)
+	ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST $(PY) bench/run.py $(ARGS)

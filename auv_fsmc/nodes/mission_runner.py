@@ -108,6 +108,7 @@ class Mission:
         while not self._matched() and time.monotonic() - t0 < 10.0:
             self.executor.spin_once(timeout_sec=0.01)
         self.plant.hold = False
+        t_start = time.monotonic()
         last = -1.0
         while not self.done() and self.context.ok():
             self.executor.spin_once(timeout_sec=0.05)
@@ -125,6 +126,7 @@ class Mission:
             elif self.guidance.last_stamp_ns is None or self.guidance.last_stamp_ns in self.recorder.log.steps():
                 break
             self.executor.spin_once(timeout_sec=0.02)
+        self.loop_wall = time.monotonic() - t_start   # the mission itself, without reading the log back
         if self.recording:
             from ..recording.reader import read_bag
             from ..recording.runlog_io import runlog_from_bag
@@ -186,7 +188,6 @@ def main(argv=None):
             from tqdm import tqdm
             bar = tqdm(total=round(t_max), unit="sim s", desc="mission", leave=False)
         tick = (lambda t: bar.update(round(t) - bar.n)) if bar else None
-        wall0 = time.perf_counter()
         try:
             result = mission.run(wall_limit=args.wall_limit, progress=tick)
         except KeyboardInterrupt:
@@ -195,8 +196,8 @@ def main(argv=None):
         finally:
             if bar:
                 bar.close()
-            wall = time.perf_counter() - wall0
             mission.destroy()
+        wall = getattr(mission, "loop_wall", float("nan"))
         p = mission.plant.p
         metrics = result.metrics()
         print(f"{p['model']} model, disturbance {p['disturbance']}, mode {mission.controller.p['mode']}: "

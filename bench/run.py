@@ -1,0 +1,274 @@
+"""`make bench`: the benchmark suite. Medians over repeats, each figure beside the same work
+done naively in the same run (so the ratio holds on a noisy machine); results as JSON and a
+markdown table in docs/benchmarks.md. Speed is claimed from here only, never from tests."""
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from auv_fsmc.core.models import make_model  # noqa: E402
+from auv_fsmc.core.scenario import Scenario  # noqa: E402
+from auv_fsmc.core.simulator import simulate  # noqa: E402
+
+RESULTS = []
+
+
+def median_time(fn, repeats):
+    ts = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts)
+
+
+def record(name, value, unit, target, ok, naive=None, note=""):
+    RESULTS.append({"benchmark": name, "value": float(value), "unit": unit, "target": target, "met": bool(ok),
+                    "naive": naive, "speedup": (naive / value if naive and unit.endswith("s") and "per" not in unit
+                                                else None), "note": note})
+    print(f"{name}: {value:.4g} {unit} (target {target}) {'MET' if ok else 'not met'}"
+          + (f"; naive {naive:.4g} {unit}" if naive else "") + (f"; {note}" if note else ""), flush=True)
+
+
+def core_step(model, repeats):
+    sc = Scenario.from_params_file(None, {"plant_sim": {"model": model}})
+    objs = [sc.build() for _ in range(repeats)]
+    res = {}
+
+    def loop():
+        res["r"] = simulate(sc, objects=objs.pop())
+    t = median_time(loop, repeats)
+    return t / len(res["r"].t) * 1e6, len(res["r"].t)
+
+
+def naive_step(model, repeats):
+    """The same closed loop with the plant's equation evaluated on small numpy arrays per step
+    (paper: the array path of the same deriv; 6-DOF: the matrix form of eq. 2)."""
+    sc = Scenario.from_params_file(None, {"plant_sim": {"model": model}})
+    times = []
+    for _ in range(repeats):
+        plant, g, c = sc.build()
+        m = plant.model
+        if model == "paper":
+            plant.model = type("NaivePaper", (), {"deriv": lambda self, t, x, tau, d, vc: m.deriv(
+                t, x, tau, d, vc, xp=np), "nav": lambda self, t, x: m.nav(t, tuple(map(float, x)))})()
+        else:
+            plant.model = type("NaiveSix", (), {"deriv": lambda self, t, x, tau, d, vc: m.deriv_matrix(
+                t, x, tau, d, vc), "nav": lambda self, t, x: m.nav(t, x)})()
+        plant.x = np.asarray(plant.x, dtype=float)
+        t0 = time.perf_counter()
+        r = simulate(sc, objects=(plant, g, c))
+        times.append((time.perf_counter() - t0) / len(r.t) * 1e6)
+    return statistics.median(times)
+
+
+def batch(n_vehicles, steps, repeats):
+    """Batch stepping of the paper model (RK4 on (8, N) arrays): vehicle-steps per second."""
+    from auv_fsmc.core.integrators import rk4_step
+    from auv_fsmc.core.paths import config_dir
+    from auv_fsmc.core.vehicle import load_vehicle
+    m = make_model("paper", load_vehicle(config_dir() / "vehicles/paper.yaml"))
+    tau = (np.full(n_vehicles, 50.0), np.zeros(n_vehicles), np.full(n_vehicles, 5.0), 0.0, 0.0,
+           np.full(n_vehicles, 0.5))
+    d = (0.0,) * 6
+
+    def run():
+        x = tuple(np.zeros(n_vehicles) for _ in range(8))
+        f = lambda t, x: m.deriv(t, x, tau, d, (0.0, 0.0, 0.0), xp=np)  # noqa: E731
+        for k in range(steps):
+            x = rk4_step(f, 0.1 * k, x, 0.1)
+    t = median_time(run, repeats)
+    return n_vehicles * steps / t
+
+
+def ros_lockstep(repeats, executor):
+    import tempfile
+
+    import rclpy
+
+    from auv_fsmc.nodes.mission_runner import Mission
+    rates = []
+    for i in range(repeats):
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx, domain_id=90 + (os.getpid() + i) % 10)
+        with tempfile.TemporaryDirectory() as tmp:
+            m = Mission(None, context=ctx, executor=executor, record=Path(tmp) / "b" / "b_0.mcap")
+            try:
+                r = m.run(wall_limit=300)
+                wall = m.loop_wall
+            finally:
+                m.destroy()
+                rclpy.try_shutdown(context=ctx)
+        rates.append(r.t[-1] / wall)
+    return statistics.median(rates)
+
+
+def controller_latency(n):
+    """odom published -> cmd_wrench received, one process, controller node only (plus a probe)."""
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry
+
+    from auv_fsmc.core.guidance import Reference
+    from auv_fsmc.core.nav import NavState
+    from auv_fsmc.nodes import qos
+    from auv_fsmc.nodes.fsmc_controller import FsmcControllerNode
+    from auv_fsmc.nodes.messages import fill_odometry, fill_reference
+    from auv_fsmc.nodes.runtime import make_executor
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=80 + os.getpid() % 10)
+    ctrl = FsmcControllerNode(context=ctx)
+    probe = rclpy.create_node("probe", context=ctx)
+    got = []
+    probe.create_subscription(WrenchStamped, "cmd_wrench", lambda m: got.append(time.perf_counter()), qos.DATA)
+    po = probe.create_publisher(Odometry, "odom", qos.DATA)
+    pr = probe.create_publisher(Odometry, "guidance/reference", qos.DATA)
+    ex = make_executor(context=ctx)
+    ex.add_node(ctrl)
+    ex.add_node(probe)
+    end = time.monotonic() + 5
+    while (po.get_subscription_count() < 1 or pr.get_subscription_count() < 1) and time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.01)
+    lat = []
+    o, rmsg = Odometry(), Odometry()
+    for k in range(1, n + 1):
+        ns = k * 100_000_000
+        fill_reference(rmsg, Reference(ns * 1e-9, 0.2, 0.0, 2.0, 0.0, 1.0), ns, "world", "base_link")
+        fill_odometry(o, NavState(ns * 1e-9, 0, 0, 1.5, 0, 0, 0.1, 0.8, 0, 0, 0, 0, 0), ns, "world", "base_link")
+        pr.publish(rmsg)
+        ex.spin_once(timeout_sec=0.01)
+        before = len(got)
+        t0 = time.perf_counter()
+        po.publish(o)
+        while len(got) == before:
+            ex.spin_once(timeout_sec=0.01)
+        lat.append((got[-1] - t0) * 1e3)
+    ex.shutdown()
+    ctrl.destroy_node()
+    probe.destroy_node()
+    rclpy.try_shutdown(context=ctx)
+    return float(np.percentile(lat, 50)), float(np.percentile(lat, 99))
+
+
+def recorder_throughput(n):
+    import tempfile
+
+    import rclpy
+    from nav_msgs.msg import Odometry
+
+    from auv_fsmc.nodes import qos
+    from auv_fsmc.nodes.runtime import make_executor
+    from auv_fsmc.recording.reader import read_bag
+    from auv_fsmc.recording.recorder_node import McapRecorder
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=70 + os.getpid() % 10)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "t" / "t_0.mcap"
+        rec = McapRecorder(output=out, topic_types={"/odom": ("nav_msgs/msg/Odometry", qos.DATA)},
+                           message_info=False, context=ctx)
+        node = rclpy.create_node("talker", context=ctx)
+        pub = node.create_publisher(Odometry, "/odom", qos.DATA)
+        ex = make_executor(context=ctx)
+        ex.add_node(rec)
+        ex.add_node(node)
+        while pub.get_subscription_count() < 1:
+            ex.spin_once(timeout_sec=0.01)
+        msg = Odometry()
+        t0 = time.perf_counter()
+        for k in range(n):
+            msg.header.stamp.sec = k
+            pub.publish(msg)
+            ex.spin_once(timeout_sec=0.0)
+        while rec.writer.counts["/odom"] < n and time.perf_counter() - t0 < 60:
+            ex.spin_once(timeout_sec=0.01)
+        rec.close()
+        wall = time.perf_counter() - t0
+        got = read_bag(out).counts().get("/odom", 0)
+        ex.shutdown()
+        rec.destroy_node()
+        node.destroy_node()
+    rclpy.try_shutdown(context=ctx)
+    return n / wall, n - got
+
+
+def naive_txt(r):
+    return f"{r['naive']:.4g}" if r["naive"] else ""
+
+
+def machine():
+    import subprocess
+    cpu = ""
+    try:
+        cpu = [ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text().splitlines()
+               if ln.startswith("model name")][0]
+    except (OSError, IndexError):
+        pass
+    try:
+        mem = subprocess.run(["free", "-g"], capture_output=True, text=True).stdout.split("\n")[1].split()[1] + " GiB"
+    except (OSError, IndexError):
+        mem = "?"
+    return {"cpu": cpu, "cores": os.cpu_count(), "memory": mem, "python": platform.python_version(),
+            "numpy": np.__version__, "load_average": os.getloadavg()}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="bench")
+    ap.add_argument("--quick", action="store_true", help="fewer repeats")
+    ap.add_argument("--out", default=str(ROOT / "docs"))
+    a = ap.parse_args(argv)
+    R = 3 if a.quick else 7
+    us, n = core_step("paper", R)
+    naive = naive_step("paper", max(3, R // 2))
+    record("core step, paper model + guidance + FSMC, one vehicle", us, "us per step", "<= 20", us <= 20, naive,
+           f"{1e5 / us:.0f}x real time at dt 0.1 s")
+    us6, _ = core_step("fossen6dof", R)
+    naive6 = naive_step("fossen6dof", max(3, R // 2))
+    record("core step, 6-DOF model + guidance + FSMC", us6, "us per step", "<= 60", us6 <= 60, naive6)
+    sc = Scenario.from_params_file()
+    mission = median_time(lambda: simulate(sc), R) * 1e3
+    record("core paper mission end to end (build + 161 s simulated)", mission, "ms", "<= 50", mission <= 50)
+    vps = batch(1000, 200, R)
+    record("batch core, 1,000 vehicles stepped together (plant RK4 only)", vps, "vehicle-steps per s",
+           ">= 1,000,000 (full loop)", False,
+           note="the plant alone; guidance and control are not vectorised yet, so the full-loop target is not met")
+    try:
+        ev = ros_lockstep(3, "events")
+        st = ros_lockstep(1 if a.quick else 2, "single")
+        record("three ROS nodes in one process, lock-step, MCAP recording (EventsExecutor)", ev, "x real time",
+               ">= 250", ev >= 250, note=f"SingleThreadedExecutor: {st:.0f}x, ratio {ev / st:.1f}")
+        p50, p99 = controller_latency(500 if a.quick else 2000)
+        record("controller latency odom -> cmd_wrench, p50", p50, "ms", "<= 0.3", p50 <= 0.3)
+        record("controller latency odom -> cmd_wrench, p99", p99, "ms", "<= 1", p99 <= 1.0)
+        rate, lost = recorder_throughput(5000 if a.quick else 20000)
+        record("recorder throughput, Odometry messages, zero loss", rate, "messages per s", ">= 20,000 with 0 lost",
+               rate >= 20000 and lost == 0, note=f"{lost} lost")
+    except ImportError as exc:
+        print(f"ROS benchmarks skipped: {exc}")
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    info = machine()
+    (out / "benchmarks.json").write_text(json.dumps({"machine": info, "results": RESULTS}, indent=2))
+    rows = ["# Benchmarks", "", f"Generated by `make bench` on {time.strftime('%Y-%m-%d')}: {info['cpu']}, "
+            f"{info['cores']} cores, {info['memory']}, Python {info['python']}, numpy {info['numpy']}, "
+            f"load average {info['load_average'][0]:.2f}. Medians over repeats; the naive column is the same work "
+            "with the plant on small numpy arrays per step (paper) or in matrix form (6-DOF), in the same run.", "",
+            "| benchmark | result | target | met | naive | speed-up | note |", "|---|---|---|---|---|---|---|"]
+    for r in RESULTS:
+        sp = f"{r['naive'] / r['value']:.1f}x" if r["naive"] else ""
+        rows.append(f"| {r['benchmark']} | {r['value']:.4g} {r['unit']} | {r['target']} | "
+                    f"{'yes' if r['met'] else '**no**'} | {naive_txt(r)} | {sp} | {r['note']} |")
+    (out / "benchmarks.md").write_text("\n".join(rows) + "\n")
+    print(f"\nwritten: {out / 'benchmarks.md'}, {out / 'benchmarks.json'}")
+
+
+if __name__ == "__main__":
+    main()
