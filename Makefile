@@ -5,14 +5,14 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test simulate bench clean
+.PHONY: run test simulate bench study clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 
 $(STAMP): setup.py setup.cfg package.xml | $(PY)
-	$(PY) -m pip install -q -e '.[ros,test]'
+	$(PY) -m pip install -q -e '.[ros,test,dask]'
 	touch $@
 
 ## run: the paper's mission through the three ROS nodes, recorded and reported
@@ -33,3 +33,7 @@ clean:
 ## bench: the benchmark suite (docs/benchmarks.md and .json)
 bench: $(STAMP)
 	ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST $(PY) bench/run.py $(ARGS)
+
+## study: the paper's SMC vs FSMC comparison and a campaign, written to docs/results.md
+study: $(STAMP)
+	ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST $(VENV)/bin/paper_study $(ARGS)

@@ -21,6 +21,7 @@ setup(
     extras_require={
         # The pip-only ROS 2 Jazzy wheels; a colcon build on a real Jazzy install does not need them.
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
+        "dask": ["dask[distributed]"],
         "test": ["pytest", "hypothesis", "pytest-timeout", "colcon-common-extensions", "catkin_pkg",
                  "rosbags", "mcap-ros2-support"],
     },
@@ -38,6 +39,8 @@ setup(
             "mission_runner = auv_fsmc.nodes.mission_runner:main",
             "contract_check = auv_fsmc.contracts.checks:main",
             "fault_relay = auv_fsmc.nodes.fault_relay:main",
+            "paper_study = auv_fsmc.study.paper_study:main",
+            "campaign = auv_fsmc.study.campaign:main",
             "mcap_recorder = auv_fsmc.recording.recorder_node:main",
             "mission_report = auv_fsmc.recording.report:main",
             "mcap_replay = auv_fsmc.recording.replay:main",

@@ -30,7 +30,9 @@ fsmc_controller:
   ros__parameters:
     mode: fsmc
     vehicle_file: vehicles/paper.yaml
-    # k above the bound of disturbance plus 20 % model error; k dt / (m phi) < 2 (no discrete chattering)
-    surge: {k: 50.0, phi: 0.1, theta: 20.0, tau_max: 300.0}
-    heave: {lam: 0.5, k: 30.0, phi: 0.1, theta: 60.0, tau_max: 500.0}
-    yaw:   {lam: 0.5, k: 25.0, phi: 0.3, theta: 3.0, tau_max: 100.0}
+    # k above the bound of disturbance plus 20 % model error; k dt / (m phi) < 2 (no discrete chattering);
+    # theta = (k / phi) * omega_a / sum(eps(0)^2) puts the adaptation pole at omega_a = 1.5 rad/s, 15 times
+    # the disturbance frequency (docs/results.md, "Gains and why")
+    surge: {k: 50.0, phi: 0.1, theta: 1200.0, tau_max: 300.0}
+    heave: {lam: 0.5, k: 30.0, phi: 0.1, theta: 710.0, tau_max: 500.0}
+    yaw:   {lam: 0.5, k: 25.0, phi: 0.3, theta: 200.0, tau_max: 100.0}

@@ -174,9 +174,9 @@ def _dof_specs(dof, lam, k, phi, theta, tau_max, lam_used=True):
 CONTROLLER = (
     Spec("mode", "fsmc", "control law: SMC with sgn (eq. 12), SMC with tanh (eq. 14), or FSMC (eq. 14-18)",
          choices=("smc_sign", "smc_tanh", "fsmc"), read_only=False),
-    *_dof_specs("surge", 1.0, 50.0, 0.1, 20.0, 300.0, lam_used=False),
-    *_dof_specs("heave", 0.5, 30.0, 0.1, 60.0, 500.0),
-    *_dof_specs("yaw", 0.5, 25.0, 0.3, 3.0, 100.0),
+    *_dof_specs("surge", 1.0, 50.0, 0.1, 1200.0, 300.0, lam_used=False),
+    *_dof_specs("heave", 0.5, 30.0, 0.1, 710.0, 500.0),
+    *_dof_specs("yaw", 0.5, 25.0, 0.3, 200.0, 100.0),
     Spec("vehicle_file", "vehicles/paper.yaml", "vehicle file the model estimates m_hat, X_hat, c_hat come from"),
     _pos("estimate_scale.inertia", 1.0, "factor on the estimated inertias m_hat (model mismatch)", hi=100.0),
     _pos("estimate_scale.damping", 1.0, "factor on the estimated drags X_hat (model mismatch)", hi=100.0),

@@ -79,3 +79,21 @@ def _result(navs, trues, refs, outs, guidance):
         B=np.array([[row.B for row in col] for col in per_dof], dtype=float).transpose(1, 0, 2).reshape(K, 3, -1),
         saturated=field(5) > 0.5,
         arrivals=list(guidance.arrivals), complete=guidance.complete)
+
+
+def simulate_hold(scenario: Scenario, reference, t_end, objects=None):
+    """Station keeping: the plant and controller of `scenario` holding a fixed `reference`
+    (a guidance Reference) for t_end seconds, without guidance. Returns the SimResult."""
+    plant, _, controller = objects or scenario.build()
+    n = int(math.floor(t_end / plant.dt + 1e-9)) + 1
+    navs, outs = [None] * n, [None] * n
+    for k in range(n):
+        nav = plant.measure()
+        out = controller.step(nav, reference)
+        navs[k], outs[k] = nav, out
+        if k + 1 < n:
+            plant.step(out.tau)
+
+    class _Still:
+        arrivals, complete = [], True
+    return _result(navs, navs, [reference] * n, outs, _Still)

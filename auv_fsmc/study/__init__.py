@@ -1,0 +1,1 @@
+"""The paper's study (SMC vs FSMC) and robustness campaigns."""
