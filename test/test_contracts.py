@@ -31,15 +31,12 @@ def test_role_contract(ros, role, cls):
 def test_contract_catches_a_wrong_sign_controller(ros, monkeypatch):
     """A controller that publishes FRD numbers as if they were FLU fails the sign checks."""
     import auv_fsmc.nodes.fsmc_controller as fc
-    from auv_fsmc.nodes import messages
 
-    def frd_on_the_wire(msg, tau, stamp_ns, body_frame):
-        messages.ns_to_stamp(stamp_ns, msg.header.stamp)
-        msg.header.frame_id = body_frame
-        msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = tau[0], tau[1], tau[2]
-        msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = tau[3], tau[4], tau[5]
-        return msg
-    monkeypatch.setattr(fc, "fill_wrench", frd_on_the_wire)
+    from auv_fsmc.nodes import cdr
+
+    def frd_on_the_wire(tau, stamp_ns, body_frame):
+        return cdr.pack_wrench(stamp_ns, body_frame, tau[:3], tau[3:])
+    monkeypatch.setattr(fc, "wrench_bytes", frd_on_the_wire)
     node = FsmcControllerNode(context=ros.context)
     ex = make_executor(context=ros.context)
     ex.add_node(node)

@@ -1,7 +1,6 @@
 """SMC/FSMC (eq. 9-18): steady states under a constant unknown disturbance, saturation, adaptation."""
 import math
 
-import numpy as np
 import pytest
 
 from auv_fsmc.core.control import SlidingModeController

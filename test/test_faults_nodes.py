@@ -7,7 +7,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 rclpy = pytest.importorskip("rclpy")
+from geometry_msgs.msg import WrenchStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
+from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
 
 from auv_fsmc.core.guidance import Reference  # noqa: E402
 from auv_fsmc.core.nav import NavState  # noqa: E402
@@ -26,8 +29,13 @@ def nodes():
     c = FsmcControllerNode(context=ctx.context)
     g = LosGuidanceNode(context=ctx.context)
     sent = []
+    types = {"cmd_wrench": WrenchStamped, "guidance/reference": Odometry}
+
+    def capture(pub, data):   # the nodes publish serialized bytes: decode them as any subscriber would
+        cls = next((t for k, t in types.items() if pub.topic_name.endswith(k)), JointState)
+        sent.append((pub.topic_name, deserialize_message(data, cls) if isinstance(data, bytes) else data))
     for n in (c, g):
-        n._send = lambda pub, msg, n=n: sent.append((pub.topic_name, msg))
+        n._send = capture
     yield c, g, sent
     c.destroy_node()
     g.destroy_node()
@@ -57,9 +65,9 @@ def test_no_nan_or_inf_ever_leaves_a_node(nodes, vals, quat, frames):
     ns = next(counter) * 100_000_000
     ref = fill_reference(Odometry(), Reference(ns * 1e-9, 0.3, 0.0, 2.0, 0.0, 1.0, 5.0, 1.0), ns, "world",
                          "base_link")
-    c._on_ref(ref)
-    c._on_odom(_odom(ns, vals, quat, frames))
-    g._on_odom(_odom(ns, vals, quat, frames))
+    c._on_ref(serialize_message(ref))
+    c._on_odom(serialize_message(_odom(ns, vals, quat, frames)))
+    g._on_odom(serialize_message(_odom(ns, vals, quat, frames)))
     cmds = [m for t, m in sent if t.endswith("cmd_wrench")]
     assert len(cmds) == 1                       # every odom is answered, a bad one with zero wrench
     assert all(math.isfinite(v) for v in wrench_to_tau(cmds[0]))
@@ -77,11 +85,11 @@ def test_bad_odometry_is_counted_and_answered_with_zero(nodes):
     sent.clear()
     before = c.stats["rejected_odom"]
     ns = next(counter) * 100_000_000
-    c._on_odom(_odom(ns, [float("nan")] + [0.0] * 8, (0.0, 0.0, 0.0, 1.0)))
+    c._on_odom(serialize_message(_odom(ns, [float("nan")] + [0.0] * 8, (0.0, 0.0, 0.0, 1.0))))
     assert c.stats["rejected_odom"] == before + 1
     (topic, cmd), = [(t, m) for t, m in sent if t.endswith("cmd_wrench")]
     assert wrench_to_tau(cmd) == (0.0,) * 6
-    c._on_odom(_odom(ns - 1, [0.0] * 9, (0.0, 0.0, 0.0, 1.0)))       # stamp going backwards
+    c._on_odom(serialize_message(_odom(ns - 1, [0.0] * 9, (0.0, 0.0, 0.0, 1.0))))   # stamp going backwards
     assert c.stats["rejected_odom"] == before + 2
 
 
@@ -94,16 +102,19 @@ def test_missing_reference_gives_the_safe_action_then_recovers(action):
     c = FsmcControllerNode(context=ctx.context, parameter_overrides=[
         Parameter("input_timeout", value=0.2), Parameter("safe_action", value=action)])
     sent = []
-    c._send = lambda pub, msg: sent.append((pub.topic_name, wrench_to_tau(msg) if hasattr(msg, "wrench") else None))
+    c._send = lambda pub, data: sent.append(
+        (pub.topic_name, wrench_to_tau(deserialize_message(data, WrenchStamped)) if pub.topic_name.endswith(
+            "cmd_wrench") else None))
+    ser = serialize_message
     try:
         nav = NavState(0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        c._on_ref(fill_reference(Odometry(), Reference(0.1, 0.0, 0.0, 1.0, 0.0, 1.0), 100_000_000, "world",
-                                 "base_link"))
-        c._on_odom(fill_odometry(Odometry(), nav, 100_000_000, "world", "base_link"))
+        c._on_ref(ser(fill_reference(Odometry(), Reference(0.1, 0.0, 0.0, 1.0, 0.0, 1.0), 100_000_000, "world",
+                                     "base_link")))
+        c._on_odom(ser(fill_odometry(Odometry(), nav, 100_000_000, "world", "base_link")))
         assert c.mode_state == "tracking"
         # next odom, no reference for it
         nav2 = NavState(0.2, 0.0, 0.0, 1.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        c._on_odom(fill_odometry(Odometry(), nav2, 200_000_000, "world", "base_link"))
+        c._on_odom(ser(fill_odometry(Odometry(), nav2, 200_000_000, "world", "base_link")))
         time.sleep(0.25)
         c._check_stale()
         assert c.mode_state == "safe" and c.stats["safe_commands"] == 1
@@ -113,10 +124,10 @@ def test_missing_reference_gives_the_safe_action_then_recovers(action):
         else:   # hold the depth and heading of the moment the reference went missing
             assert (c._hold.z_d, c._hold.psi_d, c._hold.u_d) == (1.5, 0.0, 0.0) and math.isfinite(tau[2])
         # the reference comes back: normal control
-        c._on_ref(fill_reference(Odometry(), Reference(0.3, 0.0, 0.0, 1.0, 0.0, 1.0), 300_000_000, "world",
-                                 "base_link"))
-        c._on_odom(fill_odometry(Odometry(), NavState(0.3, *nav2.as_tuple()[1:]), 300_000_000, "world",
-                                 "base_link"))
+        c._on_ref(ser(fill_reference(Odometry(), Reference(0.3, 0.0, 0.0, 1.0, 0.0, 1.0), 300_000_000, "world",
+                                     "base_link")))
+        c._on_odom(ser(fill_odometry(Odometry(), NavState(0.3, *nav2.as_tuple()[1:]), 300_000_000, "world",
+                                     "base_link")))
         assert c.mode_state == "tracking" and c._hold is None
     finally:
         c.destroy_node()

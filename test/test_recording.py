@@ -11,7 +11,6 @@ from rclpy.serialization import deserialize_message  # noqa: E402
 from auv_fsmc.core.paths import config_dir  # noqa: E402
 from auv_fsmc.core.scenario import Scenario  # noqa: E402
 from auv_fsmc.core.simulator import simulate  # noqa: E402
-from auv_fsmc.nodes.mission_runner import Mission  # noqa: E402
 from auv_fsmc.recording import msgdefs  # noqa: E402
 from auv_fsmc.recording.reader import read_bag  # noqa: E402
 
@@ -20,17 +19,8 @@ pytestmark = pytest.mark.ros
 
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
-    from rosutil import RosContext
-    ctx = RosContext()
-    out = tmp_path_factory.mktemp("rec") / "bag" / "bag_0.mcap"
-    m = Mission(config_dir() / "paper_disturbed.yaml", context=ctx.context, record=out)
-    try:
-        res = m.run(wall_limit=120.0)
-        published = m._published()
-    finally:
-        m.destroy()
-        ctx.shutdown()
-    return out, res, published
+    from rosutil import record_mission
+    return record_mission(tmp_path_factory)
 
 
 def test_every_published_message_is_in_the_file(recorded):

@@ -87,18 +87,8 @@ def test_replays_our_run_filtered_from_an_offset(ros, recorded_run):
 
 @pytest.fixture(scope="module")
 def recorded_run(tmp_path_factory):
-    from auv_fsmc.core.paths import config_dir
-    from auv_fsmc.nodes.mission_runner import Mission
-    from rosutil import RosContext
-    ctx = RosContext()
-    out = tmp_path_factory.mktemp("run") / "bag" / "bag_0.mcap"
-    m = Mission(config_dir() / "paper_disturbed.yaml", context=ctx.context, record=out)
-    try:
-        m.run(wall_limit=120.0)
-    finally:
-        m.destroy()
-        ctx.shutdown()
-    return out
+    from rosutil import record_mission
+    return record_mission(tmp_path_factory)[0]
 
 
 def test_offline_rerun_reproduces_the_recorded_commands(recorded_run):

@@ -169,7 +169,6 @@ def run_checks(role, context, executor, namespace="", timeout=5.0):
 
 def main(argv=None):
     import argparse
-    import sys
 
     import rclpy
 

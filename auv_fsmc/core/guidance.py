@@ -121,7 +121,7 @@ class LOSGuidance:
             x, y, z = self.wps[-1]
             return Reference(nav.t, wrap_pi(self._alpha), 0.0, z, 0.0, 0.0, x, y,
                              target=len(self.wps) - 1, complete=True)
-        (x0, y0, z0), (x1, y1, z1) = self.wps[self.k], self.wps[self.k + 1]
+        (x0, y0, z0), (_, _, z1) = self.wps[self.k], self.wps[self.k + 1]
         a = self._alpha
         ca, sa = math.cos(a), math.sin(a)
         s, e, L = self._leg_frame(nav)

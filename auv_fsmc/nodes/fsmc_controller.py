@@ -32,8 +32,9 @@ from ..core.scenario import controller_config
 from ..core.vehicle import load_vehicle
 from . import qos
 from .health import ERROR, OK, WARN, Health
-from .messages import (BadMessage, controller_state_names, controller_state_values, fill_wrench,
-                       odometry_to_nav, reference_from_msg, stamp_to_ns)
+from . import cdr
+from .messages import (BadMessage, controller_state_names, controller_state_values, nav_from_odometry_fields,
+                       reference_bytes_to_ref, wrench_bytes)
 from .ros_params import check_update, declare_schema
 from .runtime import main_for
 
@@ -48,11 +49,11 @@ class FsmcControllerNode(Node):
         self.ctrl = SlidingModeController(controller_config(self.p, self.vehicle))
         self.pub_cmd = self.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
         self.pub_state = self.create_publisher(JointState, "controller/state", qos.DATA)
-        self.create_subscription(Odometry, "odom", self._on_odom, qos.DATA)
-        self.create_subscription(Odometry, "guidance/reference", self._on_ref, qos.DATA)
+        self.create_subscription(Odometry, "odom", self._on_odom, qos.DATA, raw=True)
+        self.create_subscription(Odometry, "guidance/reference", self._on_ref, qos.DATA, raw=True)
         self.add_on_set_parameters_callback(self._on_set)
-        self._cmd = WrenchStamped()
-        self._state = JointState(name=controller_state_names(DOFS))
+        self._cmd = b""          # the last command, serialized
+        self._state_prefix = cdr.joint_state_prefix(self.p["body_frame"], controller_state_names(DOFS))
         self._odom = None        # (stamp ns, NavState, wall time)
         self._ref = None         # (stamp ns, Reference, wall time)
         self._answered = None    # stamp ns of the last odom answered
@@ -82,8 +83,13 @@ class FsmcControllerNode(Node):
             self.ctrl.cfg = controller_config(self.p, self.vehicle)  # fuzzy weights are kept
 
     # -- inputs ---------------------------------------------------------------------------
-    def _on_odom(self, msg):
-        ns = stamp_to_ns(msg.header.stamp)
+    def _on_odom(self, data):
+        try:
+            fields = cdr.unpack_odometry(data)
+        except cdr.CdrError as exc:
+            self._reject(str(exc))
+            return
+        ns = fields[0]
         if ns == self._last_stamp:
             if self._answered == ns:
                 self._send(self.pub_cmd, self._cmd)     # a re-sent odom: same answer
@@ -93,7 +99,7 @@ class FsmcControllerNode(Node):
             return
         self._last_stamp = ns
         try:
-            nav = odometry_to_nav(msg, self.p["world_frame"], self.p["body_frame"])
+            nav = nav_from_odometry_fields(*fields, self.p["world_frame"], self.p["body_frame"])
         except BadMessage as exc:
             self._reject(str(exc))
             self._publish(ns, ZERO, None)          # answer it, safely, so lock-step goes on
@@ -102,19 +108,15 @@ class FsmcControllerNode(Node):
         self._try_compute()
 
     def _reject(self, why):
-        self.stats["rejected_odom"] += 1
-        self.get_logger().warn(f"odom rejected: {why}", throttle_duration_sec=2.0)
-        self.health.set(WARN, f"odom rejected: {why}")
+        self.health.reject("rejected_odom", "odom", why)
 
-    def _on_ref(self, msg):
+    def _on_ref(self, data):
         try:
-            ref = reference_from_msg(msg)
+            ns, ref = reference_bytes_to_ref(data)
         except BadMessage as exc:
-            self.stats["rejected_reference"] += 1
-            self.get_logger().warn(f"reference rejected: {exc}", throttle_duration_sec=2.0)
-            self.health.set(WARN, f"reference rejected: {exc}")
+            self.health.reject("rejected_reference", "reference", exc)
             return
-        self._ref = (stamp_to_ns(msg.header.stamp), ref, time.monotonic())
+        self._ref = (ns, ref, time.monotonic())
         self._try_compute()
 
     def _try_compute(self):
@@ -156,14 +158,13 @@ class FsmcControllerNode(Node):
     def _publish(self, ns, tau, out):
         if self.p["extra_latency"] > 0.0:
             time.sleep(self.p["extra_latency"])
-        fill_wrench(self._cmd, tau, ns, self.p["body_frame"])
+        self._cmd = wrench_bytes(tau, ns, self.p["body_frame"])
         self._answered = ns
         self.stats["commands"] += 1
         self._send(self.pub_cmd, self._cmd)
         if out is not None:
-            self._state.header.stamp = self._cmd.header.stamp
-            self._state.position = controller_state_values(out, DOFS)
-            self._send(self.pub_state, self._state)
+            self._send(self.pub_state, cdr.pack_joint_state(ns, self._state_prefix,
+                                                            controller_state_values(out, DOFS)))
 
     def _send(self, pub, msg):
         pub.publish(msg)
@@ -189,7 +190,7 @@ class FsmcControllerNode(Node):
             self.get_logger().warn(f"no odom for {self.p['input_timeout']} s: commanding zero wrench")
         self._set_state("no_odom", ERROR, "no odometry: zero wrench")
         self.stats["zero_commands_no_odom"] += 1
-        fill_wrench(self._cmd, ZERO, o_ns, self.p["body_frame"])
+        self._cmd = wrench_bytes(ZERO, o_ns, self.p["body_frame"])
         self._send(self.pub_cmd, self._cmd)
 
     @property

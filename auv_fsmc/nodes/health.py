@@ -14,6 +14,12 @@ class Health:
         self.pub = node.create_publisher(DiagnosticArray, "diagnostics", 10)
         self.node.create_timer(1.0, self.publish, clock=RosClock(clock_type=ClockType.STEADY_TIME))
 
+    def reject(self, counter, what, why):
+        """An input that must not be used: count it, warn (throttled), report WARN."""
+        self.counters[counter] += 1
+        self.node.get_logger().warn(f"{what} rejected: {why}", throttle_duration_sec=2.0)
+        self.set(WARN, f"{what} rejected: {why}")
+
     def set(self, level, message):
         changed = level != self.level
         self.level, self.message = level, message

@@ -17,8 +17,9 @@ from ..core import frames as F
 from ..core.params import GUIDANCE
 from ..core.scenario import make_guidance
 from . import qos
-from .health import OK, WARN, Health
-from .messages import STATUS_FIELDS, BadMessage, fill_reference, odometry_to_nav, stamp_to_ns, status_values
+from .health import OK, Health
+from . import cdr
+from .messages import STATUS_FIELDS, BadMessage, nav_from_odometry_fields, reference_bytes, status_values
 from .ros_params import check_update, declare_schema
 from .runtime import main_for
 
@@ -32,9 +33,10 @@ class LosGuidanceNode(Node):
         self.pub_status = self.create_publisher(JointState, "guidance/status", qos.DATA)
         self.pub_path = self.create_publisher(Path, "guidance/path", qos.LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, "guidance/waypoints", qos.LATCHED)
-        self.create_subscription(Odometry, "odom", self._on_odom, qos.DATA)
+        self.create_subscription(Odometry, "odom", self._on_odom, qos.DATA, raw=True)
         self.add_on_set_parameters_callback(self._on_set)
-        self._ref, self._status = Odometry(), JointState(name=list(STATUS_FIELDS))
+        self._ref = self._status = b""       # the last answer, serialized
+        self._status_prefix = cdr.joint_state_prefix(self.p["world_frame"], list(STATUS_FIELDS))
         self.published = Counter()
         self._last_ns = None
         self.stats = {"rejected_odom": 0, "references": 0}
@@ -78,29 +80,27 @@ class LosGuidanceNode(Node):
                 self.g.U = vals["cruise_speed"]
         return SetParametersResult(successful=ok, reason=reason)
 
-    def _on_odom(self, msg):
-        ns = stamp_to_ns(msg.header.stamp)
-        if ns == self._last_ns:        # a re-sent odom: answer it again, unchanged
-            self._send(self.pub_ref, self._ref)
-            self._send(self.pub_status, self._status)
-            return
+    def _on_odom(self, data):
         try:
+            fields = cdr.unpack_odometry(data)
+            ns = fields[0]
+            if ns == self._last_ns:        # a re-sent odom: answer it again, unchanged
+                self._send(self.pub_ref, self._ref)
+                self._send(self.pub_status, self._status)
+                return
             if self._last_ns is not None and ns < self._last_ns:
                 raise BadMessage("odometry stamp went backwards")
-            nav = odometry_to_nav(msg, self.p["world_frame"], self.p["body_frame"])
-        except BadMessage as exc:
-            self.stats["rejected_odom"] += 1
-            self.get_logger().warn(f"odom rejected: {exc}", throttle_duration_sec=2.0)
-            self.health.set(WARN, f"odom rejected: {exc}")
+            nav = nav_from_odometry_fields(*fields, self.p["world_frame"], self.p["body_frame"])
+        except (BadMessage, cdr.CdrError) as exc:
+            self.health.reject("rejected_odom", "odom", exc)
             return
         self._last_ns = ns
         ref = self.g.update(nav)
         self.stats["references"] += 1
         if self.health.level != OK:
             self.health.set(OK, "guiding")
-        fill_reference(self._ref, ref, ns, self.p["world_frame"], self.p["body_frame"])
-        self._status.header.stamp = self._ref.header.stamp
-        self._status.position = status_values(ref)
+        self._ref = reference_bytes(ref, ns, self.p["world_frame"], self.p["body_frame"])
+        self._status = cdr.pack_joint_state(ns, self._status_prefix, status_values(ref))
         self._send(self.pub_ref, self._ref)
         self._send(self.pub_status, self._status)
         if ref.complete and not self.complete:

@@ -10,6 +10,7 @@ from builtin_interfaces.msg import Time
 from ..core import frames as F
 from ..core.guidance import Reference
 from ..core.nav import NavState
+from . import cdr
 from ..core.runlog import STATE_FIELDS, STATUS_FIELDS  # noqa: F401  (re-exported)
 
 NS = 1_000_000_000
@@ -44,33 +45,58 @@ def fill_odometry(msg, nav, stamp_ns, world_frame, body_frame):
     ns_to_stamp(stamp_ns, msg.header.stamp)
     msg.header.frame_id, msg.child_frame_id = world_frame, body_frame
     p, o = msg.pose.pose.position, msg.pose.pose.orientation
-    p.x, p.y, p.z = F.ned_to_enu(nav.x, nav.y, nav.z)
-    o.x, o.y, o.z, o.w = F.quat_enu_flu_from_euler_ned(nav.phi, nav.theta, nav.psi)
     lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-    lin.x, lin.y, lin.z = F.frd_to_flu(nav.u, nav.v, nav.w)
-    ang.x, ang.y, ang.z = F.frd_to_flu(nav.p, nav.q, nav.r)
+    (p.x, p.y, p.z), (o.x, o.y, o.z, o.w), (lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z) = _odom_values(nav)
     return msg
+
+
+def nav_from_odometry_fields(stamp_ns, frame, child, pos, quat, lin, ang, world_frame, body_frame, quat_tol=1e-3):
+    if world_frame is not None and frame != world_frame:
+        raise BadMessage(f"odometry frame_id {frame!r}, expected {world_frame!r}")
+    if body_frame is not None and child != body_frame:
+        raise BadMessage(f"odometry child_frame_id {child!r}, expected {body_frame!r}")
+    if not _finite(*pos, *quat, *lin, *ang):
+        raise BadMessage("odometry has a NaN or infinite field")
+    qx, qy, qz, qw = quat
+    qn = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    if abs(qn - 1.0) > quat_tol:
+        raise BadMessage(f"odometry quaternion norm {qn:.6f} is not 1")
+    x, y, z = F.enu_to_ned(*pos)
+    phi, theta, psi = F.euler_ned_from_quat_enu_flu(qx / qn, qy / qn, qz / qn, qw / qn)
+    u, v, w = F.flu_to_frd(*lin)
+    pp, q, r = F.flu_to_frd(*ang)
+    return NavState(stamp_ns * 1e-9, x, y, z, phi, theta, psi, u, v, w, pp, q, r)
+
+
+def _odom_fields(msg):
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    return (stamp_to_ns(msg.header.stamp), msg.header.frame_id, msg.child_frame_id, (p.x, p.y, p.z),
+            (o.x, o.y, o.z, o.w), (lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z))
 
 
 def odometry_to_nav(msg, world_frame=None, body_frame=None, quat_tol=1e-3):
     """nav_msgs/Odometry -> NavState; raises BadMessage for NaN/inf, a non-unit quaternion or wrong frames."""
-    if world_frame is not None and msg.header.frame_id != world_frame:
-        raise BadMessage(f"odometry frame_id {msg.header.frame_id!r}, expected {world_frame!r}")
-    if body_frame is not None and msg.child_frame_id != body_frame:
-        raise BadMessage(f"odometry child_frame_id {msg.child_frame_id!r}, expected {body_frame!r}")
-    p, o = msg.pose.pose.position, msg.pose.pose.orientation
-    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-    vals = (p.x, p.y, p.z, o.x, o.y, o.z, o.w, lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
-    if not _finite(*vals):
-        raise BadMessage("odometry has a NaN or infinite field")
-    qn = math.sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w)
-    if abs(qn - 1.0) > quat_tol:
-        raise BadMessage(f"odometry quaternion norm {qn:.6f} is not 1")
-    x, y, z = F.enu_to_ned(p.x, p.y, p.z)
-    phi, theta, psi = F.euler_ned_from_quat_enu_flu(o.x / qn, o.y / qn, o.z / qn, o.w / qn)
-    u, v, w = F.flu_to_frd(lin.x, lin.y, lin.z)
-    pp, q, r = F.flu_to_frd(ang.x, ang.y, ang.z)
-    return NavState(stamp_to_s(msg.header.stamp), x, y, z, phi, theta, psi, u, v, w, pp, q, r)
+    return nav_from_odometry_fields(*_odom_fields(msg), world_frame, body_frame, quat_tol)
+
+
+def odometry_bytes_to_nav(data, world_frame=None, body_frame=None):
+    """Serialized nav_msgs/Odometry -> (stamp ns, NavState); BadMessage as odometry_to_nav."""
+    try:
+        fields = cdr.unpack_odometry(data)
+    except cdr.CdrError as exc:
+        raise BadMessage(str(exc)) from None
+    return fields[0], nav_from_odometry_fields(*fields, world_frame, body_frame)
+
+
+def _odom_values(nav):
+    return (F.ned_to_enu(nav.x, nav.y, nav.z), F.quat_enu_flu_from_euler_ned(nav.phi, nav.theta, nav.psi),
+            F.frd_to_flu(nav.u, nav.v, nav.w), F.frd_to_flu(nav.p, nav.q, nav.r))
+
+
+def odometry_bytes(nav, stamp_ns, world_frame, body_frame):
+    """NavState -> serialized nav_msgs/Odometry (the same fields as fill_odometry)."""
+    return cdr.pack_odometry(stamp_ns, world_frame, body_frame, *_odom_values(nav))
 
 
 # -- reference --------------------------------------------------------------------------------
@@ -84,26 +110,46 @@ def fill_reference(msg, ref, stamp_ns, world_frame, body_frame):
     ns_to_stamp(stamp_ns, msg.header.stamp)
     msg.header.frame_id, msg.child_frame_id = world_frame, body_frame
     p, o = msg.pose.pose.position, msg.pose.pose.orientation
-    p.x, p.y, p.z = F.ned_to_enu(ref.x_aim, ref.y_aim, ref.z_d)
-    o.x, o.y, o.z, o.w = F.quat_enu_flu_from_euler_ned(0.0, 0.0, ref.psi_d)
     lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-    lin.x, lin.y, lin.z = ref.u_d, 0.0, -ref.z_dot_d
-    ang.x, ang.y, ang.z = 0.0, 0.0, -ref.r_d
+    (p.x, p.y, p.z), (o.x, o.y, o.z, o.w), (lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z) = _ref_values(ref)
     return msg
+
+
+def _ref_values(ref):
+    return (F.ned_to_enu(ref.x_aim, ref.y_aim, ref.z_d), F.quat_enu_flu_from_euler_ned(0.0, 0.0, ref.psi_d),
+            (ref.u_d, 0.0, -ref.z_dot_d), (0.0, 0.0, -ref.r_d))
+
+
+def reference_bytes(ref, stamp_ns, world_frame, body_frame):
+    """Reference -> serialized nav_msgs/Odometry (the same fields as fill_reference)."""
+    return cdr.pack_odometry(stamp_ns, world_frame, body_frame, *_ref_values(ref))
+
+
+def _ref_from_fields(stamp_ns, pos, quat, lin, ang):
+    if not _finite(*pos, *quat, lin[0], lin[2], ang[2]):
+        raise BadMessage("reference has a NaN or infinite field")
+    qx, qy, qz, qw = quat
+    qn = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    if abs(qn - 1.0) > 1e-3:
+        raise BadMessage(f"reference quaternion norm {qn:.6f} is not 1")
+    _, _, psi_d = F.euler_ned_from_quat_enu_flu(qx / qn, qy / qn, qz / qn, qw / qn)
+    x_aim, y_aim, z_d = F.enu_to_ned(*pos)
+    return Reference(stamp_ns * 1e-9, psi_d, -ang[2], z_d, -lin[2], lin[0], x_aim, y_aim)
 
 
 def reference_from_msg(msg):
     """nav_msgs/Odometry reference -> core Reference (accelerations zero); raises BadMessage."""
-    p, o = msg.pose.pose.position, msg.pose.pose.orientation
-    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-    if not _finite(p.x, p.y, p.z, o.x, o.y, o.z, o.w, lin.x, lin.z, ang.z):
-        raise BadMessage("reference has a NaN or infinite field")
-    qn = math.sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w)
-    if abs(qn - 1.0) > 1e-3:
-        raise BadMessage(f"reference quaternion norm {qn:.6f} is not 1")
-    _, _, psi_d = F.euler_ned_from_quat_enu_flu(o.x / qn, o.y / qn, o.z / qn, o.w / qn)
-    x_aim, y_aim, z_d = F.enu_to_ned(p.x, p.y, p.z)
-    return Reference(stamp_to_s(msg.header.stamp), psi_d, -ang.z, z_d, -lin.z, lin.x, x_aim, y_aim)
+    ns, _, _, pos, quat, lin, ang = _odom_fields(msg)
+    return _ref_from_fields(ns, pos, quat, lin, ang)
+
+
+def reference_bytes_to_ref(data):
+    """Serialized reference -> (stamp ns, Reference); raises BadMessage."""
+    try:
+        ns, _, _, pos, quat, lin, ang = cdr.unpack_odometry(data)
+    except cdr.CdrError as exc:
+        raise BadMessage(str(exc)) from None
+    return ns, _ref_from_fields(ns, pos, quat, lin, ang)
 
 
 # -- wrench -----------------------------------------------------------------------------------
@@ -121,9 +167,28 @@ def fill_wrench(msg, tau, stamp_ns, body_frame):
 def wrench_to_tau(msg):
     """geometry_msgs/WrenchStamped (FLU) -> FRD tuple; raises BadMessage on NaN/inf."""
     f, m = msg.wrench.force, msg.wrench.torque
-    if not _finite(f.x, f.y, f.z, m.x, m.y, m.z):
+    return _tau_from_fields((f.x, f.y, f.z), (m.x, m.y, m.z))
+
+
+def _tau_from_fields(force, torque):
+    if not _finite(*force, *torque):
         raise BadMessage("wrench has a NaN or infinite field")
-    return F.flu_to_frd(f.x, f.y, f.z) + F.flu_to_frd(m.x, m.y, m.z)
+    return F.flu_to_frd(*force) + F.flu_to_frd(*torque)
+
+
+def wrench_bytes(tau, stamp_ns, body_frame):
+    """FRD generalized force -> serialized geometry_msgs/WrenchStamped (FLU)."""
+    return cdr.pack_wrench(stamp_ns, body_frame, F.frd_to_flu(tau[0], tau[1], tau[2]),
+                           F.frd_to_flu(tau[3], tau[4], tau[5]))
+
+
+def wrench_bytes_to_tau(data):
+    """Serialized WrenchStamped -> (stamp ns, frame_id, FRD tau); raises BadMessage."""
+    try:
+        ns, frame, force, torque = cdr.unpack_wrench(data)
+    except cdr.CdrError as exc:
+        raise BadMessage(str(exc)) from None
+    return ns, frame, _tau_from_fields(force, torque)
 
 
 # -- named scalars (sensor_msgs/JointState used as a stamped, plottable record) ---------------

@@ -23,7 +23,8 @@ from ..core.params import PLANT
 from ..core.scenario import make_plant
 from . import qos
 from .health import OK, WARN, Health
-from .messages import BadMessage, fill_odometry, ns_to_stamp, stamp_to_ns, wrench_to_tau
+from . import cdr
+from .messages import BadMessage, fill_odometry, odometry_bytes, wrench_bytes_to_tau
 from .ros_params import declare_schema
 from .runtime import main_for
 from .tf import TfBroadcaster
@@ -40,9 +41,9 @@ class PlantSim(Node):
         self.lockstep = self.p["time_mode"] == "lockstep"
         self.pub_odom = self.create_publisher(Odometry, "odom", qos.DATA)
         self.pub_clock = self.create_publisher(Clock, "/clock", qos.CLOCK)
-        self.create_subscription(WrenchStamped, "cmd_wrench", self._on_cmd, qos.DATA)
+        self.create_subscription(WrenchStamped, "cmd_wrench", self._on_cmd, qos.DATA, raw=True)
         self.tf = TfBroadcaster(self, self.p["world_frame"], self.p["body_frame"])
-        self._odom, self._clock_msg = Odometry(), Clock()
+        self._odom = self._clock_bytes = b""    # the current step's serialized odom and /clock (not _clock: Node's)
         self.stats = {"steps": 0, "timeouts": 0, "resends": 0, "rejected": 0, "stale_commands": 0, "missed": 0}
         self.health = Health(self, self.stats)
         self.finished = False
@@ -68,16 +69,17 @@ class PlantSim(Node):
 
     def _publish_state(self):
         nav = self.plant.measure()  # once per step: the noise sequence is the core simulator's
-        fill_odometry(self._odom, nav, self.t_ns, self.p["world_frame"], self.p["body_frame"])
-        ns_to_stamp(self.t_ns, self._clock_msg.clock)
+        self._odom = odometry_bytes(nav, self.t_ns, self.p["world_frame"], self.p["body_frame"])
+        self._clock_bytes = cdr.pack_clock(self.t_ns)
         self._send()
-        self.tf.send(self._odom)
+        if self.tf.enabled:
+            self.tf.send(fill_odometry(Odometry(), nav, self.t_ns, self.p["world_frame"], self.p["body_frame"]))
         self._waiting = True
         self._wait_start = time.monotonic()
 
     def _send(self):
         self._last_send = time.monotonic()
-        self.pub_clock.publish(self._clock_msg)
+        self.pub_clock.publish(self._clock_bytes)
         self.pub_odom.publish(self._odom)
         self.published["/clock"] += 1
         self.published[self.pub_odom.topic_name] += 1
@@ -90,20 +92,18 @@ class PlantSim(Node):
         self.stats["steps"] += 1
         self._publish_state()
 
-    def _on_cmd(self, msg):
+    def _on_cmd(self, data):
         try:
-            if msg.header.frame_id not in (self.p["body_frame"], ""):
-                raise BadMessage(f"cmd_wrench frame_id {msg.header.frame_id!r}, expected {self.p['body_frame']!r}")
-            tau = wrench_to_tau(msg)
+            ns, frame, tau = wrench_bytes_to_tau(data)
+            if frame not in (self.p["body_frame"], ""):
+                raise BadMessage(f"cmd_wrench frame_id {frame!r}, expected {self.p['body_frame']!r}")
         except BadMessage as exc:
-            self.stats["rejected"] += 1
-            self.get_logger().warn(f"cmd_wrench rejected: {exc}", throttle_duration_sec=2.0)
-            self.health.set(WARN, f"cmd_wrench rejected: {exc}")
+            self.health.reject("rejected", "cmd_wrench", exc)
             return
         if not self.lockstep:
-            self._latest = (tau, time.monotonic(), stamp_to_ns(msg.header.stamp))
+            self._latest = (tau, time.monotonic(), ns)
             return
-        if self._waiting and stamp_to_ns(msg.header.stamp) == self.t_ns:
+        if self._waiting and ns == self.t_ns:
             self._waiting = False
             if self.health.level != OK:
                 self.health.set(OK, "stepping")

@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.angles import wrap_pi
 from ..core.metrics import DOF_NAMES, ERROR_UNITS, format_table
 from .reader import BagReadError, read_bag
 from .runlog_io import runlog_from_bag

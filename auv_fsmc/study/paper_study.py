@@ -7,7 +7,6 @@ a 20 % mismatch of the controller's estimates) with smc_sign, smc_tanh and fsmc
 disturbances (core simulator) and a robustness campaign, then writes docs/results.md.
 """
 import argparse
-import math
 import shutil
 import sys
 import time

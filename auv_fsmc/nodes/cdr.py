@@ -1,0 +1,159 @@
+"""Hand-written CDR (little-endian XCDR1, as rmw_fastrtps uses) for the messages of the
+per-step loop: nav_msgs/Odometry, geometry_msgs/WrenchStamped, sensor_msgs/JointState and
+rosgraph_msgs/Clock.
+
+Why: with rclpy every received message becomes a tree of Python objects (an Odometry is
+15 of them, about 40 us) and every published one is converted field by field; the loop
+needs twenty numbers of each. Packing and unpacking those numbers with `struct` at their
+fixed offsets is several times faster, and the bytes are ordinary CDR that any ROS 2 node,
+rosbag2 and Foxglove read. Tests check both directions against rclpy's own serializer.
+"""
+import struct
+
+HEADER = b"\x00\x01\x00\x00"   # encapsulation: CDR, little endian
+_Q_TIME = struct.Struct("<iI")
+
+
+class CdrError(ValueError):
+    pass
+
+
+class _W:
+    """Appends CDR fields with their alignment (relative to the payload after the header)."""
+    __slots__ = ("parts", "n")
+
+    def __init__(self):
+        self.parts, self.n = [HEADER], 0
+
+    def align(self, a):
+        pad = (-self.n) % a
+        if pad:
+            self.parts.append(b"\x00" * pad)
+            self.n += pad
+
+    def raw(self, b):
+        self.parts.append(b)
+        self.n += len(b)
+
+    def string(self, s):
+        b = s.encode()
+        self.align(4)
+        self.raw(struct.pack("<I", len(b) + 1) + b + b"\x00")
+
+    def header(self, ns, frame):
+        sec, nsec = divmod(int(ns), 1_000_000_000)
+        self.raw(_Q_TIME.pack(sec, nsec))
+        self.string(frame)
+
+    def doubles(self, vals):
+        self.align(8)
+        self.raw(struct.pack(f"<{len(vals)}d", *vals))
+
+    def bytes(self):
+        return b"".join(self.parts)
+
+
+class _R:
+    __slots__ = ("b", "o")
+
+    def __init__(self, data):
+        if len(data) < 4 or data[:2] != b"\x00\x01":
+            raise CdrError("not little-endian CDR")
+        self.b, self.o = memoryview(data)[4:], 0
+
+    def align(self, a):
+        self.o += (-self.o) % a
+
+    def string(self):
+        self.align(4)
+        (n,) = struct.unpack_from("<I", self.b, self.o)
+        s = bytes(self.b[self.o + 4:self.o + 3 + n]).decode()
+        self.o += 4 + n
+        return s
+
+    def header(self):
+        sec, nsec = _Q_TIME.unpack_from(self.b, self.o)
+        self.o += 8
+        return sec * 1_000_000_000 + nsec, self.string()
+
+    def doubles(self, n):
+        self.align(8)
+        v = struct.unpack_from(f"<{n}d", self.b, self.o)
+        self.o += 8 * n
+        return v
+
+
+_ZERO36 = (0.0,) * 36
+
+
+def pack_odometry(stamp_ns, frame, child, pos, quat, lin, ang, pose_cov=_ZERO36, twist_cov=_ZERO36):
+    w = _W()
+    w.header(stamp_ns, frame)
+    w.string(child)
+    w.doubles(tuple(pos) + tuple(quat) + tuple(pose_cov))
+    w.doubles(tuple(lin) + tuple(ang) + tuple(twist_cov))
+    return w.bytes()
+
+
+def unpack_odometry(data):
+    """-> (stamp_ns, frame, child, pos(3), quat(4: x, y, z, w), lin(3), ang(3))."""
+    try:
+        r = _R(data)
+        stamp, frame = r.header()
+        child = r.string()
+        p = r.doubles(7)
+        r.doubles(36)
+        t = r.doubles(6)
+        return stamp, frame, child, p[:3], p[3:7], t[:3], t[3:6]
+    except (struct.error, UnicodeDecodeError) as exc:
+        raise CdrError(f"truncated or malformed Odometry: {exc}") from None
+
+
+def pack_wrench(stamp_ns, frame, force, torque):
+    w = _W()
+    w.header(stamp_ns, frame)
+    w.doubles(tuple(force) + tuple(torque))
+    return w.bytes()
+
+
+def unpack_wrench(data):
+    """-> (stamp_ns, frame, force(3), torque(3))."""
+    try:
+        r = _R(data)
+        stamp, frame = r.header()
+        v = r.doubles(6)
+        return stamp, frame, v[:3], v[3:]
+    except (struct.error, UnicodeDecodeError) as exc:
+        raise CdrError(f"truncated or malformed WrenchStamped: {exc}") from None
+
+
+def joint_state_prefix(frame, names):
+    """The part of a JointState after the stamp that does not change between messages."""
+    w = _W()
+    w.raw(b"\x00" * 8)          # the stamp's place, for alignment
+    w.string(frame)
+    w.align(4)
+    w.raw(struct.pack("<I", len(names)))
+    for n in names:
+        w.string(n)
+    w.align(4)
+    return w.bytes()[4 + 8:], w.n
+
+
+def pack_joint_state(stamp_ns, prefix, positions):
+    """JointState with the names of `prefix` (joint_state_prefix), `positions`, no velocity/effort."""
+    body, n = prefix
+    sec, nsec = divmod(int(stamp_ns), 1_000_000_000)
+    count = struct.pack("<I", len(positions))
+    n += 4
+    pad = b"\x00" * ((-n) % 8) if positions else b""
+    n += len(pad)
+    vals = struct.pack(f"<{len(positions)}d", *positions)
+    n += len(vals)
+    tail = b"\x00" * ((-n) % 4) + b"\x00\x00\x00\x00" * 2   # empty velocity and effort
+    return HEADER + _Q_TIME.pack(sec, nsec) + body + count + pad + vals + tail
+
+
+def pack_clock(ns):
+    sec, nsec = divmod(int(ns), 1_000_000_000)
+    return HEADER + _Q_TIME.pack(sec, nsec)

@@ -1,0 +1,62 @@
+"""The hand-written CDR equals rclpy's serializer in both directions."""
+import math
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+pytest.importorskip("rclpy")
+from geometry_msgs.msg import WrenchStamped  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+
+from auv_fsmc.nodes import cdr  # noqa: E402
+
+f = st.floats(allow_nan=False, allow_infinity=True, width=64)
+text = st.text(st.characters(min_codepoint=33, max_codepoint=126), max_size=20)
+stamp = st.integers(0, 2**31 * 10**9 - 1)
+
+
+def same(a, b):
+    return a == b or (math.isnan(a) and math.isnan(b))
+
+
+@given(stamp, text, text, st.lists(f, min_size=13, max_size=13))
+@settings(max_examples=300)
+def test_odometry_both_ways(ns, frame, child, v):
+    data = cdr.pack_odometry(ns, frame, child, v[:3], v[3:7], v[7:10], v[10:13])
+    m = deserialize_message(data, Odometry)
+    assert (m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, m.header.frame_id, m.child_frame_id) == \
+        (ns, frame, child)
+    p, o, t = m.pose.pose.position, m.pose.pose.orientation, m.twist.twist
+    assert [p.x, p.y, p.z, o.x, o.y, o.z, o.w, t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y,
+            t.angular.z] == v
+    back = cdr.unpack_odometry(serialize_message(m))
+    assert back[:3] == (ns, frame, child) and list(back[3] + back[4] + back[5] + back[6]) == v
+
+
+@given(stamp, text, st.lists(f, min_size=6, max_size=6))
+def test_wrench_both_ways(ns, frame, v):
+    m = deserialize_message(cdr.pack_wrench(ns, frame, v[:3], v[3:]), WrenchStamped)
+    assert m.header.frame_id == frame and [m.wrench.force.x, m.wrench.force.y, m.wrench.force.z,
+                                           m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] == v
+    assert cdr.unpack_wrench(serialize_message(m)) == (ns, frame, tuple(v[:3]), tuple(v[3:]))
+
+
+@given(stamp, text, st.lists(text, max_size=8), st.data())
+def test_joint_state(ns, frame, names, data):
+    vals = data.draw(st.lists(f, min_size=len(names), max_size=len(names)))
+    m = deserialize_message(cdr.pack_joint_state(ns, cdr.joint_state_prefix(frame, names), vals), JointState)
+    assert list(m.name) == names and list(m.position) == vals and m.header.frame_id == frame
+    assert list(m.velocity) == [] and list(m.effort) == []
+
+
+def test_clock_and_bad_input():
+    c = deserialize_message(cdr.pack_clock(12_000_000_007), Clock)
+    assert (c.clock.sec, c.clock.nanosec) == (12, 7)
+    with pytest.raises(cdr.CdrError):
+        cdr.unpack_odometry(b"\x00\x01\x00\x00\x01")
+    with pytest.raises(cdr.CdrError):
+        cdr.unpack_wrench(b"garbage!")
