@@ -6,6 +6,8 @@ ParameterDescriptor; the core validates the same specs when it reads a params fi
 a bad value gives the same message everywhere: it names the parameter, the value and
 what is allowed.
 """
+import copy
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -239,6 +241,11 @@ def validate(schema, values, node="node"):
     return out
 
 
+@functools.lru_cache(maxsize=64)
+def _parse_yaml(path, _mtime_ns):
+    return yaml.safe_load(path.read_text())
+
+
 def read_params_file(path):
     """A ROS 2 params file -> {node_name: {param: value}} (flat dotted names).
 
@@ -246,7 +253,7 @@ def read_params_file(path):
     applies to every node; node-specific values win."""
     path = Path(path)
     try:
-        doc = yaml.safe_load(path.read_text())
+        doc = copy.deepcopy(_parse_yaml(path, path.stat().st_mtime_ns))
     except OSError as exc:
         raise ConfigError(f"params file {path}: cannot be read ({exc.strerror or exc})") from None
     except yaml.YAMLError as exc:

@@ -5,6 +5,7 @@ Fossen 2011 and Prestero 2001) and optionally a `semi_decoupled` section with th
 paper's per-DOF coefficients (Table 1). Where that section is missing it is derived
 from the 6-DOF coefficients for a vehicle with three planes of symmetry.
 """
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -151,8 +152,18 @@ def parse_vehicle(doc, source="<dict>"):
 
 
 def load_vehicle(path):
-    """Load and validate a vehicle YAML file."""
+    """Load and validate a vehicle YAML file (parsed once per file version: campaigns build
+    thousands of scenarios from the same file)."""
     path = Path(path)
+    try:
+        stamp = path.stat().st_mtime_ns
+    except OSError as exc:
+        raise ConfigError(f"vehicle file {path}: cannot be read ({exc.strerror or exc})") from None
+    return _load_vehicle(path, stamp)
+
+
+@functools.lru_cache(maxsize=64)
+def _load_vehicle(path, _mtime_ns):
     try:
         text = path.read_text()
     except OSError as exc:
