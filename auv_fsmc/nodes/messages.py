@@ -40,14 +40,18 @@ def _finite(*vals):
 
 # -- odometry ---------------------------------------------------------------------------------
 
-def fill_odometry(msg, nav, stamp_ns, world_frame, body_frame):
-    """NavState (NED/FRD) -> nav_msgs/Odometry (pose ENU in world_frame, twist FLU in body_frame)."""
+def _fill_odometry_fields(msg, stamp_ns, frame, child, values):
     ns_to_stamp(stamp_ns, msg.header.stamp)
-    msg.header.frame_id, msg.child_frame_id = world_frame, body_frame
+    msg.header.frame_id, msg.child_frame_id = frame, child
     p, o = msg.pose.pose.position, msg.pose.pose.orientation
     lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-    (p.x, p.y, p.z), (o.x, o.y, o.z, o.w), (lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z) = _odom_values(nav)
+    (p.x, p.y, p.z), (o.x, o.y, o.z, o.w), (lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z) = values
     return msg
+
+
+def fill_odometry(msg, nav, stamp_ns, world_frame, body_frame):
+    """NavState (NED/FRD) -> nav_msgs/Odometry (pose ENU in world_frame, twist FLU in body_frame)."""
+    return _fill_odometry_fields(msg, stamp_ns, world_frame, body_frame, _odom_values(nav))
 
 
 def nav_from_odometry_fields(stamp_ns, frame, child, pos, quat, lin, ang, world_frame, body_frame, quat_tol=1e-3):
@@ -107,12 +111,7 @@ def fill_reference(msg, ref, stamp_ns, world_frame, body_frame):
     orientation = desired heading (level), position x/y = LOS aim point and z = -desired depth
     (ENU), twist in the desired level body frame (FLU): linear.x = u_d, linear.z = desired climb
     rate -z_d', angular.z = desired FLU yaw rate -psi_d'."""
-    ns_to_stamp(stamp_ns, msg.header.stamp)
-    msg.header.frame_id, msg.child_frame_id = world_frame, body_frame
-    p, o = msg.pose.pose.position, msg.pose.pose.orientation
-    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-    (p.x, p.y, p.z), (o.x, o.y, o.z, o.w), (lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z) = _ref_values(ref)
-    return msg
+    return _fill_odometry_fields(msg, stamp_ns, world_frame, body_frame, _ref_values(ref))
 
 
 def _ref_values(ref):
