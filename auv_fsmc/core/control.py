@@ -109,11 +109,8 @@ class SlidingModeController:
                 (nav.z - ref.z_d, z_dot - ref.z_dot_d, z_dot, ref.z_ddot_d, 0.0),
                 (wrap_pi(nav.psi - ref.psi_d), psi_dot - ref.r_d, psi_dot, ref.r_dot_d, u * v))
         states, memo = [], []
+        band = cfg.adapt_band
         for i, ((err, err_dot, xd, acc_d, coupling), (g, mdl, fz)) in enumerate(zip(errs, self._per_dof)):
-            if self._fsmc and prev is not None:
-                s_p, eps_p, sat_p = prev[1][i]
-                if not sat_p and -cfg.adapt_band <= s_p <= cfg.adapt_band:
-                    fz.adapt(s_p, eps_p, g.theta, dt)  # eq. 18, forward Euler over the last period
             if err_dot is None:       # surge: first order, s = u - u_d
                 s = err
                 ff = mdl.m * acc_d
@@ -121,8 +118,12 @@ class SlidingModeController:
                 s = err_dot + g.lam * err
                 ff = mdl.m * (acc_d - g.lam * err_dot)
             if self._fsmc:
-                eps = fz.basis(s)
-                d_hat = fz.estimate(eps)
+                adapt_from = None     # eq. 18 over the last period, unless saturated or outside the band
+                if prev is not None:
+                    s_p, eps_p, sat_p = prev[1][i]
+                    if not sat_p and -band <= s_p <= band:
+                        adapt_from = (s_p, eps_p)
+                d_hat, eps = fz.update(s, adapt_from, g.theta, dt)   # eq. 16-18
             else:
                 eps, d_hat = None, 0.0
             sw = ((s > 0.0) - (s < 0.0)) if self._sign else math.tanh(s / g.phi)   # eq. 12 / eq. 14
