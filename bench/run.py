@@ -204,6 +204,61 @@ def naive_txt(r):
     return f"{r['naive']:.4g}" if r["naive"] else ""
 
 
+def realtime_jitter(seconds):
+    """Three console scripts as processes, real time at 50 Hz (dt 0.02 s): odom inter-arrival
+    jitter seen by a subscriber, and the plant's missed-command count."""
+    import signal
+    import subprocess
+    import tempfile
+
+    import rclpy
+    import yaml
+    from diagnostic_msgs.msg import DiagnosticArray
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+
+    from auv_fsmc.core.paths import config_dir
+    from auv_fsmc.nodes import qos
+    domain = 50 + os.getpid() % 10
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    bindir = Path(sys.executable).parent
+    with tempfile.TemporaryDirectory() as tmp:
+        over = Path(tmp) / "rt.yaml"
+        over.write_text(yaml.safe_dump({"plant_sim": {"ros__parameters": {
+            "time_mode": "realtime", "dt": 0.02, "real_time_factor": 1.0, "t_max": 1e6, "command_timeout": 0.2}}}))
+        base = ["--ros-args", "--params-file", str(config_dir() / "paper.yaml"), "--params-file", str(over)]
+        procs = [subprocess.Popen([str(bindir / n), *base], env=env, stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL) for n in ("fsmc_controller", "los_guidance", "plant_sim")]
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx, domain_id=domain)
+        node = rclpy.create_node("jitter", context=ctx)
+        arrivals, diag = [], {}
+        node.create_subscription(Odometry, "odom", lambda m: arrivals.append(time.perf_counter()), qos.DATA,
+                                 raw=True)
+        node.create_subscription(DiagnosticArray, "diagnostics", lambda m: diag.update(
+            {st.name: {kv.key: kv.value for kv in st.values} for st in m.status}), 10)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        end = time.monotonic() + 3.0        # settle
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.01)
+        arrivals.clear()
+        missed0 = int(diag.get("/plant_sim", {}).get("missed", "0"))
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.01)
+        missed = int(diag.get("/plant_sim", {}).get("missed", "0")) - missed0
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+        for p in procs:
+            p.send_signal(signal.SIGINT)
+        for p in procs:
+            p.wait(timeout=30)
+    iv = np.diff(arrivals) * 1e3
+    jitter = np.abs(iv - 20.0)
+    return float(np.percentile(jitter, 99)), missed, len(arrivals), float(seconds)
+
+
 def machine():
     import subprocess
     cpu = ""
@@ -224,6 +279,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="bench")
     ap.add_argument("--quick", action="store_true", help="fewer repeats")
     ap.add_argument("--out", default=str(ROOT / "docs"))
+    ap.add_argument("--long", action="store_true", help="the real-time run for the full 5 minutes (else 30 s)")
     a = ap.parse_args(argv)
     R = 3 if a.quick else 7
     us, n = core_step("paper", R)
@@ -251,6 +307,11 @@ def main(argv=None):
         rate, lost = recorder_throughput(5000 if a.quick else 20000)
         record("recorder throughput, Odometry messages, zero loss", rate, "messages per s", ">= 20,000 with 0 lost",
                rate >= 20000 and lost == 0, note=f"{lost} lost")
+        secs = 300.0 if a.long else (10.0 if a.quick else 30.0)
+        j99, missed, n, dur = realtime_jitter(secs)
+        record("three nodes as processes, real time at 50 Hz: step jitter p99", j99, "ms",
+               "<= 5, no missed steps over 5 min", j99 <= 5.0 and missed == 0 and a.long,
+               note=f"{n} steps in {dur:.0f} s, {missed} missed" + ("" if a.long else "; a 5-minute run: --long"))
     except ImportError as exc:
         print(f"ROS benchmarks skipped: {exc}")
     out = Path(a.out)
