@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .angles import wrap_pi
 from .nav import NavState
 
 # Section V: d_u = 3 sin(0.1 t - pi/4) N, d_w = 10 sin(...) N, d_r = 0.2 sin(...) N m.
@@ -24,7 +25,7 @@ class SinusoidDisturbance:
 
     def __call__(self, t):
         s = math.sin(self.omega * t + self.phase)
-        return tuple(a * s for a in self.amplitude)
+        return tuple([a * s for a in self.amplitude])
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,23 @@ class ConstantDisturbance:
 NO_DISTURBANCE = ConstantDisturbance()
 
 
+class _NormalStream:
+    """Standard normal rows of width `width`, drawn from `rng` in blocks (one numpy call per
+    block instead of per step; the same numbers in the same order)."""
+
+    def __init__(self, rng, width, block=512):
+        self.rng, self.width, self.block = rng, width, block
+        self._rows, self._i = [], 0
+
+    def next(self):
+        if self._i >= len(self._rows):
+            self._rows = self.rng.standard_normal((self.block, self.width)).tolist()
+            self._i = 0
+        row = self._rows[self._i]
+        self._i += 1
+        return row
+
+
 class Current:
     """Water current in NED [m/s], held over each plant step.
 
@@ -49,18 +67,20 @@ class Current:
     """
 
     def __init__(self, mean_ned=(0.0, 0.0, 0.0), mu=0.0, sigma=0.0, rng=None):
-        self.mean = np.asarray(mean_ned, dtype=float)
+        self.mean = tuple(float(v) for v in mean_ned)
         self.mu, self.sigma = float(mu), float(sigma)
         self.rng = rng if rng is not None else np.random.default_rng(0)
-        self.velocity = tuple(self.mean.tolist())
+        self.velocity = self.mean
+        self._normals = _NormalStream(self.rng, 2)
 
     def advance(self, dt):
         if self.sigma <= 0.0 or self.mu <= 0.0:
             return
         a = math.exp(-self.mu * dt)
-        dev = np.asarray(self.velocity) - self.mean
-        dev[:2] = a * dev[:2] + self.sigma * math.sqrt(1.0 - a * a) * self.rng.standard_normal(2)
-        self.velocity = tuple((self.mean + dev).tolist())
+        b = self.sigma * math.sqrt(1.0 - a * a)
+        n0, n1 = self._normals.next()
+        (mn, me, md), (vn, ve, _) = self.mean, self.velocity
+        self.velocity = (mn + a * (vn - mn) + b * n0, me + a * (ve - me) + b * n1, md)
 
 
 @dataclass
@@ -75,6 +95,8 @@ class OdometryNoise:
     def __post_init__(self):
         if self.rng is None:
             self.rng = np.random.default_rng(0)
+        self._sd = [self.position] * 3 + [self.angle] * 3 + [self.velocity] * 3 + [self.rate] * 3
+        self._normals = _NormalStream(self.rng, 12)
 
     @property
     def active(self):
@@ -83,9 +105,6 @@ class OdometryNoise:
     def apply(self, nav):
         if not self.active:
             return nav
-        sd = np.repeat([self.position, self.angle, self.velocity, self.rate], 3)
-        n = self.rng.standard_normal(12) * sd
-        vals = np.asarray(nav.as_tuple()[1:]) + n
-        from .angles import wrap_pi
-        vals[5] = wrap_pi(float(vals[5]))
-        return NavState(nav.t, *(float(v) for v in vals))
+        vals = [v + sd * n for v, sd, n in zip(nav[1:], self._sd, self._normals.next())]
+        vals[5] = wrap_pi(vals[5])
+        return NavState(nav.t, *vals)
