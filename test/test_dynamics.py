@@ -188,3 +188,14 @@ def test_6dof_fast_path_equals_the_matrix_form(vehicle):
         tau, d, vc = rng.normal(size=6) * 20, rng.normal(size=6), rng.normal(size=3) * 0.5
         np.testing.assert_allclose(m.deriv(0.0, tuple(x), tuple(tau), tuple(d), tuple(vc)),
                                    m.deriv_matrix(0.0, x, tau, d, vc), rtol=1e-10, atol=1e-10)
+
+
+def test_6dof_kinematics_are_eq_1():
+    """The position/attitude rates of the 6-DOF model are J(eta) nu (eq. 1)."""
+    from auv_fsmc.core.kinematics import jacobian
+    m = Fossen6DOFModel(REMUS)
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        x = np.concatenate([rng.normal(size=3), rng.uniform(-1.2, 1.2, 3), rng.normal(size=6)])
+        eta_dot = np.asarray(m.deriv(0.0, tuple(x), (0.0,) * 6, (0.0,) * 6))[:6]
+        np.testing.assert_allclose(eta_dot, jacobian(x[:6]) @ x[6:], atol=1e-12)

@@ -90,11 +90,6 @@ class SlidingModeController:
         self._fsmc = config.mode == "fsmc"
         self._per_dof = [(config.gains[d], config.model[d], self.fuzzy[d]) for d in DOFS]
 
-    def reset(self):
-        for f in self.fuzzy.values():
-            f.B = [0.0] * len(f.centres)
-        self._last = None
-
     def step(self, nav, ref):
         """Command for the odometry `nav` and reference `ref` (both at time nav.t)."""
         cfg = self._cfg

@@ -73,5 +73,3 @@ def heading_ned_from_yaw_enu(yaw_enu):
     """Compass heading psi (NED, from north, clockwise) from ENU yaw (from east, counter-clockwise)."""
     return wrap_pi(math.pi / 2.0 - yaw_enu)
 
-
-yaw_enu_from_heading_ned = heading_ned_from_yaw_enu

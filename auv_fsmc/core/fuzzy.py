@@ -48,23 +48,14 @@ class FuzzyEstimator:
     def estimate(self, eps):
         return sum([b * e for b, e in zip(self.B, eps)])
 
-    def update(self, s, prev, theta, dt, _exp=math.exp):
+    def update(self, s, prev, theta, dt):
         """One controller step in one call (the per-step hot path): first adapt B by eq. 18 over
         the last period from `prev` = (s_prev, eps_prev) unless it is None, then return
-        (d_hat, eps) at the new s (eq. 16-17). Same arithmetic as adapt() + basis() + estimate()."""
+        (d_hat, eps) at the new s (eq. 16-17)."""
         if prev is not None:
             self.adapt(prev[0], prev[1], theta, dt)
-        if s > _S_CLIP:
-            s = _S_CLIP
-        elif s < -_S_CLIP:
-            s = -_S_CLIP
-        k = -0.5 / (self.sigma * self.sigma)
-        a = [k * (s - c) * (s - c) for c in self.centres]
-        amax = max(a)
-        w = [_exp(ai - amax) for ai in a]
-        inv = 1.0 / sum(w)
-        eps = [wi * inv for wi in w]
-        return sum([b * e for b, e in zip(self.B, eps)]), eps
+        eps = basis(s, self.centres, self.sigma)
+        return self.estimate(eps), eps
 
     def adapt(self, s, eps, theta, dt):
         """One explicit-Euler step of eq. 18, with projection onto |B_r| <= b_max."""

@@ -193,11 +193,6 @@ class FsmcControllerNode(Node):
         self._cmd = wrench_bytes(ZERO, o_ns, self.p["body_frame"])
         self._send(self.pub_cmd, self._cmd)
 
-    @property
-    def answered_ns(self):
-        """Stamp [ns] of the last odometry answered with a command."""
-        return self._answered
-
     def on_exit(self):
         # after SIGINT the context is down and /rosout unusable: plain stderr
         print(f"[{self.get_name()}] stopped: {self.stats}", file=sys.stderr)

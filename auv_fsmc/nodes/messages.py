@@ -26,10 +26,6 @@ def stamp_to_ns(stamp):
     return stamp.sec * NS + stamp.nanosec
 
 
-def stamp_to_s(stamp):
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
 class BadMessage(ValueError):
     """An incoming message that must not be used; the text says why."""
 

@@ -137,10 +137,6 @@ class McapRecorder(Node):
                 self.failed = str(exc)
                 self.get_logger().error(f"recording stopped: {exc}")
 
-    @property
-    def subscribed(self):
-        return dict(self._subs)
-
     def close(self):
         """Finish the file (summary, rosbag2 metadata, metadata.yaml)."""
         try:

@@ -17,8 +17,6 @@ floats (fast, no small-array overhead) or many vehicles at once with numpy array
 """
 import math
 
-import numpy as np
-
 from ..angles import wrap_pi
 from ..nav import NavState
 
@@ -63,7 +61,3 @@ class PaperModel:
         p = self.p
         u, v, w, r = x[4], x[5], x[6], x[7]
         return 0.5 * (p.m_u * u * u + p.m_v * v * v + p.m_w * w * w + p.m_r * r * r)
-
-    def batch_deriv(self, t, X, tau, d, vc_ned):
-        """Vectorised over vehicles: X is (8, N), tau and d are (6, N) or broadcastable."""
-        return np.array(self.deriv(t, tuple(X), tau, d, vc_ned, xp=np))
