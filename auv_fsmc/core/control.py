@@ -21,8 +21,8 @@ import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
-from .angles import wrap_pi
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA, FuzzyEstimator
+from .ops import ScalarOps
 
 MODES = ("smc_sign", "smc_tanh", "fsmc")
 DOFS = ("surge", "heave", "yaw")
@@ -73,8 +73,13 @@ class ControlOutput(NamedTuple):
 
 
 class SlidingModeController:
-    def __init__(self, config: ControllerConfig):
-        self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, config.b_max) for d in DOFS}
+    """The law of eq. 13 for one vehicle (floats), or for a batch of vehicles stepped together:
+    pass NavState and Reference fields as arrays (N,) and `xp=ArrayOps`; model estimates and
+    gains may then be arrays too (one value per vehicle)."""
+
+    def __init__(self, config: ControllerConfig, xp=ScalarOps):
+        self.xp = xp
+        self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, config.b_max, xp=xp) for d in DOFS}
         self.cfg = config
         self._last = None  # (t, [(s, eps, saturated) per DOF]) of the previous step
 
@@ -92,7 +97,7 @@ class SlidingModeController:
 
     def step(self, nav, ref):
         """Command for the odometry `nav` and reference `ref` (both at time nav.t)."""
-        cfg = self._cfg
+        cfg, xp = self._cfg, self.xp
         prev = self._last
         dt = 0.0
         if prev is not None:
@@ -102,7 +107,7 @@ class SlidingModeController:
         # per DOF: x~, x~' (None: first order), x', x_d'', the coupling input of c_hat
         errs = ((u - ref.u_d, None, u, ref.u_dot_d, -v * r),
                 (nav.z - ref.z_d, z_dot - ref.z_dot_d, z_dot, ref.z_ddot_d, 0.0),
-                (wrap_pi(nav.psi - ref.psi_d), psi_dot - ref.r_d, psi_dot, ref.r_dot_d, u * v))
+                (xp.wrap_pi(nav.psi - ref.psi_d), psi_dot - ref.r_d, psi_dot, ref.r_dot_d, u * v))
         states, memo = [], []
         band = cfg.adapt_band
         for i, ((err, err_dot, xd, acc_d, coupling), (g, mdl, fz)) in enumerate(zip(errs, self._per_dof)):
@@ -113,19 +118,18 @@ class SlidingModeController:
                 s = err_dot + g.lam * err
                 ff = mdl.m * (acc_d - g.lam * err_dot)
             if self._fsmc:
-                adapt_from = None     # eq. 18 over the last period, unless saturated or outside the band
+                # eq. 18 over the last period, frozen where saturated or outside the band
+                adapt_from, active = None, False
                 if prev is not None:
                     s_p, eps_p, sat_p = prev[1][i]
-                    if not sat_p and -band <= s_p <= band:
-                        adapt_from = (s_p, eps_p)
-                d_hat, eps = fz.update(s, adapt_from, g.theta, dt)   # eq. 16-18
+                    adapt_from, active = (s_p, eps_p), xp.not_(sat_p) & (abs(s_p) <= band)
+                d_hat, eps = fz.update(s, adapt_from, g.theta, dt, active)   # eq. 16-18
             else:
                 eps, d_hat = None, 0.0
-            sw = ((s > 0.0) - (s < 0.0)) if self._sign else math.tanh(s / g.phi)   # eq. 12 / eq. 14
+            sw = xp.sign(s) if self._sign else xp.tanh(s / g.phi)                  # eq. 12 / eq. 14
             tau = mdl.c * coupling + mdl.X * abs(xd) * xd + d_hat + ff - g.k * sw  # eq. 13
-            sat = tau > g.tau_max or tau < -g.tau_max
-            if sat:
-                tau = g.tau_max if tau > 0.0 else -g.tau_max
+            sat = abs(tau) > g.tau_max
+            tau = xp.clip(tau, -g.tau_max, g.tau_max)
             states.append(DofState(err, s, d_hat, tuple(fz.B), tau, sat))
             memo.append((s, eps, sat))
         self._last = (nav.t, memo)

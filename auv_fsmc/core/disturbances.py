@@ -9,6 +9,7 @@ import numpy as np
 
 from .angles import wrap_pi
 from .nav import NavState
+from .ops import ArrayOps, ScalarOps
 
 # Section V: d_u = 3 sin(0.1 t - pi/4) N, d_w = 10 sin(...) N, d_r = 0.2 sin(...) N m.
 PAPER_AMPLITUDE = (3.0, 0.0, 10.0, 0.0, 0.0, 0.2)
@@ -24,7 +25,8 @@ class SinusoidDisturbance:
     phase: float = PAPER_PHASE
 
     def __call__(self, t):
-        s = math.sin(self.omega * t + self.phase)
+        arg = self.omega * t + self.phase
+        s = math.sin(arg) if isinstance(arg, float) else np.sin(arg)   # one vehicle, or a batch
         return tuple([a * s for a in self.amplitude])
 
 
@@ -57,6 +59,44 @@ class _NormalStream:
         return row
 
 
+class _BatchNormalStream:
+    """The rows of many _NormalStreams at once, as `width` arrays (N,): each vehicle's numbers
+    are the ones its own stream would give, in the same order (a Generator's normals do not
+    depend on how the draws are chunked). Blocks of 32 rows keep the transposition in cache."""
+
+    def __init__(self, streams, block=32):
+        self.rngs, self.width, self.block = [s.rng for s in streams], streams[0].width, block
+        self._draw = np.empty((len(self.rngs), self.block, self.width))     # reused: no page faults
+        self._rows, self._i = np.empty((self.block, self.width, len(self.rngs))), self.block
+
+    def next(self):
+        if self._i >= self.block:
+            for j, r in enumerate(self.rngs):
+                r.standard_normal(out=self._draw[j])
+            np.copyto(self._rows, self._draw.transpose(1, 2, 0))   # vehicle index fastest
+            self._i = 0
+        row = self._rows[self._i]
+        self._i += 1
+        return row
+
+
+def _stack(values):
+    """One value if all are equal, else an array over the batch."""
+    first = values[0]
+    return first if all(v == first for v in values) else np.array(values, dtype=float)
+
+
+def stack_disturbances(ds):
+    """The disturbances of N vehicles as one whose amplitudes and phases are arrays (N,)."""
+    kind = type(ds[0])
+    if any(type(d) is not kind for d in ds):
+        raise ValueError("a batch needs one disturbance type for all vehicles")
+    if kind is ConstantDisturbance:
+        return ConstantDisturbance(tuple(_stack(c) for c in zip(*(d.value for d in ds))))
+    return SinusoidDisturbance(tuple(_stack(c) for c in zip(*(d.amplitude for d in ds))),
+                               _stack([d.omega for d in ds]), _stack([d.phase for d in ds]))
+
+
 class Current:
     """Water current in NED [m/s], held over each plant step.
 
@@ -72,12 +112,26 @@ class Current:
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.velocity = self.mean
         self._normals = _NormalStream(self.rng, 2)
+        self.xp = ScalarOps
+
+    @classmethod
+    def stacked(cls, currents):
+        """The currents of N vehicles as one, with arrays (N,); each keeps its own random stream."""
+        c = cls.__new__(cls)
+        c.mean = tuple(np.array(col, dtype=float) for col in zip(*(x.mean for x in currents)))
+        c.velocity = tuple(np.array(col, dtype=float) for col in zip(*(x.velocity for x in currents)))
+        c.mu, c.sigma = (np.array([getattr(x, f) for x in currents]) for f in ("mu", "sigma"))
+        c.rng, c.xp = None, ArrayOps
+        c._normals = _BatchNormalStream([x._normals for x in currents])
+        return c
 
     def advance(self, dt):
-        if self.sigma <= 0.0 or self.mu <= 0.0:
+        xp = self.xp
+        on = (self.sigma > 0.0) & (self.mu > 0.0)
+        if not xp.any(on):
             return
-        a = math.exp(-self.mu * dt)
-        b = self.sigma * math.sqrt(1.0 - a * a)
+        a = xp.exp(-self.mu * dt)
+        b = xp.where(on, self.sigma * xp.sqrt(1.0 - a * a), 0.0)
         n0, n1 = self._normals.next()
         (mn, me, md), (vn, ve, _) = self.mean, self.velocity
         self.velocity = (mn + a * (vn - mn) + b * n0, me + a * (ve - me) + b * n1, md)
@@ -97,10 +151,15 @@ class OdometryNoise:
             self.rng = np.random.default_rng(0)
         self._sd = [self.position] * 3 + [self.angle] * 3 + [self.velocity] * 3 + [self.rate] * 3
         self._normals = _NormalStream(self.rng, 12)
+        self.active = any(bool(np.any(s > 0.0)) for s in (self.position, self.angle, self.velocity, self.rate))
 
-    @property
-    def active(self):
-        return any(s > 0.0 for s in (self.position, self.angle, self.velocity, self.rate))
+    @classmethod
+    def stacked(cls, noises):
+        """The noise of N vehicles as one, with arrays (N,); each keeps its own random stream."""
+        n = cls(*(np.array([getattr(x, f) for x in noises], dtype=float)
+                  for f in ("position", "angle", "velocity", "rate")))
+        n._normals = _BatchNormalStream([x._normals for x in noises])
+        return n
 
     def apply(self, nav):
         if not self.active:

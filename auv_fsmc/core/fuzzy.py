@@ -8,21 +8,21 @@ a valid basis: the outermost set takes the weight 1.
 """
 import math
 
+from .ops import ScalarOps
+
 PAPER_CENTRES = (-1.0, -0.52, 0.0, 0.52, 1.0)
 PAPER_SIGMA = math.pi / 12.0
 _S_CLIP = 1e6  # beyond this the basis is one-hot anyway; keeps (s - c)^2 finite
 
 
-def basis(s, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, _exp=math.exp):
-    """eps(s), eq. 16-17: normalised Gaussian memberships (they sum to 1)."""
-    if s > _S_CLIP:
-        s = _S_CLIP
-    elif s < -_S_CLIP:
-        s = -_S_CLIP
+def basis(s, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, xp=ScalarOps):
+    """eps(s), eq. 16-17: normalised Gaussian memberships (they sum to 1), one component per set.
+    s: a float, or an array of many vehicles (then xp = ArrayOps and each component is an array)."""
+    s = xp.clip(s, -_S_CLIP, _S_CLIP)
     k = -0.5 / (sigma * sigma)
     a = [k * (s - c) * (s - c) for c in centres]
-    amax = max(a)
-    w = [_exp(ai - amax) for ai in a]
+    amax = xp.maxn(a)
+    w = [xp.exp(ai - amax) for ai in a]
     inv = 1.0 / sum(w)
     return [wi * inv for wi in w]
 
@@ -36,32 +36,34 @@ class FuzzyEstimator:
     the approximation error xi. The estimate d_hat therefore tends to d_p, i.e. to minus the
     disturbance force acting on the vehicle, and the control law adds it.
     Projection: each B_r is kept in [-b_max, b_max].
+    B holds one component per set: floats for one vehicle, arrays (N,) for a batch.
     """
 
-    def __init__(self, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, b_max=1e3, B0=None):
-        self.centres, self.sigma, self.b_max = tuple(centres), float(sigma), float(b_max)
+    def __init__(self, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, b_max=1e3, B0=None, xp=ScalarOps):
+        self.centres, self.sigma, self.b_max, self.xp = tuple(centres), float(sigma), float(b_max), xp
         self.B = list(B0) if B0 is not None else [0.0] * len(self.centres)
 
     def basis(self, s):
-        return basis(s, self.centres, self.sigma)
+        return basis(s, self.centres, self.sigma, self.xp)
 
     def estimate(self, eps):
         return sum([b * e for b, e in zip(self.B, eps)])
 
-    def update(self, s, prev, theta, dt):
+    def update(self, s, prev, theta, dt, active=True):
         """One controller step in one call (the per-step hot path): first adapt B by eq. 18 over
-        the last period from `prev` = (s_prev, eps_prev) unless it is None, then return
-        (d_hat, eps) at the new s (eq. 16-17)."""
+        the last period from `prev` = (s_prev, eps_prev) where `active` (unless prev is None),
+        then return (d_hat, eps) at the new s (eq. 16-17)."""
         if prev is not None:
-            self.adapt(prev[0], prev[1], theta, dt)
-        eps = basis(s, self.centres, self.sigma)
+            self.adapt(prev[0], prev[1], theta, dt, active)
+        eps = self.basis(s)
         return self.estimate(eps), eps
 
-    def adapt(self, s, eps, theta, dt):
-        """One explicit-Euler step of eq. 18, with projection onto |B_r| <= b_max."""
-        g = -theta * s * dt
-        bm = self.b_max
+    def adapt(self, s, eps, theta, dt, active=True):
+        """One explicit-Euler step of eq. 18, with projection onto |B_r| <= b_max; frozen where
+        `active` is false (a bool, or a mask over the batch)."""
+        xp, bm = self.xp, self.b_max
+        g = xp.where(active, -theta * s * dt, 0.0)
         B = [b + g * e for b, e in zip(self.B, eps)]
-        if max(B) > bm or min(B) < -bm:
-            B = [bm if b > bm else (-bm if b < -bm else b) for b in B]
+        if xp.any(xp.maxn(B) > bm) or xp.any(xp.minn(B) < -bm):
+            B = [xp.clip(b, -bm, bm) for b in B]
         self.B = B

@@ -18,8 +18,10 @@ e_int' = Delta e / ((e + sigma e_int)^2 + Delta^2) (Borhaug et al. 2008).
 import math
 from typing import NamedTuple
 
-from .angles import wrap_pi
+import numpy as np
+
 from .errors import ConfigError
+from .ops import ArrayOps, ScalarOps
 
 _EPS = 1e-9
 
@@ -64,90 +66,131 @@ def validate_waypoints(flat, acceptance_radius=None, name="waypoints"):
     return wps
 
 
+class _Legs(NamedTuple):
+    """Per-leg tables (leg k runs from waypoint k to k+1), indexed by each vehicle's active leg:
+    tuples for one vehicle, numpy arrays for a batch (then `table[k]` gathers per vehicle)."""
+    x0: tuple
+    y0: tuple
+    z0: tuple
+    x1: tuple
+    y1: tuple
+    z1: tuple
+    alpha: tuple       # eq. 4; a vertical leg keeps the previous leg's course
+    ca: tuple
+    sa: tuple
+    L: tuple           # horizontal length [m]
+    L_inv: tuple       # 1 / L, 0 for a vertical leg
+    horizontal: tuple  # L > 0
+
+
+def _leg_tables(wps, as_array):
+    rows, alpha = [], 0.0
+    for (x0, y0, z0), (x1, y1, z1) in zip(wps[:-1], wps[1:]):
+        L = math.hypot(x1 - x0, y1 - y0)
+        horizontal = L >= _EPS
+        if horizontal:
+            alpha = math.atan2(y1 - y0, x1 - x0)                           # eq. 4
+        rows.append((x0, y0, z0, x1, y1, z1, alpha, math.cos(alpha), math.sin(alpha), L,
+                     1.0 / L if horizontal else 0.0, horizontal))
+    cols = list(zip(*rows))
+    return _Legs(*(np.array(c) for c in cols)) if as_array else _Legs(*cols)
+
+
 class LOSGuidance:
+    """LOS guidance for one vehicle, or for a batch of `n` vehicles on the same waypoints
+    (then the NavState fields are arrays (N,) and so is every field of the Reference, except
+    t and u_d)."""
+
     def __init__(self, waypoints, lookahead=4.0, acceptance_radius=1.0, cruise_speed=1.0,
-                 ilos_sigma=0.0, min_speed=0.2):
+                 ilos_sigma=0.0, min_speed=0.2, n=None):
         self.wps = validate_waypoints([c for w in waypoints for c in w], acceptance_radius)
         self.delta, self.R, self.U = float(lookahead), float(acceptance_radius), float(cruise_speed)
         self.sigma, self.min_speed = float(ilos_sigma), float(min_speed)
+        self.n = n
+        self.xp = ScalarOps if n is None else ArrayOps
+        self._legs = _leg_tables(self.wps, n is not None)
         self.reset()
 
     def reset(self):
-        self.k = 0                 # active leg: wps[k] -> wps[k+1]
-        self.complete = False
-        self.e_int = 0.0
+        n, nan = self.n, float("nan")
+        if n is None:
+            self.k, self.complete, self.e_int = 0, False, 0.0     # active leg: wps[k] -> wps[k+1]
+            self.arrival_t = [nan] * len(self.wps)                 # s, when each waypoint was reached
+        else:
+            self.k, self.complete, self.e_int = np.zeros(n, int), np.zeros(n, bool), np.zeros(n)
+            self.arrival_t = [np.full(n, nan) for _ in self.wps]
         self._t_prev = None
-        self.arrivals = []         # (t, waypoint index) when a waypoint is reached
-        self._alpha = self._leg_angle(0, None)
 
-    def _leg_angle(self, k, fallback):
-        (x0, y0, _), (x1, y1, _) = self.wps[k], self.wps[k + 1]
-        if math.hypot(x1 - x0, y1 - y0) < _EPS:  # vertical leg: keep the previous heading
-            return fallback if fallback is not None else 0.0
-        return math.atan2(y1 - y0, x1 - x0)      # eq. 4
+    @property
+    def arrivals(self):
+        """[(t, waypoint index)] in the order reached (one vehicle)."""
+        return [(t, i) for i, t in enumerate(self.arrival_t) if t == t]
 
-    def _leg_frame(self, nav):
-        (x0, y0, _), (x1, y1, _) = self.wps[self.k], self.wps[self.k + 1]
-        a = self._alpha
-        ca, sa = math.cos(a), math.sin(a)
-        dx, dy = nav.x - x0, nav.y - y0
-        s = dx * ca + dy * sa
-        e = -dx * sa + dy * ca
-        return s, e, math.hypot(x1 - x0, y1 - y0)
+    def arrivals_of(self, j):
+        """[(t, waypoint index)] of vehicle j of a batch."""
+        return [(float(t[j]), i) for i, t in enumerate(self.arrival_t) if t[j] == t[j]]
 
     def _advance(self, nav):
         """Eq. 7 plus the passed-the-end rule; may skip several legs in one call."""
-        while not self.complete:
-            target = self.wps[self.k + 1]
-            s, _, L = self._leg_frame(nav)
-            inside = math.dist(target, (nav.x, nav.y, nav.z)) <= self.R
-            passed = L > _EPS and s >= L
-            if not (inside or passed):
+        xp, T, n_wp = self.xp, self._legs, len(self.wps)
+        for _ in range(n_wp):
+            k = self.k
+            dx, dy = nav.x - T.x0[k], nav.y - T.y0[k]
+            s = dx * T.ca[k] + dy * T.sa[k]                      # along-track distance on the leg
+            ex, ey, ez = T.x1[k] - nav.x, T.y1[k] - nav.y, T.z1[k] - nav.z
+            inside = xp.sqrt(ex * ex + ey * ey + ez * ez) <= self.R          # eq. 7
+            passed = T.horizontal[k] & (s >= T.L[k])
+            hit = xp.not_(self.complete) & (inside | passed)
+            if not xp.any(hit):
                 return
-            self.arrivals.append((nav.t, self.k + 1))
-            if self.k + 2 >= len(self.wps):
-                self.complete = True
-                return
-            self.k += 1
-            self.e_int = 0.0
-            self._alpha = self._leg_angle(self.k, self._alpha)
+            last = k + 2 >= n_wp
+            for i in range(1, n_wp):
+                self.arrival_t[i] = xp.where(hit & (k + 1 == i), nav.t, self.arrival_t[i])
+            go = hit & xp.not_(last)
+            self.complete = self.complete | (hit & last)
+            self.k = xp.where(go, k + 1, k)
+            self.e_int = xp.where(go, 0.0, self.e_int)
 
     def update(self, nav):
         """Reference for the odometry `nav` (a NavState)."""
+        xp, T, delta = self.xp, self._legs, self.delta
         self._advance(nav)
         dt = 0.0 if self._t_prev is None else max(nav.t - self._t_prev, 0.0)
         self._t_prev = nav.t
-        if self.complete:
-            x, y, z = self.wps[-1]
-            return Reference(nav.t, wrap_pi(self._alpha), 0.0, z, 0.0, 0.0, x, y,
-                             target=len(self.wps) - 1, complete=True)
-        (x0, y0, z0), (_, _, z1) = self.wps[self.k], self.wps[self.k + 1]
-        a = self._alpha
-        ca, sa = math.cos(a), math.sin(a)
-        s, e, L = self._leg_frame(nav)
+        k = self.k
+        x0, y0, z0, z1, L, L_inv = T.x0[k], T.y0[k], T.z0[k], T.z1[k], T.L[k], T.L_inv[k]
+        a, ca, sa = T.alpha[k], T.ca[k], T.sa[k]
+        dx, dy = nav.x - x0, nav.y - y0
+        s = dx * ca + dy * sa          # along track
+        e = -dx * sa + dy * ca         # cross track
         # NED velocity over ground (eq. 1, horizontal part)
-        cp, sp = math.cos(nav.psi), math.sin(nav.psi)
+        cp, sp = xp.cos(nav.psi), xp.sin(nav.psi)
         xd, yd = nav.u * cp - nav.v * sp, nav.u * sp + nav.v * cp
         e_dot = -xd * sa + yd * ca
         s_dot = xd * ca + yd * sa
         if self.sigma > 0.0:  # ILOS
             e_eff = e + self.sigma * self.e_int
-            self.e_int += dt * self.delta * e / (e_eff * e_eff + self.delta * self.delta)
+            self.e_int = self.e_int + dt * delta * e / (e_eff * e_eff + delta * delta)
             e_eff = e + self.sigma * self.e_int
         else:
             e_eff = e
-        chi_d = a + math.atan(-e_eff / self.delta)                               # eq. 5
-        chi_d_dot = -self.delta * e_dot / (self.delta * self.delta + e_eff * e_eff)
-        U = math.hypot(nav.u, nav.v)
-        beta = math.asin(max(-1.0, min(1.0, nav.v / U))) if U >= self.min_speed else 0.0  # eq. 6
-        psi_d = wrap_pi(chi_d - beta)
-        if L > _EPS:
-            f = min(max(s / L, 0.0), 1.0)
-            z_d = z0 + f * (z1 - z0)
-            z_dot_d = (z1 - z0) / L * s_dot if 0.0 < f < 1.0 else 0.0
-        else:
-            z_d, z_dot_d = z1, 0.0
-        s_aim = s + self.delta
-        return Reference(nav.t, psi_d, chi_d_dot, z_d, z_dot_d, self.U,
-                         x0 + s_aim * ca, y0 + s_aim * sa, target=self.k + 1,
-                         cross_track=e, along_track=max(L - s, 0.0), complete=False)
+        chi_d = a + xp.atan(-e_eff / delta)                                          # eq. 5
+        chi_d_dot = -delta * e_dot / (delta * delta + e_eff * e_eff)
+        U = xp.hypot(nav.u, nav.v)
+        beta = xp.where(U >= self.min_speed,                                          # eq. 6
+                        xp.asin(xp.clip(nav.v / xp.maximum(U, _EPS), -1.0, 1.0)), 0.0)
+        psi_d = xp.wrap_pi(chi_d - beta)
+        f = xp.clip(s * L_inv, 0.0, 1.0)                 # depth interpolated by progress
+        z_d = xp.where(T.horizontal[k], z0 + f * (z1 - z0), z1)
+        z_dot_d = xp.where(T.horizontal[k] & (0.0 < f) & (f < 1.0), (z1 - z0) * L_inv * s_dot, 0.0)
+        s_aim = s + delta
+        ref = Reference(nav.t, psi_d, chi_d_dot, z_d, z_dot_d, self.U, x0 + s_aim * ca, y0 + s_aim * sa,
+                        target=k + 1, cross_track=e, along_track=xp.maximum(L - s, 0.0), complete=self.complete)
+        c = self.complete
+        if xp.any(c):   # finished: hold the last waypoint at zero speed
+            w, (xe, ye, ze) = xp.where, self.wps[-1]
+            ref = Reference(nav.t, w(c, xp.wrap_pi(a), psi_d), w(c, 0.0, chi_d_dot), w(c, ze, z_d),
+                            w(c, 0.0, z_dot_d), w(c, 0.0, self.U), w(c, xe, ref.x_aim), w(c, ye, ref.y_aim),
+                            target=w(c, len(self.wps) - 1, k + 1), cross_track=w(c, 0.0, e),
+                            along_track=w(c, 0.0, ref.along_track), complete=c)
+        return ref

@@ -1,6 +1,12 @@
 """The navigation state that the plant reports and guidance and control consume."""
-import math
 from typing import NamedTuple
+
+from .ops import ops_of
+
+
+def _level(nav):
+    """Roll and pitch exactly zero (the paper model without angle noise): eq. 1 simplifies."""
+    return isinstance(nav.phi, float) and nav.phi == 0.0 and isinstance(nav.theta, float) and nav.theta == 0.0
 
 
 class NavState(NamedTuple):
@@ -8,7 +14,8 @@ class NavState(NamedTuple):
 
     Position x, y, z [m] in NED; Euler angles phi, theta, psi [rad] (ZYX, NED/FRD);
     body velocities u, v, w [m/s] and p, q, r [rad/s] in FRD; t [s].
-    (A NamedTuple: cheap to create in the per-step hot path.)
+    (A NamedTuple: cheap to create in the per-step hot path.) For a batch of vehicles each field
+    but t is an array (N,).
     """
     t: float
     x: float
@@ -27,17 +34,19 @@ class NavState(NamedTuple):
     @property
     def z_dot(self):
         """Depth rate [m/s, down] from eq. 1 (third row of R_b^n nu)."""
-        if self.phi == 0.0 and self.theta == 0.0:
+        if _level(self):
             return self.w
-        cf, sf, ct, st = math.cos(self.phi), math.sin(self.phi), math.cos(self.theta), math.sin(self.theta)
+        xp = ops_of(self.phi)
+        cf, sf, ct, st = xp.cos(self.phi), xp.sin(self.phi), xp.cos(self.theta), xp.sin(self.theta)
         return -st * self.u + ct * sf * self.v + ct * cf * self.w
 
     @property
     def psi_dot(self):
         """Yaw rate [rad/s] from eq. 1 (third row of T(Theta) omega)."""
-        if self.phi == 0.0 and self.theta == 0.0:
+        if _level(self):
             return self.r
-        cf, sf, ct = math.cos(self.phi), math.sin(self.phi), math.cos(self.theta)
+        xp = ops_of(self.phi)
+        cf, sf, ct = xp.cos(self.phi), xp.sin(self.phi), xp.cos(self.theta)
         return (sf * self.q + cf * self.r) / ct
 
     def as_tuple(self):

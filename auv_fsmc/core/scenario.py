@@ -34,10 +34,11 @@ def make_plant(p):
     return Plant(model, p["dt"], x0, disturbance, current, noise)
 
 
-def make_guidance(p):
+def make_guidance(p, n=None):
+    """LOS guidance from validated los_guidance parameters (for a batch of n vehicles if n)."""
     return LOSGuidance([p["waypoints"][i:i + 3] for i in range(0, len(p["waypoints"]), 3)],
                        p["lookahead"], p["acceptance_radius"], p["cruise_speed"],
-                       p["ilos_sigma"], p["min_speed_sideslip"])
+                       p["ilos_sigma"], p["min_speed_sideslip"], n=n)
 
 
 def controller_config(p, vehicle=None):

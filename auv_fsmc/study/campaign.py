@@ -1,26 +1,29 @@
-"""Robustness campaigns: N scenarios drawn from distributions, run through the core simulator,
-the metrics' distribution per controller mode.
+"""Robustness campaigns: N scenarios drawn from distributions, run through the core's batch
+engine, the metrics' distribution per controller mode.
 
-Each scenario is a list of parameter overrides drawn from its own seed, so a scenario's
-result depends on nothing but (campaign seed, index, mode): the local process pool and the
-Dask path give identical results. Runs in parallel over the local cores, or on Dask
-(`dask.distributed`, the `dask` extra): a local cluster, or a scheduler address to scale out.
+Each scenario is a list of parameter overrides drawn from its own seed, and the vehicles of a
+batch do not influence each other, so a scenario's result depends on nothing but (campaign
+seed, index, mode): however the scenarios are cut into batches, and whether the batches run
+in the local process pool or on Dask (`dask.distributed`, the `dask` extra: a local cluster,
+or a scheduler address to scale out), the results are identical.
 """
 import argparse
 import json
 import math
 import os
 import sys
+import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
+from ..core.batch import simulate_batch
 from ..core.metrics import DOF_NAMES
 from ..core.scenario import Scenario
-from ..core.simulator import simulate
 
 MODES = ("smc_sign", "smc_tanh", "fsmc")
+BATCH = 500   # scenarios stepped together per process (logs: about 0.1 GB per 1,000 vehicles)
 PAPER_AMPL = (3.0, 0.0, 10.0, 0.0, 0.0, 0.2)
 
 
@@ -50,13 +53,7 @@ def draw(campaign_seed, index):
     }
 
 
-def run_one(task):
-    """(params_file, campaign_seed, index, mode) -> a flat dict of the run's metrics."""
-    params_file, seed, index, mode = task
-    ov = draw(seed, index)
-    ov["fsmc_controller"]["mode"] = mode
-    res = simulate(Scenario.from_params_file(params_file, ov))
-    m = res.metrics()
+def _row(index, mode, m):
     row = {"index": index, "mode": mode, "complete": m["complete"], "duration": m["duration"],
            "cross_track_rms": m["cross_track_rms"]}
     for d in DOF_NAMES:
@@ -65,26 +62,46 @@ def run_one(task):
     return row
 
 
-def tasks(n, seed=1, modes=MODES, params_file=None):
-    return [(params_file, seed, i, mode) for mode in modes for i in range(n)]
+def scenario(params_file, seed, index, mode):
+    ov = draw(seed, index)
+    ov["fsmc_controller"]["mode"] = mode
+    return Scenario.from_params_file(params_file, ov)
+
+
+def run_batch(task):
+    """(params_file, campaign_seed, indices, mode) -> one flat dict of metrics per scenario,
+    all scenarios stepped together by the batch engine."""
+    params_file, seed, indices, mode = task
+    res = simulate_batch([scenario(params_file, seed, i, mode) for i in indices])
+    return [_row(i, mode, res.metrics(j)) for j, i in enumerate(indices)]
+
+
+def tasks(n, seed=1, modes=MODES, params_file=None, batch=BATCH):
+    """The campaign cut into batches of at most `batch` scenarios, per mode."""
+    return [(params_file, seed, tuple(range(i, min(i + batch, n))), mode)
+            for mode in modes for i in range(0, n, batch)]
+
+
+def _flat(results):
+    return [row for rows in results for row in rows]
 
 
 def run_local(task_list, workers=None):
-    workers = workers or os.cpu_count() or 1
-    if workers == 1:
-        return [run_one(t) for t in task_list]
+    workers = min(workers or os.cpu_count() or 1, len(task_list))
+    if workers <= 1:
+        return _flat(map(run_batch, task_list))
     with ProcessPoolExecutor(max_workers=workers) as ex:
-        return list(ex.map(run_one, task_list, chunksize=max(1, len(task_list) // (4 * workers))))
+        return _flat(ex.map(run_batch, task_list))
 
 
 def run_dask(task_list, address=None):
     from dask.distributed import Client, LocalCluster
     if address:
         with Client(address) as client:
-            return client.gather(client.map(run_one, task_list, pure=False))
+            return _flat(client.gather(client.map(run_batch, task_list, pure=False)))
     with LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster, Client(cluster) as client:
-        return client.gather(client.map(run_one, task_list, pure=False))
+        return _flat(client.gather(client.map(run_batch, task_list, pure=False)))
 
 
 def summarise(rows, keys=None):
@@ -137,10 +154,10 @@ def main(argv=None):
     ap.add_argument("--params-file", default=None)
     ap.add_argument("--dask", nargs="?", const="", default=None, help="run on Dask: a local cluster, or ADDRESS")
     ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--batch", type=int, default=BATCH, help="scenarios stepped together (per process)")
     ap.add_argument("--out", default="runs/campaign")
     a = ap.parse_args(argv)
-    tl = tasks(a.n, a.seed, a.modes, a.params_file)
-    import time
+    tl = tasks(a.n, a.seed, a.modes, a.params_file, a.batch)
     t0 = time.perf_counter()
     rows = run_dask(tl, a.dask or None) if a.dask is not None else run_local(tl, a.workers)
     wall = time.perf_counter() - t0

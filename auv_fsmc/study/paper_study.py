@@ -140,8 +140,12 @@ def write_page(out_doc, runs, labels, hold, camp, camp_wall, n_camp, gains, figd
           "phase U(−π, π); current N(0, 0.1) m/s per horizontal axis plus Gauss–Markov (σ ≤ 0.05 m/s); "
           "estimate mismatch ×U(0.7, 1.3) on inertia, drag and Coriolis; initial offsets ±1 m, 0-0.5 m depth, "
           "±0.3 rad heading; odometry noise up to 2 cm and 0.005 rad; each with its own seed "
-          f"(`campaign -n {n_camp}`; {3 * n_camp} missions in {camp_wall:.0f} s on this machine's process pool; "
-          "`--dask` runs the same scenarios on Dask with identical results).", "",
+          f"(`campaign -n {n_camp}`; {3 * n_camp} missions in {camp_wall:.1f} s: the core's batch engine steps "
+          "each mode's scenarios together in numpy, one batch per process; `--dask` runs the same batches on Dask "
+          "with identical results). A vehicle of a batch flies exactly its single run for the continuous laws "
+          "(to 1e-9, tested); the chattering sgn loop amplifies last-bit differences between numpy's and math's "
+          "sine, so its individual runs differ from single runs by up to about 10 % in a metric; their outcome "
+          "(completion, waypoints in order) is the same (tested).", "",
           C.markdown(camp), "", "![campaign](figures/campaign.png)", "",
           "## Figures", "",
           "Uncertain case, the three modes overlaid: vertical plane (figs. 11, 15), per-DOF tracking, error and "

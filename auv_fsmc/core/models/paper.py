@@ -55,7 +55,7 @@ class PaperModel:
 
     def nav(self, t, x):
         X, Y, Z, psi, u, v, w, r = x
-        return NavState(t, X, Y, Z, 0.0, 0.0, wrap_pi(float(psi)), u, v, w, 0.0, 0.0, r)
+        return NavState(t, X, Y, Z, 0.0, 0.0, wrap_pi(psi), u, v, w, 0.0, 0.0, r)
 
     def kinetic_energy(self, x):
         p = self.p

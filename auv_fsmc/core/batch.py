@@ -1,0 +1,155 @@
+"""Many vehicles stepped together: the one-vehicle plant, guidance and controller code, with
+every per-vehicle quantity an array (N,).
+
+A campaign's missions share the route, the vehicle, dt and the controller mode, and differ in
+disturbances, currents, model mismatch, initial offsets, noise and seeds; they run as one batch.
+Each vehicle keeps its own random streams, so vehicle j of a batch flies the mission that
+`simulate(scenarios[j])` flies (to rounding: numpy's and math's transcendental functions may
+differ in the last bit, and the discontinuous sgn law can amplify that). Each vehicle's log ends
+at the step where its mission completes, as in `simulate`; the batch runs until all are done.
+"""
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .control import DOFS, ControllerConfig, DofGains, DofModel, SlidingModeController
+from .disturbances import _stack
+from .errors import ConfigError
+from .metrics import run_metrics
+from .ops import ArrayOps
+from .plant import Plant
+from .scenario import make_guidance
+from .simulator import NAV_FIELDS, REF_FIELDS, SimResult
+
+_SHARED_PLANT = ("model", "vehicle_file", "dt", "t_max", "disturbance")
+
+
+_NODE = {"plant": "plant_sim", "guidance": "los_guidance", "controller": "fsmc_controller"}
+
+
+def _same(scenarios, what, keys=None):
+    first = getattr(scenarios[0], what)
+    for i, sc in enumerate(scenarios[1:], 1):
+        other = getattr(sc, what)
+        for key in keys or first:
+            if other[key] != first[key]:
+                raise ConfigError(f"a batch needs the same {_NODE[what]}.{key} for all scenarios: scenario 0 has "
+                                  f"{first[key]!r}, scenario {i} has {other[key]!r}")
+
+
+def stack_configs(cfgs):
+    """N controller configurations (same mode and fuzzy sets) as one, with per-vehicle arrays
+    wherever the gains or model estimates differ."""
+    c0 = cfgs[0]
+    gains = {d: DofGains(*(_stack([getattr(c.gains[d], f) for c in cfgs]) for f in ("lam", "k", "phi", "theta",
+                                                                                      "tau_max"))) for d in DOFS}
+    model = {d: DofModel(*(_stack([getattr(c.model[d], f) for c in cfgs]) for f in ("m", "X", "c"))) for d in DOFS}
+    return replace(c0, gains=gains, model=model)
+
+
+def build_batch(scenarios):
+    """(plant, guidance, controller) stepping all `scenarios` at once."""
+    _same(scenarios, "guidance")
+    _same(scenarios, "plant", _SHARED_PLANT)
+    _same(scenarios, "controller", ("mode", "fuzzy.centres", "fuzzy.sigma", "fuzzy.b_max", "max_adapt_dt",
+                                    "fuzzy.adapt_band"))
+    singles = [sc.build() for sc in scenarios]
+    plant = Plant.stacked([p for p, _, _ in singles])
+    g = scenarios[0].guidance
+    guidance = make_guidance(g, n=len(scenarios))
+    controller = SlidingModeController(stack_configs([c.cfg for _, _, c in singles]), xp=ArrayOps)
+    return plant, guidance, controller
+
+
+@dataclass
+class BatchResult:
+    """Logs of a batch, laid out (step, component, vehicle); vehicle j's run is its first steps[j] steps."""
+    t: np.ndarray            # (K,) s
+    steps: np.ndarray        # (N,) steps logged per vehicle
+    error: np.ndarray        # (K, 3, N)
+    tau: np.ndarray          # (K, 3, N) surge, heave, yaw command
+    saturated: np.ndarray    # (K, 3, N)
+    cross_track: np.ndarray  # (K, N)
+    arrivals: list           # per vehicle: [(t, waypoint index)]
+    complete: np.ndarray     # (N,) bool
+    full: dict | None = None  # with full=True: nav, nav_true, ref, tau6, s, d_hat, B
+
+    def __len__(self):
+        return len(self.steps)
+
+    def metrics(self, j, t_transient=20.0):
+        """The metrics of vehicle j, computed by the same function as a single run's."""
+        K = self.steps[j]
+        return run_metrics(self.t[:K], self.error[:K, :, j], self.tau[:K, :, j], self.saturated[:K, :, j],
+                           self.cross_track[:K, j], self.arrivals[j], bool(self.complete[j]), t_transient)
+
+    def result(self, j):
+        """Vehicle j's run as a SimResult (needs full=True)."""
+        if self.full is None:
+            raise ValueError("simulate_batch(..., full=True) keeps the logs that a SimResult needs")
+        K, f = self.steps[j], self.full
+        return SimResult(t=self.t[:K].copy(), nav=f["nav"][:K, :, j], nav_true=f["nav_true"][:K, :, j],
+                         ref=f["ref"][:K, :, j], tau=f["tau6"][:K, :, j], error=self.error[:K, :, j],
+                         s=f["s"][:K, :, j], d_hat=f["d_hat"][:K, :, j], B=f["B"][:K, :, :, j],
+                         saturated=self.saturated[:K, :, j], arrivals=self.arrivals[j],
+                         complete=bool(self.complete[j]))
+
+
+def simulate_batch(scenarios, t_max=None, full=False, objects=None):
+    """Run `scenarios` (a list of Scenario) as one batch; see the module docstring."""
+    plant, guidance, controller = objects or build_batch(scenarios)
+    N = len(scenarios)
+    t_max = scenarios[0].plant["t_max"] if t_max is None else t_max
+    n = int(math.floor(t_max / plant.dt + 1e-9)) + 1
+    # np.zeros, not np.empty: numpy advises huge pages for large np.empty arrays, and on this
+    # machine the first write to such pages costs 4-7x more (measured in docs/benchmarks.md)
+    t = np.zeros(n)
+    error, tau, sat = np.zeros((n, 3, N)), np.zeros((n, 3, N)), np.zeros((n, 3, N), dtype=bool)
+    cross = np.zeros((n, N))
+    if full:
+        logs = {"nav": np.zeros((n, 13, N)), "nav_true": np.zeros((n, 13, N)), "ref": np.zeros((n, 10, N)),
+                "tau6": np.zeros((n, 6, N)), "s": np.zeros((n, 3, N)), "d_hat": np.zeros((n, 3, N)),
+                "B": np.zeros((n, 3, len(controller.cfg.centres), N))}
+    steps = np.full(N, n)
+    done = np.zeros(N, dtype=bool)
+    K = 0
+    for k in range(n):
+        nav = plant.measure()
+        ref = guidance.update(nav)
+        out = controller.step(nav, ref)
+        t[k] = nav.t
+        for i, d in enumerate(DOFS):
+            st = out.dofs[d]
+            error[k, i], tau[k, i], sat[k, i] = st.error, st.tau, st.saturated
+        cross[k] = ref.cross_track
+        if full:
+            _log_full(logs, k, nav, plant.true_nav() if plant.noise.active else nav, ref, out)
+        K = k + 1
+        newly = ref.complete & ~done
+        steps[newly] = K
+        done |= newly
+        if done.all():
+            break
+        if K < n:
+            plant.step(out.tau)
+    steps = np.minimum(steps, K)
+    return BatchResult(t=t[:K], steps=steps, error=error[:K], tau=tau[:K], saturated=sat[:K], cross_track=cross[:K],
+                       arrivals=[guidance.arrivals_of(j) for j in range(N)], complete=done,
+                       full={key: v[:K] for key, v in logs.items()} if full else None)
+
+
+def _log_full(logs, k, nav, nav_true, ref, out):
+    for row, src in ((logs["nav"][k], nav), (logs["nav_true"][k], nav_true)):
+        for i, name in enumerate(NAV_FIELDS):
+            row[i] = getattr(src, name)
+    for i, name in enumerate(REF_FIELDS):
+        logs["ref"][k, i] = getattr(ref, name)
+    for i, v in enumerate(out.tau):
+        logs["tau6"][k, i] = v
+    for i, d in enumerate(DOFS):
+        st = out.dofs[d]
+        logs["s"][k, i], logs["d_hat"][k, i] = st.s, st.d_hat
+        for r, b in enumerate(st.B):
+            logs["B"][k, i, r] = b
+

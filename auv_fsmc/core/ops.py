@@ -1,0 +1,89 @@
+"""Elementwise operations on one vehicle (plain floats) or on many at once (numpy arrays).
+
+Guidance, control and the fuzzy system are written once against one of these namespaces,
+with masks (`where`) instead of branches on values, so the same lines step one vehicle in
+the ROS nodes and a thousand vehicles in a batch. `ops_of(x)` picks the namespace from a
+value. The scalar versions are plain Python (for one vehicle, small numpy calls cost more
+than they give).
+"""
+import math
+
+import numpy as np
+
+from .angles import wrap_pi
+
+
+class ScalarOps:
+    """One vehicle: floats and Python bools."""
+    sin, cos, tan, atan, atan2, asin = math.sin, math.cos, math.tan, math.atan, math.atan2, math.asin
+    tanh, exp, sqrt, hypot = math.tanh, math.exp, math.sqrt, math.hypot
+    maximum, minimum, maxn, minn = max, min, max, min
+
+    @staticmethod
+    def where(c, a, b):
+        return a if c else b
+
+    @staticmethod
+    def sign(x):
+        return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+    @staticmethod
+    def clip(x, lo, hi):
+        return lo if x < lo else (hi if x > hi else x)
+
+    @staticmethod
+    def not_(c):
+        return not c
+
+    @staticmethod
+    def any(c):
+        return bool(c)
+
+    @staticmethod
+    def all(c):
+        return bool(c)
+
+    @staticmethod
+    def all_finite(values):
+        return all(map(math.isfinite, values))
+
+    wrap_pi = staticmethod(wrap_pi)    # [-pi, pi)
+
+
+class ArrayOps:
+    """Many vehicles: numpy arrays of shape (N,), mixed freely with floats."""
+    sin, cos, tan, atan, atan2, asin = np.sin, np.cos, np.tan, np.arctan, np.arctan2, np.arcsin
+    tanh, exp, sqrt, hypot = np.tanh, np.exp, np.sqrt, np.hypot
+    maximum, minimum, where, sign, not_ = np.maximum, np.minimum, np.where, np.sign, np.logical_not
+    any, all = np.any, np.all
+
+    @staticmethod
+    def clip(x, lo, hi):
+        return np.minimum(np.maximum(x, lo), hi)    # several times faster than np.clip on (N,)
+
+    @staticmethod
+    def maxn(seq):
+        """Elementwise maximum of a sequence of arrays."""
+        out = seq[0]
+        for a in seq[1:]:
+            out = np.maximum(out, a)
+        return out
+
+    @staticmethod
+    def minn(seq):
+        """Elementwise minimum of a sequence of arrays."""
+        out = seq[0]
+        for a in seq[1:]:
+            out = np.minimum(out, a)
+        return out
+
+    @staticmethod
+    def all_finite(values):
+        return all(bool(np.isfinite(v).all()) for v in values)
+
+    wrap_pi = staticmethod(wrap_pi)
+
+
+def ops_of(x):
+    """The namespace for a value: ScalarOps for a float or int, ArrayOps for an array."""
+    return ScalarOps if isinstance(x, (float, int)) else ArrayOps

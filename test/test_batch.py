@@ -1,0 +1,91 @@
+"""The batch engine: many vehicles stepped together by the one-vehicle code, each flying the
+mission its own scenario flies alone."""
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from auv_fsmc.core.batch import build_batch, simulate_batch
+from auv_fsmc.core.disturbances import _BatchNormalStream, _NormalStream
+from auv_fsmc.core.errors import ConfigError
+from auv_fsmc.core.metrics import DOF_NAMES
+from auv_fsmc.core.scenario import Scenario
+from auv_fsmc.core.simulator import simulate
+from auv_fsmc.study.campaign import draw
+
+N = 5
+
+
+def scenarios(mode, n=N, seed=3):
+    out = []
+    for i in range(n):
+        ov = draw(seed, i)   # disturbance, current, mismatch, offsets, noise, seed: all differ per vehicle
+        ov["fsmc_controller"]["mode"] = mode
+        out.append(Scenario.from_params_file(None, ov))
+    return out
+
+
+@pytest.mark.parametrize("mode", ["fsmc", "smc_tanh"])
+def test_each_vehicle_of_a_batch_flies_its_own_single_run(mode):
+    scs = scenarios(mode)
+    batch = simulate_batch(scs, full=True)
+    assert len({int(k) for k in batch.steps}) > 1      # the missions end at different steps
+    for j, sc in enumerate(scs):
+        one, b = simulate(sc), batch.result(j)
+        assert b.nav.shape == one.nav.shape
+        for name in ("nav", "nav_true", "ref", "tau", "error", "s", "d_hat", "B"):
+            np.testing.assert_allclose(getattr(b, name), getattr(one, name), rtol=0, atol=1e-9, err_msg=name)
+        assert b.arrivals == one.arrivals and b.complete == one.complete
+        assert (b.saturated == one.saturated).all()
+        m1, mb = one.metrics(), batch.metrics(j)
+        for d in DOF_NAMES:
+            assert mb[d] == pytest.approx(m1[d], rel=1e-9, abs=1e-12)
+
+
+def test_the_sign_law_amplifies_rounding_but_keeps_the_outcome():
+    """The chattering sgn loop is sensitive to rounding: a last-bit difference between numpy's
+    and math's sin grows over tens of seconds (to centimetres by t = 60 s here). The runs agree
+    to rounding at first, and the missions' outcomes are the same."""
+    scs = scenarios("smc_sign", n=3)
+    batch = simulate_batch(scs, full=True)
+    for j, sc in enumerate(scs):
+        one, b = simulate(sc), batch.result(j)
+        np.testing.assert_allclose(b.nav[:100], one.nav[:100], rtol=0, atol=1e-9)   # the first 10 s
+        assert b.complete and one.complete
+        assert [k for _, k in b.arrivals] == [k for _, k in one.arrivals]
+
+
+def test_vehicles_do_not_influence_each_other():
+    """Vehicle 2 alone, or among others in another order: bit-identical."""
+    scs = scenarios("fsmc")
+    full = simulate_batch(scs, full=True)
+    part = simulate_batch([scs[4], scs[2]], full=True)
+    a, b = full.result(2), part.result(1)
+    assert np.array_equal(a.nav, b.nav) and np.array_equal(a.tau, b.tau) and np.array_equal(a.B, b.B)
+
+
+def test_a_batch_needs_one_route_vehicle_and_mode():
+    base = Scenario.from_params_file()
+    for node, key, value in (("fsmc_controller", "mode", "smc_tanh"), ("los_guidance", "lookahead", 6.0),
+                             ("plant_sim", "disturbance", "paper"), ("plant_sim", "dt", 0.05)):
+        other = Scenario.from_params_file(None, {node: {key: value}})
+        with pytest.raises(ConfigError, match=f"same {node}.{key} for all scenarios"):
+            build_batch([base, other])
+
+
+def test_result_needs_the_full_logs():
+    b = simulate_batch(scenarios("fsmc", n=2), t_max=5.0)
+    assert len(b) == 2 and (b.steps == 51).all()
+    with pytest.raises(ValueError, match="full=True"):
+        b.result(0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(width=st.integers(1, 12), n=st.integers(1, 6), rows=st.integers(1, 80), seed=st.integers(0, 2**31))
+def test_the_batch_noise_stream_gives_each_vehicle_its_own_numbers(width, n, rows, seed):
+    singles = [_NormalStream(np.random.default_rng([seed, j]), width) for j in range(n)]
+    together = _BatchNormalStream([_NormalStream(np.random.default_rng([seed, j]), width) for j in range(n)])
+    for _ in range(rows):
+        got = together.next()
+        assert got.shape == (width, n)
+        np.testing.assert_array_equal(got.T, [s.next() for s in singles])
