@@ -15,9 +15,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from auv_fsmc.core.models import make_model  # noqa: E402
+from auv_fsmc.core.batch import build_batch, simulate_batch  # noqa: E402
 from auv_fsmc.core.scenario import Scenario  # noqa: E402
 from auv_fsmc.core.simulator import simulate  # noqa: E402
+from auv_fsmc.study import campaign  # noqa: E402
 
 RESULTS = []
 
@@ -31,10 +32,16 @@ def median_time(fn, repeats):
     return statistics.median(ts)
 
 
+def _speedup(value, unit, naive):
+    """naive / value for a time, value / naive for a rate ("per s")."""
+    if not naive:
+        return None
+    return value / naive if unit.endswith("per s") else naive / value
+
+
 def record(name, value, unit, target, ok, naive=None, note=""):
     RESULTS.append({"benchmark": name, "value": float(value), "unit": unit, "target": target, "met": bool(ok),
-                    "naive": naive, "speedup": (naive / value if naive and unit.endswith("s") and "per" not in unit
-                                                else None), "note": note})
+                    "naive": naive, "speedup": _speedup(value, unit, naive), "note": note})
     print(f"{name}: {value:.4g} {unit} (target {target}) {'MET' if ok else 'not met'}"
           + (f"; naive {naive:.4g} {unit}" if naive else "") + (f"; {note}" if note else ""), flush=True)
 
@@ -71,23 +78,34 @@ def naive_step(model, repeats):
     return statistics.median(times)
 
 
-def batch(n_vehicles, steps, repeats):
-    """Batch stepping of the paper model (RK4 on (8, N) arrays): vehicle-steps per second."""
-    from auv_fsmc.core.integrators import rk4_step
-    from auv_fsmc.core.paths import config_dir
-    from auv_fsmc.core.vehicle import load_vehicle
-    m = make_model("paper", load_vehicle(config_dir() / "vehicles/paper.yaml"))
-    tau = (np.full(n_vehicles, 50.0), np.zeros(n_vehicles), np.full(n_vehicles, 5.0), 0.0, 0.0,
-           np.full(n_vehicles, 0.5))
-    d = (0.0,) * 6
+def batch_scenarios(n, kind):
+    """`paper`: the paper's disturbed mission, each vehicle with its own disturbance phase, model
+    mismatch and start; `campaign`: the campaign's draws (plus current and odometry noise)."""
+    if kind == "campaign":
+        return [campaign.scenario(None, 1, i, "fsmc") for i in range(n)]
+    rng = np.random.default_rng(0)
+    return [Scenario.from_params_file(str(ROOT / "config/paper_disturbed.yaml"), {
+        "plant_sim": {"disturbance_phase": float(rng.uniform(-np.pi, np.pi)),
+                      "initial_position_ned": [float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 0.0]},
+        "fsmc_controller": {"estimate_scale.inertia": float(rng.uniform(0.7, 1.3)),
+                            "estimate_scale.damping": float(rng.uniform(0.7, 1.3))}}) for _ in range(n)]
+
+
+def batch(n_vehicles, kind, repeats):
+    """The full closed loop (plant, guidance, FSMC, logs) of n vehicles stepped together by the
+    batch engine, beside the same missions run one by one by the single-vehicle simulator:
+    vehicle-steps per second, each vehicle counted until its mission completes."""
+    scs = batch_scenarios(n_vehicles, kind)
+    objs = [build_batch(scs) for _ in range(repeats)]
+    res = {}
 
     def run():
-        x = tuple(np.zeros(n_vehicles) for _ in range(8))
-        f = lambda t, x: m.deriv(t, x, tau, d, (0.0, 0.0, 0.0), xp=np)  # noqa: E731
-        for k in range(steps):
-            x = rk4_step(f, 0.1 * k, x, 0.1)
+        res["r"] = simulate_batch(scs, objects=objs.pop())
     t = median_time(run, repeats)
-    return n_vehicles * steps / t
+    one = scs[:20]
+    t0 = time.perf_counter()
+    steps_one = sum(len(simulate(sc).t) for sc in one)
+    return int(res["r"].steps.sum()) / t, steps_one / (time.perf_counter() - t0)
 
 
 def ros_lockstep(repeats, executor):
@@ -292,10 +310,19 @@ def main(argv=None):
     sc = Scenario.from_params_file()
     mission = median_time(lambda: simulate(sc), R) * 1e3
     record("core paper mission end to end (build + 161 s simulated)", mission, "ms", "<= 50", mission <= 50)
-    vps = batch(1000, 200, R)
-    record("batch core, 1,000 vehicles stepped together (plant RK4 only)", vps, "vehicle-steps per s",
-           ">= 1,000,000 (full loop)", False,
-           note="the plant alone; guidance and control are not vectorised yet, so the full-loop target is not met")
+    vps, one = batch(1000, "paper", max(3, R // 2))
+    record("batch core, 1,000 vehicles stepped together: the paper's disturbed mission, full loop", vps,
+           "vehicle-steps per s", ">= 1,000,000", vps >= 1e6, one,
+           note="naive: the same missions one by one (20 of them)")
+    vps_c, one_c = batch(1000, "campaign", max(3, R // 2))
+    record("batch core, 1,000 vehicles: the campaign's draws (adds current and odometry noise)", vps_c,
+           "vehicle-steps per s", "(>= 1,000,000)", vps_c >= 1e6, one_c,
+           note="each vehicle draws 14 normals per step from its own stream: ~0.2 us of the budget")
+    t0 = time.perf_counter()
+    rows = campaign.run_local(campaign.tasks(334))
+    wall = time.perf_counter() - t0
+    record("campaign of 1,002 paper missions (334 per mode), 2 processes", wall, "s", "well under 60", wall <= 20,
+           note=f"{len(rows)} missions, from scenario draw to metrics")
     try:
         ev = ros_lockstep(3, "events")
         st = ros_lockstep(1 if a.quick else 2, "single")
@@ -321,10 +348,11 @@ def main(argv=None):
     rows = ["# Benchmarks", "", f"Generated by `make bench` on {time.strftime('%Y-%m-%d')}: {info['cpu']}, "
             f"{info['cores']} cores, {info['memory']}, Python {info['python']}, numpy {info['numpy']}, "
             f"load average {info['load_average'][0]:.2f}. Medians over repeats; the naive column is the same work "
-            "with the plant on small numpy arrays per step (paper) or in matrix form (6-DOF), in the same run.", "",
+            "with the plant on small numpy arrays per step (paper) or in matrix form (6-DOF), and for the batch the same "
+            "missions run one by one by the single-vehicle simulator, in the same run.", "",
             "| benchmark | result | target | met | naive | speed-up | note |", "|---|---|---|---|---|---|---|"]
     for r in RESULTS:
-        sp = f"{r['naive'] / r['value']:.1f}x" if r["naive"] else ""
+        sp = f"{r['speedup']:.1f}x" if r["speedup"] else ""
         rows.append(f"| {r['benchmark']} | {r['value']:.4g} {r['unit']} | {r['target']} | "
                     f"{'yes' if r['met'] else '**no**'} | {naive_txt(r)} | {sp} | {r['note']} |")
     (out / "benchmarks.md").write_text("\n".join(rows) + "\n")

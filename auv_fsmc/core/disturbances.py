@@ -15,6 +15,7 @@ from .ops import ArrayOps, ScalarOps
 PAPER_AMPLITUDE = (3.0, 0.0, 10.0, 0.0, 0.0, 0.2)
 PAPER_OMEGA = 0.1
 PAPER_PHASE = -math.pi / 4.0
+STILL_WATER = (0.0, 0.0, 0.0)   # no current; the models skip the relative-velocity terms for it (by identity)
 
 
 @dataclass(frozen=True)
@@ -110,7 +111,7 @@ class Current:
         self.mean = tuple(float(v) for v in mean_ned)
         self.mu, self.sigma = float(mu), float(sigma)
         self.rng = rng if rng is not None else np.random.default_rng(0)
-        self.velocity = self.mean
+        self.velocity = STILL_WATER if self.mean == STILL_WATER else self.mean
         self._normals = _NormalStream(self.rng, 2)
         self.xp = ScalarOps
 
@@ -118,8 +119,10 @@ class Current:
     def stacked(cls, currents):
         """The currents of N vehicles as one, with arrays (N,); each keeps its own random stream."""
         c = cls.__new__(cls)
-        c.mean = tuple(np.array(col, dtype=float) for col in zip(*(x.mean for x in currents)))
-        c.velocity = tuple(np.array(col, dtype=float) for col in zip(*(x.velocity for x in currents)))
+        c.mean = tuple(_stack(col) for col in zip(*(x.mean for x in currents)))
+        c.velocity = tuple(_stack(col) for col in zip(*(x.velocity for x in currents)))
+        if all(isinstance(v, float) and v == 0.0 for v in c.velocity):
+            c.velocity = STILL_WATER
         c.mu, c.sigma = (np.array([getattr(x, f) for x in currents]) for f in ("mu", "sigma"))
         c.rng, c.xp = None, ArrayOps
         c._normals = _BatchNormalStream([x._normals for x in currents])

@@ -15,12 +15,18 @@ PAPER_SIGMA = math.pi / 12.0
 _S_CLIP = 1e6  # beyond this the basis is one-hot anyway; keeps (s - c)^2 finite
 
 
-def basis(s, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, xp=ScalarOps):
+def exponent_lines(centres=PAPER_CENTRES, sigma=PAPER_SIGMA):
+    """Per set r, (q_r, l_r) with ln w_r(s) = q_r + l_r s + k s^2, k = -1/(2 sigma^2). The common
+    k s^2 cancels in the normalisation of eq. 17, so eps is a softmax of q_r + l_r s."""
+    k = -0.5 / (sigma * sigma)
+    return tuple((k * c * c, -2.0 * k * c) for c in centres)
+
+
+def basis(s, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, xp=ScalarOps, lines=None):
     """eps(s), eq. 16-17: normalised Gaussian memberships (they sum to 1), one component per set.
     s: a float, or an array of many vehicles (then xp = ArrayOps and each component is an array)."""
     s = xp.clip(s, -_S_CLIP, _S_CLIP)
-    k = -0.5 / (sigma * sigma)
-    a = [k * (s - c) * (s - c) for c in centres]
+    a = [q + l * s for q, l in (lines or exponent_lines(centres, sigma))]
     amax = xp.maxn(a)
     w = [xp.exp(ai - amax) for ai in a]
     inv = 1.0 / sum(w)
@@ -42,9 +48,10 @@ class FuzzyEstimator:
     def __init__(self, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, b_max=1e3, B0=None, xp=ScalarOps):
         self.centres, self.sigma, self.b_max, self.xp = tuple(centres), float(sigma), float(b_max), xp
         self.B = list(B0) if B0 is not None else [0.0] * len(self.centres)
+        self._lines = exponent_lines(self.centres, self.sigma)
 
     def basis(self, s):
-        return basis(s, self.centres, self.sigma, self.xp)
+        return basis(s, self.centres, self.sigma, self.xp, self._lines)
 
     def estimate(self, eps):
         return sum([b * e for b, e in zip(self.B, eps)])

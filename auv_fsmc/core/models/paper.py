@@ -18,6 +18,7 @@ floats (fast, no small-array overhead) or many vehicles at once with numpy array
 import math
 
 from ..angles import wrap_pi
+from ..disturbances import STILL_WATER
 from ..nav import NavState
 
 
@@ -28,15 +29,18 @@ class PaperModel:
     def __init__(self, vehicle):
         self.p = vehicle.semi
 
-    def deriv(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), xp=math):
+    def deriv(self, t, x, tau, d, vc_ned=STILL_WATER, xp=math):
         """State derivative. x: 8 components; tau, d: 6 generalized FRD forces (X,Y,Z,K,M,N);
         vc_ned: water current velocity in NED [m/s]. xp = math for floats, numpy for arrays."""
         p = self.p
         _, _, _, psi, u, v, w, r = x
         c, s = xp.cos(psi), xp.sin(psi)
-        ur = u - (vc_ned[0] * c + vc_ned[1] * s)
-        vr = v - (-vc_ned[0] * s + vc_ned[1] * c)
-        wr = w - vc_ned[2]
+        if vc_ned is STILL_WATER:
+            ur, vr, wr = u, v, w
+        else:
+            ur = u - (vc_ned[0] * c + vc_ned[1] * s)
+            vr = v - (-vc_ned[0] * s + vc_ned[1] * c)
+            wr = w - vc_ned[2]
         return (
             u * c - v * s,
             u * s + v * c,
