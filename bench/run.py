@@ -222,6 +222,17 @@ def naive_txt(r):
     return f"{r['naive']:.4g}" if r["naive"] else ""
 
 
+def _realtime_prefix():
+    """`chrt -f 10` (SCHED_FIFO, as a vehicle computer runs its control loop) where this user
+    may use it, else nothing; $AUV_FSMC_BENCH_FIFO=0 turns it off."""
+    import shutil
+    import subprocess
+    if os.environ.get("AUV_FSMC_BENCH_FIFO", "1") == "0" or not shutil.which("chrt"):
+        return []
+    ok = subprocess.run(["chrt", "-f", "10", "true"], capture_output=True).returncode == 0
+    return ["chrt", "-f", "10"] if ok else []
+
+
 def realtime_jitter(seconds):
     """Three console scripts as processes, real time at 50 Hz (dt 0.02 s): odom inter-arrival
     jitter seen by a subscriber, and the plant's missed-command count."""
@@ -245,7 +256,8 @@ def realtime_jitter(seconds):
         over.write_text(yaml.safe_dump({"plant_sim": {"ros__parameters": {
             "time_mode": "realtime", "dt": 0.02, "real_time_factor": 1.0, "t_max": 1e6, "command_timeout": 0.2}}}))
         base = ["--ros-args", "--params-file", str(config_dir() / "paper.yaml"), "--params-file", str(over)]
-        procs = [subprocess.Popen([str(bindir / n), *base], env=env, stdout=subprocess.DEVNULL,
+        prio = _realtime_prefix()
+        procs = [subprocess.Popen([*prio, str(bindir / n), *base], env=env, stdout=subprocess.DEVNULL,
                                   stderr=subprocess.DEVNULL) for n in ("fsmc_controller", "los_guidance", "plant_sim")]
         ctx = rclpy.Context()
         rclpy.init(context=ctx, domain_id=domain)
@@ -274,7 +286,7 @@ def realtime_jitter(seconds):
             p.wait(timeout=30)
     iv = np.diff(arrivals) * 1e3
     jitter = np.abs(iv - 20.0)
-    return float(np.percentile(jitter, 99)), missed, len(arrivals), float(seconds)
+    return float(np.percentile(jitter, 99)), missed, len(arrivals), float(seconds), bool(prio)
 
 
 def machine():
@@ -335,10 +347,12 @@ def main(argv=None):
         record("recorder throughput, Odometry messages, zero loss", rate, "messages per s", ">= 20,000 with 0 lost",
                rate >= 20000 and lost == 0, note=f"{lost} lost")
         secs = 300.0 if a.long else (10.0 if a.quick else 30.0)
-        j99, missed, n, dur = realtime_jitter(secs)
+        j99, missed, n, dur, fifo = realtime_jitter(secs)
         record("three nodes as processes, real time at 50 Hz: step jitter p99", j99, "ms",
                "<= 5, no missed steps over 5 min", j99 <= 5.0 and missed == 0 and a.long,
-               note=f"{n} steps in {dur:.0f} s, {missed} missed" + ("" if a.long else "; a 5-minute run: --long"))
+               note=f"{n} steps in {dur:.0f} s, {missed} missed; "
+               + ("nodes under SCHED_FIFO (chrt -f 10)" if fifo else "normal scheduling")
+               + ("" if a.long else "; a 5-minute run: --long"))
     except ImportError as exc:
         print(f"ROS benchmarks skipped: {exc}")
     out = Path(a.out)

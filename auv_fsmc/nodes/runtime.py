@@ -1,4 +1,5 @@
 """Running nodes: executor choice and a console-script main with clean start-up errors."""
+import gc
 import os
 import sys
 
@@ -47,6 +48,11 @@ def main_for(node_cls, prog, args=None):
             return 2
         executor = make_executor()
         executor.add_node(node)
+        # Start-up made the objects that live as long as the node (rclpy, messages, parameters):
+        # freeze them, so the collector's full passes no longer walk them mid-mission (pauses
+        # that cost a real-time step its deadline).
+        gc.collect()
+        gc.freeze()
         try:
             # spin_once in a loop, not spin(): this rclpy's EventsExecutor.spin() neither fires
             # steady-clock timers nor returns on SIGINT; the loop ends when rclpy's signal
