@@ -7,6 +7,7 @@ outside [-1, 1] (where every w_r underflows to 0 and the plain quotient is 0/0) 
 a valid basis: the outermost set takes the weight 1.
 """
 import math
+from operator import mul
 
 from .ops import ScalarOps
 
@@ -22,13 +23,24 @@ def exponent_lines(centres=PAPER_CENTRES, sigma=PAPER_SIGMA):
     return tuple((k * c * c, -2.0 * k * c) for c in centres)
 
 
-def basis(s, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, xp=ScalarOps, lines=None):
+def shift_free_band(lines):
+    """|s| below which every exponent q_r + l_r s lies within +-700, so exp neither overflows
+    nor underflows and the softmax needs no shift by its maximum."""
+    return min((700.0 - abs(q)) / max(abs(l), 1e-300) for q, l in lines)
+
+
+def basis(s, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, xp=ScalarOps, lines=None, band=None):
     """eps(s), eq. 16-17: normalised Gaussian memberships (they sum to 1), one component per set.
     s: a float, or an array of many vehicles (then xp = ArrayOps and each component is an array)."""
+    lines = lines or exponent_lines(centres, sigma)
+    band = shift_free_band(lines) if band is None else band
     s = xp.clip(s, -_S_CLIP, _S_CLIP)
-    a = [q + l * s for q, l in (lines or exponent_lines(centres, sigma))]
-    amax = xp.maxn(a)
-    w = [xp.exp(ai - amax) for ai in a]
+    a = [q + l * s for q, l in lines]
+    if xp.all(abs(s) < band):
+        w = list(map(xp.exp, a))
+    else:   # shift by the largest exponent (the softmax is shift-invariant)
+        amax = xp.maxn(a)
+        w = [xp.exp(ai - amax) for ai in a]
     inv = 1.0 / sum(w)
     return [wi * inv for wi in w]
 
@@ -49,12 +61,13 @@ class FuzzyEstimator:
         self.centres, self.sigma, self.b_max, self.xp = tuple(centres), float(sigma), float(b_max), xp
         self.B = list(B0) if B0 is not None else [0.0] * len(self.centres)
         self._lines = exponent_lines(self.centres, self.sigma)
+        self._band = shift_free_band(self._lines)
 
     def basis(self, s):
-        return basis(s, self.centres, self.sigma, self.xp, self._lines)
+        return basis(s, self.centres, self.sigma, self.xp, self._lines, self._band)
 
     def estimate(self, eps):
-        return sum([b * e for b, e in zip(self.B, eps)])
+        return sum(map(mul, self.B, eps))     # B^T eps (map: half the time of a comprehension)
 
     def update(self, s, prev, theta, dt, active=True):
         """One controller step in one call (the per-step hot path): first adapt B by eq. 18 over
