@@ -160,7 +160,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="paper_study", description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default="runs/study", help="where the bags go")
     ap.add_argument("--docs", default="docs", help="where results.md and figures/ go")
-    ap.add_argument("-n", type=int, default=100, help="campaign scenarios per mode")
+    ap.add_argument("-n", type=int, default=1000, help="campaign scenarios per mode")
     a = ap.parse_args(argv)
     out, docs = Path(a.out), Path(a.docs)
     figdir = docs / "figures"
