@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .control import DOFS, ControllerConfig, DofGains, DofModel, SlidingModeController
+from .control import DOFS, DofGains, DofModel, SlidingModeController
 from .disturbances import _stack
 from .errors import ConfigError
 from .metrics import run_metrics

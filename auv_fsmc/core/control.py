@@ -17,7 +17,6 @@ while |s| is outside the fuzzy sets' universe of discourse (|s| > adapt_band, de
 outermost centre, 1): there eps(s) is one-hot on an outer set and eq. 18 would integrate
 the whole reaching transient into that one weight (wind-up), which is not a disturbance.
 """
-import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 

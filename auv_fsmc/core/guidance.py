@@ -66,34 +66,32 @@ def validate_waypoints(flat, acceptance_radius=None, name="waypoints"):
     return wps
 
 
-class _Legs(NamedTuple):
-    """Per-leg tables (leg k runs from waypoint k to k+1), indexed by each vehicle's active leg:
-    tuples for one vehicle, numpy arrays for a batch (then `table[k]` gathers per vehicle)."""
-    x0: tuple
-    y0: tuple
-    z0: tuple
-    x1: tuple
-    y1: tuple
-    z1: tuple
-    alpha: tuple       # eq. 4; a vertical leg keeps the previous leg's course
-    ca: tuple
-    sa: tuple
-    L: tuple           # horizontal length [m]
-    L_inv: tuple       # 1 / L, 0 for a vertical leg
-    horizontal: tuple  # L > 0
+class Leg(NamedTuple):
+    """One leg, from waypoint k to k+1 (NED, m). For a batch each field is an array (N,): every
+    vehicle's own active leg."""
+    x0: float
+    y0: float
+    z0: float
+    x1: float
+    y1: float
+    z1: float
+    alpha: float   # eq. 4; a vertical leg keeps the previous leg's course
+    ca: float      # cos alpha
+    sa: float      # sin alpha
+    L: float       # horizontal length [m]; < _EPS for a vertical leg
+    L_inv: float   # 1 / L, 0 for a vertical leg
 
 
-def _leg_tables(wps, as_array):
-    rows, alpha = [], 0.0
+def leg_table(wps):
+    """The legs of a route: a list of Leg."""
+    legs, alpha = [], 0.0
     for (x0, y0, z0), (x1, y1, z1) in zip(wps[:-1], wps[1:]):
         L = math.hypot(x1 - x0, y1 - y0)
-        horizontal = L >= _EPS
-        if horizontal:
+        if L >= _EPS:
             alpha = math.atan2(y1 - y0, x1 - x0)                           # eq. 4
-        rows.append((x0, y0, z0, x1, y1, z1, alpha, math.cos(alpha), math.sin(alpha), L,
-                     1.0 / L if horizontal else 0.0, horizontal))
-    cols = list(zip(*rows))
-    return _Legs(*(np.array(c) for c in cols)) if as_array else _Legs(*cols)
+        legs.append(Leg(x0, y0, z0, x1, y1, z1, alpha, math.cos(alpha), math.sin(alpha), L,
+                        1.0 / L if L >= _EPS else 0.0))
+    return legs
 
 
 class LOSGuidance:
@@ -108,7 +106,12 @@ class LOSGuidance:
         self.sigma, self.min_speed = float(ilos_sigma), float(min_speed)
         self.n = n
         self.xp = ScalarOps if n is None else ArrayOps
-        self._legs = _leg_tables(self.wps, n is not None)
+        legs = leg_table(self.wps)
+        if n is None:
+            self._leg = legs.__getitem__                  # leg k
+        else:
+            table = np.array(legs).T                      # (11, legs): one gather per lookup
+            self._leg = lambda k: Leg(*table[:, k])       # each vehicle's leg k[j]
         self.reset()
 
     def reset(self):
@@ -132,14 +135,15 @@ class LOSGuidance:
 
     def _advance(self, nav):
         """Eq. 7 plus the passed-the-end rule; may skip several legs in one call."""
-        xp, T, n_wp = self.xp, self._legs, len(self.wps)
+        xp, n_wp = self.xp, len(self.wps)
         for _ in range(n_wp):
             k = self.k
-            dx, dy = nav.x - T.x0[k], nav.y - T.y0[k]
-            s = dx * T.ca[k] + dy * T.sa[k]                      # along-track distance on the leg
-            ex, ey, ez = T.x1[k] - nav.x, T.y1[k] - nav.y, T.z1[k] - nav.z
+            leg = self._leg(k)
+            dx, dy = nav.x - leg.x0, nav.y - leg.y0
+            s = dx * leg.ca + dy * leg.sa                        # along-track distance on the leg
+            ex, ey, ez = leg.x1 - nav.x, leg.y1 - nav.y, leg.z1 - nav.z
             inside = xp.sqrt(ex * ex + ey * ey + ez * ez) <= self.R          # eq. 7
-            passed = T.horizontal[k] & (s >= T.L[k])
+            passed = (leg.L >= _EPS) & (s >= leg.L)
             hit = xp.not_(self.complete) & (inside | passed)
             if not xp.any(hit):
                 return
@@ -153,13 +157,12 @@ class LOSGuidance:
 
     def update(self, nav):
         """Reference for the odometry `nav` (a NavState)."""
-        xp, T, delta = self.xp, self._legs, self.delta
+        xp, delta = self.xp, self.delta
         self._advance(nav)
         dt = 0.0 if self._t_prev is None else max(nav.t - self._t_prev, 0.0)
         self._t_prev = nav.t
         k = self.k
-        x0, y0, z0, z1, L, L_inv = T.x0[k], T.y0[k], T.z0[k], T.z1[k], T.L[k], T.L_inv[k]
-        a, ca, sa = T.alpha[k], T.ca[k], T.sa[k]
+        x0, y0, z0, _, _, z1, a, ca, sa, L, L_inv = self._leg(k)
         dx, dy = nav.x - x0, nav.y - y0
         s = dx * ca + dy * sa          # along track
         e = -dx * sa + dy * ca         # cross track
@@ -181,8 +184,9 @@ class LOSGuidance:
                         xp.asin(xp.clip(nav.v / xp.maximum(U, _EPS), -1.0, 1.0)), 0.0)
         psi_d = xp.wrap_pi(chi_d - beta)
         f = xp.clip(s * L_inv, 0.0, 1.0)                 # depth interpolated by progress
-        z_d = xp.where(T.horizontal[k], z0 + f * (z1 - z0), z1)
-        z_dot_d = xp.where(T.horizontal[k] & (0.0 < f) & (f < 1.0), (z1 - z0) * L_inv * s_dot, 0.0)
+        horizontal = L >= _EPS
+        z_d = xp.where(horizontal, z0 + f * (z1 - z0), z1)
+        z_dot_d = xp.where(horizontal & (0.0 < f) & (f < 1.0), (z1 - z0) * L_inv * s_dot, 0.0)
         s_aim = s + delta
         ref = Reference(nav.t, psi_d, chi_d_dot, z_d, z_dot_d, self.U, x0 + s_aim * ca, y0 + s_aim * sa,
                         target=k + 1, cross_track=e, along_track=xp.maximum(L - s, 0.0), complete=self.complete)
