@@ -7,7 +7,8 @@ TWO_PI = 2.0 * math.pi
 
 
 def wrap_pi(a):
-    """Wrap an angle (float or array) to [-pi, pi)."""
+    """Wrap an angle (float or array) to [-pi, pi) (an array element may land on +pi within
+    rounding of the cut)."""
     if isinstance(a, float):
         return (a + math.pi) % TWO_PI - math.pi
     a = np.asarray(a)

@@ -6,6 +6,7 @@ the ROS nodes and a thousand vehicles in a batch. `ops_of(x)` picks the namespac
 value. The scalar versions are plain Python (for one vehicle, small numpy calls cost more
 than they give).
 """
+import functools
 import math
 
 import numpy as np
@@ -64,18 +65,12 @@ class ArrayOps:
     @staticmethod
     def maxn(seq):
         """Elementwise maximum of a sequence of arrays."""
-        out = seq[0]
-        for a in seq[1:]:
-            out = np.maximum(out, a)
-        return out
+        return functools.reduce(np.maximum, seq)
 
     @staticmethod
     def minn(seq):
         """Elementwise minimum of a sequence of arrays."""
-        out = seq[0]
-        for a in seq[1:]:
-            out = np.minimum(out, a)
-        return out
+        return functools.reduce(np.minimum, seq)
 
     @staticmethod
     def all_finite(values):
