@@ -30,7 +30,8 @@ FINDINGS = """## Findings behind the figures
   some 30 ns).
 - The single-vehicle step is spread thinly: plant RK4 about 9-10 us, guidance 5, the SMC law 6,
   and FSMC's fuzzy estimate (five sets per DOF: the basis of eq. 16-17, the update of eq. 18
-  with its projection, B^T eps) about 15 us for the three DOFs, the largest part. In CPython
+  with its projection, B^T eps) 15-18 us for the three DOFs (the FSMC row less the SMC-tanh
+  row), the largest part. In CPython
   the FSMC step does not reach 20 us while each equation has one implementation; compiled code
   (numba is on the registry) would be a second implementation of the step.
 - A batch of 1,000 vehicles costs several hundred numpy calls per step, each about 0.5-1.5 us
@@ -42,9 +43,12 @@ FINDINGS = """## Findings behind the figures
   measurement: batch logs are `np.zeros` (not advised), and the noise buffers are reused.
 - `np.clip` on (N,) arrays is several times slower than `np.minimum(np.maximum(...))`; numpy's
   float64 sine and cosine cost about 5 ns per element here, 10 times a multiplication.
-- Real time: the step is missed when the reply to the previous odometry is late. Under normal
-  scheduling 1-2 steps in 15,000 were missed over 5 minutes; with the nodes under SCHED_FIFO
-  (`chrt -f 10`) none."""
+- Real time: a step counts as missed when the reply to the previous odometry is late. Over
+  this session's 5-minute runs: 1-2 missed of 15,000 under normal scheduling; 0, 0, 2 and 1
+  with the nodes under SCHED_FIFO (`chrt -f 10`), which the benchmark therefore uses where it
+  may. In the run that logged both, the slowest reply was 18.6 ms (inside the 20 ms period)
+  while the longest odometry gap was 43 ms: the miss followed a stall of the plant process
+  itself, not a slow chain. The row gives the CPU time the VM host took during the run."""
 
 
 def median_time(fn, repeats):
@@ -258,6 +262,14 @@ def _realtime_prefix():
     return ["chrt", "-f", "10"] if ok else []
 
 
+def _steal_s():
+    """CPU time the hypervisor took from this VM so far (/proc/stat `steal`), s; 0 elsewhere."""
+    try:
+        return int(Path("/proc/stat").read_text().split("\n")[0].split()[8]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return 0.0
+
+
 def realtime_jitter(seconds):
     """Three console scripts as processes, real time at 50 Hz (dt 0.02 s): odom inter-arrival
     jitter seen by a subscriber, and the plant's missed-command count."""
@@ -299,10 +311,13 @@ def realtime_jitter(seconds):
             ex.spin_once(timeout_sec=0.01)
         arrivals.clear()
         missed0 = int(diag.get("/plant_sim", {}).get("missed", "0"))
+        steal0 = _steal_s()
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             ex.spin_once(timeout_sec=0.01)
         missed = int(diag.get("/plant_sim", {}).get("missed", "0")) - missed0
+        steal = _steal_s() - steal0
+        reply_max = float(diag.get("/plant_sim", {}).get("reply_ms_max", "nan"))
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
         for p in procs:
@@ -311,7 +326,8 @@ def realtime_jitter(seconds):
             p.wait(timeout=30)
     iv = np.diff(arrivals) * 1e3
     jitter = np.abs(iv - 20.0)
-    return float(np.percentile(jitter, 99)), missed, len(arrivals), float(seconds), bool(prio)
+    return (float(np.percentile(jitter, 99)), missed, len(arrivals), float(seconds), bool(prio),
+            float(jitter.max()), reply_max, steal)
 
 
 def machine():
@@ -379,10 +395,11 @@ def main(argv=None):
         record("recorder throughput, Odometry messages, zero loss", rate, "messages per s", ">= 20,000 with 0 lost",
                rate >= 20000 and lost == 0, note=f"{lost} lost")
         secs = 300.0 if a.long else (10.0 if a.quick else 30.0)
-        j99, missed, n, dur, fifo = realtime_jitter(secs)
+        j99, missed, n, dur, fifo, jmax, reply_max, steal = realtime_jitter(secs)
         record("three nodes as processes, real time at 50 Hz: step jitter p99", j99, "ms",
                "<= 5, no missed steps over 5 min", j99 <= 5.0 and missed == 0 and a.long,
-               note=f"{n} steps in {dur:.0f} s, {missed} missed; "
+               note=f"{n} steps in {dur:.0f} s, {missed} missed; jitter max {jmax:.1f} ms; slowest answer "
+               f"{reply_max:.1f} ms; CPU time stolen by the VM host {steal:.2f} s; "
                + ("nodes under SCHED_FIFO (chrt -f 10)" if fifo else "normal scheduling")
                + ("" if a.long else "; a 5-minute run: --long"))
     except ImportError as exc:

@@ -71,6 +71,9 @@ def test_a_batch_needs_one_route_vehicle_and_mode():
         other = Scenario.from_params_file(None, {node: {key: value}})
         with pytest.raises(ConfigError, match=f"same {node}.{key} for all scenarios"):
             build_batch([base, other])
+    six = Scenario.from_params_file(None, {"plant_sim": {"model": "fossen6dof"}})
+    with pytest.raises(ConfigError, match="plant_sim.model = 'fossen6dof' is not allowed in a batch"):
+        build_batch([six, six])
 
 
 def test_result_needs_the_full_logs():

@@ -14,10 +14,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .control import DOFS, DofGains, DofModel, SlidingModeController
-from .disturbances import _stack
 from .errors import ConfigError
 from .metrics import run_metrics
-from .ops import ArrayOps
+from .ops import ArrayOps, stack
 from .plant import Plant
 from .scenario import make_guidance
 from .simulator import NAV_FIELDS, REF_FIELDS, SimResult
@@ -42,9 +41,9 @@ def stack_configs(cfgs):
     """N controller configurations (same mode and fuzzy sets) as one, with per-vehicle arrays
     wherever the gains or model estimates differ."""
     c0 = cfgs[0]
-    gains = {d: DofGains(*(_stack([getattr(c.gains[d], f) for c in cfgs]) for f in ("lam", "k", "phi", "theta",
+    gains = {d: DofGains(*(stack([getattr(c.gains[d], f) for c in cfgs]) for f in ("lam", "k", "phi", "theta",
                                                                                       "tau_max"))) for d in DOFS}
-    model = {d: DofModel(*(_stack([getattr(c.model[d], f) for c in cfgs]) for f in ("m", "X", "c"))) for d in DOFS}
+    model = {d: DofModel(*(stack([getattr(c.model[d], f) for c in cfgs]) for f in ("m", "X", "c"))) for d in DOFS}
     return replace(c0, gains=gains, model=model)
 
 
@@ -52,6 +51,9 @@ def build_batch(scenarios):
     """(plant, guidance, controller) stepping all `scenarios` at once."""
     _same(scenarios, "guidance")
     _same(scenarios, "plant", _SHARED_PLANT)
+    if scenarios[0].plant["model"] != "paper":
+        raise ConfigError(f"plant_sim.model = {scenarios[0].plant['model']!r} is not allowed in a batch: "
+                          "the batch engine steps the paper model")
     _same(scenarios, "controller", ("mode", "fuzzy.centres", "fuzzy.sigma", "fuzzy.b_max", "max_adapt_dt",
                                     "fuzzy.adapt_band"))
     singles = [sc.build() for sc in scenarios]

@@ -9,7 +9,7 @@ import numpy as np
 
 from .angles import wrap_pi
 from .nav import NavState
-from .ops import ArrayOps, ScalarOps
+from .ops import ArrayOps, ScalarOps, stack
 
 # Section V: d_u = 3 sin(0.1 t - pi/4) N, d_w = 10 sin(...) N, d_r = 0.2 sin(...) N m.
 PAPER_AMPLITUDE = (3.0, 0.0, 10.0, 0.0, 0.0, 0.2)
@@ -81,21 +81,15 @@ class _BatchNormalStream:
         return row
 
 
-def _stack(values):
-    """One value if all are equal, else an array over the batch."""
-    first = values[0]
-    return first if all(v == first for v in values) else np.array(values, dtype=float)
-
-
 def stack_disturbances(ds):
     """The disturbances of N vehicles as one whose amplitudes and phases are arrays (N,)."""
     kind = type(ds[0])
     if any(type(d) is not kind for d in ds):
         raise ValueError("a batch needs one disturbance type for all vehicles")
     if kind is ConstantDisturbance:
-        return ConstantDisturbance(tuple(_stack(c) for c in zip(*(d.value for d in ds))))
-    return SinusoidDisturbance(tuple(_stack(c) for c in zip(*(d.amplitude for d in ds))),
-                               _stack([d.omega for d in ds]), _stack([d.phase for d in ds]))
+        return ConstantDisturbance(tuple(stack(c) for c in zip(*(d.value for d in ds))))
+    return SinusoidDisturbance(tuple(stack(c) for c in zip(*(d.amplitude for d in ds))),
+                               stack([d.omega for d in ds]), stack([d.phase for d in ds]))
 
 
 class Current:
@@ -119,8 +113,8 @@ class Current:
     def stacked(cls, currents):
         """The currents of N vehicles as one, with arrays (N,); each keeps its own random stream."""
         c = cls.__new__(cls)
-        c.mean = tuple(_stack(col) for col in zip(*(x.mean for x in currents)))
-        c.velocity = tuple(_stack(col) for col in zip(*(x.velocity for x in currents)))
+        c.mean = tuple(stack(col) for col in zip(*(x.mean for x in currents)))
+        c.velocity = tuple(stack(col) for col in zip(*(x.velocity for x in currents)))
         if all(isinstance(v, float) and v == 0.0 for v in c.velocity):
             c.velocity = STILL_WATER
         c.mu, c.sigma = (np.array([getattr(x, f) for x in currents]) for f in ("mu", "sigma"))

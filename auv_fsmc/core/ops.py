@@ -82,3 +82,10 @@ class ArrayOps:
 def ops_of(x):
     """The namespace for a value: ScalarOps for a float or int, ArrayOps for an array."""
     return ScalarOps if isinstance(x, (float, int)) else ArrayOps
+
+
+def stack(values):
+    """Per-vehicle values as one batch value: the value itself if all are equal (then the batch
+    arithmetic broadcasts a float), else an array (N,)."""
+    first = values[0]
+    return first if all(v == first for v in values) else np.array(values, dtype=float)

@@ -31,7 +31,7 @@ class Plant:
         """N plants (same model, dt and disturbance type) as one batch plant: each vehicle keeps
         its own state, disturbance parameters, current and noise streams. Paper model only."""
         p0 = plants[0]
-        if any(p.model.p != p0.model.p or p.model.name != "paper" or p.dt != p0.dt or p.t != p0.t for p in plants):
+        if any(p.model.name != "paper" or p.model.p != p0.model.p or p.dt != p0.dt or p.t != p0.t for p in plants):
             raise ValueError("a batch needs the paper model with the same vehicle, dt and start time for all")
         b = cls(p0.model, p0.dt, tuple(np.array(c, dtype=float) for c in zip(*(p.x for p in plants))),
                 stack_disturbances([p.disturbance for p in plants]),

@@ -50,7 +50,8 @@ class PlantSim(Node):
         self.hold = False    # set by an in-process runner to delay the first step until all are matched
         self.published = Counter()
         self._waiting = False
-        self._latest = None  # realtime: (tau, wall receive time)
+        self._latest = None  # realtime: (tau, wall receive time, stamp)
+        self._sent_at = {}   # realtime: stamp -> wall time its odom was sent (the last few)
         wall = RosClock(clock_type=ClockType.STEADY_TIME)
         self.timeout = self.p["command_timeout"]
         if self.lockstep:
@@ -58,6 +59,7 @@ class PlantSim(Node):
             self._started = False
             self.create_timer(min(0.02, self._resend), self._watchdog, clock=wall)
         else:
+            self.stats["reply_ms_max"] = 0.0   # slowest odom -> cmd_wrench answer seen, wall ms
             self.create_timer(self.p["dt"] / self.p["real_time_factor"], self._realtime_step, clock=wall)
             self._publish_state()
         self.get_logger().info(
@@ -76,6 +78,10 @@ class PlantSim(Node):
             self.tf.send(fill_odometry(Odometry(), nav, self.t_ns, self.p["world_frame"], self.p["body_frame"]))
         self._waiting = True
         self._wait_start = time.monotonic()
+        if not self.lockstep:
+            self._sent_at[self.t_ns] = self._wait_start
+            if len(self._sent_at) > 8:
+                del self._sent_at[min(self._sent_at)]
 
     def _send(self):
         self._last_send = time.monotonic()
@@ -101,7 +107,11 @@ class PlantSim(Node):
             self.health.reject("rejected", "cmd_wrench", exc)
             return
         if not self.lockstep:
-            self._latest = (tau, time.monotonic(), ns)
+            now = time.monotonic()
+            self._latest = (tau, now, ns)
+            sent = self._sent_at.get(ns)
+            if sent is not None:
+                self.stats["reply_ms_max"] = max(self.stats["reply_ms_max"], round((now - sent) * 1e3, 3))
             return
         if self._waiting and ns == self.t_ns:
             self._waiting = False
