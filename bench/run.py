@@ -44,11 +44,13 @@ FINDINGS = """## Findings behind the figures
 - `np.clip` on (N,) arrays is several times slower than `np.minimum(np.maximum(...))`; numpy's
   float64 sine and cosine cost about 5 ns per element here, 10 times a multiplication.
 - Real time: a step counts as missed when the reply to the previous odometry is late. Over
-  this session's 5-minute runs: 1-2 missed of 15,000 under normal scheduling; 0, 0, 2 and 1
-  with the nodes under SCHED_FIFO (`chrt -f 10`), which the benchmark therefore uses where it
-  may. In the run that logged both, the slowest reply was 18.6 ms (inside the 20 ms period)
-  while the longest odometry gap was 43 ms: the miss followed a stall of the plant process
-  itself, not a slow chain. The row gives the CPU time the VM host took during the run."""
+  this session's 5-minute runs: 1-2 missed of 15,000 under normal scheduling; 0, 0, 2, 1, 0
+  and 0 with the nodes under SCHED_FIFO (`chrt -f 10`), which the benchmark therefore uses
+  where it may. In a run with one miss the slowest reply was 18.6 ms (inside the 20 ms period) while
+  the longest odometry gap was 43 ms: the miss followed a stall of the plant process itself,
+  not a slow chain. The host's steal time stayed near 0.1 s per run, so the stalls are not
+  plain CPU theft; the same machine's single-vehicle step also swung between 40 and 67 us
+  from one hour to the next. Ratios within one run hold; absolute figures move."""
 
 
 def median_time(fn, repeats):
