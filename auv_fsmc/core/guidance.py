@@ -133,20 +133,25 @@ class LOSGuidance:
         """[(t, waypoint index)] of vehicle j of a batch."""
         return [(float(t[j]), i) for i, t in enumerate(self.arrival_t) if t[j] == t[j]]
 
+    def _on_leg(self, nav):
+        """The active leg, the vehicle's offset from its start and the along-track distance."""
+        leg = self._leg(self.k)
+        dx, dy = nav.x - leg.x0, nav.y - leg.y0
+        return leg, dx, dy, dx * leg.ca + dy * leg.sa
+
     def _advance(self, nav):
-        """Eq. 7 plus the passed-the-end rule; may skip several legs in one call."""
+        """Eq. 7 plus the passed-the-end rule; may skip several legs in one call. Returns
+        `_on_leg` for the leg it settles on (so update does not compute it again)."""
         xp, n_wp = self.xp, len(self.wps)
         for _ in range(n_wp):
             k = self.k
-            leg = self._leg(k)
-            dx, dy = nav.x - leg.x0, nav.y - leg.y0
-            s = dx * leg.ca + dy * leg.sa                        # along-track distance on the leg
+            leg, dx, dy, s = on_leg = self._on_leg(nav)
             ex, ey, ez = leg.x1 - nav.x, leg.y1 - nav.y, leg.z1 - nav.z
             inside = xp.sqrt(ex * ex + ey * ey + ez * ez) <= self.R          # eq. 7
             passed = (leg.L >= _EPS) & (s >= leg.L)
             hit = xp.not_(self.complete) & (inside | passed)
             if not xp.any(hit):
-                return
+                return on_leg
             last = k + 2 >= n_wp
             for i in range(1, n_wp):
                 self.arrival_t[i] = xp.where(hit & (k + 1 == i), nav.t, self.arrival_t[i])
@@ -154,17 +159,16 @@ class LOSGuidance:
             self.complete = self.complete | (hit & last)
             self.k = xp.where(go, k + 1, k)
             self.e_int = xp.where(go, 0.0, self.e_int)
+        return self._on_leg(nav)
 
     def update(self, nav):
         """Reference for the odometry `nav` (a NavState)."""
         xp, delta = self.xp, self.delta
-        self._advance(nav)
+        leg, dx, dy, s = self._advance(nav)     # s: along track
         dt = 0.0 if self._t_prev is None else max(nav.t - self._t_prev, 0.0)
         self._t_prev = nav.t
         k = self.k
-        x0, y0, z0, _, _, z1, a, ca, sa, L, L_inv = self._leg(k)
-        dx, dy = nav.x - x0, nav.y - y0
-        s = dx * ca + dy * sa          # along track
+        x0, y0, z0, _, _, z1, a, ca, sa, L, L_inv = leg
         e = -dx * sa + dy * ca         # cross track
         # NED velocity over ground (eq. 1, horizontal part)
         cp, sp = xp.cos(nav.psi), xp.sin(nav.psi)
