@@ -89,7 +89,10 @@ def test_bad_odometry_is_counted_and_answered_with_zero(nodes):
     assert c.stats["rejected_odom"] == before + 1
     (topic, cmd), = [(t, m) for t, m in sent if t.endswith("cmd_wrench")]
     assert wrench_to_tau(cmd) == (0.0,) * 6
-    c._on_odom(serialize_message(_odom(ns - 1, [0.0] * 9, (0.0, 0.0, 0.0, 1.0))))   # stamp going backwards
+    # the rejected message's stamp is never used: an earlier valid stamp is still new
+    c._on_odom(serialize_message(_odom(ns - 1, [0.0] * 9, (0.0, 0.0, 0.0, 1.0))))
+    assert c.stats["rejected_odom"] == before + 1 and c.gate.last == ns - 1
+    c._on_odom(serialize_message(_odom(ns - 2, [0.0] * 9, (0.0, 0.0, 0.0, 1.0))))   # stamp going backwards
     assert c.stats["rejected_odom"] == before + 2
 
 

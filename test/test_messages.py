@@ -18,7 +18,12 @@ f = st.floats(-1e4, 1e4)
 ang = st.floats(-math.pi, math.pi - 1e-9)
 
 
-@given(st.integers(0, 10**15), f, f, f, st.floats(-1.5, 1.5), st.floats(-1.5, 1.5), ang, f, f, f, f, f, f)
+vel = st.floats(-M.MAX_SPEED, M.MAX_SPEED)
+rate = st.floats(-M.MAX_RATE, M.MAX_RATE)
+
+
+@given(st.integers(0, 10**15), f, f, f, st.floats(-1.5, 1.5), st.floats(-1.5, 1.5), ang, vel, vel, vel, rate, rate,
+       rate)
 @settings(max_examples=200)
 def test_odometry_round_trip(ns, x, y, z, phi, theta, psi, u, v, w, p, q, r):
     nav = NavState(ns * 1e-9, x, y, z, phi, theta, psi, u, v, w, p, q, r)
@@ -26,6 +31,15 @@ def test_odometry_round_trip(ns, x, y, z, phi, theta, psi, u, v, w, p, q, r):
     for a, b in zip(nav.as_tuple()[1:], back.as_tuple()[1:]):
         assert b == pytest.approx(a, abs=1e-9 * (1 + abs(a)))
     assert M.stamp_to_ns(M.ns_to_stamp(ns)) == ns
+
+
+@pytest.mark.parametrize("field,value", [("x", 1.7e308), ("u", 1.7e308), ("v", -1.7e308), ("u", 100.5),
+                                         ("r", 101.0), ("z", 2e8)])
+def test_physically_impossible_odometry_is_rejected(field, value):
+    """A finite 1.7e308 is as unusable as inf: u - u_d, s = inf - inf downstream."""
+    nav = NavState(1.0, *[0.0] * 12)._replace(**{field: value})
+    with pytest.raises(M.BadMessage, match="beyond"):
+        M.odometry_to_nav(M.fill_odometry(Odometry(), nav, 1, "world", "base_link"), "world", "base_link")
 
 
 def test_odometry_is_rep103():

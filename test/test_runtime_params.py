@@ -34,7 +34,7 @@ def test_parameters_have_descriptors_with_ranges(ros):
     m = Mission(config_dir() / "paper.yaml", context=ros.context)
     try:
         d = m.plant.describe_parameters(["dt", "model"])
-        assert d[0].read_only and d[0].floating_point_range[0].to_value == 10.0 and "RK4" in d[0].description
+        assert d[0].read_only and d[0].floating_point_range[0].to_value == 1.0 and "RK4" in d[0].description
         assert "one of ['paper', 'fossen6dof']" in d[1].additional_constraints
         g = m.controller.describe_parameters(["yaw.k"])[0]
         assert not g.read_only and g.floating_point_range[0].from_value == 0.0

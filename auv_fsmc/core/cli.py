@@ -23,12 +23,12 @@ def main(argv=None):
         ov["plant_sim"]["disturbance"] = a.disturbance
     try:
         sc = Scenario.from_params_file(a.params_file, ov)
-    except ConfigError as exc:
-        print(f"simulate: {exc}", file=sys.stderr)
+        t0 = time.perf_counter()
+        res = simulate(sc)
+        wall = time.perf_counter() - t0
+    except ConfigError as exc:   # every configuration error: one line, no traceback
+        print(f"simulate: error: {exc}", file=sys.stderr)
         return 2
-    t0 = time.perf_counter()
-    res = simulate(sc)
-    wall = time.perf_counter() - t0
     m = res.metrics()
     if a.json:
         print(json.dumps(m, indent=2))

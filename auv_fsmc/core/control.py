@@ -71,6 +71,10 @@ class ControlOutput(NamedTuple):
     dofs: dict          # dof -> DofState
 
 
+class NonFiniteLaw(ArithmeticError):
+    """The law gave a non-finite value for this input; the controller's state is as before it."""
+
+
 class SlidingModeController:
     """The law of eq. 13 for one vehicle (floats), or for a batch of vehicles stepped together:
     pass NavState and Reference fields as arrays (N,) and `xp=ArrayOps`; model estimates and
@@ -98,6 +102,7 @@ class SlidingModeController:
         """Command for the odometry `nav` and reference `ref` (both at time nav.t)."""
         cfg, xp = self._cfg, self.xp
         prev = self._last
+        saved = [fz.B for fz in self.fuzzy.values()]   # adapt() rebinds B: these are the old weights
         dt = 0.0
         if prev is not None:
             dt = min(max(nav.t - prev[0], 0.0), cfg.max_adapt_dt)
@@ -131,6 +136,10 @@ class SlidingModeController:
             tau = xp.clip(tau, -g.tau_max, g.tau_max)
             states.append(DofState(err, s, d_hat, tuple(fz.B), tau, sat))
             memo.append((s, eps, sat))
+        if xp is ScalarOps and not xp.all_finite([v for st in states for v in (st.s, st.d_hat, st.tau, *st.B)]):
+            for fz, B in zip(self.fuzzy.values(), saved):   # the step never happened: no NaN is learnt
+                fz.B = B
+            raise NonFiniteLaw(f"non-finite control law output at t = {nav.t}")
         self._last = (nav.t, memo)
         return ControlOutput(nav.t, (states[0].tau, 0.0, states[1].tau, 0.0, 0.0, states[2].tau),
                              dict(zip(DOFS, states)))

@@ -124,6 +124,14 @@ class LOSGuidance:
             self.arrival_t = [np.full(n, nan) for _ in self.wps]
         self._t_prev = None
 
+    def snapshot(self):
+        """The route state (one vehicle), for `restore`: an update whose output is rejected undone."""
+        return self.k, self.complete, self.e_int, list(self.arrival_t), self._t_prev
+
+    def restore(self, snap):
+        self.k, self.complete, self.e_int, arrival_t, self._t_prev = snap
+        self.arrival_t = list(arrival_t)
+
     @property
     def arrivals(self):
         """[(t, waypoint index)] in the order reached (one vehicle)."""

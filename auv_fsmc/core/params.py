@@ -15,7 +15,7 @@ from pathlib import Path
 import yaml
 
 from .disturbances import PAPER_AMPLITUDE, PAPER_OMEGA, PAPER_PHASE
-from .errors import ConfigError
+from .errors import ConfigError, closest
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA
 
 INF = math.inf
@@ -54,7 +54,7 @@ class Spec:
             return f"one of {list(self.choices)}"
         parts = []
         if self.length is not None:
-            parts.append(f"a list of {self.length} finite numbers")
+            parts.append(f"a list of {self.length} finite numbers" + (" each" if self.lo is not None else ""))
         elif self.kind == "float_array":
             parts.append("a list of finite numbers")
         elif self.kind == "str_array":
@@ -89,6 +89,9 @@ class Spec:
                 raise bad
             if self.length is not None and len(value) != self.length:
                 raise bad
+            if (self.lo is not None and min(value, default=0.0) < self.lo) or (
+                    self.hi is not None and max(value, default=0.0) > self.hi):
+                raise bad
             return [float(v) for v in value]
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise bad
@@ -104,7 +107,9 @@ class Spec:
         return v
 
 
-def _pos(name, default, desc, hi=INF, read_only=True):
+def _pos(name, default, desc, hi=INF, read_only=True, lo=None):
+    if lo is not None:   # a meaningful lower bound instead of > 0
+        return Spec(name, float(default), desc, lo=lo, hi=hi, read_only=read_only)
     return Spec(name, float(default), desc, lo=0.0, hi=hi, lo_open=True, read_only=read_only)
 
 
@@ -112,11 +117,18 @@ def _nonneg(name, default, desc, hi=INF, read_only=True):
     return Spec(name, float(default), desc, lo=0.0, hi=hi, read_only=read_only)
 
 
+# guidance and controller: core.stamps.StampGate
+MAX_STAMP_JUMP = _pos("max_stamp_jump", 10.0, "an odometry stamp further ahead of the last one than this is "
+                      "rejected as implausible; 10 rejected stamps in a row that agree with each other are adopted "
+                      "(a restarted source) [s]", hi=1e6)
+
 PLANT = (
     Spec("model", "paper", "vehicle model: the paper's semi-decoupled model (eq. 8) or the 6-DOF vectorial model (eq. 1-2)",
          choices=("paper", "fossen6dof")),
     Spec("vehicle_file", "vehicles/paper.yaml", "vehicle parameter YAML; relative paths are under the package's config/"),
-    _pos("dt", 0.1, "integration step and odometry period [s] (RK4, wrench held)", hi=10.0),
+    _pos("dt", 0.1, "integration step and odometry period [s] (RK4, wrench held); at most 1 s: guidance and "
+         "control act once per step, and beyond 1 s neither the sampled sliding mode (k dt / (m phi) < 2) nor the "
+         "LOS can hold a vehicle", hi=1.0),
     Spec("time_mode", "lockstep", "lockstep: step when the command for the last odometry arrives; realtime: wall timer",
          choices=("lockstep", "realtime")),
     _pos("real_time_factor", 1.0, "realtime mode: simulated seconds per wall second", hi=1000.0),
@@ -125,7 +137,9 @@ PLANT = (
     _pos("t_max", 600.0, "simulated time after which the plant stops stepping [s]", hi=1e7),
     Spec("disturbance", "none", "external force model: none, or the paper's sinusoids (section V)",
          choices=("none", "paper")),
-    Spec("disturbance_amplitude", list(PAPER_AMPLITUDE), "sinusoid amplitudes, FRD (X, Y, Z [N], K, M, N [N m])", length=6),
+    Spec("disturbance_amplitude", list(PAPER_AMPLITUDE), "sinusoid amplitudes, FRD (X, Y, Z [N], K, M, N [N m]); "
+         "each within +-1000, a few times any shipped vehicle's actuator limits (beyond, a run measures nothing)",
+         length=6, lo=-1e3, hi=1e3),
     _nonneg("disturbance_omega", PAPER_OMEGA, "sinusoid angular frequency [rad/s]"),
     Spec("disturbance_phase", PAPER_PHASE, "sinusoid phase [rad]", lo=-10.0, hi=10.0),
     Spec("current_ned", [0.0, 0.0, 0.0], "mean water current, NED [m/s]", length=3),
@@ -149,11 +163,15 @@ PAPER_WAYPOINTS = [0.0, 0.0, 0.0, 2.0, 0.0, 2.0, 25.0, 0.0, 3.0, 47.0, 0.0, 1.0,
 
 GUIDANCE = (
     Spec("waypoints", list(PAPER_WAYPOINTS), "route as a flat list [x1, y1, z1, x2, ...], NED [m]"),
-    _pos("lookahead", 4.0, "LOS look-ahead distance Delta [m] (eq. 5)", read_only=False),
+    _pos("lookahead", 4.0, "LOS look-ahead distance Delta [m] (eq. 5); at least 0.1 m (Fossen advises 1.5-2.5 "
+         "vehicle lengths; below, eq. 5 is a bang-bang heading command and its rate overflows)", read_only=False,
+         lo=0.1, hi=1e4),
     _pos("acceptance_radius", 1.0, "radius R of the sphere of acceptance [m] (eq. 7)"),
     _pos("cruise_speed", 1.0, "desired surge speed [m/s]", hi=20.0, read_only=False),
-    _nonneg("ilos_sigma", 0.0, "integral LOS gain (0 = plain LOS)"),
+    _nonneg("ilos_sigma", 0.0, "integral LOS gain (0 = plain LOS); at most 10 (typical 0.1-1: beyond, the "
+         "integral saturates eq. 5 and the vehicle never settles on the path)", hi=10.0),
     _pos("min_speed_sideslip", 0.2, "speed below which the sideslip correction beta = asin(v/U) is off [m/s]"),
+    MAX_STAMP_JUMP,
     Spec("world_frame", "world", "frame_id of the path and the reference (ENU)"),
     Spec("body_frame", "base_link", "child_frame_id of the reference twist (FLU)"),
 )
@@ -184,15 +202,20 @@ CONTROLLER = (
     _pos("estimate_scale.damping", 1.0, "factor on the estimated drags X_hat (model mismatch)", hi=100.0),
     _nonneg("estimate_scale.coriolis", 1.0, "factor on the estimated Coriolis coefficients c_hat (model mismatch)", hi=100.0),
     Spec("fuzzy.centres", list(PAPER_CENTRES), "centres of the five Gaussian sets on s (section V)", length=5),
-    _pos("fuzzy.sigma", PAPER_SIGMA, "deviation of the Gaussian sets (section V: pi/12)"),
+    _pos("fuzzy.sigma", PAPER_SIGMA, "deviation of the Gaussian sets (section V: pi/12); 0.01-10 (narrower sets "
+         "than 0.01 do not overlap: the basis is one-hot and eq. 18 learns nothing between centres)", lo=0.01,
+         hi=10.0),
     _pos("fuzzy.b_max", 1000.0, "projection bound on each fuzzy weight |B_r|"),
     _pos("fuzzy.adapt_band", 1.0, "adapt only while |s| <= this (the sets' universe of discourse)"),
     _pos("max_adapt_dt", 1.0, "longest interval integrated by one adaptation step [s]"),
     _pos("input_timeout", 1.0, "wall age of odometry (or of the reference for the latest odometry) after which "
-         "the safe command is given [s]", read_only=False),
+         "the safe command is given [s]; at least 0.01 s, more than a message takes to arrive (a shorter one "
+         "gives the safe action for every step and the mission never completes)", read_only=False, lo=0.01,
+         hi=3600.0),
     Spec("safe_action", "zero", "with odometry but no usable reference: zero wrench, or hold the current depth "
          "and heading at zero speed (with no usable odometry it is always zero wrench)", choices=("zero", "hold"),
          read_only=False),
+    MAX_STAMP_JUMP,
     _nonneg("extra_latency", 0.0, "emulate a slower computer: wait this long before each command [s]", hi=10.0),
     Spec("world_frame", "world", "expected frame_id of odometry (ENU)"),
     Spec("body_frame", "base_link", "frame_id of cmd_wrench and expected child_frame_id of odometry (FLU)"),
@@ -228,13 +251,30 @@ def flatten(d, prefix=""):
 ROS_RESERVED = ("use_sim_time", "start_type_description_service")
 
 
-def validate(schema, values, node="node"):
-    """Defaults overlaid with `values` (flat dict), each checked against its spec."""
+def check_section(schema, values, node="node", where=None):
+    """ConfigError for an unknown name in `values` (flat dict; with the closest known name) or a
+    value its spec does not allow; `where` (a file) is named in the message."""
     specs = {s.name: s for s in schema}
+    at = f" ({where})" if where else ""
     unknown = sorted(k for k in set(values) - set(specs)
                      if k not in ROS_RESERVED and not k.startswith("qos_overrides."))
     if unknown:
-        raise ConfigError(f"{node}: unknown parameter(s) {unknown}; known: {sorted(specs)}")
+        raise ConfigError(f"{node}: unknown parameter {unknown[0]!r}{closest(unknown[0], specs)}{at}"
+                          + (f" (and {unknown[1:]})" if unknown[1:] else "") + f"; known: {sorted(specs)}")
+    for k, v in values.items():
+        if k in specs:
+            try:
+                specs[k].check(v)
+            except ConfigError as exc:
+                raise ConfigError(f"{exc}{at}") from None
+        elif k == "use_sim_time" and not isinstance(v, bool):
+            raise ConfigError(f"parameter use_sim_time = {v!r} is not allowed: must be true or false{at}")
+
+
+def validate(schema, values, node="node"):
+    """Defaults overlaid with `values` (flat dict), each checked against its spec."""
+    specs = {s.name: s for s in schema}
+    check_section(schema, values, node)
     out = {}
     for name, spec in specs.items():
         out[name] = spec.check(values.get(name, spec.default))
@@ -246,11 +286,28 @@ def _parse_yaml(path, _mtime_ns):
     return yaml.safe_load(path.read_text())
 
 
-def read_params_file(path):
-    """A ROS 2 params file -> {node_name: {param: value}} (flat dotted names).
+NODES = (*SCHEMAS, "mcap_recorder")
 
-    Accepts `node: {ros__parameters: {...}}` and the wildcard `/**` section, which
-    applies to every node; node-specific values win."""
+
+def read_params_file(path, strict=True):
+    """A ROS 2 params file -> {node_name: {param: value}} (flat dotted names), for the nodes of
+    this package. Accepts `node: {ros__parameters: {...}}` and the wildcard `/**` section, which
+    applies to every node; node-specific values win. strict: a section that names no node of
+    this package is refused (with the closest name), as are unknown and bad values."""
+    sections = read_params_sections(path)
+    common = sections.pop("**", {})
+    if strict:
+        for name, vals in sections.items():
+            if name not in NODES:
+                raise ConfigError(f"params file {path}: section {name!r} is no node of auv_fsmc{closest(name, NODES)}; "
+                                  f"known: {list(NODES)}")
+        for name, schema in {**SCHEMAS, "mcap_recorder": RECORDER}.items():
+            check_section(schema, {**common, **sections.get(name, {})}, name, f"params file {path}")
+    return {name: {**common, **sections.get(name, {})} for name in set(sections) | set(SCHEMAS)}
+
+
+def read_params_sections(path):
+    """A ROS 2 params file -> {section name without its leading '/': {param: value}}, unmerged."""
     path = Path(path)
     try:
         doc = copy.deepcopy(_parse_yaml(path, path.stat().st_mtime_ns))
@@ -265,8 +322,7 @@ def read_params_file(path):
         if not isinstance(body, dict) or not isinstance(body.get("ros__parameters", {}), dict):
             raise ConfigError(f"params file {path}: section {node!r} must hold a ros__parameters mapping")
         sections[str(node).lstrip("/")] = flatten(body.get("ros__parameters", {}))
-    common = sections.pop("**", {})
-    return {name: {**common, **sections.get(name, {})} for name in set(sections) | set(SCHEMAS)}
+    return sections
 
 
 def markdown_tables():

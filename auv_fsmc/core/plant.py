@@ -1,11 +1,24 @@
-"""The simulated vehicle: a model, its RK4 integration, disturbances and sensors."""
+"""The simulated vehicle: a model, its RK4 integration, disturbances and sensors.
+
+Any finite command keeps the state finite: commands are clipped to the vehicle's actuator
+limits (counted in `clipped`), and a step whose RK4 stability bound the state exceeds
+(dt lam > 2.75, lam from the model's `stiffness`: quadratic drag at high speed, a large dt) is
+split into equal sub-steps, so that a 10 s step or a 100 m/s start integrates instead of
+overflowing. At the paper's dt and speeds this never happens (tested: the paper's mission
+is unchanged bit for bit).
+"""
 import functools
+import math
 
 import numpy as np
 
 from .disturbances import NO_DISTURBANCE, ConstantDisturbance, Current, OdometryNoise, stack_disturbances
 from .integrators import rk4_step
 from .ops import ArrayOps, ScalarOps
+
+
+class PlantDiverged(ArithmeticError):
+    """The integration gave a non-finite state; the plant's state is the last finite one."""
 
 
 class Plant:
@@ -16,8 +29,14 @@ class Plant:
     """
     xp = ScalarOps
 
-    def __init__(self, model, dt=0.1, x0=None, disturbance=NO_DISTURBANCE, current=None, noise=None, t0=0.0):
+    MAX_SUBSTEPS = 10_000
+
+    def __init__(self, model, dt=0.1, x0=None, disturbance=NO_DISTURBANCE, current=None, noise=None, t0=0.0,
+                 tau_max=None):
         self.model, self.dt = model, float(dt)
+        self.tau_max = tuple(tau_max) if tau_max is not None else (math.inf,) * 6
+        self.clipped = 0        # steps whose command was clipped to the actuator limits
+        self.substeps = 0       # extra RK4 sub-steps taken for stability
         self.disturbance = disturbance
         self.current = current if current is not None else Current()
         self.noise = noise if noise is not None else OdometryNoise()
@@ -36,30 +55,63 @@ class Plant:
         b = cls(p0.model, p0.dt, tuple(np.array(c, dtype=float) for c in zip(*(p.x for p in plants))),
                 stack_disturbances([p.disturbance for p in plants]),
                 Current.stacked([p.current for p in plants]), OdometryNoise.stacked([p.noise for p in plants]),
-                p0.t0)
+                p0.t0, p0.tau_max)
         b.xp = ArrayOps
         b._deriv = functools.partial(p0.model.deriv, xp=ArrayOps)
         return b
 
     def step(self, tau):
-        """Integrate from t to t + dt with tau held; returns the new true NavState."""
+        """Integrate from t to t + dt with tau held (clipped to the actuator limits); returns the
+        new true NavState. Raises PlantDiverged, leaving the state as it was, if the result is not
+        finite (which clipping and sub-steps prevent short of the Euler angles' singularity)."""
         tau = tuple(tau)
-        if len(tau) != 6 or not self.xp.all_finite(tau):
+        xp = self.xp
+        if len(tau) != 6 or not xp.all_finite(tau):
             raise ValueError(f"tau must be 6 finite numbers, got {tau!r}")
+        lim = self.tau_max
+        clipped = tuple([xp.clip(a, -m, m) for a, m in zip(tau, lim)])
+        if clipped != tau if xp is ScalarOps else any(xp.any(a != b) for a, b in zip(clipped, tau)):
+            self.clipped += 1
+            tau = clipped
         self._tau = tau
         deriv, dist, vc = self._deriv, self.disturbance, self.current.velocity
-        if isinstance(dist, ConstantDisturbance):   # the same d at every RK4 stage
-            d = dist.value
-            f = lambda t, x: deriv(t, x, tau, d, vc)  # noqa: E731
-        else:   # RK4 samples t, t + dt/2 (twice) and t + dt: three evaluations, not four
+        constant = isinstance(dist, ConstantDisturbance)
+        d0 = dist.value if constant else dist(self.t)
+        n = self._substeps(tau, d0)
+        if constant:   # the same d at every RK4 stage
+            f = lambda t, x: deriv(t, x, tau, d0, vc)  # noqa: E731
+        elif n == 1:   # RK4 samples t, t + dt/2 (twice) and t + dt: three evaluations, not four
             t0, th, t1 = self.t, self.t + 0.5 * self.dt, self.t + self.dt
-            d_at = {t0: dist(t0), th: dist(th), t1: dist(t1)}
+            d_at = {t0: d0, th: dist(th), t1: dist(t1)}
             f = lambda t, x: deriv(t, x, tau, d_at[t], vc)  # noqa: E731
-        self.x = rk4_step(f, self.t, self.x, self.dt)
+        else:
+            f = lambda t, x: deriv(t, x, tau, dist(t), vc)  # noqa: E731
+        x, h = self.x, self.dt / n
+        try:
+            for i in range(n):
+                x = rk4_step(f, self.t + i * h, x, h)
+        except (ValueError, OverflowError, ZeroDivisionError):   # math.cos(inf) and the like
+            x = (math.nan,)
+        if not (xp.all_finite(x) if xp is ScalarOps else all(map(xp.all_finite, x))):
+            raise PlantDiverged(f"the {self.model.name} model's state is not finite after t = {self.t + self.dt:g} s "
+                                f"(tau {tau}); the state is kept at t = {self.t:g} s")
+        self.substeps += n - 1
+        self.x = x
         self.current.advance(self.dt)
         self.k += 1
         self.t = self.t0 + self.k * self.dt  # from the step count: no drift over long runs
         return self.true_nav()
+
+    def _substeps(self, tau, d):
+        """Equal RK4 sub-steps for this step: none while dt lam <= 2.75 (RK4 is stable to 2.78 on the
+        real axis, 2.83 on the imaginary, and lam is an upper bound), else h lam <= 2.5."""
+        stiffness = getattr(self.model, "stiffness", None)
+        if stiffness is None:
+            return 1
+        lam = stiffness(self.x, self.current.velocity, [abs(a) + abs(b) for a, b in zip(tau, d)])
+        if not lam * self.dt > 2.75:      # also when lam is NaN: the divergence check reports it
+            return 1
+        return min(math.ceil(lam * self.dt / 2.5), self.MAX_SUBSTEPS)
 
     def true_nav(self):
         return self.model.nav(self.t, self.x)

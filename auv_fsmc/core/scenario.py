@@ -31,7 +31,7 @@ def make_plant(p):
     noise = OdometryNoise(p["noise_position"], p["noise_angle"], p["noise_velocity"], p["noise_rate"], noise_rng)
     eta = list(p["initial_position_ned"]) + list(p["initial_euler"])
     x0 = model.initial_state(eta, p["initial_velocity"])
-    return Plant(model, p["dt"], x0, disturbance, current, noise)
+    return Plant(model, p["dt"], x0, disturbance, current, noise, tau_max=vehicle.tau_max)
 
 
 def make_guidance(p, n=None):

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .errors import ConfigError
+from .errors import ConfigError, closest
 
 
 @dataclass(frozen=True)
@@ -45,12 +45,51 @@ class Fossen6DOF:
     D_quad: np.ndarray        # 6 quadratic damping coefficients (positive = dissipative)
 
 
+DEFAULT_TAU_MAX = 1e4   # N or N m per DOF, for a file without actuator_limits
+
+
 @dataclass(frozen=True)
 class Vehicle:
     name: str
     source: str
     semi: SemiDecoupled
     six: Fossen6DOF | None
+    tau_max: tuple = (DEFAULT_TAU_MAX,) * 6   # actuator limits |tau_i| <= tau_max_i, FRD (X, Y, Z, K, M, N)
+
+
+# Every key a vehicle file may hold (a dict: its sub-keys; None: a value). Some are data kept
+# with their sources but not used by the models (lift_terms, actuation, speed, geometry).
+_SIX = ("X", "Y", "Z", "K", "M", "N")
+SCHEMA = {
+    "vehicle": None, "rho": None, "g": None,
+    "frame": {"world": None, "body": None, "origin": None},
+    "geometry": {"length": None, "diameter": None, "frontal_area": None},
+    "rigid_body": {"mass": None, "inertia": {"Ixx": None, "Iyy": None, "Izz": None}, "r_g": None, "r_b": None},
+    "hydrostatics": {"W": None, "B": None},
+    "added_mass": dict.fromkeys(("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot",
+                                 "Y_rdot", "N_vdot", "Z_qdot", "M_wdot")),
+    "damping_linear": dict.fromkeys(("X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r")),
+    "damping_quadratic": dict.fromkeys(("X_uu", "Y_vv", "Z_ww", "K_pp", "M_qq", "N_rr",
+                                        "Y_rr", "Z_qq", "M_ww", "N_vv")),
+    "lift_terms": dict.fromkeys(("Y_uv", "Z_uw", "M_uw", "N_uv", "Y_ur", "Z_uq", "M_uq", "N_ur")),
+    "actuation": dict.fromkeys(("X_prop_nominal", "K_prop_nominal", "fin_max", "Y_uudr", "Z_uuds", "M_uuds",
+                                "N_uudr")),
+    "speed": {"nominal": None, "max": None},
+    "semi_decoupled": dict.fromkeys(("m_u", "m_v", "m_w", "m_r", "c_u", "c_v", "c_r", "d_u", "d_v", "d_w", "d_r")),
+    "actuator_limits": dict.fromkeys(_SIX),
+}
+
+
+def check_keys(doc, schema, where):
+    """ConfigError naming the first unknown key (with the closest known one), recursively."""
+    for key, value in doc.items():
+        if key not in schema:
+            raise ConfigError(f"{where}: unknown key {key!r}{closest(key, schema)}; known: {sorted(schema)}")
+        sub = schema[key]
+        if sub is not None:
+            if not isinstance(value, dict):
+                raise ConfigError(f"{where}.{key} = {value!r} is not allowed: must be a mapping of {sorted(sub)}")
+            check_keys(value, sub, f"{where}.{key}")
 
 
 def _num(d, key, where, positive=False, nonneg=False, default=None):
@@ -138,6 +177,7 @@ def parse_vehicle(doc, source="<dict>"):
     if not isinstance(doc, dict):
         raise ConfigError(f"vehicle file {source}: top level must be a mapping, got {type(doc).__name__}")
     where = f"vehicle file {source}"
+    check_keys(doc, SCHEMA, where)
     six = _parse_six(doc, where) if "rigid_body" in doc else None
     sd = doc.get("semi_decoupled")
     if sd is not None:
@@ -148,7 +188,10 @@ def parse_vehicle(doc, source="<dict>"):
         semi = semi_from_six(six)
     else:
         raise ConfigError(f"{where} has neither a semi_decoupled nor a rigid_body section")
-    return Vehicle(name=str(doc.get("vehicle", Path(source).stem)), source=str(source), semi=semi, six=six)
+    lim = doc.get("actuator_limits", {})
+    tau_max = tuple(_num(lim, k, f"{where}.actuator_limits", nonneg=True, default=DEFAULT_TAU_MAX) for k in _SIX)
+    return Vehicle(name=str(doc.get("vehicle", Path(source).stem)), source=str(source), semi=semi, six=six,
+                   tau_max=tau_max)
 
 
 def load_vehicle(path):

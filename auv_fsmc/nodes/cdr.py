@@ -73,6 +73,8 @@ class _R:
 
     def header(self):
         sec, nsec = _Q_TIME.unpack_from(self.b, self.o)
+        if nsec >= 1_000_000_000:   # builtin_interfaces/Time: nanosec in [0, 1e9)
+            raise CdrError(f"stamp nanosec {nsec} is not normalised (must be < 1e9)")
         self.o += 8
         return sec * 1_000_000_000 + nsec, self.string()
 

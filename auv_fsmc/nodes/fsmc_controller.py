@@ -5,11 +5,13 @@ A command is computed when the odom for t_k and the reference stamped t_k are bo
 per odom (a hand-made set-point, another planner) is used as the latest set-point while it
 is younger than input_timeout. A repeated odom stamp is answered with the cached command.
 
-Faults: an odom with NaN/inf, a non-unit quaternion or wrong frames is rejected, counted
-and answered with zero wrench (so a lock-step plant does not stall); a backwards stamp is
-rejected. With odom but no usable reference for input_timeout the node gives the safe
-action (zero wrench, or hold depth and heading); with no odom for input_timeout it commands
-zero wrench. It recovers when data returns; `diagnostics` says which state it is in.
+Faults: an odom with NaN/inf, impossible magnitudes, a non-unit quaternion or wrong frames is
+rejected, counted and answered with zero wrench (so a lock-step plant does not stall); its stamp
+is never used. Stamps go through core.stamps.StampGate (backwards or far-future stamps are
+rejected without locking the node out). The operating mode is core.modes.Mode, changed only by
+the transition table there: with odom but no usable reference for input_timeout the node gives
+the safe action (zero wrench, or hold depth and heading); with no odom for input_timeout it
+commands zero wrench. It recovers when data returns; `diagnostics` says which mode it is in.
 """
 import math
 import sys
@@ -24,11 +26,13 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from ..core.control import DOFS, SlidingModeController
+from ..core.control import DOFS, NonFiniteLaw, SlidingModeController
 from ..core.guidance import Reference
+from ..core.modes import Event, Mode, next_mode
 from ..core.params import CONTROLLER
 from ..core.paths import resolve_config
 from ..core.scenario import controller_config
+from ..core.stamps import Stamp, StampGate
 from ..core.vehicle import load_vehicle
 from . import qos
 from .health import ERROR, OK, WARN, Health
@@ -44,7 +48,7 @@ ZERO = (0.0,) * 6
 class FsmcControllerNode(Node):
     def __init__(self, **kwargs):
         super().__init__("fsmc_controller", **kwargs)
-        self.p = declare_schema(self, CONTROLLER)
+        self.p = declare_schema(self, CONTROLLER, kwargs.get("cli_args"))
         self.vehicle = load_vehicle(resolve_config(self.p["vehicle_file"]))
         self.ctrl = SlidingModeController(controller_config(self.p, self.vehicle))
         self.pub_cmd = self.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
@@ -54,20 +58,36 @@ class FsmcControllerNode(Node):
         self.add_on_set_parameters_callback(self._on_set)
         self._cmd = b""          # the last command, serialized
         self._state_prefix = cdr.joint_state_prefix(self.p["body_frame"], controller_state_names(DOFS))
-        self._odom = None        # (stamp ns, NavState, wall time)
+        self.gate = StampGate(self.p["max_stamp_jump"])
+        self._odom = None        # (stamp ns, NavState, wall time) of the newest valid odometry
         self._ref = None         # (stamp ns, Reference, wall time)
         self._answered = None    # stamp ns of the last odom answered
-        self._last_stamp = None  # newest odom stamp seen (valid or not)
+        self._waiting_since = 0.0    # wall time since which odometry waits for a usable reference
         self._synced = False     # the reference source answers each odom stamp
         self._hold = None        # the hold reference while in the safe action
         self._pending = None
         self.published = Counter()
-        self.stats = {"commands": 0, "rejected_odom": 0, "rejected_reference": 0, "safe_commands": 0,
-                      "zero_commands_no_odom": 0}
-        self.health = Health(self, self.stats)
-        self.mode_state = "waiting"
+        self.stats = {"mode": Mode.WAITING.value, "commands": 0, "rejected_odom": 0, "rejected_reference": 0,
+                      "safe_commands": 0, "zero_commands_no_odom": 0, "non_finite_law": 0, "stamp_resyncs": 0}
+        self.health = Health(self, self.stats, single_publisher="odom")
+        self.mode = Mode.WAITING
         self.create_timer(0.05, self._check_stale, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"mode {self.p['mode']}")
+
+    @property
+    def mode_state(self):
+        """The operating mode's name (core.modes.Mode)."""
+        return self.mode.value
+
+    def _event(self, event, level, message):
+        """Feed an event to the mode table; report the new mode on diagnostics when it changes."""
+        new = next_mode(self.mode, event)
+        if new is not self.mode or level != self.health.level:
+            if new is not self.mode:
+                self.get_logger().info(f"{self.mode.value} -> {new.value}: {event.value}")
+            self.mode = new
+            self.stats["mode"] = new.value
+            self.health.set(level, message)
 
     # -- parameters -----------------------------------------------------------------------
     def _on_set(self, params):
@@ -90,21 +110,26 @@ class FsmcControllerNode(Node):
             self._reject(str(exc))
             return
         ns = fields[0]
-        if ns == self._last_stamp:
+        verdict = self.gate.classify(ns)
+        self.stats["stamp_resyncs"] = self.gate.resyncs
+        if verdict is Stamp.REPEAT:
             if self._answered == ns:
                 self._send(self.pub_cmd, self._cmd)     # a re-sent odom: same answer
             return
-        if self._last_stamp is not None and ns < self._last_stamp:
-            self._reject("odometry stamp went backwards")
+        if verdict is not Stamp.NEW:
+            self._reject(f"odometry {verdict.value} ({ns * 1e-9:.3f} s after {self.gate.last * 1e-9:.3f} s)")
             return
-        self._last_stamp = ns
         try:
             nav = nav_from_odometry_fields(*fields, self.p["world_frame"], self.p["body_frame"])
         except BadMessage as exc:
-            self._reject(str(exc))
+            self._reject(str(exc))       # its stamp is not used: the time base stays
             self._publish(ns, ZERO, None)          # answer it, safely, so lock-step goes on
             return
-        self._odom = (ns, nav, time.monotonic())
+        self.gate.accept(ns)
+        now = time.monotonic()
+        if self._odom is None or self._answered == self._odom[0]:
+            self._waiting_since = now      # else still waiting since an earlier unanswered odometry
+        self._odom = (ns, nav, now)
         self._try_compute()
 
     def _reject(self, why):
@@ -117,32 +142,43 @@ class FsmcControllerNode(Node):
             self.health.reject("rejected_reference", "reference", exc)
             return
         self._ref = (ns, ref, time.monotonic())
+        if self.mode is Mode.SAFE and self._odom is not None and ns >= self._odom[0]:
+            # the guidance answers again: track from the next odometry on (this one has its answer)
+            self._hold = None
+            self._event(Event.REFERENCE_BACK, OK, "reference back: tracking")
         self._try_compute()
+
+    def _usable_reference(self, o_ns):
+        """The reference to use for odometry stamped o_ns, or None to wait for it."""
+        if self._ref is None:
+            return None
+        r_ns, ref, r_wall = self._ref
+        if r_ns == o_ns:
+            self._synced = True
+            return ref
+        if not self._synced and time.monotonic() - r_wall <= self.p["input_timeout"]:
+            return ref       # a set-point source that does not answer per odometry
+        return None
 
     def _try_compute(self):
         if self._odom is None or self._answered == self._odom[0]:
             return
         o_ns, nav, _ = self._odom
-        r_ns, ref, r_wall = self._ref if self._ref is not None else (None, None, None)
-        if r_ns == o_ns:
-            self._synced = True
-        elif ref is None or self._synced or time.monotonic() - r_wall > self.p["input_timeout"]:
-            if self._hold is not None:
-                self._safe(o_ns, nav)      # already in the safe action: answer at once
-            return      # else wait for the reference of this stamp; the stale check acts on timeout
-        if self._hold is not None:
-            self._hold = None
-            self.get_logger().info("reference back: normal control")
-        self._set_state("tracking", OK, "tracking")
-        self._compute(o_ns, nav, ref)
+        ref = self._usable_reference(o_ns)
+        if ref is not None:
+            self._event(Event.REFERENCE_USED, OK, "tracking")
+            self._compute(o_ns, nav, ref)
+        elif self.mode is Mode.SAFE:
+            self._safe(o_ns, nav)      # already in the safe action: answer at once
+        # else wait for the reference of this stamp; _check_stale acts after input_timeout
 
     def _safe(self, ns, nav):
         """The safe action for odometry without a usable reference."""
-        if self._hold is None:
+        if self.mode is not Mode.SAFE:
             self.get_logger().warn(f"no usable reference for {self.p['input_timeout']} s: "
                                    f"safe action '{self.p['safe_action']}'")
             self._hold = Reference(nav.t, nav.psi, 0.0, nav.z, 0.0, 0.0, nav.x, nav.y)
-        self._set_state("safe", WARN, f"no reference: safe action {self.p['safe_action']}")
+            self._event(Event.REFERENCE_MISSING, WARN, f"no reference: safe action {self.p['safe_action']}")
         self.stats["safe_commands"] += 1
         if self.p["safe_action"] == "hold":
             self._compute(ns, nav, Reference(nav.t, self._hold.psi_d, 0.0, self._hold.z_d, 0.0, 0.0))
@@ -151,9 +187,13 @@ class FsmcControllerNode(Node):
 
     def _compute(self, ns, nav, ref):
         self._apply_pending()
-        out = self.ctrl.step(nav, ref)
-        tau = out.tau if all(math.isfinite(v) for v in out.tau) else ZERO   # never let a NaN out
-        self._publish(ns, tau, out)
+        try:
+            out = self.ctrl.step(nav, ref)
+        except NonFiniteLaw as exc:     # the controller's state is unchanged; never let a NaN out
+            self.health.reject("non_finite_law", "control law output", f"{exc}: zero wrench")
+            self._publish(ns, ZERO, None)
+            return
+        self._publish(ns, out.tau, out)
 
     def _publish(self, ns, tau, out):
         if self.p["extra_latency"] > 0.0:
@@ -170,25 +210,21 @@ class FsmcControllerNode(Node):
         pub.publish(msg)
         self.published[pub.topic_name] += 1
 
-    def _set_state(self, state, level, message):
-        if state != self.mode_state or level != self.health.level:
-            self.mode_state = state
-            self.health.set(level, message)
-
     # -- stale inputs ---------------------------------------------------------------------
     def _check_stale(self):
         if self._odom is None:
             return
         o_ns, nav, o_wall = self._odom
-        if time.monotonic() - o_wall <= self.p["input_timeout"]:
+        now, timeout = time.monotonic(), self.p["input_timeout"]
+        if self._answered != o_ns and now - self._waiting_since > timeout:
+            self._safe(o_ns, nav)   # odometry keeps coming (or not), but no usable reference for it
             return
-        if self._answered != o_ns:
-            self._safe(o_ns, nav)   # odometry, but no usable reference for it
+        if now - o_wall <= timeout:
             return
         # the odometry stream has stopped: zero wrench (stamped with the last odometry)
-        if self.mode_state != "no_odom":
-            self.get_logger().warn(f"no odom for {self.p['input_timeout']} s: commanding zero wrench")
-        self._set_state("no_odom", ERROR, "no odometry: zero wrench")
+        if self.mode is not Mode.NO_ODOM:
+            self.get_logger().warn(f"no odom for {timeout} s: commanding zero wrench")
+        self._event(Event.ODOM_STALE, ERROR, "no odometry: zero wrench")
         self.stats["zero_commands_no_odom"] += 1
         self._cmd = wrench_bytes(ZERO, o_ns, self.p["body_frame"])
         self._send(self.pub_cmd, self._cmd)

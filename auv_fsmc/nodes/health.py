@@ -8,11 +8,25 @@ OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.E
 
 
 class Health:
-    def __init__(self, node, counters):
+    def __init__(self, node, counters, single_publisher=None):
+        """single_publisher: a topic that must have one publisher only (the plant's odom): more is
+        reported as ERROR once a second (two simulators, or a simulator beside a vehicle driver)."""
         self.node, self.counters = node, counters
         self.level, self.message = OK, "ok"
+        self.single = single_publisher
         self.pub = node.create_publisher(DiagnosticArray, "diagnostics", 10)
-        self.node.create_timer(1.0, self.publish, clock=RosClock(clock_type=ClockType.STEADY_TIME))
+        self.node.create_timer(1.0, self._tick, clock=RosClock(clock_type=ClockType.STEADY_TIME))
+
+    def _tick(self):
+        if self.single is not None:
+            topic = self.node.resolve_topic_name(self.single)
+            n = self.node.count_publishers(topic)
+            self.counters["odom_publishers"] = n
+            if n > 1:
+                self.node.get_logger().error(f"{n} publishers on {topic}: only one source of odometry may run",
+                                             throttle_duration_sec=5.0)
+                self.level, self.message = ERROR, f"{n} publishers on {topic}"
+        self.publish()
 
     def reject(self, counter, what, why):
         """An input that must not be used: count it, warn (throttled), report WARN."""

@@ -4,6 +4,7 @@ Publishes guidance/reference (nav_msgs/Odometry, the desired state), guidance/st
 (sensor_msgs/JointState used as named scalars) and, latched, guidance/path (nav_msgs/Path)
 and guidance/waypoints (visualization_msgs/MarkerArray).
 """
+import math
 from collections import Counter
 
 from nav_msgs.msg import Odometry, Path
@@ -16,6 +17,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from ..core import frames as F
 from ..core.params import GUIDANCE
 from ..core.scenario import make_guidance
+from ..core.stamps import Stamp, StampGate
 from . import qos
 from .health import OK, Health
 from . import cdr
@@ -27,7 +29,7 @@ from .runtime import main_for
 class LosGuidanceNode(Node):
     def __init__(self, **kwargs):
         super().__init__("los_guidance", **kwargs)
-        self.p = declare_schema(self, GUIDANCE)
+        self.p = declare_schema(self, GUIDANCE, kwargs.get("cli_args"))
         self.g = make_guidance(self.p)
         self.pub_ref = self.create_publisher(Odometry, "guidance/reference", qos.DATA)
         self.pub_status = self.create_publisher(JointState, "guidance/status", qos.DATA)
@@ -38,8 +40,8 @@ class LosGuidanceNode(Node):
         self._ref = self._status = b""       # the last answer, serialized
         self._status_prefix = cdr.joint_state_prefix(self.p["world_frame"], list(STATUS_FIELDS))
         self.published = Counter()
-        self._last_ns = None
-        self.stats = {"rejected_odom": 0, "references": 0}
+        self.gate = StampGate(self.p["max_stamp_jump"])
+        self.stats = {"rejected_odom": 0, "references": 0, "non_finite_reference": 0, "stamp_resyncs": 0}
         self.health = Health(self, self.stats)
         self.complete = False
         self._publish_route()
@@ -84,18 +86,25 @@ class LosGuidanceNode(Node):
         try:
             fields = cdr.unpack_odometry(data)
             ns = fields[0]
-            if ns == self._last_ns:        # a re-sent odom: answer it again, unchanged
+            verdict = self.gate.classify(ns)
+            self.stats["stamp_resyncs"] = self.gate.resyncs
+            if verdict is Stamp.REPEAT:        # a re-sent odom: answer it again, unchanged
                 self._send(self.pub_ref, self._ref)
                 self._send(self.pub_status, self._status)
                 return
-            if self._last_ns is not None and ns < self._last_ns:
-                raise BadMessage("odometry stamp went backwards")
+            if verdict is not Stamp.NEW:
+                raise BadMessage(f"odometry {verdict.value} ({ns * 1e-9:.3f} s after {self.gate.last * 1e-9:.3f} s)")
             nav = nav_from_odometry_fields(*fields, self.p["world_frame"], self.p["body_frame"])
         except (BadMessage, cdr.CdrError) as exc:
             self.health.reject("rejected_odom", "odom", exc)
             return
-        self._last_ns = ns
+        saved = self.g.snapshot()
         ref = self.g.update(nav)
+        if not all(map(math.isfinite, ref[:11])):     # never publish a NaN; the route state stays as it was
+            self.g.restore(saved)
+            self.health.reject("non_finite_reference", "reference", f"non-finite guidance output at t = {nav.t}")
+            return
+        self.gate.accept(ns)
         self.stats["references"] += 1
         if self.health.level != OK:
             self.health.set(OK, "guiding")
@@ -112,7 +121,7 @@ class LosGuidanceNode(Node):
     @property
     def last_stamp_ns(self):
         """Stamp [ns] of the last odometry answered."""
-        return self._last_ns
+        return self.gate.last
 
 
 def main(args=None):

@@ -34,6 +34,25 @@ def _finite(*vals):
     return all(math.isfinite(v) for v in vals)
 
 
+# Physically possible magnitudes: a finite 1.7e308 is as unusable as inf (u - u_d, s = inf - inf
+# in the law), so anything beyond these is rejected like a NaN. Positions allow UTM-sized
+# coordinates; no AUV moves at 100 m/s or turns at 100 rad/s.
+MAX_POSITION = 1e8      # m
+MAX_SPEED = 100.0       # m/s
+MAX_RATE = 100.0        # rad/s
+
+
+def _plausible(what, pos, lin, ang):
+    if not _finite(*pos, *lin, *ang):
+        raise BadMessage(f"{what} has a NaN or infinite field")
+    if max(map(abs, pos)) > MAX_POSITION:
+        raise BadMessage(f"{what} position {tuple(pos)} is beyond {MAX_POSITION:g} m")
+    if max(map(abs, lin)) > MAX_SPEED:
+        raise BadMessage(f"{what} linear velocity {tuple(lin)} is beyond {MAX_SPEED:g} m/s")
+    if max(map(abs, ang)) > MAX_RATE:
+        raise BadMessage(f"{what} angular velocity {tuple(ang)} is beyond {MAX_RATE:g} rad/s")
+
+
 # -- odometry ---------------------------------------------------------------------------------
 
 def _fill_odometry_fields(msg, stamp_ns, frame, child, values):
@@ -55,8 +74,9 @@ def nav_from_odometry_fields(stamp_ns, frame, child, pos, quat, lin, ang, world_
         raise BadMessage(f"odometry frame_id {frame!r}, expected {world_frame!r}")
     if body_frame is not None and child != body_frame:
         raise BadMessage(f"odometry child_frame_id {child!r}, expected {body_frame!r}")
-    if not _finite(*pos, *quat, *lin, *ang):
+    if not _finite(*quat):
         raise BadMessage("odometry has a NaN or infinite field")
+    _plausible("odometry", pos, lin, ang)
     qx, qy, qz, qw = quat
     qn = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if abs(qn - 1.0) > quat_tol:
@@ -121,8 +141,9 @@ def reference_bytes(ref, stamp_ns, world_frame, body_frame):
 
 
 def _ref_from_fields(stamp_ns, pos, quat, lin, ang):
-    if not _finite(*pos, *quat, lin[0], lin[2], ang[2]):
+    if not _finite(*quat):
         raise BadMessage("reference has a NaN or infinite field")
+    _plausible("reference", pos, (lin[0], lin[2]), (ang[2],))
     qx, qy, qz, qw = quat
     qn = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if abs(qn - 1.0) > 1e-3:

@@ -24,7 +24,7 @@ from .fsmc_controller import FsmcControllerNode
 from .los_guidance import LosGuidanceNode
 from .plant_sim import PlantSim
 from .run_recorder import RunRecorder
-from .runtime import init_or_explain, make_executor
+from .runtime import build_node, init_or_explain, make_executor
 
 
 def _overrides(pairs):
@@ -67,12 +67,13 @@ class Mission:
                     output=record, topic_types=RECORDED, time_source=lambda: self.plant.t_ns,
                     message_info=False, context=context, namespace=namespace,
                     parameter_overrides=[Parameter("discovery_period", value=3600.0)]))
-            self.plant = self._add(PlantSim(parameter_overrides=_overrides(overrides.get("plant_sim", {})), **common))
+            self.plant = self._add(build_node(PlantSim, parameter_overrides=_overrides(
+                overrides.get("plant_sim", {})), **common))
             self.plant.hold = True
-            self.guidance = self._add(LosGuidanceNode(
-                parameter_overrides=_overrides(overrides.get("los_guidance", {})), **common))
-            self.controller = self._add(FsmcControllerNode(
-                parameter_overrides=_overrides(overrides.get("fsmc_controller", {})), **common))
+            self.guidance = self._add(build_node(LosGuidanceNode, parameter_overrides=_overrides(
+                overrides.get("los_guidance", {})), **common))
+            self.controller = self._add(build_node(FsmcControllerNode, parameter_overrides=_overrides(
+                overrides.get("fsmc_controller", {})), **common))
             if record is None:
                 self.recorder = self._add(RunRecorder(context=context, namespace=namespace))
             else:

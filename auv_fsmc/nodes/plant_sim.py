@@ -20,9 +20,10 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from ..core.params import PLANT
+from ..core.plant import PlantDiverged
 from ..core.scenario import make_plant
 from . import qos
-from .health import OK, WARN, Health
+from .health import ERROR, OK, WARN, Health
 from . import cdr
 from .messages import BadMessage, fill_odometry, odometry_bytes, wrench_bytes_to_tau
 from .ros_params import declare_schema
@@ -35,7 +36,7 @@ ZERO = (0.0,) * 6
 class PlantSim(Node):
     def __init__(self, **kwargs):
         super().__init__("plant_sim", **kwargs)
-        self.p = declare_schema(self, PLANT)
+        self.p = declare_schema(self, PLANT, kwargs.get("cli_args"))
         self.plant = make_plant(self.p)
         self.dt_ns = int(round(self.p["dt"] * 1e9))
         self.lockstep = self.p["time_mode"] == "lockstep"
@@ -44,8 +45,9 @@ class PlantSim(Node):
         self.create_subscription(WrenchStamped, "cmd_wrench", self._on_cmd, qos.DATA, raw=True)
         self.tf = TfBroadcaster(self, self.p["world_frame"], self.p["body_frame"])
         self._odom = self._clock_bytes = b""    # the current step's serialized odom and /clock (not _clock: Node's)
-        self.stats = {"steps": 0, "timeouts": 0, "resends": 0, "rejected": 0, "stale_commands": 0, "missed": 0}
-        self.health = Health(self, self.stats)
+        self.stats = {"steps": 0, "timeouts": 0, "resends": 0, "rejected": 0, "stale_commands": 0, "missed": 0,
+                      "clipped_commands": 0, "substeps": 0}
+        self.health = Health(self, self.stats, single_publisher="odom")
         self.finished = False
         self.hold = False    # set by an in-process runner to delay the first step until all are matched
         self.published = Counter()
@@ -94,7 +96,18 @@ class PlantSim(Node):
         if self.plant.t + 1e-9 >= self.p["t_max"]:
             self._waiting, self.finished = False, True
             return
-        self.plant.step(tau)
+        clipped = self.plant.clipped
+        try:
+            self.plant.step(tau)
+        except PlantDiverged as exc:   # never dies, never publishes NaN: it stops stepping and says why
+            self._waiting, self.finished = False, True
+            self.get_logger().error(f"{exc}: the plant stops")
+            self.health.set(ERROR, f"integration diverged at t = {self.plant.t:g} s: stopped")
+            return
+        if self.plant.clipped != clipped:
+            self.get_logger().warn(f"cmd_wrench {tuple(round(v, 3) for v in tau)} beyond the actuator limits "
+                                   f"{self.plant.tau_max}: clipped", throttle_duration_sec=2.0)
+        self.stats["clipped_commands"], self.stats["substeps"] = self.plant.clipped, self.plant.substeps
         self.stats["steps"] += 1
         self._publish_state()
 

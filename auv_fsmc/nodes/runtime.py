@@ -6,7 +6,10 @@ import sys
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
+from rclpy.exceptions import ParameterException
+
 from ..core.errors import ConfigError
+from .ros_params import note_process_args
 
 
 def make_executor(kind=None, context=None):
@@ -27,12 +30,23 @@ def make_executor(kind=None, context=None):
 def init_or_explain(prog, args=None, context=None):
     """rclpy.init, turning rcl's start-up failures (an unreadable or malformed --params-file,
     bad --ros-args) into one line on stderr; returns False then."""
+    args = args if args is not None else sys.argv
     try:
-        rclpy.init(args=args if args is not None else sys.argv, context=context)
+        rclpy.init(args=args, context=context)
+        note_process_args(args)
         return True
     except Exception as exc:  # rcl raises RCLError, a RuntimeError subclass, from C
         print(f"{prog}: error: cannot start: {str(exc).splitlines()[0]}", file=sys.stderr)
         return False
+
+
+def build_node(node_cls, **kwargs):
+    """node_cls(**kwargs), with rclpy's own parameter errors (a params file giving
+    use_sim_time: "yes") as a ConfigError that names the parameter."""
+    try:
+        return node_cls(**kwargs)
+    except ParameterException as exc:
+        raise ConfigError(f"bad parameter: {exc}") from None
 
 
 def main_for(node_cls, prog, args=None):
@@ -42,7 +56,7 @@ def main_for(node_cls, prog, args=None):
         return 2
     try:
         try:
-            node = node_cls()
+            node = build_node(node_cls)
         except ConfigError as exc:
             print(f"{prog}: error: {exc}", file=sys.stderr)
             return 2

@@ -58,3 +58,10 @@ damping_quadratic:
   K_pp: -1.0
   M_qq: -9.0
   N_rr: -9.0
+
+# Actuator limits |tau_i| <= limit, FRD (X, Y, Z [N], K, M, N [N m]); the plant clips every
+# command to them (and counts it), so no command, however absurd, makes the integration
+# overflow. Table 1 gives no actuator data: surge, heave and yaw are the controller's limits
+# in config/paper.yaml (tau_max); sway, roll and pitch are given the surge/yaw values for
+# 6-DOF studies (a fully actuated vehicle).
+actuator_limits: {X: 300.0, Y: 300.0, Z: 500.0, K: 100.0, M: 100.0, N: 100.0}

@@ -25,6 +25,7 @@ import numpy as np
 from ..angles import wrap_pi
 from ..kinematics import euler_rate_matrix, rotation_nb, skew
 from ..nav import NavState
+from .paper import reach
 from ..vehicle import rigid_body_mass
 
 
@@ -81,6 +82,9 @@ class Fossen6DOFModel:
         self._Dq = list(map(float, self.p.D_quad))
         p = self.p
         self._gW = (float(p.W), float(p.B), *map(float, p.r_g), *map(float, p.r_b))
+        self._Mdiag = [float(self.M[i, i]) for i in range(6)]
+        k_rp = abs(p.r_g[2] * p.W - p.r_b[2] * p.B)
+        self._w_restoring = math.sqrt(k_rp / min(self._Mdiag[3], self._Mdiag[4]))
 
     def restoring(self, eta):
         """g(eta), Fossen 2011 eq. 4.6."""
@@ -161,6 +165,20 @@ class Fossen6DOFModel:
         rhs = (np.asarray(tau, dtype=float) + np.asarray(d, dtype=float) + self.M_A @ nu_c_dot
                - m2c(self.M_RB, nu) @ nu - m2c(self.M_A, nu_r) @ nu_r - damping - self.restoring(eta))
         return np.concatenate([eta_dot, self.M_inv @ rhs])
+
+    def stiffness(self, x, vc_ned=(0.0, 0.0, 0.0), force=(0.0,) * 6):
+        """An estimate of the largest rate of the dynamics over a step [1/s]: per DOF i the
+        damping's (D_lin + 2 D_quad |nu_r|)_i / M_ii at the larger of each speed now and the terminal
+        speed the held force |tau| + |d| drives it to, plus the Coriolis couplings
+        sum_k M_kk |nu_k| / M_ii at the speeds now, and the restoring frequency sqrt(k / M_ii) of roll and
+        pitch (k = |z_g W - z_b B|: an oscillation, where RK4's stability limit is about 2.8 too)."""
+        c = abs(vc_ned[0]) + abs(vc_ned[1]) + abs(vc_ned[2])
+        nu = [reach(n, f, dq, dl) for n, f, dq, dl in zip(x[6:], force, self._Dq, self._Dl)]
+        Md = self._Mdiag
+        S = sum(m * abs(n) for m, n in zip(Md, x[6:])) + c * (Md[0] + Md[1] + Md[2])
+        rows = ((dl + 2.0 * dq * (n + (c if i < 3 else 0.0)) + S) / m
+                for i, (dl, dq, n, m) in enumerate(zip(self._Dl, self._Dq, nu, Md)))
+        return max(rows) + self._w_restoring
 
     def initial_state(self, eta, nu):
         return tuple(float(v) for v in eta) + tuple(float(v) for v in nu)

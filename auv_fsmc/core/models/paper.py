@@ -22,6 +22,19 @@ from ..disturbances import STILL_WATER
 from ..nav import NavState
 
 
+def reach(speed, force, d_quad, d_lin=0.0):
+    """The larger of |speed| and the terminal speed that a held |force| drives a DOF to against
+    its drag (sqrt(|force| / d_quad), or |force| / d_lin without quadratic drag); floats or arrays."""
+    a = abs(speed)
+    if d_quad > 0.0:
+        t = (abs(force) / d_quad) ** 0.5
+    elif d_lin > 0.0:
+        t = abs(force) / d_lin
+    else:
+        return a
+    return 0.5 * (a + t + abs(a - t))     # max(a, t) without a branch on values
+
+
 class PaperModel:
     n = 8
     name = "paper"
@@ -51,6 +64,25 @@ class PaperModel:
             (tau[2] + d[2] - p.d_w * wr * abs(wr)) / p.m_w,
             (tau[5] + d[5] - p.c_r * u * v - p.d_r * r * abs(r)) / p.m_r,
         )
+
+    def stiffness(self, x, vc_ned=STILL_WATER, force=(0.0,) * 6):
+        """A bound of the largest rate of the velocity dynamics over a step [1/s] (Gershgorin: the
+        largest row sum of |d nu'/d nu|): the quadratic drag's 2 d |nu_r| / m (the current adds to
+        the relative speed) at the larger of the speed now and the terminal speed sqrt(|force| / d)
+        that the held force `force` (|tau| + |d| per DOF) drives it towards, plus the Coriolis
+        couplings at the speeds now, e.g. (c_r |u| + c_r |v|) / m_r in yaw. For a batch, the
+        largest over the vehicles."""
+        p = self.p
+        _, _, _, _, u, v, w, r = x
+        c = abs(vc_ned[0]) + abs(vc_ned[1]) + abs(vc_ned[2])
+        au, av, aw, ar = abs(u), abs(v), abs(w), abs(r)
+        qu, qv, qw, qr = (reach(n, f, d) for n, f, d in ((u, force[0], p.d_u), (v, force[1], p.d_v),
+                                                          (w, force[2], p.d_w), (r, force[5], p.d_r)))
+        rows = ((2.0 * p.d_u * (qu + c) + p.c_u * (ar + av)) / p.m_u,
+                (2.0 * p.d_v * (qv + c) + p.c_v * (ar + au)) / p.m_v,
+                2.0 * p.d_w * (qw + c) / p.m_w,
+                (2.0 * p.d_r * qr + p.c_r * (au + av)) / p.m_r)
+        return max(float(t.max()) if hasattr(t, "max") else t for t in rows)
 
     def initial_state(self, eta, nu):
         """State from eta = (x, y, z, phi, theta, psi) and nu = (u, v, w, p, q, r); roll/pitch dropped."""
