@@ -1,0 +1,219 @@
+"""Hostile values against the ROS-free core: stamps, modes, a plant that stays finite for any
+finite command, a law that never learns a NaN, configuration typos (no rclpy needed)."""
+import math
+import re
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from auv_fsmc.core import params as P
+from auv_fsmc.core.control import NonFiniteLaw
+from auv_fsmc.core.errors import ConfigError
+from auv_fsmc.core.guidance import Reference
+from auv_fsmc.core.modes import TRANSITIONS, Event, Mode, next_mode
+from auv_fsmc.core.paths import config_dir
+from auv_fsmc.core.scenario import Scenario, make_controller, make_plant
+from auv_fsmc.core.simulator import simulate
+from auv_fsmc.core.stamps import NS, Stamp, StampGate
+from auv_fsmc.core.vehicle import parse_vehicle
+from helpers import nav
+
+# -- stamps -------------------------------------------------------------------------------
+
+
+def test_one_far_future_stamp_does_not_lock_the_stream_out():
+    g = StampGate(max_jump_s=10.0)
+    for k in range(1, 6):
+        assert g.classify(k * NS // 10) is Stamp.NEW
+        g.accept(k * NS // 10)
+    assert g.classify((2**31 - 1) * NS) is Stamp.JUMP          # rejected, and the time base stays
+    assert g.classify(6 * NS // 10) is Stamp.NEW
+    assert g.classify(5 * NS // 10) is Stamp.REPEAT
+    assert g.classify(4 * NS // 10) is Stamp.BACKWARDS
+
+
+def test_a_stamp_is_used_only_once_accepted():
+    """A message whose content is rejected never calls accept: its stamp moves nothing."""
+    g = StampGate()
+    g.accept(NS)
+    assert g.classify(2 * NS) is Stamp.NEW        # (content found bad: not accepted)
+    assert g.classify(NS + NS // 2) is Stamp.NEW
+    assert g.last == NS
+
+
+def test_a_consistent_stream_is_adopted_after_resync_count_rejections():
+    """The first message was the bad one (or the source restarted): after 10 rejected stamps that
+    agree with each other, that stream is the time base."""
+    g = StampGate(max_jump_s=10.0, resync_count=10)
+    g.accept((2**31 - 1) * NS)
+    verdicts = []
+    for k in range(1, 11):
+        v = g.classify(k * NS // 10)
+        verdicts.append(v)
+        if v is Stamp.NEW:
+            g.accept(k * NS // 10)
+    assert verdicts[:9] == [Stamp.BACKWARDS] * 9 and verdicts[9] is Stamp.NEW
+    assert g.last == NS and g.resyncs == 1
+    assert g.classify(NS + NS // 10) is Stamp.NEW
+
+
+def test_inconsistent_rejections_never_resync():
+    g = StampGate(max_jump_s=1.0, resync_count=3)
+    g.accept(100 * NS)
+    for s in (1, 50, 2, 60, 3, 70):            # alternating: no stream of their own
+        assert g.classify(s * NS) is Stamp.BACKWARDS
+    assert g.last == 100 * NS and g.resyncs == 0
+
+
+# -- modes --------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("pair,to", list(TRANSITIONS.items()), ids=[f"{m.value}-{e.name}" for m, e in TRANSITIONS])
+def test_each_transition(pair, to):
+    assert next_mode(*pair) is to
+
+
+def test_pairs_outside_the_table_keep_the_mode():
+    for m in Mode:
+        for e in Event:
+            if (m, e) not in TRANSITIONS:
+                assert next_mode(m, e) is m
+    assert next_mode(Mode.WAITING, Event.ODOM_STALE) is Mode.WAITING   # no odometry ever: nothing to command
+    with pytest.raises(TypeError):
+        next_mode("tracking", Event.ODOM_STALE)
+
+
+# -- the plant: finite for any finite command ---------------------------------------------
+
+def _plant(**ov):
+    return make_plant(Scenario.from_params_file(None, {"plant_sim": ov}).plant)
+
+
+big = st.floats(-1e308, 1e308, allow_nan=False, allow_infinity=False)
+
+
+@given(st.lists(st.tuples(*[big] * 6), min_size=1, max_size=20), st.sampled_from(["paper", "fossen6dof"]))
+@settings(max_examples=60, deadline=None)
+def test_any_finite_command_keeps_the_plant_finite(taus, model):
+    p = _plant(model=model)
+    for tau in taus:
+        p.step(tau)
+        assert all(map(math.isfinite, p.x))
+        assert all(abs(a) <= m for a, m in zip(p._tau, p.tau_max))   # what was applied is within the limits
+    assert p.clipped == sum(any(abs(a) > m for a, m in zip(t, p.tau_max)) for t in taus)
+
+
+@pytest.mark.parametrize("ov", [{"dt": 1.0}, {"initial_velocity": [100.0, 0.0, 0.0, 0.0, 0.0, 3.0]},
+                                {"disturbance": "paper", "disturbance_amplitude": [1e3] * 6},
+                                {"model": "fossen6dof", "dt": 1.0},
+                                {"model": "fossen6dof", "initial_velocity": [100.0, 0.0, 0.0, 0.0, 0.0, 0.0]}])
+def test_the_widest_allowed_values_integrate(ov):
+    """Values at the edge of their ranges: RK4 sub-steps keep it stable, and energy does not grow
+    from nothing (drag takes a 100 m/s start down to rest)."""
+    p = _plant(**ov)
+    for k in range(300):
+        p.step((300.0, 0.0, -500.0, 0.0, 0.0, 100.0) if k % 20 < 10 else (-300.0, 0.0, 500.0, 0.0, 0.0, -100.0))
+        assert all(map(math.isfinite, p.x))
+    assert max(abs(v) for v in p.true_nav().as_tuple()[7:]) < 10.0
+
+
+def test_the_paper_missions_take_no_substep():
+    """Sub-steps only where RK4 would be unstable: the paper's missions are integrated exactly as
+    before (one RK4 step per dt), and so stay equal to every recorded result."""
+    for f in ("paper.yaml", "paper_disturbed.yaml"):
+        sc = Scenario.from_params_file(config_dir() / f)
+        objs = sc.build()
+        assert simulate(sc, objects=objs).complete
+        assert objs[0].substeps == 0 and objs[0].clipped == 0
+
+
+def test_the_state_is_kept_when_a_step_cannot_be_integrated():
+    from auv_fsmc.core.plant import PlantDiverged
+    p = _plant()
+    p.x = p.x[:4] + (1e200,) + p.x[5:]      # no physical state: d |u| u overflows at any step size
+    x0 = p.x
+    with pytest.raises(PlantDiverged, match="not finite"):
+        p.step((0.0,) * 6)
+    assert p.x == x0 and p.k == 0
+
+
+def test_a_vehicle_file_without_limits_gets_finite_ones():
+    from auv_fsmc.core.vehicle import DEFAULT_TAU_MAX
+    v = parse_vehicle({"semi_decoupled": dict(m_u=1, m_v=1, m_w=1, m_r=1, c_u=0, c_v=0, c_r=0, d_u=1, d_v=1, d_w=1,
+                                              d_r=1)})
+    assert v.tau_max == (DEFAULT_TAU_MAX,) * 6
+    with pytest.raises(ConfigError, match="actuator_limits.Z = -1.0 is not allowed"):
+        parse_vehicle({"semi_decoupled": dict(m_u=1, m_v=1, m_w=1, m_r=1, c_u=0, c_v=0, c_r=0, d_u=1, d_v=1, d_w=1,
+                                              d_r=1), "actuator_limits": {"Z": -1.0}})
+
+
+# -- the law never learns a NaN ------------------------------------------------------------
+
+def test_a_non_finite_law_output_leaves_the_weights_as_they_were():
+    ctrl = make_controller(Scenario.defaults().controller)
+    ref = Reference(0.0, 0.0, 0.0, 1.0, 0.0, 1.0)
+    for k in range(20):
+        ctrl.step(nav(t=0.1 * k, z=0.5, u=0.5), ref._replace(t=0.1 * k))
+    B = {d: list(f.B) for d, f in ctrl.fuzzy.items()}
+    with pytest.raises(NonFiniteLaw):     # s = inf - inf in yaw, u v r overflow in surge
+        ctrl.step(nav(t=2.0, u=1.7e308, v=-1.7e308, r=1e308), ref._replace(t=2.0, r_d=1e308))
+    assert {d: list(f.B) for d, f in ctrl.fuzzy.items()} == B
+    out = ctrl.step(nav(t=2.1, z=0.5, u=0.5), ref._replace(t=2.1))
+    assert all(map(math.isfinite, out.tau)) and all(math.isfinite(b) for f in ctrl.fuzzy.values() for b in f.B)
+
+
+# -- configuration typos ------------------------------------------------------------------
+
+@pytest.mark.parametrize("node,values,message", [
+    ("los_guidance", {"lookahed": 3.0}, "unknown parameter 'lookahed' (did you mean 'lookahead'?)"),
+    ("fsmc_controller", {"heave.kk": 3.0}, "unknown parameter 'heave.kk' (did you mean 'heave.k'?)"),
+    ("plant_sim", {"use_sim_time": "yes"}, "use_sim_time = 'yes' is not allowed"),
+])
+def test_unknown_names_are_refused_with_the_closest_known(node, values, message):
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        P.validate(P.SCHEMAS[node], values, node)
+
+
+def test_a_misspelt_section_is_refused(tmp_path):
+    f = tmp_path / "p.yaml"
+    f.write_text("plant_simm:\n  ros__parameters:\n    dt: 0.1\n")
+    with pytest.raises(ConfigError, match="section 'plant_simm' is no node of auv_fsmc \\(did you mean 'plant_sim'"):
+        Scenario.from_params_file(f)
+
+
+def test_a_misspelt_vehicle_key_is_refused():
+    doc = {"semi_decoupled": dict(m_u=1, m_v=1, m_w=1, m_r=1, c_u=0, c_v=0, c_r=0, d_u=1, d_v=1, d_w=1, d_r=1),
+           "damping_quadratc": {"X_uu": -1.0}}
+    with pytest.raises(ConfigError, match="unknown key 'damping_quadratc' \\(did you mean 'damping_quadratic'"):
+        parse_vehicle(doc)
+    doc = {"rigid_body": {"mass": 1.0, "inertia": {"Ixx": 1.0, "Iyy": 1.0, "Izz": 1.0}},
+           "damping_quadratic": {"X_uuu": -1.0}}
+    with pytest.raises(ConfigError, match="damping_quadratic: unknown key 'X_uuu' \\(did you mean 'X_uu'"):
+        parse_vehicle(doc)
+
+
+def test_the_shipped_vehicle_files_pass_the_key_check():
+    from auv_fsmc.core.vehicle import load_vehicle
+    for f in (config_dir() / "vehicles").glob("*.yaml"):
+        v = load_vehicle(f)
+        assert all(0.0 < m < 1e4 for m in v.tau_max)
+
+
+@pytest.mark.parametrize("node,name,value", [
+    ("plant_sim", "dt", 10.0), ("plant_sim", "disturbance_amplitude", [1e6, 0.0, 0.0, 0.0, 0.0, 0.0]),
+    ("los_guidance", "lookahead", 1e-300), ("los_guidance", "ilos_sigma", 1e300),
+    ("fsmc_controller", "fuzzy.sigma", 1e-300), ("fsmc_controller", "input_timeout", 1e-9),
+])
+def test_meaningless_values_are_refused_by_range(node, name, value):
+    with pytest.raises(ConfigError, match=f"parameter {name} = .* is not allowed"):
+        P.validate(P.SCHEMAS[node], {name: value}, node)
+
+
+def test_a_huge_gain_with_a_huge_limit_flies_finite():
+    """yaw.k 1e5 with tau_max 1e6: the command is absurd, the vehicle's actuators are not."""
+    sc = Scenario.from_params_file(None, {"fsmc_controller": {"yaw.k": 1e5, "yaw.tau_max": 1e6},
+                                          "plant_sim": {"t_max": 200.0}})
+    objs = sc.build()
+    res = simulate(sc, objects=objs)
+    assert np.all(np.isfinite(res.nav)) and objs[0].clipped > 0

@@ -1,0 +1,297 @@
+"""Well-formed hostile messages through the real nodes: far-future stamps, absurd commands and
+velocities, a second odometry source; the failsafes that a deleted line would lose."""
+import math
+import struct
+import time
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+from geometry_msgs.msg import WrenchStamped  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+
+from auv_fsmc.core.guidance import Reference  # noqa: E402
+from auv_fsmc.core.nav import NavState  # noqa: E402
+from auv_fsmc.nodes import qos  # noqa: E402
+from auv_fsmc.nodes.fsmc_controller import FsmcControllerNode  # noqa: E402
+from auv_fsmc.nodes.health import ERROR  # noqa: E402
+from auv_fsmc.nodes.los_guidance import LosGuidanceNode  # noqa: E402
+from auv_fsmc.nodes.messages import (fill_odometry, fill_reference, fill_wrench, odometry_to_nav,  # noqa: E402
+                                     wrench_to_tau)
+from auv_fsmc.nodes.plant_sim import PlantSim  # noqa: E402
+from auv_fsmc.nodes.runtime import make_executor  # noqa: E402
+
+pytestmark = pytest.mark.ros
+NS = 1_000_000_000
+ZERO = (0.0,) * 6
+
+
+class Capture:
+    """The controller and guidance, their published messages decoded as any subscriber would."""
+
+    def __init__(self, ros, **params):
+        over = [Parameter(k, value=v) for k, v in params.items()]
+        self.c = FsmcControllerNode(context=ros.context, parameter_overrides=over)
+        self.g = LosGuidanceNode(context=ros.context)
+        self.sent = []
+        types = {"cmd_wrench": WrenchStamped, "guidance/reference": Odometry}
+        for n in (self.c, self.g):
+            n._send = lambda pub, data: self.sent.append((pub.topic_name, deserialize_message(data, next(
+                (t for k, t in types.items() if pub.topic_name.endswith(k)), JointState))))
+
+    def step(self, ns, nav=None, raw=None):
+        """One odom (and, for the controller, the reference the guidance answered with)."""
+        self.sent.clear()
+        data = raw if raw is not None else serialize_message(fill_odometry(Odometry(), nav or _nav(ns), ns, "world",
+                                                                           "base_link"))
+        self.g._on_odom(data)
+        for t, m in list(self.sent):
+            if t.endswith("guidance/reference"):
+                self.c._on_ref(serialize_message(m))
+        self.c._on_odom(data)
+        return self.of("cmd_wrench"), self.of("guidance/reference")
+
+    def of(self, topic):
+        return [m for t, m in self.sent if t.endswith(topic)]
+
+    def close(self):
+        self.c.destroy_node()
+        self.g.destroy_node()
+
+
+def _nav(ns, **kw):
+    return NavState(ns / NS, *[0.0] * 12)._replace(**{"z": 0.5, "u": 0.5, **kw})
+
+
+@pytest.fixture
+def cap(ros):
+    c = Capture(ros)
+    yield c
+    c.close()
+
+
+def _fly(cap, k0, k1):
+    for k in range(k0, k1):
+        cmds, refs = cap.step(k * NS // 10)
+        assert len(cmds) == 1 and len(refs) == 1, k
+        assert wrench_to_tau(cmds[0]) != ZERO and cap.c.mode_state == "tracking"
+
+
+def test_one_far_future_stamp_locks_nobody_out(cap):
+    _fly(cap, 1, 5)
+    cmds, refs = cap.step((2**31 - 1) * NS)            # valid otherwise
+    assert refs == [] and cmds == [] and cap.c.stats["rejected_odom"] == 1 and cap.g.stats["rejected_odom"] == 1
+    _fly(cap, 5, 10)                                    # the real stream goes on being answered
+
+
+def test_a_far_future_stamp_with_nan_content_moves_no_time_base(cap):
+    _fly(cap, 1, 5)
+    cmds, _ = cap.step((2**31 - 1) * NS, nav=_nav((2**31 - 1) * NS, u=float("nan")))
+    assert cmds == []          # a stamp no plant of this stream waits for is not answered
+    cmds, _ = cap.step(5 * NS // 10, nav=_nav(5 * NS // 10, u=float("nan")))
+    assert [wrench_to_tau(c) for c in cmds] == [ZERO]   # answered safely so lock-step goes on; stamp not used
+    assert cap.c.gate.last == 4 * NS // 10 and cap.g.gate.last == 4 * NS // 10
+    _fly(cap, 6, 10)
+
+
+def test_a_non_normalised_nanosec_is_rejected(cap):
+    _fly(cap, 1, 5)
+    data = bytearray(serialize_message(fill_odometry(Odometry(), _nav(5 * NS // 10), 5 * NS // 10, "world",
+                                                     "base_link")))
+    struct.pack_into("<I", data, 8, 0xFFFFFFFF)         # header.stamp.nanosec, after the 4-byte encapsulation
+    cmds, refs = cap.step(0, raw=bytes(data))
+    assert refs == [] and cap.c.stats["rejected_odom"] == 1 and cap.g.stats["rejected_odom"] == 1
+    _fly(cap, 5, 8)
+
+
+def test_a_restarted_source_is_adopted_after_ten_consistent_stamps(cap):
+    _fly(cap, 1000, 1005)
+    rejected = 0
+    for k in range(1, 10):
+        cmds, refs = cap.step(k * NS // 10)             # a plant restarted at t = 0
+        rejected += refs == []
+    assert rejected == 9
+    _fly(cap, 10, 15)
+    assert cap.c.stats["stamp_resyncs"] == 1 and cap.g.stats["stamp_resyncs"] == 1
+
+
+@pytest.mark.parametrize("kw", [dict(u=1.7e308), dict(u=1.7e308, v=-1.7e308), dict(r=1e300), dict(x=1e300)])
+def test_absurd_but_finite_odometry_is_rejected_and_nothing_non_finite_leaves(cap, kw):
+    _fly(cap, 1, 5)
+    B = {d: list(f.B) for d, f in cap.c.ctrl.fuzzy.items()}
+    cmds, refs = cap.step(5 * NS // 10, nav=_nav(5 * NS // 10, **kw))
+    assert refs == [] and [wrench_to_tau(c) for c in cmds] == [ZERO] and cap.of("controller/state") == []
+    assert {d: list(f.B) for d, f in cap.c.ctrl.fuzzy.items()} == B
+    _fly(cap, 6, 10)
+    assert all(math.isfinite(v) for m in cap.of("controller/state") for v in m.position)
+
+
+def test_a_law_that_overflows_answers_zero_and_learns_nothing(ros):
+    """A finite, plausible pair that the law cannot take (lam so large that s overflows): zero
+    wrench, the weights unchanged, diagnostics say so; the next usable pair is tracked."""
+    cap = Capture(ros, **{"yaw.lam": 1e308})
+    try:
+        cap.step(NS // 10)
+        B = {d: list(f.B) for d, f in cap.c.ctrl.fuzzy.items()}
+        cmds, _ = cap.step(2 * NS // 10, nav=_nav(2 * NS // 10, psi=3.0))
+        assert [wrench_to_tau(c) for c in cmds] == [ZERO] and cap.c.stats["non_finite_law"] >= 1
+        assert {d: list(f.B) for d, f in cap.c.ctrl.fuzzy.items()} == B
+        assert all(math.isfinite(b) for f in cap.c.ctrl.fuzzy.values() for b in f.B)
+    finally:
+        cap.close()
+
+
+# -- the plant: any finite command, a second source of odometry ---------------------------
+
+def _spin(ex, pred, timeout):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and not pred():
+        ex.spin_once(timeout_sec=0.01)
+    return pred()
+
+
+def test_absurd_commands_never_make_the_plant_publish_nan_or_die(ros):
+    plant = PlantSim(context=ros.context, parameter_overrides=[Parameter("command_timeout", value=5.0)])
+    node = rclpy.create_node("hostile", context=ros.context)
+    got = []
+    node.create_subscription(Odometry, "odom", got.append, qos.DATA)
+    pub = node.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
+    ex = make_executor(context=ros.context)
+    for n in (plant, node):
+        ex.add_node(n)
+    try:
+        for k, f in enumerate([3e4, -1e308, 1e308, 5e4, -3e4, 1e308]):
+            assert _spin(ex, lambda: got and got[-1].header.stamp.sec * NS + got[-1].header.stamp.nanosec
+                         == plant.t_ns and plant._waiting, 10), k
+            pub.publish(fill_wrench(WrenchStamped(), (f, -f, f, f, -f, f), plant.t_ns, "base_link"))
+            assert _spin(ex, lambda: plant.stats["steps"] == k + 1, 10), k
+        assert _spin(ex, lambda: len(got) >= 7, 5)
+    finally:
+        ex.shutdown()
+        plant.destroy_node()
+        node.destroy_node()
+    for m in got:
+        nav = odometry_to_nav(m)          # raises on NaN/inf or impossible values
+        assert all(map(math.isfinite, nav.as_tuple()))
+    assert plant.stats["clipped_commands"] == 6 and not plant.finished and plant.health.level != ERROR
+
+
+def test_a_second_odometry_source_is_reported(ros):
+    a = PlantSim(context=ros.context)
+    b = PlantSim(context=ros.context, parameter_overrides=[Parameter("t_max", value=1.0)])
+    ex = make_executor(context=ros.context)
+    for n in (a, b):
+        ex.add_node(n)
+    try:
+        assert _spin(ex, lambda: a.stats.get("odom_publishers", 0) == 2 and a.health.level == ERROR, 10)
+    finally:
+        ex.shutdown()
+        a.destroy_node()
+        b.destroy_node()
+    assert "2 publishers on /odom" in a.health.message
+
+
+# -- failsafes a deleted line would lose ----------------------------------------------------
+
+def test_no_odometry_gives_zero_wrench_and_the_no_odom_mode(ros):
+    cap = Capture(ros, input_timeout=0.1)
+    try:
+        _fly(cap, 1, 5)
+        cap.sent.clear()
+        time.sleep(0.15)
+        cap.c._check_stale()
+        assert cap.c.mode_state == "no_odom" and cap.c.health.level == ERROR
+        assert [wrench_to_tau(c) for c in cap.of("cmd_wrench")] == [ZERO]
+        assert cap.of("cmd_wrench")[0].header.stamp.nanosec == 4 * NS // 10     # stamped with the last odom
+        _fly(cap, 5, 8)                                  # odometry back: tracking
+    finally:
+        cap.close()
+
+
+def test_realtime_guidance_silence_gives_the_safe_action_then_recovers(ros):
+    """Odometry keeps coming (so the odometry age alone says all is well) but no reference: after
+    input_timeout each odometry is answered with the safe action; references back: tracking."""
+    cap = Capture(ros, input_timeout=0.2)
+    try:
+        _fly(cap, 1, 5)
+        for k in range(5, 12):                           # 10 Hz odometry, guidance silent
+            cap.sent.clear()
+            cap.c._on_odom(serialize_message(fill_odometry(Odometry(), _nav(k * NS // 10), k * NS // 10, "world",
+                                                           "base_link")))
+            time.sleep(0.05)
+            cap.c._check_stale()
+        assert cap.c.mode_state == "safe" and cap.c.stats["safe_commands"] >= 2
+        assert [wrench_to_tau(c) for c in cap.of("cmd_wrench")] == [ZERO]
+        _fly(cap, 12, 16)                                # guidance answers again
+    finally:
+        cap.close()
+
+
+def test_guidance_back_after_the_safe_action_is_tracked(ros):
+    """The safe action answers each odometry at once, before its reference can arrive; a fresh
+    reference still brings the controller back (it used to stay in the safe action for good)."""
+    cap = Capture(ros, input_timeout=0.1)
+    try:
+        _fly(cap, 1, 3)
+        ser = lambda k: serialize_message(fill_odometry(Odometry(), _nav(k * NS // 10), k * NS // 10, "world",  # noqa
+                                                        "base_link"))
+        cap.c._on_odom(ser(3))
+        time.sleep(0.15)
+        cap.c._check_stale()
+        assert cap.c.mode_state == "safe"
+        # guidance restarted: the plant's odom reaches the controller first (answered safely at once),
+        # then the guidance's reference for that same stamp
+        cap.sent.clear()
+        cap.c._on_odom(ser(4))
+        assert [wrench_to_tau(c) for c in cap.of("cmd_wrench")] == [ZERO]
+        ref = fill_reference(Odometry(), Reference(0.4, 0.0, 0.0, 1.0, 0.0, 1.0), 4 * NS // 10, "world", "base_link")
+        cap.c._on_ref(serialize_message(ref))
+        assert cap.c.mode_state == "tracking"
+        cap.g.gate.accept(4 * NS // 10)
+        _fly(cap, 5, 8)
+    finally:
+        cap.close()
+
+
+def test_lockstep_plant_steps_with_zero_wrench_after_the_command_timeout(ros):
+    plant = PlantSim(context=ros.context, parameter_overrides=[Parameter("command_timeout", value=0.2)])
+    node = rclpy.create_node("ctl", context=ros.context)
+    pub = node.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
+    ex = make_executor(context=ros.context)
+    for n in (plant, node):
+        ex.add_node(n)
+    try:
+        assert _spin(ex, lambda: plant._waiting, 5)
+        assert _spin(ex, lambda: pub.get_subscription_count() > 0, 5)
+        pub.publish(fill_wrench(WrenchStamped(), (200.0, 0.0, 100.0, 0.0, 0.0, 10.0), plant.t_ns, "base_link"))
+        assert _spin(ex, lambda: plant.stats["steps"] == 1, 5)
+        assert plant.plant._tau == (200.0, 0.0, 100.0, 0.0, 0.0, 10.0)
+        assert _spin(ex, lambda: plant.stats["steps"] == 2, 5)       # nothing sent: the timeout steps
+        assert plant.stats["timeouts"] == 1 and plant.plant._tau == ZERO   # zero, never the last command
+    finally:
+        ex.shutdown()
+        plant.destroy_node()
+        node.destroy_node()
+
+
+def test_realtime_plant_drops_a_stale_command_to_zero(ros):
+    plant = PlantSim(context=ros.context, parameter_overrides=[
+        Parameter("time_mode", value="realtime"), Parameter("command_timeout", value=0.15),
+        Parameter("real_time_factor", value=1.0)])
+    node = rclpy.create_node("ctl", context=ros.context)
+    pub = node.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
+    ex = make_executor(context=ros.context)
+    for n in (plant, node):
+        ex.add_node(n)
+    try:
+        assert _spin(ex, lambda: pub.get_subscription_count() > 0, 5)
+        pub.publish(fill_wrench(WrenchStamped(), (200.0, 0.0, 0.0, 0.0, 0.0, 0.0), plant.t_ns, "base_link"))
+        assert _spin(ex, lambda: plant.plant._tau[0] == 200.0, 2)
+        assert _spin(ex, lambda: plant.plant._tau == ZERO, 2)       # older than command_timeout: zero
+    finally:
+        ex.shutdown()
+        plant.destroy_node()
+        node.destroy_node()
