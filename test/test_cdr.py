@@ -60,3 +60,40 @@ def test_clock_and_bad_input():
         cdr.unpack_odometry(b"\x00\x01\x00\x00\x01")
     with pytest.raises(cdr.CdrError):
         cdr.unpack_wrench(b"garbage!")
+
+
+# every code point a str can carry on the wire: no NUL (CDR strings end with one), no surrogates
+unicode = st.text(st.characters(min_codepoint=1, blacklist_categories=("Cs",)), max_size=12)
+
+
+@given(stamp, unicode, unicode, st.lists(unicode, max_size=4))
+@settings(max_examples=200)
+def test_non_ascii_strings_both_ways(ns, frame, child, names):
+    """A string's CDR length counts bytes, not characters: frame ids like 'bösen_link' or '船体'."""
+    v = [0.5] * 13
+    m = deserialize_message(cdr.pack_odometry(ns, frame, child, v[:3], v[3:7], v[7:10], v[10:13]), Odometry)
+    assert (m.header.frame_id, m.child_frame_id) == (frame, child) and m.twist.twist.angular.z == 0.5
+    assert cdr.unpack_odometry(serialize_message(m))[:3] == (ns, frame, child)
+    w = deserialize_message(cdr.pack_wrench(ns, frame, (1.0, 2.0, 3.0), (4.0, 5.0, 6.0)), WrenchStamped)
+    assert w.header.frame_id == frame and w.wrench.torque.z == 6.0
+    assert cdr.unpack_wrench(serialize_message(w)) == (ns, frame, (1.0, 2.0, 3.0), (4.0, 5.0, 6.0))
+    js = deserialize_message(cdr.pack_joint_state(ns, cdr.joint_state_prefix(frame, names),
+                                                  [float(i) for i in range(len(names))]), JointState)
+    assert list(js.name) == names and list(js.position) == [float(i) for i in range(len(names))]
+
+
+@pytest.mark.parametrize("frame", ["base_link", "bösen_link", "船体"])
+def test_joint_state_bytes_equal_rclpy_with_and_without_velocity_and_effort(frame):
+    """Our packer writes position only (rclpy reads the same message back as from its own
+    serializer; padding bytes may differ), and a message with velocity and effort is a different one."""
+    names = ["surge.s", "heave.ε", "yaw"]
+    ours = cdr.pack_joint_state(7 * 10**9 + 5, cdr.joint_state_prefix(frame, names), [1.0, -2.0, 3.5])
+    m = JointState(name=names, position=[1.0, -2.0, 3.5])
+    m.header.frame_id, m.header.stamp.sec, m.header.stamp.nanosec = frame, 7, 5
+    back = deserialize_message(ours, JointState)
+    assert (back.header.frame_id, list(back.name), list(back.position), back.header.stamp.nanosec) == \
+        (frame, names, [1.0, -2.0, 3.5], 5)
+    m.velocity, m.effort = [0.1, 0.2, 0.3], [4.0, 5.0, 6.0]
+    full = deserialize_message(serialize_message(m), JointState)
+    assert list(full.velocity) == [0.1, 0.2, 0.3] and list(full.effort) == [4.0, 5.0, 6.0]
+    assert serialize_message(m) != ours

@@ -159,3 +159,70 @@ def test_realtime_plant_never_waits_for_a_slow_controller(tmp_path):
     steps, missed, commands = int(d["steps"]), int(d["missed"]), int(c["commands"])
     assert missed > steps // 2            # most steps went ahead without the answer to the last odom
     assert commands < steps               # the plant did not wait for the controller
+
+
+class ModeListener(Listener):
+    """A Listener that keeps every mode the controller reported, in order."""
+
+    def __init__(self, domain):
+        super().__init__(domain)
+        self.modes = []
+
+    def _on_diag(self, m):
+        super()._on_diag(m)
+        mode = self.diag.get("/fsmc_controller", {}).get("mode")
+        if mode and (not self.modes or self.modes[-1] != mode):
+            self.modes.append(mode)
+
+
+def test_guidance_killed_and_restarted_while_the_controller_times_out_first(tmp_path):
+    """The controller's input_timeout (0.2 s) fires before the plant's command timeout: it gives
+    the safe action and answers each odometry at once; once the guidance is back it tracks again
+    (it used to stay in the safe action to t_max) and the route goes on."""
+    domain = fresh_domain_id()
+    lis = ModeListener(domain)
+    plant = _spawn("plant_sim", domain)
+    guid = _spawn("los_guidance", domain)
+    ctrl = _spawn("fsmc_controller", domain, tmp_path, input_timeout=0.2)
+    procs = [plant, ctrl]
+    try:
+        assert lis.spin_until(lambda: lis.status and lis.status[-1][0] >= 3, 120), "no progress"
+        guid.send_signal(signal.SIGKILL)
+        guid.communicate(timeout=10)
+        assert lis.spin_until(lambda: "safe" in lis.modes, 20), lis.modes
+        safe_at = int(lis.diag["/fsmc_controller"]["safe_commands"])
+        n_status = len(lis.status)
+        guid2 = _spawn("los_guidance", domain)
+        procs.append(guid2)
+        assert lis.spin_until(lambda: lis.modes[-1] == "tracking" and len(lis.status) > n_status + 50, 60), lis.modes
+        assert lis.spin_until(lambda: int(lis.diag["/fsmc_controller"]["commands"]) > safe_at + 100, 30)
+    finally:
+        outs = _stop(procs)
+        lis.close()
+    assert lis.modes[lis.modes.index("safe"):][:2] == ["safe", "tracking"]
+    assert all("Traceback" not in o for o in outs), outs
+
+
+def test_realtime_guidance_stopped_for_two_seconds_gives_the_safe_action(tmp_path):
+    """Real time at 10 Hz: the odometry stays fresh while the guidance is stopped (SIGSTOP) for 2 s;
+    the controller still notices the missing references, gives the safe action, says so on
+    diagnostics, and tracks again when the guidance continues."""
+    domain = fresh_domain_id()
+    lis = ModeListener(domain)
+    plant = _spawn("plant_sim", domain, tmp_path, time_mode="realtime", command_timeout=0.5)
+    guid = _spawn("los_guidance", domain)
+    ctrl = _spawn("fsmc_controller", domain, tmp_path, input_timeout=0.5)
+    procs = [plant, guid, ctrl]
+    try:
+        assert lis.spin_until(lambda: lis.modes and lis.modes[-1] == "tracking", 30), lis.modes
+        lis.spin_until(lambda: False, 1.0)
+        guid.send_signal(signal.SIGSTOP)
+        lis.spin_until(lambda: False, 2.0)
+        stopped = list(lis.modes)
+        guid.send_signal(signal.SIGCONT)
+        assert lis.spin_until(lambda: lis.modes[-1] == "tracking" and len(lis.modes) > len(stopped), 10), lis.modes
+    finally:
+        outs = _stop(procs)
+        lis.close()
+    assert stopped[-1] == "safe", stopped
+    assert all("Traceback" not in o for o in outs), outs

@@ -83,3 +83,24 @@ def test_static_companion_frames_are_the_axis_swaps():
     assert (ned, frd) == ("world_ned", "base_link_frd")
     np.testing.assert_allclose(Rotation.from_quat(q1).as_matrix(), P_ENU_NED, atol=1e-12)
     np.testing.assert_allclose(Rotation.from_quat(q2).as_matrix(), Q_FLU_FRD, atol=1e-12)
+
+
+def test_reference_wire_convention_pinned_by_hand():
+    """REP-103 by hand, independently of the writer: a desired turn to starboard (NED r_d = +0.1
+    rad/s, clockwise seen from above) is FLU angular.z = -0.1; heading 90 deg (east) is an ENU yaw
+    of 0 (x east): quaternion (0, 0, 0, 1); depth 2 m is ENU z = -2; a desired descent 0.3 m/s
+    (z_dot_d = +0.3, down) is linear.z = -0.3. Flipping a sign in writer and reader together
+    still fails here."""
+    ref = Reference(1.0, math.pi / 2, 0.1, 2.0, 0.3, 1.5, x_aim=10.0, y_aim=4.0)
+    m = M.fill_reference(Odometry(), ref, 1_000_000_000, "world", "base_link")
+    o, t, p = m.pose.pose.orientation, m.twist.twist, m.pose.pose.position
+    assert t.angular.z == pytest.approx(-0.1) and t.linear.z == pytest.approx(-0.3) and t.linear.x == 1.5
+    assert (o.x, o.y, o.w) == pytest.approx((0.0, 0.0, 1.0)) and abs(o.z) < 1e-12
+    assert (p.x, p.y, p.z) == pytest.approx((4.0, 10.0, -2.0))
+    hand = Odometry()                       # written by hand, read by the reader
+    hand.pose.pose.orientation.w = 1.0
+    hand.pose.pose.position.z = -2.0
+    hand.twist.twist.angular.z, hand.twist.twist.linear.z, hand.twist.twist.linear.x = -0.1, -0.3, 1.5
+    back = M.reference_from_msg(hand)
+    assert (back.r_d, back.z_dot_d, back.z_d, back.u_d) == pytest.approx((0.1, 0.3, 2.0, 1.5))
+    assert back.psi_d == pytest.approx(math.pi / 2)

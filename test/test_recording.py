@@ -124,3 +124,18 @@ def test_report_writes_tables_and_figures(recorded, tmp_path):
     m = json.loads(files["json"].read_text())
     assert m[0]["heave"]["rms_after_transient"] == pytest.approx(res.metrics()["heave"]["rms_after_transient"])
     assert "## Comparison" in files["markdown"].read_text()
+
+
+def test_metadata_counts_each_topic_as_recorded(recorded):
+    """Per-topic message counts in metadata.yaml and the rosbag2 record are each topic's own
+    (a total written for every topic is caught), and they match what `rosbags` reads."""
+    from rosbags.highlevel import AnyReader
+    path, _, _ = recorded
+    counts = read_bag(path).counts()
+    assert len(set(counts.values())) > 1          # the topics differ: a shared total could not match
+    d = yaml.safe_load((path.parent / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    per_topic = {t["topic_metadata"]["name"]: t["message_count"] for t in d["topics_with_message_count"]}
+    assert per_topic == counts
+    with AnyReader([path.parent]) as r:
+        theirs = {c.topic: c.msgcount for c in r.connections}
+    assert theirs == counts
