@@ -22,7 +22,7 @@ setup(
         # The pip-only ROS 2 Jazzy wheels; a colcon build on a real Jazzy install does not need them.
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
         "dask": ["dask[distributed]"],
-        "test": ["pytest", "hypothesis", "pytest-timeout", "colcon-common-extensions", "catkin_pkg",
+        "test": ["pytest>=8.2", "hypothesis", "pytest-timeout", "colcon-common-extensions", "catkin_pkg",
                  "rosbags", "mcap-ros2-support"],
     },
     zip_safe=True,

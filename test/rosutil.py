@@ -4,14 +4,30 @@ import os
 
 import pytest
 
-rclpy = pytest.importorskip("rclpy")
+rclpy = pytest.importorskip("rclpy", exc_type=ImportError)
 
 _ids = itertools.count()
 
 
+def domain_range():
+    """The DDS domain ids this suite may use: AUV_FSMC_TEST_DOMAINS="lo-hi" (inclusive) when the
+    caller sets it, so parallel suites on one machine can be given disjoint ranges; else 1-100.
+    ROS allows 0-232 (Fast DDS ports)."""
+    spec = os.environ.get("AUV_FSMC_TEST_DOMAINS", "1-100")
+    try:
+        lo, hi = (int(v) for v in spec.split("-"))
+    except ValueError:
+        raise ValueError(f"AUV_FSMC_TEST_DOMAINS = {spec!r}: must be 'lo-hi', e.g. '101-150'") from None
+    if not 0 <= lo <= hi <= 232:
+        raise ValueError(f"AUV_FSMC_TEST_DOMAINS = {spec!r}: must satisfy 0 <= lo <= hi <= 232")
+    return lo, hi
+
+
 def fresh_domain_id():
-    """A domain id for this test alone: spread by process id so that parallel runs differ."""
-    return 1 + (os.getpid() * 7 + next(_ids)) % 100
+    """A domain id for this test alone, within domain_range(): spread by process id so that
+    parallel runs differ."""
+    lo, hi = domain_range()
+    return lo + (os.getpid() * 7 + next(_ids)) % (hi - lo + 1)
 
 
 class RosContext:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-rclpy = pytest.importorskip("rclpy")
+rclpy = pytest.importorskip("rclpy", exc_type=ImportError)
 from sensor_msgs.msg import JointState  # noqa: E402
 
 from auv_fsmc.core.paths import config_dir  # noqa: E402

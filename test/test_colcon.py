@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 pytest.importorskip("colcon_core")
-pytest.importorskip("rclpy")
+pytest.importorskip("rclpy", exc_type=ImportError)
 from rosutil import fresh_domain_id  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]

@@ -1,7 +1,7 @@
 """Our nodes pass the role contracts that a vehicle-driver author can run against theirs."""
 import pytest
 
-pytest.importorskip("rclpy")
+pytest.importorskip("rclpy", exc_type=ImportError)
 
 from auv_fsmc.contracts import run_checks  # noqa: E402
 from auv_fsmc.nodes.fsmc_controller import FsmcControllerNode  # noqa: E402

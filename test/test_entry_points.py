@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("rclpy")
+pytest.importorskip("rclpy", exc_type=ImportError)
 from rosutil import fresh_domain_id  # noqa: E402
 
 BIN = Path(sys.executable).parent
@@ -75,4 +75,49 @@ def test_bad_vehicle_file_stops_the_node(tmp_path, exe, content, message):
     f = tmp_path / "vehicle.yaml"
     f.write_text(content + "\n")
     p = run(exe, "-p", f"vehicle_file:={f}")
+    assert p.returncode == 2 and message in p.stderr and "Traceback" not in p.stderr, p.stderr
+
+
+def _file(tmp_path, name, text):
+    f = tmp_path / name
+    f.write_text(text)
+    return str(f)
+
+
+@pytest.mark.parametrize("exe,content,message", [
+    ("los_guidance", "los_guidance:\n  ros__parameters:\n    lookahed: 3.0\n",
+     "unknown parameter 'lookahed' (did you mean 'lookahead'?)"),
+    ("fsmc_controller", "fsmc_controller:\n  ros__parameters:\n    heave: {kk: 3.0}\n",
+     "unknown parameter 'heave.kk' (did you mean 'heave.k'?)"),
+    ("plant_sim", "plant_simm:\n  ros__parameters:\n    dt: 0.05\n", "section 'plant_simm' is no node here"),
+    ("los_guidance", "los_guidance:\n  ros__parameters:\n    waypoints: []\n", "parameter waypoints = [] is not allowed"),
+    ("plant_sim", "/**:\n  ros__parameters:\n    use_sim_time: \"yes\"\n", "use_sim_time"),
+    ("plant_sim", "plant_sim:\n  ros__parameters:\n    dt: 10.0\n", "parameter dt = 10.0 is not allowed: must be > 0, <= 1"),
+    ("los_guidance", "los_guidance:\n  ros__parameters:\n    lookahead: 1.0e-300\n", "parameter lookahead = 1e-300"),
+    ("fsmc_controller", "fsmc_controller:\n  ros__parameters:\n    input_timeout: 1.0e-9\n",
+     "parameter input_timeout = 1e-09 is not allowed: must be >= 0.01"),
+])
+def test_typos_and_meaningless_values_in_params_files_stop_the_node(tmp_path, exe, content, message):
+    p = run(exe, "--params-file", _file(tmp_path, "p.yaml", content))
+    assert p.returncode == 2 and message in p.stderr and "Traceback" not in p.stderr, p.stderr
+
+
+def test_a_wrong_type_in_a_second_params_file_is_not_dropped(tmp_path):
+    """rcl keeps the first file's value when the second has the wrong type; the node refuses."""
+    a = _file(tmp_path, "a.yaml", "los_guidance:\n  ros__parameters:\n    lookahead: 4.0\n")
+    b = _file(tmp_path, "b.yaml", "los_guidance:\n  ros__parameters:\n    lookahead: far\n")
+    p = run("los_guidance", "--params-file", a, "--params-file", b)
+    assert p.returncode == 2 and "parameter lookahead = 'far' is not allowed" in p.stderr and b in p.stderr, p.stderr
+
+
+@pytest.mark.parametrize("exe", ["simulate", "mission_runner"])
+@pytest.mark.parametrize("content,message", [
+    ("plant_simm:\n  ros__parameters:\n    dt: 0.05\n", "section 'plant_simm' is no node of auv_fsmc (did you mean 'plant_sim'?)"),
+    ("los_guidance:\n  ros__parameters:\n    lookahed: 3.0\n", "unknown parameter 'lookahed' (did you mean 'lookahead'?)"),
+    ("plant_sim:\n  ros__parameters:\n    vehicle_file: /no/such.yaml\n", "vehicle file /no/such.yaml: cannot be read"),
+])
+def test_the_composite_commands_refuse_typos_without_a_traceback(tmp_path, exe, content, message):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(fresh_domain_id()), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    p = subprocess.run([str(BIN / exe), "--params-file", _file(tmp_path, "p.yaml", content), "--quiet"][
+        :None if exe == "mission_runner" else 3], capture_output=True, text=True, timeout=60, env=env)
     assert p.returncode == 2 and message in p.stderr and "Traceback" not in p.stderr, p.stderr

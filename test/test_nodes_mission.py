@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-pytest.importorskip("rclpy")
+pytest.importorskip("rclpy", exc_type=ImportError)
 
 from auv_fsmc.core.paths import config_dir  # noqa: E402
 from auv_fsmc.core.scenario import Scenario  # noqa: E402

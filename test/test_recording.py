@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import yaml
 
-pytest.importorskip("rclpy")
+pytest.importorskip("rclpy", exc_type=ImportError)
 from rclpy.serialization import deserialize_message  # noqa: E402
 
 from auv_fsmc.core.paths import config_dir  # noqa: E402

@@ -1,7 +1,7 @@
 """Controller gains change at run time: bad values are rejected with a reason, good ones apply at the next step."""
 import pytest
 
-pytest.importorskip("rclpy")
+pytest.importorskip("rclpy", exc_type=ImportError)
 from rclpy.parameter import Parameter  # noqa: E402
 
 from auv_fsmc.core.paths import config_dir  # noqa: E402

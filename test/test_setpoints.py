@@ -15,7 +15,7 @@ def test_compass_heading(psi_d, deg):
 
 
 def test_from_the_wire_message():
-    pytest.importorskip("nav_msgs")
+    pytest.importorskip("nav_msgs", exc_type=ImportError)
     from nav_msgs.msg import Odometry
 
     from auv_fsmc.core.setpoints import setpoints_from_reference_msg

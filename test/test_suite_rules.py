@@ -1,0 +1,41 @@
+"""The suite's own rules: domain ranges honoured, skips refused when ROS is required, the core
+tests independent of rclpy."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+TEST = Path(__file__).parent
+
+
+def test_domain_ids_stay_in_the_callers_range(monkeypatch):
+    pytest.importorskip("rclpy", exc_type=ImportError)
+    import rosutil
+    monkeypatch.setenv("AUV_FSMC_TEST_DOMAINS", "140-143")
+    ids = {rosutil.fresh_domain_id() for _ in range(50)}
+    assert ids == {140, 141, 142, 143}
+    monkeypatch.setenv("AUV_FSMC_TEST_DOMAINS", "200-300")
+    with pytest.raises(ValueError, match="0 <= lo <= hi <= 232"):
+        rosutil.fresh_domain_id()
+
+
+def _pytest(tmp_path, env_extra, *files):
+    env = {k: v for k, v in os.environ.items() if k != "AUV_FSMC_REQUIRE_ROS"}
+    env.update(env_extra)
+    return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--rootdir", str(TEST),
+                           *map(str, files)], capture_output=True, text=True, cwd=TEST, env=env, timeout=300)
+
+
+def test_without_rclpy_the_core_tests_run_and_ros_tests_skip(tmp_path):
+    """A stand-in `rclpy` that fails to import (as the real one does without its middleware)."""
+    fake = tmp_path / "rclpy"
+    fake.mkdir()
+    (fake / "__init__.py").write_text("raise ImportError('no middleware (test stand-in)')\n")
+    env = {"PYTHONPATH": f"{tmp_path}{os.pathsep}{TEST}"}
+    p = _pytest(tmp_path, env, TEST / "test_hostile_core.py", TEST / "test_cdr.py")
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert " passed" in p.stdout and "skipped" in p.stdout
+    p = _pytest(tmp_path, {**env, "AUV_FSMC_REQUIRE_ROS": "1"}, TEST / "test_hostile_core.py", TEST / "test_cdr.py")
+    assert p.returncode == 1 and "AUV_FSMC_REQUIRE_ROS=1 but" in p.stdout, p.stdout
