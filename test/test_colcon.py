@@ -66,7 +66,7 @@ def test_ament_index_finds_the_installed_package(workspace):
 @pytest.mark.parametrize("exe", ["plant_sim", "los_guidance", "fsmc_controller"])
 def test_each_node_starts_from_lib_and_validates(workspace, exe):
     ws, env = workspace
-    bad = {"plant_sim": "dt:=0.0", "los_guidance": "lookahead:=0.0", "fsmc_controller": "heave.k:=0.0"}[exe]
+    bad = {"plant_sim": "dt:=0.0", "los_guidance": "acceptance_radius:=0.0", "fsmc_controller": "heave.k:=0.0"}[exe]
     p = sourced(ws, env, f"install/auv_fsmc/lib/auv_fsmc/{exe} --ros-args -p {bad}")
     assert p.returncode == 2 and "is not allowed: must be > 0" in p.stderr, p.stderr
     # and it really runs: started, then stopped by SIGINT with exit code 0

@@ -63,7 +63,7 @@ def test_plant_substeps_agree_with_solve_ivp():
     ref = _reference(m, dist, x0, 1.0)
     np.testing.assert_allclose(p.x, ref, atol=2e-3)
     one = Plant(m, 1.0, x0, dist, tau_max=(1e4,) * 6)
-    one._substeps = lambda tau, d: 1           # what a single RK4 step of 1 s would give
+    one._substeps = lambda tau, d: (1, None)   # what a single RK4 step of 1 s would give
     try:
         one.step(TAU)
         assert np.max(np.abs(np.array(one.x) - ref)) > 1.0

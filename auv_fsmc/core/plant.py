@@ -77,7 +77,7 @@ class Plant:
         deriv, dist, vc = self._deriv, self.disturbance, self.current.velocity
         constant = isinstance(dist, ConstantDisturbance)
         d0 = dist.value if constant else dist(self.t)
-        n = self._substeps(tau, d0)
+        n, n_each = self._substeps(tau, d0)
         if constant:   # the same d at every RK4 stage
             f = lambda t, x: deriv(t, x, tau, d0, vc)  # noqa: E731
         elif n == 1:   # RK4 samples t, t + dt/2 (twice) and t + dt: three evaluations, not four
@@ -86,16 +86,23 @@ class Plant:
             f = lambda t, x: deriv(t, x, tau, d_at[t], vc)  # noqa: E731
         else:
             f = lambda t, x: deriv(t, x, tau, dist(t), vc)  # noqa: E731
-        x, h = self.x, self.dt / n
+        x = self.x
         try:
-            for i in range(n):
-                x = rk4_step(f, self.t + i * h, x, h)
+            if n_each is None:     # one vehicle, or a batch that all takes the same n
+                h = self.dt / n
+                for i in range(n):
+                    x = rk4_step(f, self.t + i * h, x, h)
+            else:                  # a batch: vehicle j takes its own n_j sub-steps of dt / n_j
+                h = self.dt / n_each
+                for i in range(n):
+                    xn = rk4_step(f, self.t + i * h, x, h)
+                    x = tuple(np.where(i < n_each, a, b) for a, b in zip(xn, x))
         except (ValueError, OverflowError, ZeroDivisionError):   # math.cos(inf) and the like
             x = (math.nan,)
         if not (xp.all_finite(x) if xp is ScalarOps else all(map(xp.all_finite, x))):
             raise PlantDiverged(f"the {self.model.name} model's state is not finite after t = {self.t + self.dt:g} s "
                                 f"(tau {tau}); the state is kept at t = {self.t:g} s")
-        self.substeps += n - 1
+        self.substeps += n - 1 if n_each is None else int(np.sum(n_each - 1))
         self.x = x
         self.current.advance(self.dt)
         self.k += 1
@@ -103,15 +110,23 @@ class Plant:
         return self.true_nav()
 
     def _substeps(self, tau, d):
-        """Equal RK4 sub-steps for this step: none while dt lam <= 2.75 (RK4 is stable to 2.78 on the
-        real axis, 2.83 on the imaginary, and lam is an upper bound), else h lam <= 2.5."""
+        """(n, n_each): equal RK4 sub-steps for this step, none while dt lam <= 2.75 (RK4 is stable to 2.78 on the
+        real axis, 2.83 on the imaginary, and lam is an upper bound), else h lam <= 2.5. A batch
+        gives each vehicle its own count (n_each, an array; n its largest), so that a vehicle of a
+        batch integrates exactly as it does alone."""
         stiffness = getattr(self.model, "stiffness", None)
         if stiffness is None:
-            return 1
-        lam = stiffness(self.x, self.current.velocity, [abs(a) + abs(b) for a, b in zip(tau, d)])
-        if not lam * self.dt > 2.75:      # also when lam is NaN: the divergence check reports it
-            return 1
-        return min(math.ceil(lam * self.dt / 2.5), self.MAX_SUBSTEPS)
+            return 1, None
+        force = [abs(a) + abs(b) for a, b in zip(tau, d)]
+        if self.xp is ScalarOps:
+            lam = stiffness(self.x, self.current.velocity, force)
+            if not lam * self.dt > 2.75:      # also when lam is NaN: the divergence check reports it
+                return 1, None
+            return min(math.ceil(lam * self.dt / 2.5), self.MAX_SUBSTEPS), None
+        lam = np.nan_to_num(stiffness(self.x, self.current.velocity, force, maxn=self.xp.maxn) * self.dt)
+        n_each = np.where(lam > 2.75, np.minimum(np.ceil(lam / 2.5), self.MAX_SUBSTEPS), 1.0)
+        n = int(n_each.max())
+        return (n, None) if n == 1 else (n, n_each)
 
     def true_nav(self):
         return self.model.nav(self.t, self.x)

@@ -65,13 +65,13 @@ class PaperModel:
             (tau[5] + d[5] - p.c_r * u * v - p.d_r * r * abs(r)) / p.m_r,
         )
 
-    def stiffness(self, x, vc_ned=STILL_WATER, force=(0.0,) * 6):
+    def stiffness(self, x, vc_ned=STILL_WATER, force=(0.0,) * 6, maxn=max):
         """A bound of the largest rate of the velocity dynamics over a step [1/s] (Gershgorin: the
         largest row sum of |d nu'/d nu|): the quadratic drag's 2 d |nu_r| / m (the current adds to
         the relative speed) at the larger of the speed now and the terminal speed sqrt(|force| / d)
         that the held force `force` (|tau| + |d| per DOF) drives it towards, plus the Coriolis
-        couplings at the speeds now, e.g. (c_r |u| + c_r |v|) / m_r in yaw. For a batch, the
-        largest over the vehicles."""
+        couplings at the speeds now, e.g. (c_r |u| + c_r |v|) / m_r in yaw. For a batch (arrays,
+        with maxn = ArrayOps.maxn), one bound per vehicle."""
         p = self.p
         _, _, _, _, u, v, w, r = x
         c = abs(vc_ned[0]) + abs(vc_ned[1]) + abs(vc_ned[2])
@@ -82,7 +82,7 @@ class PaperModel:
                 (2.0 * p.d_v * (qv + c) + p.c_v * (ar + au)) / p.m_v,
                 2.0 * p.d_w * (qw + c) / p.m_w,
                 (2.0 * p.d_r * qr + p.c_r * (au + av)) / p.m_r)
-        return max(float(t.max()) if hasattr(t, "max") else t for t in rows)
+        return maxn(rows)
 
     def initial_state(self, eta, nu):
         """State from eta = (x, y, z, phi, theta, psi) and nu = (u, v, w, p, q, r); roll/pitch dropped."""
