@@ -1,5 +1,6 @@
 """Well-formed hostile messages through the real nodes: far-future stamps, absurd commands and
 velocities, a second odometry source; the failsafes that a deleted line would lose."""
+import contextlib
 import math
 import struct
 import time
@@ -256,14 +257,25 @@ def test_guidance_back_after_the_safe_action_is_tracked(ros):
         cap.close()
 
 
-def test_lockstep_plant_steps_with_zero_wrench_after_the_command_timeout(ros):
-    plant = PlantSim(context=ros.context, parameter_overrides=[Parameter("command_timeout", value=0.2)])
+@contextlib.contextmanager
+def _plant_and_commander(ros, **params):
+    """plant_sim and a node that publishes cmd_wrench by hand: (plant, publisher, executor)."""
+    plant = PlantSim(context=ros.context, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
     node = rclpy.create_node("ctl", context=ros.context)
     pub = node.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
     ex = make_executor(context=ros.context)
     for n in (plant, node):
         ex.add_node(n)
     try:
+        yield plant, pub, ex
+    finally:
+        ex.shutdown()
+        plant.destroy_node()
+        node.destroy_node()
+
+
+def test_lockstep_plant_steps_with_zero_wrench_after_the_command_timeout(ros):
+    with _plant_and_commander(ros, command_timeout=0.2) as (plant, pub, ex):
         assert _spin(ex, lambda: plant._waiting, 5)
         assert _spin(ex, lambda: pub.get_subscription_count() > 0, 5)
         pub.publish(fill_wrench(WrenchStamped(), (200.0, 0.0, 100.0, 0.0, 0.0, 10.0), plant.t_ns, "base_link"))
@@ -271,27 +283,12 @@ def test_lockstep_plant_steps_with_zero_wrench_after_the_command_timeout(ros):
         assert plant.plant._tau == (200.0, 0.0, 100.0, 0.0, 0.0, 10.0)
         assert _spin(ex, lambda: plant.stats["steps"] == 2, 5)       # nothing sent: the timeout steps
         assert plant.stats["timeouts"] == 1 and plant.plant._tau == ZERO   # zero, never the last command
-    finally:
-        ex.shutdown()
-        plant.destroy_node()
-        node.destroy_node()
 
 
 def test_realtime_plant_drops_a_stale_command_to_zero(ros):
-    plant = PlantSim(context=ros.context, parameter_overrides=[
-        Parameter("time_mode", value="realtime"), Parameter("command_timeout", value=0.15),
-        Parameter("real_time_factor", value=1.0)])
-    node = rclpy.create_node("ctl", context=ros.context)
-    pub = node.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
-    ex = make_executor(context=ros.context)
-    for n in (plant, node):
-        ex.add_node(n)
-    try:
+    with _plant_and_commander(ros, time_mode="realtime", command_timeout=0.15, real_time_factor=1.0) as (
+            plant, pub, ex):
         assert _spin(ex, lambda: pub.get_subscription_count() > 0, 5)
         pub.publish(fill_wrench(WrenchStamped(), (200.0, 0.0, 0.0, 0.0, 0.0, 0.0), plant.t_ns, "base_link"))
         assert _spin(ex, lambda: plant.plant._tau[0] == 200.0, 2)
         assert _spin(ex, lambda: plant.plant._tau == ZERO, 2)       # older than command_timeout: zero
-    finally:
-        ex.shutdown()
-        plant.destroy_node()
-        node.destroy_node()
