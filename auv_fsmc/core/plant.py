@@ -70,7 +70,11 @@ class Plant:
             raise ValueError(f"tau must be 6 finite numbers, got {tau!r}")
         lim = self.tau_max
         clipped = tuple([xp.clip(a, -m, m) for a, m in zip(tau, lim)])
-        if clipped != tau if xp is ScalarOps else any(xp.any(a != b) for a, b in zip(clipped, tau)):
+        if xp is ScalarOps:
+            beyond = clipped != tau
+        else:   # a batch counts the steps in which any vehicle was clipped
+            beyond = any(xp.any(a != b) for a, b in zip(clipped, tau))
+        if beyond:
             self.clipped += 1
             tau = clipped
         self._tau = tau

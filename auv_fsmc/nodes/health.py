@@ -25,7 +25,7 @@ class Health:
             if n > 1:
                 self.node.get_logger().error(f"{n} publishers on {topic}: only one source of odometry may run",
                                              throttle_duration_sec=5.0)
-                self.level, self.message = ERROR, f"{n} publishers on {topic}"
+                self.set(ERROR, f"{n} publishers on {topic}")
         self.publish()
 
     def reject(self, counter, what, why):

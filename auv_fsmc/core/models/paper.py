@@ -32,7 +32,9 @@ def reach(speed, force, d_quad, d_lin=0.0):
         t = abs(force) / d_lin
     else:
         return a
-    return 0.5 * (a + t + abs(a - t))     # max(a, t) without a branch on values
+    if type(a) is float:
+        return a if a > t else t
+    return 0.5 * (a + t + abs(a - t))     # max(a, t) for arrays, without a branch on values
 
 
 class PaperModel:
@@ -40,7 +42,10 @@ class PaperModel:
     name = "paper"
 
     def __init__(self, vehicle):
-        self.p = vehicle.semi
+        self.p = p = vehicle.semi
+        # the rate coefficients of `stiffness`: 2 d / m and c / m per row
+        self._rates = (2.0 * p.d_u / p.m_u, p.c_u / p.m_u, 2.0 * p.d_v / p.m_v, p.c_v / p.m_v, 2.0 * p.d_w / p.m_w,
+                       2.0 * p.d_r / p.m_r, p.c_r / p.m_r)
 
     def deriv(self, t, x, tau, d, vc_ned=STILL_WATER, xp=math):
         """State derivative. x: 8 components; tau, d: 6 generalized FRD forces (X,Y,Z,K,M,N);
@@ -72,16 +77,15 @@ class PaperModel:
         that the held force `force` (|tau| + |d| per DOF) drives it towards, plus the Coriolis
         couplings at the speeds now, e.g. (c_r |u| + c_r |v|) / m_r in yaw. For a batch (arrays,
         with maxn = ArrayOps.maxn), one bound per vehicle."""
+        ku, cu, kv, cv, kw, kr, cr = self._rates
         p = self.p
         _, _, _, _, u, v, w, r = x
         c = abs(vc_ned[0]) + abs(vc_ned[1]) + abs(vc_ned[2])
-        au, av, aw, ar = abs(u), abs(v), abs(w), abs(r)
-        qu, qv, qw, qr = (reach(n, f, d) for n, f, d in ((u, force[0], p.d_u), (v, force[1], p.d_v),
-                                                          (w, force[2], p.d_w), (r, force[5], p.d_r)))
-        rows = ((2.0 * p.d_u * (qu + c) + p.c_u * (ar + av)) / p.m_u,
-                (2.0 * p.d_v * (qv + c) + p.c_v * (ar + au)) / p.m_v,
-                2.0 * p.d_w * (qw + c) / p.m_w,
-                (2.0 * p.d_r * qr + p.c_r * (au + av)) / p.m_r)
+        au, av, ar = abs(u), abs(v), abs(r)
+        rows = (ku * (reach(u, force[0], p.d_u) + c) + cu * (ar + av),
+                kv * (reach(v, force[1], p.d_v) + c) + cv * (ar + au),
+                kw * (reach(w, force[2], p.d_w) + c),
+                kr * reach(r, force[5], p.d_r) + cr * (au + av))
         return maxn(rows)
 
     def initial_state(self, eta, nu):
