@@ -45,6 +45,7 @@ setup(
             "mission_report = auv_fsmc.recording.report:main",
             "mcap_replay = auv_fsmc.recording.replay:main",
             "mcap_rerun = auv_fsmc.recording.rerun:main",
+            "mcap_repair = auv_fsmc.recording.repair:main",
         ],
     },
 )

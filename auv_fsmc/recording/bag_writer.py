@@ -2,9 +2,11 @@
 
 Profile `ros2`; one schema per type, named `pkg/msg/Type`, encoding `ros2msg`; channels
 with message encoding `cdr` and metadata `offered_qos_profiles` and `topic_type_hash`;
-zstd-compressed chunks; at close the `rosbag2` metadata record (`serialized_metadata`,
-the bag's metadata YAML, version 9) and, beside the file, the bag directory's
-`metadata.yaml`, so `ros2 bag info|play` accept the file and the directory.
+zstd-compressed chunks; the `rosbag2` metadata record (`serialized_metadata`, the bag's
+metadata YAML, version 9) at open and again at close, and at close, beside the file, the bag
+directory's `metadata.yaml`, so `ros2 bag info|play` accept the file and the directory.
+An existing recording is never overwritten: opening an existing file, or a bag directory that
+already has its metadata.yaml, is refused.
 
 A chunk is written when it reaches `chunk_size` bytes or when `flush()` is called (the
 recorder calls it at least every `max_chunk_interval` seconds): after a crash, everything up
@@ -33,9 +35,14 @@ class BagWriter:
         """path: the .mcap file. With bag_dir, metadata.yaml is written beside it at close."""
         self.path = Path(path)
         self.bag_dir = bag_dir
+        if bag_dir and (self.path.parent / "metadata.yaml").exists():
+            raise BagError(f"cannot write {self.path}: {self.path.parent} already holds a bag "
+                           "(metadata.yaml); refusing to overwrite a recording")
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._f = open(self.path, "wb")
+            self._f = open(self.path, "xb")   # never truncate an earlier recording
+        except FileExistsError:
+            raise BagError(f"cannot write {self.path}: the file exists; refusing to overwrite a recording") from None
         except OSError as exc:
             raise BagError(f"cannot write {self.path}: {exc.strerror or exc}") from None
         comp = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}[compression]
@@ -50,6 +57,10 @@ class BagWriter:
         self.pending = 0            # messages not yet in a written chunk
         self.last_flush = time.monotonic()
         self.extra_metadata = {}
+        # as rosbag2's MCAP storage: the rosbag2 record at open (so that a killed recording still
+        # says what it is) and again, complete, at close; readers take the last one
+        self._write_rosbag2_record()
+        self._f.flush()
 
     def add_topic(self, topic, type_name, qos_profiles=(), qos_yaml=None):
         """Register a topic of ROS type `type_name` ('pkg/msg/Type'); returns its channel id."""
@@ -67,6 +78,23 @@ class BagWriter:
                                         "topic_type_hash": msgdefs.type_hash(type_name)})
         self._channels[topic] = cid
         self._topics[topic] = (type_name, qos_text)
+        return cid
+
+    @property
+    def topics(self):
+        return self._channels
+
+    def add_recorded_topic(self, topic, type_name, schema_encoding, schema_data, channel_metadata):
+        """A topic with the schema and channel metadata another file recorded (repair keeps them
+        byte for byte)."""
+        if topic in self._channels:
+            return self._channels[topic]
+        if type_name not in self._schemas:
+            self._schemas[type_name] = self._w.register_schema(type_name, schema_encoding, bytes(schema_data))
+        meta = dict(channel_metadata)
+        cid = self._w.register_channel(topic, "cdr", self._schemas[type_name], meta)
+        self._channels[topic] = cid
+        self._topics[topic] = (type_name, meta.get("offered_qos_profiles", ""))
         return cid
 
     def write(self, topic, data, log_time_ns, publish_time_ns=None, sequence=0):
@@ -116,14 +144,18 @@ class BagWriter:
                 "custom_data": {k: str(v) for k, v in self.extra_metadata.items()} or None,
                 "ros_distro": self.ros_distro}
 
+    def _write_rosbag2_record(self, meta=None):
+        meta = meta or self.metadata()
+        self._w.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(meta, sort_keys=False),
+                                         "ROS_DISTRO": self.ros_distro})
+
     def close(self):
         if self.closed:
             return
         self.closed = True
         meta = self.metadata()
         try:
-            self._w.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(meta, sort_keys=False),
-                                             "ROS_DISTRO": self.ros_distro})
+            self._write_rosbag2_record(meta)
             self._w.finish()
             self._f.close()
             if self.bag_dir:

@@ -1,18 +1,36 @@
-"""Read an MCAP file or bag directory, including one whose writer was killed.
+"""Read an MCAP file or bag directory, including one whose writer was killed or whose bytes
+were damaged, as a stream (bounded memory) or whole.
 
-The file is read sequentially, record by record, with chunk CRCs checked; a file without
-its summary (the recorder crashed) is read up to its last complete chunk and reported as
-truncated. Errors name the file and what is wrong.
+The file is scanned record by record (MCAP's top-level layout: opcode, length, content);
+each chunk is decompressed and its CRC checked on its own, so:
+- a chunk that fails its CRC or does not decompress is skipped with a warning, and the
+  chunks after it are still read;
+- a damaged length field (the scan would land mid-record) is passed over by searching for the
+  next record that parses whole (a chunk whose header adds up and whose CRC holds);
+- a file without its summary (the recorder was killed) is read up to its last complete
+  chunk and reported as truncated.
+Schemas and channels come from the summary when the file has one (so messages after a lost
+first chunk still have their types), else from the records as they are met. Errors name the
+file and what is wrong.
 """
+import io
+import os
 import struct
+import zlib
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
-from mcap.exceptions import EndOfFile, InvalidMagic, McapError, RecordLengthLimitExceeded
-from mcap.records import Channel, Footer, Metadata, Schema
+from mcap.records import Channel, Chunk, Metadata, Schema
 from mcap.records import Message as McapMessage
-from mcap.stream_reader import CRCValidationError, StreamReader
+from mcap.stream_reader import ReadDataStream, breakup_chunk
+
+MAGIC = b"\x89MCAP0\r\n"
+OP_HEADER, OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06
+OP_METADATA, OP_DATA_END = 0x0C, 0x0F
+KNOWN_OPS = set(range(0x01, 0x10))
+COMPRESSIONS = ("", "zstd", "lz4")
 
 
 class BagReadError(ValueError):
@@ -35,8 +53,9 @@ class Bag:
     messages: list                       # Recorded, in log-time order
     channels: dict                       # topic -> (type_name, metadata dict)
     metadata: dict = field(default_factory=dict)   # name -> dict
-    truncated: bool = False
-    problem: str = ""                    # why reading stopped early
+    truncated: bool = False              # the file does not end as a finished MCAP file does
+    problem: str = ""                    # what was wrong, '; '-joined (truncation, skipped chunks)
+    skipped: list = field(default_factory=list)    # one line per damaged region passed over
 
     def topics(self):
         return sorted(self.channels)
@@ -48,19 +67,39 @@ class Bag:
         return out
 
     def find_topic(self, suffix, namespace=None):
-        """The topic named `suffix` under `namespace`, or the only topic ending in /suffix."""
-        if namespace is not None:
-            name = f"{namespace.rstrip('/')}/{suffix}" if namespace.strip("/") else f"/{suffix}"
-            return name if name in self.channels else None
-        hits = [t for t in self.channels if t == f"/{suffix}" or t.endswith(f"/{suffix}")]
-        if len(hits) > 1:
-            raise BagReadError(f"{self.path}: several topics end in /{suffix} ({hits}): give a namespace")
-        return hits[0] if hits else None
+        return find_topic(self.path, self.channels, suffix, namespace)
 
     def params(self):
-        """The run's node parameters that the recorder stored, {node: {param: value}}."""
-        md = self.metadata.get("auv_fsmc/params")
-        return yaml.safe_load(md["yaml"]) if md and "yaml" in md else None
+        return stored_params(self.path, self.metadata)
+
+    @property
+    def damaged(self):
+        return self.truncated or bool(self.skipped)
+
+
+def find_topic(path, channels, suffix, namespace=None):
+    """The topic named `suffix` under `namespace`, or the only topic ending in /suffix."""
+    if namespace is not None:
+        name = f"{namespace.rstrip('/')}/{suffix}" if namespace.strip("/") else f"/{suffix}"
+        return name if name in channels else None
+    hits = [t for t in channels if t == f"/{suffix}" or t.endswith(f"/{suffix}")]
+    if len(hits) > 1:
+        raise BagReadError(f"{path}: several topics end in /{suffix} ({hits}): give a namespace")
+    return hits[0] if hits else None
+
+
+def stored_params(path, metadata):
+    """The run's node parameters that the recorder stored, {node: {param: value}}, or None."""
+    md = metadata.get("auv_fsmc/params")
+    if not md or "yaml" not in md:
+        return None
+    try:
+        doc = yaml.safe_load(md["yaml"])
+    except yaml.YAMLError as exc:
+        raise BagReadError(f"{path}: the auv_fsmc/params record is not valid YAML ({exc})") from None
+    if not isinstance(doc, dict):
+        raise BagReadError(f"{path}: the auv_fsmc/params record is not a mapping of node names")
+    return doc
 
 
 def resolve(path):
@@ -69,10 +108,13 @@ def resolve(path):
         meta = p / "metadata.yaml"
         if meta.is_file():
             try:
-                files = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]["relative_file_paths"]
-                return p / files[0]
-            except (KeyError, IndexError, TypeError, yaml.YAMLError):
-                pass
+                files = yaml.safe_load(meta.read_bytes().decode("utf-8"))["rosbag2_bagfile_information"][
+                    "relative_file_paths"]
+                f = p / files[0]
+                if f.is_file():
+                    return f
+            except (KeyError, IndexError, TypeError, UnicodeDecodeError, yaml.YAMLError):
+                pass   # a damaged metadata.yaml: the .mcap beside it is still the bag
         mcaps = sorted(p.glob("*.mcap"))
         if not mcaps:
             raise BagReadError(f"{p}: a directory with no .mcap file")
@@ -82,51 +124,232 @@ def resolve(path):
     return p
 
 
+# -- the record scan -------------------------------------------------------------------------
+def _parse_chunk(content):
+    """A chunk record's content -> its records; raises ValueError when it is damaged."""
+    st = ReadDataStream(io.BytesIO(content))
+    try:
+        chunk = Chunk.read(st)
+    except Exception as exc:
+        raise ValueError(f"unreadable chunk header ({type(exc).__name__})") from None
+    if chunk.compression not in COMPRESSIONS or st.count != len(content):
+        raise ValueError("a chunk header that does not add up")
+    try:
+        return breakup_chunk(chunk, validate_crc=True)
+    except Exception as exc:   # CRC, zstd/lz4 errors, struct errors in the records
+        raise ValueError(f"{type(exc).__name__}: {exc}"[:200]) from None
+
+
+def _parse_exact(cls, content):
+    st = ReadDataStream(io.BytesIO(content))
+    rec = cls.read(st)
+    if st.count != len(content):
+        raise ValueError(f"a {cls.__name__} record of the wrong length")
+    return rec
+
+
+def _parse(op, content):
+    """One top-level record -> a list of records (a chunk gives its inner ones); ValueError if damaged."""
+    if op == OP_CHUNK:
+        return _parse_chunk(content)
+    try:
+        if op == OP_SCHEMA:
+            return [_parse_exact(Schema, content)]
+        if op == OP_CHANNEL:
+            return [_parse_exact(Channel, content)]
+        if op == OP_METADATA:
+            return [_parse_exact(Metadata, content)]
+        if op == OP_MESSAGE:
+            return [McapMessage.read(ReadDataStream(io.BytesIO(content)), len(content))]
+    except Exception as exc:
+        raise ValueError(f"{type(exc).__name__}: {exc}"[:200]) from None
+    return []
+
+
+def _resync(fd, start, size, window=1 << 22):
+    """The offset of the next record after `start` that parses whole (a chunk, metadata or the
+    data end), or None."""
+    base = start
+    while base < size - 9:
+        buf = os.pread(fd, min(window, size - base), base)
+        pos = 0
+        while True:
+            hits = [i for i in (buf.find(bytes([op]), pos) for op in (OP_CHUNK, OP_METADATA, OP_DATA_END)) if i >= 0]
+            if not hits:
+                break
+            i = min(hits)
+            at = base + i
+            if at + 9 > size:
+                return None
+            op, (length,) = buf[i], struct.unpack("<Q", os.pread(fd, 8, at + 1))
+            if at + 9 + length <= size:
+                if op == OP_DATA_END:
+                    if length == 4:
+                        return at
+                else:
+                    try:
+                        _parse(op, os.pread(fd, length, at + 9))
+                        return at
+                    except ValueError:
+                        pass
+            pos = i + 1
+        base += max(len(buf) - 9, 1)
+    return None
+
+
+def _summary(fd, size):
+    """Schemas and channels of the summary section, when the footer and summary are intact."""
+    foot = size - len(MAGIC) - 29
+    if foot < len(MAGIC):
+        return [], []
+    tail = os.pread(fd, 29 + len(MAGIC), foot)
+    if tail[29:] != MAGIC or tail[0] != OP_FOOTER:
+        return [], []
+    length, summary_start, _, crc = struct.unpack_from("<QQQI", tail, 1)
+    if length != 20 or not (len(MAGIC) < summary_start < foot):
+        return [], []
+    summary = os.pread(fd, foot - summary_start, summary_start)
+    if crc and zlib.crc32(tail[:25], zlib.crc32(summary)) != crc:
+        return [], []
+    schemas, channels, pos = [], [], 0
+    while pos + 9 <= len(summary):
+        op = summary[pos]
+        (length,) = struct.unpack_from("<Q", summary, pos + 1)
+        content = summary[pos + 9:pos + 9 + length]
+        pos += 9 + length
+        try:
+            if op == OP_SCHEMA:
+                schemas.append(_parse_exact(Schema, content))
+            elif op == OP_CHANNEL:
+                channels.append(_parse_exact(Channel, content))
+        except Exception:
+            return [], []
+    return schemas, channels
+
+
+class BagStream:
+    """The messages of a bag, one at a time, in file order (which is log-time order for the
+    package's recordings); after the iteration, `channels`, `metadata`, `truncated`, `problem`,
+    `skipped` and `counts` describe the whole file. `topics`: only these are yielded."""
+
+    def __init__(self, path, topics=None):
+        self.path = resolve(path)
+        self.topics = set(topics) if topics is not None else None
+        self.channels, self.metadata, self.counts = {}, {}, Counter()
+        self.schemas = {}        # type name -> (encoding, schema bytes) as recorded
+        self.truncated, self.skipped, self.unknown_channel = False, [], 0
+        self._end = ""
+
+    @property
+    def problem(self):
+        parts = ([self._end] if self._end else []) + self.skipped
+        if self.unknown_channel:
+            parts.append(f"{self.unknown_channel} messages on channels with no definition skipped")
+        return "; ".join(parts)
+
+    def params(self):
+        return stored_params(self.path, self.metadata)
+
+    def find_topic(self, suffix, namespace=None):
+        return find_topic(self.path, self.channels, suffix, namespace)
+
+    def __iter__(self):
+        p = self.path
+        try:
+            fd = os.open(p, os.O_RDONLY)
+        except OSError as exc:
+            raise BagReadError(f"{p}: cannot be read ({exc.strerror or exc})") from None
+        try:
+            size = os.fstat(fd).st_size
+            if size < len(MAGIC) or os.pread(fd, len(MAGIC), 0) != MAGIC:
+                raise BagReadError(f"{p}: not an MCAP file (bad magic bytes)")
+            yield from self._scan(fd, size)
+        except OSError as exc:
+            raise BagReadError(f"{p}: cannot be read ({exc.strerror or exc})") from None
+        finally:
+            os.close(fd)
+        if not self.channels and self.damaged:
+            raise BagReadError(f"{p}: no readable data ({self.problem})")
+
+    @property
+    def damaged(self):
+        return self.truncated or bool(self.skipped)
+
+    def _scan(self, fd, size):
+        schemas, by_id = {}, {}
+
+        def add(rec):
+            if isinstance(rec, Schema):
+                schemas[rec.id] = rec
+                self.schemas.setdefault(rec.name, (rec.encoding, rec.data))
+            elif isinstance(rec, Channel):
+                sch = schemas.get(rec.schema_id)
+                by_id[rec.id] = (rec.topic, sch.name if sch else "")
+                self.channels.setdefault(rec.topic, (sch.name if sch else "", dict(rec.metadata)))
+
+        sch, chans = _summary(fd, size)
+        for rec in sch + chans:
+            add(rec)
+        pos, footer = len(MAGIC), False
+        while True:
+            if pos + 9 > size:
+                if pos < size or not footer:
+                    self.truncated = True
+                    self._end = "the file ends inside a record (the writer did not finish it)" if pos < size \
+                        else "no footer (the writer did not finish it)"
+                break
+            head = os.pread(fd, 9, pos)
+            op, (length,) = head[0], struct.unpack_from("<Q", head, 1)
+            if op == OP_FOOTER and length == 20:
+                footer = True
+                break
+            bad = None
+            if op not in KNOWN_OPS and op < 0x80:
+                bad = f"an unknown record opcode 0x{op:02x}"
+            elif pos + 9 + length > size:
+                bad = "a record longer than the rest of the file"
+            if bad is None:
+                content = os.pread(fd, length, pos + 9)
+                try:
+                    recs = _parse(op, content)
+                except ValueError as exc:
+                    if op == OP_CHUNK:    # its length is good: skip just this chunk
+                        self.skipped.append(f"a damaged chunk at byte {pos} skipped ({exc})")
+                        pos += 9 + length
+                        continue
+                    bad = f"a damaged record ({exc})"
+            if bad is not None:
+                nxt = _resync(fd, pos + 1, size)
+                if nxt is None:
+                    self.truncated = True
+                    self._end = ("the file ends inside a record (the writer did not finish it)"
+                                 if bad.startswith("a record longer") else
+                                 f"{bad} at byte {pos}, and nothing readable after it")
+                    break
+                self.skipped.append(f"{bad} at byte {pos}: bytes {pos}-{nxt} skipped")
+                pos = nxt
+                continue
+            pos += 9 + length
+            if op == OP_DATA_END:
+                continue
+            for rec in recs:
+                if isinstance(rec, McapMessage):
+                    topic, type_name = by_id.get(rec.channel_id, (None, None))
+                    if topic is None:
+                        self.unknown_channel += 1
+                        continue
+                    self.counts[topic] += 1
+                    if self.topics is None or topic in self.topics:
+                        yield Recorded(topic, type_name, rec.data, rec.log_time, rec.publish_time, rec.sequence)
+                elif isinstance(rec, Metadata):
+                    self.metadata[rec.name] = dict(rec.metadata)
+                else:
+                    add(rec)
+
+
 def read_bag(path, topics=None):
     """All messages of the bag (optionally only `topics`), sorted by log time."""
-    p = resolve(path)
-    schemas, channels, metadata, msgs = {}, {}, {}, []
-    by_id = {}
-    truncated, problem, footer = False, "", False
-    try:
-        with open(p, "rb") as f:
-            try:
-                for rec in StreamReader(f, validate_crcs=True, record_size_limit=1 << 31).records:
-                    if isinstance(rec, Schema):
-                        schemas[rec.id] = rec
-                    elif isinstance(rec, Channel):
-                        sch = schemas.get(rec.schema_id)
-                        by_id[rec.id] = (rec.topic, sch.name if sch else "")
-                        channels.setdefault(rec.topic, (sch.name if sch else "", dict(rec.metadata)))
-                    elif isinstance(rec, McapMessage):
-                        topic, type_name = by_id.get(rec.channel_id, (None, None))
-                        if topic is None:
-                            raise BagReadError(f"{p}: message on unknown channel {rec.channel_id}")
-                        if topics is None or topic in topics:
-                            msgs.append(Recorded(topic, type_name, rec.data, rec.log_time, rec.publish_time,
-                                                 rec.sequence))
-                    elif isinstance(rec, Metadata):
-                        metadata[rec.name] = dict(rec.metadata)
-                    elif isinstance(rec, Footer):
-                        footer = True
-            except InvalidMagic:
-                if not msgs and not channels:
-                    raise BagReadError(f"{p}: not an MCAP file (bad magic bytes)") from None
-                truncated, problem = True, "bad magic at the end"
-            except EndOfFile:
-                truncated, problem = True, "the file ends inside a record (the writer did not finish it)"
-            except CRCValidationError as exc:
-                truncated, problem = True, f"a chunk fails its CRC check ({exc})"
-            except BagReadError:
-                raise
-            except (RecordLengthLimitExceeded, McapError, ValueError, KeyError, struct.error, Exception) as exc:
-                # a damaged record: struct errors, zstd errors, impossible lengths...
-                truncated, problem = True, f"a corrupt record ({type(exc).__name__}: {exc})"
-    except OSError as exc:
-        raise BagReadError(f"{p}: cannot be read ({exc.strerror or exc})") from None
-    if not footer and not truncated:
-        truncated, problem = True, "no footer"
-    if not channels and truncated:
-        raise BagReadError(f"{p}: no readable data ({problem})")
+    st = BagStream(path, topics)
+    msgs = list(st)
     msgs.sort(key=lambda m: m.log_time)
-    return Bag(p, msgs, channels, metadata, truncated, problem)
+    return Bag(st.path, msgs, st.channels, st.metadata, st.damaged, st.problem, list(st.skipped))
