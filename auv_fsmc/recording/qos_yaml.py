@@ -62,3 +62,37 @@ def load_profiles(text):
                               liveliness=pol(LivelinessPolicy, "liveliness", "automatic"),
                               liveliness_lease_duration=dur("liveliness_lease_duration")))
     return out
+
+
+DEFAULT_DEPTH = 10   # rmw_qos_profile_default.depth, what rosbag2's default_history() keeps
+
+
+def adapt_offer(profiles):
+    """The QoS a player offers for a topic recorded with these offered profiles: rosbag2_transport's
+    rule (Rosbag2QoS::adapt_offer_to_recorded_offers). When every recorded offer agrees in the
+    policies that decide compatibility (reliability, durability, deadline, liveliness and its
+    lease), the first with the default history (keep-last 10); otherwise, or with none, the
+    default offer (keep-last 10, reliable, volatile). A policy recorded as `unknown` or
+    `system_default` (what discovery reports for a Fast DDS publisher's history, and what other
+    tools may write) cannot make a publisher: it becomes rosbag2's default for that policy."""
+    from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile,
+                           ReliabilityPolicy)
+    default = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEFAULT_DEPTH,
+                         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+    if not profiles:
+        return default
+
+    def key(q):
+        return (q.reliability, q.durability, q.deadline.nanoseconds, q.liveliness,
+                q.liveliness_lease_duration.nanoseconds)
+    if any(key(q) != key(profiles[0]) for q in profiles[1:]):
+        return default
+    q = profiles[0]
+    unset = ("UNKNOWN", "SYSTEM_DEFAULT")
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=DEFAULT_DEPTH,
+        reliability=ReliabilityPolicy.RELIABLE if q.reliability.name in unset else q.reliability,
+        durability=DurabilityPolicy.VOLATILE if q.durability.name in unset else q.durability,
+        deadline=q.deadline, lifespan=q.lifespan,
+        liveliness=LivelinessPolicy.AUTOMATIC if q.liveliness.name in unset else q.liveliness,
+        liveliness_lease_duration=q.liveliness_lease_duration)

@@ -8,11 +8,11 @@ import sys
 import time
 
 import rclpy
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+import yaml
 from rosgraph_msgs.msg import Clock
 
 from . import msgdefs
-from .qos_yaml import load_profiles
+from .qos_yaml import adapt_offer, load_profiles
 from .reader import BagReadError, read_bag
 
 
@@ -46,9 +46,12 @@ class Player:
                 node.get_logger().warn(f"skipping {topic}: {exc}")
                 self.messages = [m for m in self.messages if m.topic != topic]
                 continue
-            profiles = load_profiles(meta.get("offered_qos_profiles", ""))
-            q = profiles[0] if profiles else QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-            self.pubs[topic] = node.create_publisher(cls, remap.get(topic, topic), q)
+            try:
+                profiles = load_profiles(meta.get("offered_qos_profiles", ""))
+            except (ValueError, TypeError, AttributeError, yaml.YAMLError) as exc:
+                node.get_logger().warn(f"{topic}: unreadable recorded QoS ({exc}); offering rosbag2's default")
+                profiles = []
+            self.pubs[topic] = node.create_publisher(cls, remap.get(topic, topic), adapt_offer(profiles))
         self.pub_clock = node.create_publisher(Clock, "/clock", 10) if clock else None
         self.sent = 0
 
