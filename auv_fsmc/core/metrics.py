@@ -9,41 +9,116 @@ DOF_NAMES = ("surge", "heave", "yaw")
 ERROR_UNITS = {"surge": "m/s", "heave": "m", "yaw": "rad"}
 
 
-def _hold_dt(t):
-    dt = np.diff(t)
-    return np.append(dt, dt[-1] if dt.size else 0.0)
+class MetricsAccumulator:
+    """The metrics of a run, fed in blocks of steps as they come (bounded memory for a run of
+    any length); run_metrics() is this with one block, so there is one implementation.
+
+    Per step: t [s], e (3,) x~ per DOF, tau (3,) the command of each DOF, sat (3,) saturation
+    flags, ct the cross-track error [m]. A step's interval is held until the next step's t
+    (the rectangle rule with the command held, as the plant applies it); the last step holds
+    for the interval before it."""
+
+    def __init__(self, t_transient=20.0):
+        self.t_transient = float(t_transient)
+        self.n, self.t0 = 0, None
+        z = lambda: np.zeros(3)  # noqa: E731
+        self.sum_e2, self.max_abs, self.iae = z(), z(), z()
+        self.n_after, self.sum_e2_after, self.max_after = 0, z(), z()
+        self.effort, self.tv, self.t_sat = z(), z(), z()
+        self.ct_sum2 = 0.0
+        self._last = None        # (t, |e|, tau, sat) of the step whose interval is still open
+        self._last_dt = 0.0
+        self._last_e = None      # |e| of the latest step (the after-transient fallback)
+
+    def add(self, t, e, tau, sat, ct):
+        """A block of m steps: t (m,), e (m, 3), tau (m, 3), sat (m, 3), ct (m,)."""
+        t = np.asarray(t, dtype=float).reshape(-1)
+        m = t.size
+        if m == 0:
+            return
+        e, tau, sat = (np.asarray(a, dtype=float).reshape(m, 3) for a in (e, tau, sat))
+        ae = np.abs(e)
+        if self.t0 is None:
+            self.t0 = float(t[0])
+        self.n += m
+        self.sum_e2 += np.sum(e * e, axis=0)
+        self.max_abs = np.maximum(self.max_abs, ae.max(axis=0))
+        after = t >= self.t0 + self.t_transient
+        if after.any():
+            self.n_after += int(after.sum())
+            self.sum_e2_after += np.sum(e[after] ** 2, axis=0)
+            self.max_after = np.maximum(self.max_after, ae[after].max(axis=0))
+        self.ct_sum2 += float(np.sum(np.asarray(ct, dtype=float) ** 2))
+        # the intervals that this block closes: the open step's and all but the block's last
+        if self._last is not None:
+            lt, lae, ltau, lsat = self._last
+            T = np.concatenate(([lt], t))
+            AE, TAU, SAT = np.vstack((lae, ae)), np.vstack((ltau, tau)), np.vstack((lsat, sat))
+        else:
+            T, AE, TAU, SAT = t, ae, tau, sat
+        dt = np.diff(T)
+        self._close(dt, AE[:-1], TAU[:-1], SAT[:-1])
+        self.tv += np.sum(np.abs(np.diff(TAU, axis=0)), axis=0)   # chattering: sum |tau_{k+1} - tau_k|
+        if dt.size:
+            self._last_dt = float(dt[-1])
+        self._last = (float(t[-1]), ae[-1], tau[-1], sat[-1])
+        self._last_e = ae[-1]
+
+    def _close(self, dt, ae, tau, sat):
+        if dt.size == 0:
+            return
+        d = dt[:, None]
+        self.iae += np.sum(ae * d, axis=0)
+        self.effort += np.sum(tau * tau * d, axis=0)              # integral of tau^2 dt
+        self.t_sat += np.sum(np.where(sat > 0.5, d, 0.0), axis=0)
+
+    def result(self, arrivals=(), complete=False, duration=None):
+        """The metrics dict (see run_metrics), the open interval closed as held."""
+        iae, effort, t_sat = self.iae.copy(), self.effort.copy(), self.t_sat.copy()
+        if self._last is not None:
+            _, lae, ltau, lsat = self._last
+            iae += lae * self._last_dt
+            effort += ltau * ltau * self._last_dt
+            t_sat += np.where(lsat > 0.5, self._last_dt, 0.0)
+        n = max(self.n, 1)
+        if self.n_after:
+            rms_after, max_after = np.sqrt(self.sum_e2_after / self.n_after), self.max_after
+        else:   # no step after the transient: the last one stands for it
+            last = self._last_e if self._last_e is not None else np.zeros(3)
+            rms_after, max_after = last, last
+        out = {"duration": float(duration if duration is not None else
+                                 (self._last[0] - self.t0 if self._last is not None else 0.0)),
+               "steps": int(self.n), "t_transient": self.t_transient, "complete": bool(complete)}
+        for i, dof in enumerate(DOF_NAMES):
+            out[dof] = {
+                "rms": float(np.sqrt(self.sum_e2[i] / n)),
+                "iae": float(iae[i]),
+                "max_abs": float(self.max_abs[i]),
+                "rms_after_transient": float(rms_after[i]),
+                "max_abs_after_transient": float(max_after[i]),
+                "effort_int_tau2": float(effort[i]),
+                "total_variation": float(self.tv[i]),
+                "time_saturated": float(t_sat[i]),
+            }
+        out["cross_track_rms"] = float(np.sqrt(self.ct_sum2 / self.n)) if self.n else 0.0
+        out["waypoint_arrivals"] = [{"waypoint": int(k), "t": float(ta)} for ta, k in arrivals]
+        return out
 
 
 def dof_metrics(t, e, tau, sat, t_transient):
     """Metrics of one DOF: error e (x~), command tau, saturation flags sat (booleans)."""
-    t, e, tau, sat = (np.asarray(a, dtype=float) for a in (t, e, tau, sat))
-    dt = _hold_dt(t)
-    after = t >= t[0] + t_transient
-    ea = e[after] if after.any() else e[-1:]
-    return {
-        "rms": float(np.sqrt(np.mean(e ** 2))),
-        "iae": float(np.sum(np.abs(e) * dt)),
-        "max_abs": float(np.max(np.abs(e))),
-        "rms_after_transient": float(np.sqrt(np.mean(ea ** 2))),
-        "max_abs_after_transient": float(np.max(np.abs(ea))),
-        "effort_int_tau2": float(np.sum(tau ** 2 * dt)),           # integral of tau^2 dt
-        "total_variation": float(np.sum(np.abs(np.diff(tau)))),    # chattering: sum |tau_{k+1} - tau_k|
-        "time_saturated": float(np.sum(dt[sat > 0.5])),
-    }
+    t = np.asarray(t, dtype=float)
+    col = lambda a: np.repeat(np.asarray(a, dtype=float).reshape(-1, 1), 3, axis=1)  # noqa: E731
+    acc = MetricsAccumulator(t_transient)
+    acc.add(t, col(e), col(tau), col(sat), np.zeros(t.size))
+    return acc.result()[DOF_NAMES[0]]
 
 
 def run_metrics(t, errors, taus, sats, cross_track, arrivals, complete, t_transient=20.0):
     """Metrics of a run. errors, taus, sats: (K, 3) for surge, heave, yaw; arrivals: [(t, wp index)]."""
-    t = np.asarray(t, dtype=float)
-    errors, taus, sats = (np.asarray(a, dtype=float) for a in (errors, taus, sats))
-    out = {"duration": float(t[-1] - t[0]) if t.size else 0.0, "steps": int(t.size),
-           "t_transient": float(t_transient), "complete": bool(complete)}
-    for i, dof in enumerate(DOF_NAMES):
-        out[dof] = dof_metrics(t, errors[:, i], taus[:, i], sats[:, i], t_transient)
-    ct = np.asarray(cross_track, dtype=float)
-    out["cross_track_rms"] = float(np.sqrt(np.mean(ct ** 2))) if ct.size else 0.0
-    out["waypoint_arrivals"] = [{"waypoint": int(k), "t": float(ta)} for ta, k in arrivals]
-    return out
+    acc = MetricsAccumulator(t_transient)
+    acc.add(t, errors, taus, sats, cross_track)
+    return acc.result(arrivals, complete)
 
 
 def format_table(metrics):

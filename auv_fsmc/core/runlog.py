@@ -1,72 +1,169 @@
-"""Assemble a run from recorded messages (already translated to core types) into a SimResult.
+"""Assemble a run from recorded messages (already translated to core types), step by step,
+in bounded memory.
 
 Records arrive per topic, keyed by their stamp; a step is complete when odometry, reference,
-guidance status, command and controller state with the same stamp are all there. The same
-path serves a live mission (mission_runner) and a recorded MCAP log (the report), so a
-run's metrics are computed one way only.
+guidance status, command and controller state with the same stamp are all there. Complete
+steps enter, in stamp order, the exact streaming metrics (core/metrics.py) and a row store
+that keeps every step (max_points=None) or at most max_points of them, evenly spaced (every
+2^j-th step; j grows as the run does), for figures. The same path serves a live mission
+(mission_runner) and a recorded MCAP log (the report), so a run's metrics are computed one
+way only. The first step that reports the mission complete ends the run (where the core
+simulator stops too).
 """
 import numpy as np
 
 from .control import DOFS
+from .metrics import MetricsAccumulator
 from .simulator import REF_FIELDS, SimResult
 
 STATE_FIELDS = ("error", "s", "d_hat", "B1", "B2", "B3", "B4", "B5", "saturated", "tau")
 STATUS_FIELDS = ("target_waypoint", "cross_track", "along_track_to_go", "complete")
+NAV, REF, STATUS, TAU, STATE = range(5)
+# a row: nav (13) | reference (7: psi_d r_d z_d z_dot_d u_d x_aim y_aim) | status (4) | tau (6) | state (3 x 10)
+WIDTHS = (13, 7, 4, 6, len(DOFS) * len(STATE_FIELDS))
+OFFS = np.cumsum((0,) + WIDTHS)
+BLOCK = 512            # steps per metrics update
+MAX_PENDING = 256      # incomplete stamps kept waiting for their other parts
+
+
+class RowStore:
+    """Rows of floats: all of them, or at most `cap` evenly spaced ones (stride doubling)."""
+
+    def __init__(self, width, cap=None):
+        self.cap = cap
+        self.stride, self.n_seen, self.n = 1, 0, 0
+        self.a = np.empty((cap if cap else 1024, width))
+
+    def add(self, rows):
+        for row in rows:
+            if self.n_seen % self.stride == 0:
+                if self.n == self.a.shape[0]:
+                    if self.cap:                 # full: keep every other row, take every 2nd from now
+                        self.a[:self.n // 2] = self.a[0:self.n:2]
+                        self.n //= 2
+                        self.stride *= 2
+                        if self.n_seen % self.stride:
+                            self.n_seen += 1
+                            continue
+                    else:
+                        self.a = np.concatenate((self.a, np.empty_like(self.a)))
+                self.a[self.n] = row
+                self.n += 1
+            self.n_seen += 1
+
+    def rows(self):
+        return self.a[:self.n]
 
 
 class RunLog:
-    def __init__(self):
-        self.nav, self.ref, self.status, self.tau, self.state = {}, {}, {}, {}, {}
+    def __init__(self, max_points=None, t_transient=20.0):
+        """max_points: keep at most this many steps for result() (figures); the metrics always
+        cover every step."""
+        self._parts = {}
+        self.last_key = None          # stamp of the latest step taken
+        self.complete = False
+        self.dropped = 0              # steps that could not be completed or came out of order
+        self.acc = MetricsAccumulator(t_transient)
+        self.store = RowStore(int(OFFS[-1]), max_points)
+        self._block = []
+        self.arrivals, self._prev_target, self.t_first, self.t_last = [], None, None, None
+        self.n = 0
+
+    # -- records -----------------------------------------------------------------------------
+    def _put(self, key, part, value):
+        if self.complete or (self.last_key is not None and key <= self.last_key):
+            return
+        parts = self._parts.get(key)
+        if parts is None:
+            parts = self._parts[key] = [None] * 5
+            if len(self._parts) > MAX_PENDING:
+                self._prune()
+        if parts[part] is None:       # lock-step: the plant applies the first one for its stamp
+            parts[part] = value
+            if all(p is not None for p in parts):
+                self._take(key, self._parts.pop(key))
 
     def add_nav(self, key, nav):
-        self.nav.setdefault(key, nav)
+        self._put(key, NAV, nav.as_tuple())
 
     def add_ref(self, key, ref):
-        self.ref.setdefault(key, ref)
+        self._put(key, REF, (ref.psi_d, ref.r_d, ref.z_d, ref.z_dot_d, ref.u_d, ref.x_aim, ref.y_aim))
 
     def add_status(self, key, values):
         """values in STATUS_FIELDS order: 1-based target waypoint number, e [m], to go [m], complete (0/1)."""
-        self.status.setdefault(key, tuple(values))
+        self._put(key, STATUS, tuple(values))
 
     def add_tau(self, key, tau6):
-        self.tau.setdefault(key, tuple(tau6))   # lock-step: the plant applies the first one for its stamp
+        self._put(key, TAU, tuple(tau6))
 
     def add_state(self, key, values):
-        self.state.setdefault(key, tuple(values))
+        self._put(key, STATE, tuple(values))
 
-    def steps(self):
-        """Stamps of the complete steps, up to the first one that reports the mission complete
-        (where the core simulator stops too)."""
-        keys = sorted(set(self.nav) & set(self.ref) & set(self.status) & set(self.tau) & set(self.state))
-        for i, k in enumerate(keys):
-            if self.status[k][3] > 0.5:
-                return keys[:i + 1]
-        return keys
+    def _prune(self):
+        """Stamps older than the latest complete step can never complete in order: dropped."""
+        for k in sorted(self._parts)[:len(self._parts) - MAX_PENDING // 2]:
+            del self._parts[k]
+            self.dropped += 1
+
+    # -- steps ---------------------------------------------------------------------------------
+    def _take(self, key, parts):
+        for k in [k for k in self._parts if k < key]:     # overtaken: they stay incomplete
+            del self._parts[k]
+            self.dropped += 1
+        self.last_key = key
+        row = parts[NAV] + parts[REF] + tuple(parts[STATUS]) + tuple(parts[TAU]) + tuple(parts[STATE])
+        if len(row) != OFFS[-1]:
+            raise ValueError(f"a step of {len(row)} values, expected {OFFS[-1]}")
+        self._block.append(row)
+        t, status = parts[NAV][0], parts[STATUS]
+        self.t_first = t if self.t_first is None else self.t_first
+        self.t_last = t
+        self.n += 1
+        target = int(round(status[0])) - 1
+        if self._prev_target is not None and target > self._prev_target:
+            self.arrivals += [(t, j) for j in range(self._prev_target, target)]
+        self._prev_target = target
+        if status[3] > 0.5:
+            self.complete = True
+            self.arrivals.append((t, target))
+            self._parts.clear()
+        if len(self._block) >= BLOCK or self.complete:
+            self._flush()
+
+    def _flush(self):
+        if not self._block:
+            return
+        a = np.array(self._block, dtype=float)
+        self._block = []
+        st = a[:, OFFS[STATE]:OFFS[STATE + 1]].reshape(-1, len(DOFS), len(STATE_FIELDS))
+        self.acc.add(a[:, 0], st[:, :, 0], a[:, OFFS[TAU]:OFFS[TAU + 1]][:, [0, 2, 5]], st[:, :, 8],
+                     a[:, OFFS[STATUS] + 1])
+        self.store.add(a)
 
     def __len__(self):
-        return len(self.steps())
+        return self.n
+
+    def metrics(self):
+        """The run's metrics over every step (not only the kept ones)."""
+        self._flush()
+        return self.acc.result(self.arrivals, self.complete)
+
+    @property
+    def stride(self):
+        return self.store.stride
 
     def to_result(self):
-        keys = self.steps()
-        n, nf = len(keys), len(STATE_FIELDS)
-        nav = np.array([self.nav[k].as_tuple() for k in keys]).reshape(n, 13)
-        st = np.array([self.state[k] for k in keys], dtype=float).reshape(n, len(DOFS), nf)
-        status = np.array([self.status[k] for k in keys], dtype=float).reshape(n, 4)
+        """The kept steps as a SimResult (every step unless max_points was given)."""
+        self._flush()
+        a = self.store.rows()
+        n = a.shape[0]
+        col = lambda i: a[:, OFFS[i]:OFFS[i + 1]]  # noqa: E731
+        nav, status = col(NAV).copy(), col(STATUS)
+        st = col(STATE).reshape(n, len(DOFS), len(STATE_FIELDS))
         ref = np.zeros((n, len(REF_FIELDS)))
-        for i, k in enumerate(keys):
-            r = self.ref[k]
-            ref[i, :7] = (r.psi_d, r.r_d, r.z_d, r.z_dot_d, r.u_d, r.x_aim, r.y_aim)
+        ref[:, :7] = col(REF)
         ref[:, 7], ref[:, 8], ref[:, 9] = status[:, 1], status[:, 2], status[:, 0] - 1.0
-        arrivals, prev, complete = [], None, False
-        for i in range(n):
-            target = int(round(status[i, 0])) - 1
-            if prev is not None and target > prev:
-                arrivals += [(nav[i, 0], j) for j in range(prev, target)]
-            if status[i, 3] > 0.5 and not complete:
-                complete = True
-                arrivals.append((nav[i, 0], target))
-            prev = target
-        return SimResult(t=nav[:, 0].copy(), nav=nav, nav_true=nav.copy(), ref=ref,
-                         tau=np.array([self.tau[k] for k in keys], dtype=float).reshape(n, 6),
-                         error=st[:, :, 0], s=st[:, :, 1], d_hat=st[:, :, 2], B=st[:, :, 3:8],
-                         saturated=st[:, :, 8] > 0.5, arrivals=arrivals, complete=complete)
+        return SimResult(t=nav[:, 0].copy(), nav=nav, nav_true=nav.copy(), ref=ref, tau=col(TAU).copy(),
+                         error=st[:, :, 0].copy(), s=st[:, :, 1].copy(), d_hat=st[:, :, 2].copy(),
+                         B=st[:, :, 3:8].copy(), saturated=st[:, :, 8] > 0.5, arrivals=list(self.arrivals),
+                         complete=self.complete)

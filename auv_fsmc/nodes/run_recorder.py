@@ -21,9 +21,9 @@ def _keep(fn):
 
 
 class RunRecorder(Node):
-    def __init__(self, **kwargs):
+    def __init__(self, max_points=None, **kwargs):
         super().__init__("run_recorder", **kwargs)
-        self.log = RunLog()
+        self.log = RunLog(max_points=max_points)
         q = qos.DATA
         q = type(q)(history=q.history, depth=DEPTH, reliability=q.reliability, durability=q.durability)
         L = self.log

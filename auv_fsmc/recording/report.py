@@ -9,48 +9,89 @@ Tables: report.md (markdown) and metrics.json.
 import argparse
 import json
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..core.metrics import DOF_NAMES, ERROR_UNITS, format_table
-from .reader import BagReadError, read_bag
+from .reader import BagReadError, BagStream
 from .runlog_io import runlog_from_bag
 
 ACTUAL = {"surge": (7, 4, "u [m/s]"), "heave": (3, 2, "z [m, down]"), "yaw": (6, 0, "psi [rad]")}
 TAU_COL = {"surge": (0, "tau_X [N]"), "heave": (2, "tau_Z [N]"), "yaw": (5, "tau_N [N m]")}
 
 
-def label_of(bag):
-    p = bag.params() or {}
+MAX_POINTS = 20000   # steps kept per run for the figures (metrics always use every step)
+
+
+@dataclass
+class Run:
+    """One recorded run, read once: what the report needs, in memory bounded by MAX_POINTS."""
+    path: Path
+    params: dict                 # {node: {param: value}} as recorded, or {}
+    counts: dict                 # messages per topic in the file
+    truncated: bool
+    problem: str
+    result: object               # SimResult of the kept steps (every `stride`-th)
+    metrics: dict                # over every step
+    stride: int = 1
+
+    @classmethod
+    def read(cls, path, namespace=None, progress=None, allow_late_start=False, max_points=MAX_POINTS):
+        stream = BagStream(path)
+        return cls.of(stream, runlog_from_bag(stream, namespace, progress, max_points, allow_late_start))
+
+    @classmethod
+    def of(cls, stream, log):
+        """The Run of a BagStream that has been read into the RunLog `log`."""
+        res = log.to_result()
+        if res.t.size == 0:
+            raise BagReadError(f"{stream.path}: no complete control step in the log")
+        problem = stream.problem
+        try:
+            params = stream.params() or {}
+        except BagReadError as exc:   # the metrics do not need them: report without labels from them
+            params, problem = {}, "; ".join(p for p in (problem, str(exc)) if p)
+        return cls(stream.path, params, dict(stream.counts), stream.damaged or bool(problem), problem,
+                   res, log.metrics(), log.stride)
+
+
+def label_of(run):
+    p = run.params or {}
     c, pl = p.get("fsmc_controller", {}), p.get("plant_sim", {})
     if c:
         d = pl.get("disturbance", "?")
         return f"{c.get('mode')}, " + ("no disturbance" if d == "none" else f"{d} disturbance")
-    return bag.path.stem
+    return run.path.stem
 
 
-def waypoints_of(bag):
-    p = (bag.params() or {}).get("los_guidance", {})
+def waypoints_of(run):
+    p = (run.params or {}).get("los_guidance", {})
     w = p.get("waypoints")
-    return np.array(w, dtype=float).reshape(-1, 3) if w else None
+    try:
+        return np.array(w, dtype=float).reshape(-1, 3) if w else None
+    except (TypeError, ValueError):
+        return None
 
 
-def load_runs(paths, namespace=None, quiet=True):
+def load_runs(paths, namespace=None, quiet=True, allow_late_start=False):
+    """Runs from files or bag directories (or Runs already read)."""
     runs = []
     for path in paths:
-        bag = path if hasattr(path, "messages") else read_bag(path)
-        if bag.truncated and not quiet:
-            print(f"mission_report: warning: {bag.path} is truncated ({bag.problem}); "
-                  f"reporting its {len(bag.messages)} readable messages", file=sys.stderr)
+        if isinstance(path, Run):
+            runs.append(path)
+            continue
         prog = None
-        if not quiet and len(bag.messages) > 20000:
+        if not quiet:
             from tqdm import tqdm
-            prog = lambda it: tqdm(it, desc=f"decoding {bag.path.name}", unit="msg", leave=False)  # noqa: E731
-        res = runlog_from_bag(bag, namespace, prog).to_result()
-        if res.t.size == 0:
-            raise BagReadError(f"{bag.path}: no complete control step in the log")
-        runs.append((bag, res))
+            prog = lambda it: tqdm(it, desc=f"reading {Path(path).name}", unit="msg", leave=False,  # noqa: E731
+                                   mininterval=0.5)
+        run = Run.read(path, namespace, prog, allow_late_start)
+        if run.truncated and not quiet:
+            print(f"mission_report: warning: {run.path} is truncated or damaged ({run.problem}); "
+                  f"reporting its {run.metrics['steps']} readable steps", file=sys.stderr)
+        runs.append(run)
     return runs
 
 
@@ -61,11 +102,11 @@ def _figures(runs, labels, out):
     files = {}
     # vertical plane (figs. 11, 15)
     fig, ax = plt.subplots(figsize=(8, 3.6))
-    wps = waypoints_of(runs[0][0])
+    wps = waypoints_of(runs[0])
     if wps is not None:
         ax.plot(wps[:, 0], wps[:, 2], "k--o", lw=1, ms=4, label="desired route")
-    for (bag, r), lab in zip(runs, labels):
-        ax.plot(r.nav[:, 1], r.nav[:, 3], lw=1.2, label=lab)
+    for run, lab in zip(runs, labels):
+        ax.plot(run.result.nav[:, 1], run.result.nav[:, 3], lw=1.2, label=lab)
     ax.invert_yaxis()
     ax.set_xlabel("x (north) [m]")
     ax.set_ylabel("z (depth) [m]")
@@ -81,7 +122,8 @@ def _figures(runs, labels, out):
         a_col, d_col, ylab = ACTUAL[dof]
         t_col, tlab = TAU_COL[dof]
         fig, axs = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-        for k, ((bag, r), lab) in enumerate(zip(runs, labels)):
+        for k, (run, lab) in enumerate(zip(runs, labels)):
+            r = run.result
             actual = r.nav[:, a_col]
             axs[0].plot(r.t, actual, lw=1.1, label=f"{lab}")
             if k == 0:
@@ -101,7 +143,7 @@ def _figures(runs, labels, out):
         fig.savefig(files[f"tracking_{dof}"], dpi=110)
         plt.close(fig)
     # fuzzy weights (fig. 16)
-    fuzzy = [(r, lab) for (bag, r), lab in zip(runs, labels) if np.any(r.B != 0.0)]
+    fuzzy = [(run.result, lab) for run, lab in zip(runs, labels) if np.any(run.result.B != 0.0)]
     if fuzzy:
         fig, axs = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
         styles = ["-", "--", ":", "-."]
@@ -134,26 +176,37 @@ def comparison_table(metrics, labels):
     return "\n".join(rows)
 
 
-def write_report(paths, out, labels=None, namespace=None, quiet=True):
-    """Report of the runs in `paths` (files, bag directories or read Bags) into directory `out`."""
+def _decimation_note(runs):
+    k = max(r.stride for r in runs)
+    return [f"Figures show every {k}-th step (at most {MAX_POINTS} per run); the metrics use every step.", ""] \
+        if k > 1 else []
+
+
+def write_report(paths, out, labels=None, namespace=None, quiet=True, allow_late_start=False):
+    """Report of the runs in `paths` (files, bag directories or Runs) into directory `out`.
+    Raises BagReadError for an unreadable log, OSError (with the path) when out cannot be written."""
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    runs = load_runs(paths, namespace, quiet)
-    labels = list(labels) if labels else [label_of(b) for b, _ in runs]
-    metrics = [r.metrics() for _, r in runs]
-    files = _figures(runs, labels, out)
-    doc = ["# Mission report", ""]
-    for (bag, r), m, lab in zip(runs, metrics, labels):
-        doc += [f"## {lab}", "", f"log: `{bag.path}`" + (f" (truncated: {bag.problem})" if bag.truncated else ""),
-                "", format_table(m), ""]
-    if len(runs) > 1:
-        doc += ["## Comparison", "", comparison_table(metrics, labels), ""]
-    doc += ["## Figures", ""] + [f"![{k}]({Path(f).name})" for k, f in files.items()] + [""]
-    files["markdown"] = out / "report.md"
-    files["markdown"].write_text("\n".join(doc))
-    files["json"] = out / "metrics.json"
-    files["json"].write_text(json.dumps([{"label": lab, "log": str(b.path), "truncated": b.truncated, **m}
-                                         for (b, _), m, lab in zip(runs, metrics, labels)], indent=2))
+    runs = load_runs(paths, namespace, quiet, allow_late_start)
+    labels = list(labels) if labels else [label_of(r) for r in runs]
+    metrics = [r.metrics for r in runs]
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        files = _figures(runs, labels, out)
+        doc = ["# Mission report", ""]
+        for run, m, lab in zip(runs, metrics, labels):
+            doc += [f"## {lab}", "", f"log: `{run.path}`" + (f" (damaged: {run.problem})" if run.truncated else ""),
+                    "", format_table(m), ""]
+        if len(runs) > 1:
+            doc += ["## Comparison", "", comparison_table(metrics, labels), ""]
+        doc += ["## Figures", ""] + _decimation_note(runs) + [f"![{k}]({Path(f).name})" for k, f in files.items()] \
+            + [""]
+        files["markdown"] = out / "report.md"
+        files["markdown"].write_text("\n".join(doc))
+        files["json"] = out / "metrics.json"
+        files["json"].write_text(json.dumps([{"label": lab, "log": str(r.path), "truncated": r.truncated, **m}
+                                             for r, m, lab in zip(runs, metrics, labels)], indent=2))
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write the report in {out}: {exc.strerror or exc}") from None
     return files
 
 
@@ -163,15 +216,18 @@ def main(argv=None):
     ap.add_argument("--out", default="report", help="output directory (default ./report)")
     ap.add_argument("--labels", default=None, help="comma-separated labels, one per log")
     ap.add_argument("--namespace", default=None, help="vehicle namespace in the logs, e.g. /auv1")
+    ap.add_argument("--allow-late-start", action="store_true",
+                    help="report a log whose recording began after the run did (its metrics miss the start)")
     a = ap.parse_args(argv)
     labels = a.labels.split(",") if a.labels else None
     if labels and len(labels) != len(a.logs):
         print("mission_report: error: --labels needs one label per log", file=sys.stderr)
         return 2
     try:
-        files = write_report(a.logs, a.out, labels, a.namespace, quiet=False)
-    except BagReadError as exc:
-        print(f"mission_report: error: {exc}", file=sys.stderr)
+        files = write_report(a.logs, a.out, labels, a.namespace, quiet=False, allow_late_start=a.allow_late_start)
+    except (BagReadError, OSError) as exc:
+        print(f"mission_report: error: {exc.strerror if isinstance(exc, OSError) and exc.strerror else exc}",
+              file=sys.stderr)
         return 2
     print(Path(files["markdown"]).read_text().split("## Figures")[0].rstrip())
     print(f"\nreport: {files['markdown']}; figures and metrics.json in {Path(a.out)}")

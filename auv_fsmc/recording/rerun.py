@@ -14,6 +14,8 @@ import numpy as np
 import yaml
 
 from ..core.errors import ConfigError
+from ..core.guidance import Reference
+from ..core.nav import NavState
 from ..core.params import CONTROLLER, read_params_file, validate
 from ..core.scenario import make_controller
 from .reader import BagReadError, read_bag
@@ -31,14 +33,14 @@ def rerun(bag, params=None, overrides=None, namespace=None):
         params = stored.get("fsmc_controller", {})
     params = validate(CONTROLLER, {**params, **(overrides or {})}, "fsmc_controller")
     ctrl = make_controller(params)
-    log = runlog_from_bag(bag, namespace)
-    keys = sorted(set(log.nav) & set(log.ref) & set(log.tau))
-    new = np.array([ctrl.step(log.nav[k], log.ref[k]).tau for k in keys]).reshape(len(keys), 6)
-    old = np.array([log.tau[k] for k in keys]).reshape(len(keys), 6)
-    dev = np.abs(new - old)
-    out = {d: float(dev[:, c].max()) if len(keys) else 0.0 for d, c in DOF_COLS.items()}
+    res = runlog_from_bag(bag, namespace, allow_late_start=True).to_result()
+    n = res.t.size
+    new = np.array([ctrl.step(NavState(*res.nav[i].tolist()), Reference(res.t[i], *res.ref[i, :7].tolist())).tau
+                    for i in range(n)]).reshape(n, 6)
+    dev = np.abs(new - res.tau)
+    out = {d: float(dev[:, c].max()) if n else 0.0 for d, c in DOF_COLS.items()}
     out["max"] = max(out.values()) if out else 0.0
-    out["steps"] = len(keys)
+    out["steps"] = n
     out["tau"] = new
     return out
 
@@ -64,6 +66,9 @@ def main(argv=None):
     a = ap.parse_args(argv)
     try:
         bag = read_bag(a.bag)
+        if bag.truncated:
+            print(f"mcap_rerun: warning: {bag.path} is damaged ({bag.problem}); re-running its readable steps",
+                  file=sys.stderr)
         params = read_params_file(a.params_file).get("fsmc_controller", {}) if a.params_file else None
         res = rerun(bag, params, _parse_set(a.set), a.namespace)
     except (BagReadError, ConfigError) as exc:

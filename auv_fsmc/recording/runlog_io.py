@@ -1,5 +1,5 @@
-"""A recorded run (MCAP) -> the core's RunLog / SimResult, through the same message
-translation the nodes use."""
+"""A recorded run (MCAP) -> the core's RunLog, through the same message translation the
+nodes use, streamed: a bag of any length is read in bounded memory."""
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
@@ -7,7 +7,7 @@ from sensor_msgs.msg import JointState
 
 from ..core.runlog import RunLog
 from ..nodes.messages import BadMessage, odometry_to_nav, reference_from_msg, stamp_to_ns, wrench_to_tau
-from .reader import BagReadError
+from .reader import BagReadError, BagStream
 
 ROLES = {  # topic suffix -> (message class, how it enters the RunLog)
     "odom": (Odometry, lambda L, k, m: L.add_nav(k, odometry_to_nav(m))),
@@ -16,27 +16,75 @@ ROLES = {  # topic suffix -> (message class, how it enters the RunLog)
     "cmd_wrench": (WrenchStamped, lambda L, k, m: L.add_tau(k, wrench_to_tau(m))),
     "controller/state": (JointState, lambda L, k, m: L.add_state(k, m.position)),
 }
+LATE_TOLERANCE_NS = 1_000_000_000   # the answers to one odometry agree in stamp; 1 s of slack
+FIRST_TARGET = 2                    # the first leg's target waypoint (1-based), what a run starts with
 
 
-def runlog_from_bag(bag, namespace=None, progress=None):
-    """RunLog of the vehicle under `namespace` (default: the only one in the bag)."""
-    log = RunLog()
-    topics = {}
-    for suffix, (cls, add) in ROLES.items():
-        t = bag.find_topic(suffix, namespace)
-        if t is None:
-            raise BagReadError(f"{bag.path}: no {suffix} topic: not a run of the three nodes")
-        topics[t] = (cls, add)
-    msgs = [m for m in bag.messages if m.topic in topics]
+class LateStart(BagReadError):
+    """The recording lacks the start of the run: metrics of it would be silently wrong."""
+
+
+def _role_of(topic, namespace):
+    for suffix in ROLES:
+        if namespace is not None:
+            name = f"{namespace.rstrip('/')}/{suffix}" if namespace.strip("/") else f"/{suffix}"
+            if topic == name:
+                return suffix
+        elif topic == f"/{suffix}" or topic.endswith(f"/{suffix}"):
+            return suffix
+    return None
+
+
+def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_late_start=False):
+    """RunLog of the vehicle under `namespace` (default: the only one in the bag). `bag`: a
+    path, a BagStream or a read Bag. Raises LateStart when a role's topic starts late (a
+    recorder that joined after the run began) unless allow_late_start."""
+    if not hasattr(bag, "messages") and not isinstance(bag, BagStream):
+        bag = BagStream(bag)
+    log = RunLog(max_points=max_points)
+    topics, firsts, first_target = {}, {}, None
+    msgs = bag.messages if hasattr(bag, "messages") else bag
     it = progress(msgs) if progress else msgs
     for m in it:
-        cls, add = topics[m.topic]
+        role = topics.get(m.topic, 0)
+        if role == 0:
+            role = topics[m.topic] = _role_of(m.topic, namespace)
+            if role is not None and list(topics.values()).count(role) > 1:
+                others = [t for t, r in topics.items() if r == role]
+                raise BagReadError(f"{bag.path}: several topics end in /{role} ({others}): give a namespace")
+        if role is None:
+            continue
+        cls, add = ROLES[role]
         try:
             msg = deserialize_message(m.data, cls)
         except Exception as exc:  # the rmw raises a generic error on bad CDR
             raise BagReadError(f"{bag.path}: a {m.topic} message does not decode as {cls.__name__} ({exc})") from None
         try:
-            add(log, stamp_to_ns(msg.header.stamp), msg)
+            k = stamp_to_ns(msg.header.stamp)
+            add(log, k, msg)
         except BadMessage:
-            pass  # rejected by the nodes as well
+            continue  # rejected by the nodes as well
+        if role not in firsts:
+            firsts[role] = k
+            if role == "guidance/status" and len(msg.position):
+                first_target = int(round(msg.position[0]))
+    missing = [r for r in ROLES if r not in firsts]
+    if missing:
+        raise BagReadError(f"{bag.path}: no {missing[0]} messages: not a run of the three nodes")
+    if not allow_late_start:
+        check_start(bag.path, firsts, first_target)
     return log
+
+
+def check_start(path, firsts, first_target):
+    """Refuse a recording that lacks the start of the run."""
+    answers = min(v for r, v in firsts.items() if r != "odom")
+    late = {r: v for r, v in firsts.items() if v > answers + LATE_TOLERANCE_NS}
+    if late:
+        raise LateStart(f"{path}: the recording starts late on " + ", ".join(
+            f"{r} (first message at {v * 1e-9:.2f} s)" for r, v in late.items())
+            + f", the run at {answers * 1e-9:.2f} s: the recorder joined after the run began "
+            "(metrics would miss its start; --allow-late-start reports it anyway)")
+    if first_target is not None and first_target > FIRST_TARGET:
+        raise LateStart(f"{path}: the first recorded guidance status already targets waypoint {first_target}: "
+                        "the start of the mission is not in the recording (--allow-late-start reports it anyway)")
