@@ -6,9 +6,9 @@ writes them under --out.
 """
 import argparse
 import json
+import os
 import sys
 import time
-from datetime import datetime
 from pathlib import Path
 
 import rclpy
@@ -19,7 +19,8 @@ from ..core.errors import ConfigError
 from ..core.metrics import format_table
 from ..core.params import read_params_file
 from ..core.paths import default_params_file
-from . import qos
+from .isolation import DomainLease, NoFreeDomain, claim_out_dir, new_run_dir
+from .topics import TOPICS
 from .fsmc_controller import FsmcControllerNode
 from .los_guidance import LosGuidanceNode
 from .plant_sim import PlantSim
@@ -31,15 +32,16 @@ def _overrides(pairs):
     return [Parameter(k, value=v) for k, v in pairs.items()]
 
 
-# what a run records: topic -> (type, the QoS its publisher offers)
-RECORDED = {"odom": ("nav_msgs/msg/Odometry", qos.DATA),
-            "guidance/reference": ("nav_msgs/msg/Odometry", qos.DATA),
-            "guidance/status": ("sensor_msgs/msg/JointState", qos.DATA),
-            "guidance/path": ("nav_msgs/msg/Path", qos.LATCHED),
-            "guidance/waypoints": ("visualization_msgs/msg/MarkerArray", qos.LATCHED),
-            "cmd_wrench": ("geometry_msgs/msg/WrenchStamped", qos.DATA),
-            "controller/state": ("sensor_msgs/msg/JointState", qos.DATA),
-            "/clock": ("rosgraph_msgs/msg/Clock", qos.CLOCK)}
+# what a run records: every topic of the package (nodes/topics.py), subscribed before the
+# first message; anything else that appears on the run's domain is found by discovery
+RECORDED = TOPICS
+
+
+MAX_POINTS = 20000   # steps kept for the report's figures; the metrics use every step
+
+
+class ForeignPublisher(RuntimeError):
+    """Another process publishes on one of the run's topics: the run would not be its own."""
 
 
 class Mission:
@@ -47,7 +49,9 @@ class Mission:
     without recording, an in-memory RunRecorder."""
 
     def __init__(self, params_file=None, overrides=None, context=None, executor="auto", namespace="",
-                 record=None):
+                 record=None, max_points=None, settle=0.0):
+        """max_points: keep at most this many steps in the result (bounded memory for long runs);
+        settle: seconds of discovery before the start, to find foreign publishers on a shared domain."""
         params_file = Path(params_file or default_params_file())
         read_params_file(params_file)  # a clear error for a missing or malformed file
         overrides = overrides or {}
@@ -59,14 +63,16 @@ class Mission:
         self.nodes = []
         self.bag = None
         self.recording = record is not None
+        self.max_points, self.settle = max_points, settle
         try:
             if record is not None:
                 from ..recording.recorder_node import McapRecorder
                 # first, so that it is subscribed before anything is published; log time = sim time
+                # log time: the receive time on the sim clock (the last /clock it received)
                 self.recorder = self._add(McapRecorder(
-                    output=record, topic_types=RECORDED, time_source=lambda: self.plant.t_ns,
-                    message_info=False, context=context, namespace=namespace,
-                    parameter_overrides=[Parameter("discovery_period", value=3600.0)]))
+                    output=record, topic_types=RECORDED, time_source="clock",
+                    message_info=False, exclude=(), context=context, namespace=namespace,
+                    parameter_overrides=[Parameter("discovery_period", value=1.0)]))
             self.plant = self._add(build_node(PlantSim, parameter_overrides=_overrides(
                 overrides.get("plant_sim", {})), **common))
             self.plant.hold = True
@@ -75,7 +81,7 @@ class Mission:
             self.controller = self._add(build_node(FsmcControllerNode, parameter_overrides=_overrides(
                 overrides.get("fsmc_controller", {})), **common))
             if record is None:
-                self.recorder = self._add(RunRecorder(context=context, namespace=namespace))
+                self.recorder = self._add(RunRecorder(max_points=max_points, context=context, namespace=namespace))
             else:
                 self.recorder.writer.add_metadata("auv_fsmc/params", {"yaml": yaml.safe_dump(
                     {"plant_sim": self.plant.p, "los_guidance": self.guidance.p,
@@ -102,39 +108,79 @@ class Mission:
             need.update({self.plant.pub_clock: 1, self.guidance.pub_path: 1, self.guidance.pub_markers: 1})
         return all(p.get_subscription_count() >= n for p, n in need.items())
 
+    def waypoints_reached(self):
+        return sum(1 for t in self.guidance.g.arrival_t if t == t)   # not NaN
+
+    def foreign_publishers(self):
+        """{topic: count} of the run's topics that have more publishers than the run's own nodes."""
+        own = {self.plant.pub_odom: 1, self.plant.pub_clock: 1, self.guidance.pub_ref: 1,
+               self.guidance.pub_status: 1, self.controller.pub_cmd: 1, self.controller.pub_state: 1}
+        out = {}
+        for pub, n in own.items():
+            c = self.plant.count_publishers(pub.topic_name)
+            if c > n:
+                out[pub.topic_name] = c
+        return out
+
+    def _check_alone(self):
+        extra = self.foreign_publishers()
+        if extra:
+            raise ForeignPublisher(
+                "another process publishes on this run's topics ("
+                + ", ".join(f"{t}: {c} publishers" for t, c in extra.items())
+                + "): its messages would enter the run; run isolated (the default) or stop the other nodes")
+
     def run(self, wall_limit=None, progress=None):
         """Spin until the mission completes, the plant reaches t_max, or wall_limit seconds pass.
-        Returns the run as a SimResult (read back from the MCAP file when recording)."""
+        progress(t_sim, waypoints reached) is called about once a simulated second. Returns the
+        run as a SimResult (read back from the MCAP file when recording): every step, or at
+        most max_points (see __init__) of them, evenly spaced; self.log.metrics() covers every
+        step. Raises ForeignPublisher when
+        another process publishes on the run's topics."""
         t0 = time.monotonic()
         while not self._matched() and time.monotonic() - t0 < 10.0:
             self.executor.spin_once(timeout_sec=0.01)
+        while time.monotonic() - t0 < self.settle:     # a shared domain: let discovery find other nodes
+            self.executor.spin_once(timeout_sec=0.05)
+        self._check_alone()
         self.plant.hold = False
         t_start = time.monotonic()
-        last = -1.0
+        last, checked = -1.0, t_start
         while not self.done() and self.context.ok():
             self.executor.spin_once(timeout_sec=0.05)
             if progress is not None and self.plant.plant.t - last >= 1.0:
                 last = self.plant.plant.t
-                progress(self.plant.plant.t)
-            if wall_limit is not None and time.monotonic() - t0 > wall_limit:
+                progress(self.plant.plant.t, self.waypoints_reached())
+            now = time.monotonic()
+            if now - checked >= 1.0:       # a graph query: once a wall second
+                checked = now
+                self._check_alone()
+            if wall_limit is not None and now - t0 > wall_limit:
                 break
+        for n in (self.plant, self.guidance, self.controller):
+            n.health.publish()          # each node's final health and counters, into the record
         # let the last step's messages (up to the controller's answer) reach the recorder
         end = time.monotonic() + 1.0
         while time.monotonic() < end:
             if self.recording:
                 if all(self.recorder.writer.counts[t] >= n for t, n in self._published().items()):
                     break
-            elif self.guidance.last_stamp_ns is None or self.guidance.last_stamp_ns in self.recorder.log.steps():
+            elif self.guidance.last_stamp_ns is None or self.recorder.log.complete or \
+                    self.recorder.log.last_key == self.guidance.last_stamp_ns:
                 break
             self.executor.spin_once(timeout_sec=0.02)
         self.loop_wall = time.monotonic() - t_start   # the mission itself, without reading the log back
         if self.recording:
-            from ..recording.reader import read_bag
+            from ..recording.reader import BagStream
+            from ..recording.report import Run
             from ..recording.runlog_io import runlog_from_bag
             self.recorder.close()
-            self.bag = read_bag(self.recorder.path)
-            return runlog_from_bag(self.bag).to_result()
-        return self.recorder.log.to_result()
+            stream = BagStream(self.recorder.path)
+            self.log = runlog_from_bag(stream, max_points=self.max_points)
+            self.bag = Run.of(stream, self.log)
+            return self.bag.result
+        self.log = self.recorder.log
+        return self.log.to_result()
 
     def _published(self):
         """Messages published so far per fully qualified topic, by the three nodes."""
@@ -156,7 +202,7 @@ class Mission:
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="mission_runner", description=__doc__.split("\n\n")[0])
     ap.add_argument("--params-file", default=None, help="ROS 2 params file (default: the paper's scenario)")
-    ap.add_argument("--out", default=None, help="output directory (default runs/<time stamp>)")
+    ap.add_argument("--out", default=None, help="output directory, new or empty (default: a new runs/<time stamp>)")
     ap.add_argument("--mode", choices=("smc_sign", "smc_tanh", "fsmc"), help="controller mode override")
     ap.add_argument("--disturbance", choices=("none", "paper"), help="plant disturbance override")
     ap.add_argument("--model", choices=("paper", "fossen6dof"), help="plant model override")
@@ -164,6 +210,11 @@ def main(argv=None):
     ap.add_argument("--wall-limit", type=float, default=600.0, help="give up after this many wall seconds")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     ap.add_argument("--no-record", action="store_true", help="do not record an MCAP bag (no report figures)")
+    dom = ap.add_mutually_exclusive_group()
+    dom.add_argument("--domain-id", type=int, default=None,
+                     help="run on this ROS domain (locked against other runs; default: a free one of 215-232)")
+    dom.add_argument("--shared-domain", action="store_true",
+                     help="run on the environment's ROS_DOMAIN_ID, beside whatever else runs there")
     args, ros_args = ap.parse_known_args(argv)
     ov = {"plant_sim": {}, "fsmc_controller": {}}
     if args.mode:
@@ -172,54 +223,73 @@ def main(argv=None):
         ov["plant_sim"]["disturbance"] = args.disturbance
     if args.model:
         ov["plant_sim"]["model"] = args.model
-    out = Path(args.out or Path("runs") / datetime.now().strftime("%Y%m%d-%H%M%S"))
-    context = rclpy.Context()
-    if not init_or_explain("mission_runner", ros_args, context):
-        return 2
     try:
-        try:
-            bag = None if args.no_record else out / "bag" / "bag_0.mcap"
-            mission = Mission(args.params_file, ov, context=context, executor=args.executor, record=bag)
-        except (ConfigError, RuntimeError) as exc:
-            print(f"mission_runner: error: {exc}", file=sys.stderr)
-            return 2
-        t_max = mission.plant.p["t_max"]
-        bar = None
-        if not args.quiet:
-            from tqdm import tqdm
-            bar = tqdm(total=round(t_max), unit="sim s", desc="mission", leave=False)
-        tick = (lambda t: bar.update(round(t) - bar.n)) if bar else None
-        try:
-            result = mission.run(wall_limit=args.wall_limit, progress=tick)
-        except KeyboardInterrupt:
-            print("mission_runner: interrupted", file=sys.stderr)
-            return 130
-        finally:
-            if bar:
-                bar.close()
-            mission.destroy()
-        wall = getattr(mission, "loop_wall", float("nan"))
-        p = mission.plant.p
-        metrics = result.metrics()
-        print(f"{p['model']} model, disturbance {p['disturbance']}, mode {mission.controller.p['mode']}: "
-              f"{metrics['duration']:.1f} s simulated in {wall:.1f} s wall "
-              f"({metrics['duration'] / max(wall, 1e-9):.0f}x real time)")
-        out.mkdir(parents=True, exist_ok=True)
-        if mission.bag is not None:
-            from ..recording.report import write_report
-            files = write_report([mission.bag], out / "report", quiet=args.quiet)
-            print(format_table(metrics))
-            print(f"\nrecorded: {mission.bag.path} ({sum(mission.bag.counts().values())} messages)")
-            print(f"report:   {files['markdown']} (figures and metrics.json beside it)")
-        else:
-            metrics["wall_time_s"] = wall
-            (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
-            (out / "metrics.md").write_text(format_table(metrics) + "\n")
-            print(format_table(metrics))
-            print(f"\nmetrics: {out / 'metrics.md'} and {out / 'metrics.json'}")
-        return 0 if result.complete else 1
+        if args.domain_id is not None and not 0 <= args.domain_id <= 232:
+            raise ValueError(f"--domain-id {args.domain_id}: must be 0-232")
+        lease = DomainLease.shared() if args.shared_domain else DomainLease.take(args.domain_id)
+        out = claim_out_dir(args.out) if args.out else new_run_dir("runs")
+    except (ValueError, NoFreeDomain, OSError) as exc:
+        print(f"mission_runner: error: {exc}", file=sys.stderr)
+        return 2
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    context = rclpy.Context()
+    if not init_or_explain("mission_runner", ros_args, context, domain_id=lease.domain_id):
+        return 2
+    print(f"mission_runner: {lease.describe()}; output {out}", file=sys.stderr)
+    try:
+        return _run(args, ov, out, context, settle=0.0 if lease.isolated else 1.5)
     finally:
         rclpy.try_shutdown(context=context)
+        lease.release()
+
+
+def _run(args, ov, out, context, settle):
+    try:
+        bag = None if args.no_record else out / "bag" / "bag_0.mcap"
+        mission = Mission(args.params_file, ov, context=context, executor=args.executor, record=bag,
+                          max_points=MAX_POINTS, settle=settle)
+    except (ConfigError, RuntimeError) as exc:
+        print(f"mission_runner: error: {exc}", file=sys.stderr)
+        return 2
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+        bar = tqdm(total=len(mission.guidance.g.wps), unit="waypoint", desc="mission", leave=False)
+
+    def tick(t, reached):
+        bar.update(reached - bar.n)
+        bar.set_postfix_str(f"t = {t:.0f} s", refresh=False)
+    try:
+        result = mission.run(wall_limit=args.wall_limit, progress=tick if bar else None)
+    except KeyboardInterrupt:
+        print("mission_runner: interrupted", file=sys.stderr)
+        return 130
+    except ForeignPublisher as exc:
+        print(f"mission_runner: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if bar:
+            bar.close()
+        mission.destroy()
+    wall = getattr(mission, "loop_wall", float("nan"))
+    p = mission.plant.p
+    metrics = mission.log.metrics()
+    print(f"{p['model']} model, disturbance {p['disturbance']}, mode {mission.controller.p['mode']}: "
+          f"{metrics['duration']:.1f} s simulated in {wall:.1f} s wall "
+          f"({metrics['duration'] / max(wall, 1e-9):.0f}x real time)")
+    if mission.bag is not None:
+        from ..recording.report import write_report
+        files = write_report([mission.bag], out / "report", quiet=args.quiet)
+        print(format_table(metrics))
+        print(f"\nrecorded: {mission.bag.path} ({sum(mission.bag.counts.values())} messages)")
+        print(f"report:   {files['markdown']} (figures and metrics.json beside it)")
+    else:
+        metrics["wall_time_s"] = wall
+        (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
+        (out / "metrics.md").write_text(format_table(metrics) + "\n")
+        print(format_table(metrics))
+        print(f"\nmetrics: {out / 'metrics.md'} and {out / 'metrics.json'}")
+    return 0 if mission.log.complete else 1
 
 
 if __name__ == "__main__":

@@ -27,12 +27,12 @@ def make_executor(kind=None, context=None):
     return SingleThreadedExecutor(context=context)
 
 
-def init_or_explain(prog, args=None, context=None):
+def init_or_explain(prog, args=None, context=None, domain_id=None):
     """rclpy.init, turning rcl's start-up failures (an unreadable or malformed --params-file,
     bad --ros-args) into one line on stderr; returns False then."""
     args = args if args is not None else sys.argv
     try:
-        rclpy.init(args=args, context=context)
+        rclpy.init(args=args, context=context, domain_id=domain_id)
         note_process_args(args)
         return True
     except Exception as exc:  # rcl raises RCLError, a RuntimeError subclass, from C

@@ -8,9 +8,9 @@ source timestamp where the executor delivers message info (SingleThreadedExecuto
 the receive time (rclpy's EventsExecutor cannot deliver message info).
 A write error (disk full, file gone) is reported once and stops recording; the system goes on.
 """
+import struct
 import sys
 import time
-from datetime import datetime
 from pathlib import Path
 
 import yaml
@@ -22,26 +22,44 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from ..core.errors import ConfigError
 from ..core.params import RECORDER
 from ..nodes.ros_params import declare_schema
+from ..nodes.isolation import new_run_dir
+from ..nodes.topics import known
 from . import msgdefs
 from .bag_writer import BagError, BagWriter
 
 DEPTH = 1000
 
 
+def parse_topic(entry):
+    """A `topics` entry: 'name' or 'name:pkg/msg/Type' -> (name, type or '')."""
+    name, _, type_name = str(entry).partition(":")
+    if type_name:
+        try:
+            msgdefs.split_type(type_name)
+        except msgdefs.DefinitionNotFound as exc:
+            raise ConfigError(f"parameter topics: entry {entry!r}: {exc}") from None
+    return name, type_name
+
+
 def default_output():
-    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-    return Path("runs") / stamp / "bag" / "bag_0.mcap"
+    """runs/<time stamp>/bag/bag_0.mcap in a run folder no other run has."""
+    return new_run_dir("runs") / "bag" / "bag_0.mcap"
 
 
 class McapRecorder(Node):
     def __init__(self, output=None, topic_types=None, time_source=None, message_info=True, run_params=None,
-                 **kwargs):
+                 exclude=None, **kwargs):
         """topic_types: {topic: 'pkg/msg/Type' or ('pkg/msg/Type', offered QoSProfile)} to subscribe
         at once (no discovery wait);
-        time_source: callable -> ns for log_time (default: the node's clock);
-        message_info: ask for publish times (not with the EventsExecutor)."""
+        time_source: callable -> ns for log_time, or "clock": the last /clock this recorder
+        received (the receive time on the sim clock, as `ros2 bag record --use-sim-time`, and
+        independent of the order in which one executor runs the other nodes' callbacks);
+        default: the node's clock;
+        message_info: ask for publish times (not with the EventsExecutor);
+        exclude: replaces the `exclude` parameter (mission_runner records /rosout too)."""
         super().__init__("mcap_recorder", **kwargs)
         self.p = declare_schema(self, RECORDER)
+        told = dict(parse_topic(t) for t in self.p["topics"])
         path = Path(output or self.p["output"] or default_output())
         if path.suffix != ".mcap":
             path = path / f"{path.name}_0.mcap"
@@ -52,18 +70,25 @@ class McapRecorder(Node):
         if run_params is not None:
             self.writer.add_metadata("auv_fsmc/params", {"yaml": yaml.safe_dump(run_params, sort_keys=False)})
         self.path = path
+        self._sim_ns = 0
+        if time_source == "clock":
+            time_source = lambda: self._sim_ns  # noqa: E731
         self._now = time_source or (lambda: self.get_clock().now().nanoseconds)
         self._info = message_info
         self._subs = {}
         self.failed = None
-        self.explicit = set(self.p["topics"])
-        for topic, spec in (topic_types or {}).items():
-            type_name, offered = spec if isinstance(spec, tuple) else (spec, None)
-            qos = None
-            if offered is not None:
-                qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH, reliability=offered.reliability,
-                                 durability=offered.durability)
-            self._subscribe(topic, type_name, qos, [offered] if offered is not None else [])
+        self.explicit = set(told)
+        self.exclude = set(self.p["exclude"] if exclude is None else exclude)
+        # told what to record: subscribe now, before the run's first message, typed from the
+        # package's topic table or from `name:pkg/msg/Type`; other names wait for discovery
+        for name, type_name in told.items():
+            spec = (type_name, None) if type_name else known(name)
+            if spec is not None and (topic_types is None or name not in topic_types):
+                self._subscribe_typed(name, spec)
+        # /clock first: an executor that serves ready subscriptions in creation order then takes
+        # a step's clock before the step's messages, so their log time is the step's sim time
+        for topic, spec in sorted((topic_types or {}).items(), key=lambda kv: kv[0] != "/clock"):
+            self._subscribe_typed(topic, spec if isinstance(spec, tuple) else (spec, None))
         wall = RosClock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.p["discovery_period"], self._discover, clock=wall)
         self.create_timer(min(self.p["max_chunk_interval"], 0.25), self._maybe_flush, clock=wall)
@@ -74,7 +99,7 @@ class McapRecorder(Node):
         return topic if topic.startswith("/") else self.resolve_topic_name(topic)
 
     def _wanted(self, topic):
-        if topic in self.p["exclude"]:
+        if topic in self.exclude:
             return False
         if self.explicit:
             return topic in {self._resolve(t) for t in self.explicit}
@@ -90,6 +115,14 @@ class McapRecorder(Node):
         return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH, reliability=rel, durability=dur), \
             [p.qos_profile for p in pubs]
 
+    def _subscribe_typed(self, topic, spec):
+        type_name, offered = spec
+        qos = None
+        if offered is not None:
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH, reliability=offered.reliability,
+                             durability=offered.durability)
+        self._subscribe(topic, type_name, qos, [offered] if offered is not None else [])
+
     def _subscribe(self, topic, type_name, qos=None, offered=()):
         topic = self._resolve(topic)
         if topic in self._subs:
@@ -103,10 +136,14 @@ class McapRecorder(Node):
             qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH, reliability=ReliabilityPolicy.RELIABLE)
         self.writer.add_topic(topic, type_name, offered)
         w, now = self.writer, self._now
+        is_clock = topic == "/clock"
 
         def record(data, info=None):
             if self.failed:
                 return
+            if is_clock and len(data) >= 12:   # CDR: 4-byte header, int32 sec, uint32 nanosec
+                sec, nsec = struct.unpack_from("<iI" if data[1] == 1 else ">iI", data, 4)
+                self._sim_ns = max(self._sim_ns, sec * 1_000_000_000 + nsec)
             t = now()
             try:
                 w.write(topic, data, t, info["source_timestamp"] if info else t)

@@ -1,0 +1,141 @@
+"""Side-by-side runs: each mission_runner on a DDS domain of its own, in a folder of its own,
+with results identical to a run alone; a run that shares its domain with foreign nodes refuses."""
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy", exc_type=ImportError)
+from nav_msgs.msg import Odometry  # noqa: E402
+
+from auv_fsmc.core.paths import config_dir  # noqa: E402
+from auv_fsmc.core.scenario import Scenario  # noqa: E402
+from auv_fsmc.core.simulator import simulate  # noqa: E402
+from auv_fsmc.nodes.isolation import DomainLease, NoFreeDomain, claim_out_dir, new_run_dir  # noqa: E402
+from auv_fsmc.recording.reader import read_bag  # noqa: E402
+from rosutil import RosContext, fresh_domain_id  # noqa: E402
+
+BIN = Path(sys.executable).parent
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+DOF = ("surge", "heave", "yaw")
+
+
+def runner(cwd, *args, domain=None):
+    env = {k: v for k, v in os.environ.items() if k != "ROS_DOMAIN_ID"}   # a user's default shell
+    if domain is not None:
+        env["ROS_DOMAIN_ID"] = str(domain)
+    return subprocess.Popen([str(BIN / "mission_runner"), "--quiet", *args], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def metrics_of(run_dir):
+    (m,) = json.loads((run_dir / "report" / "metrics.json").read_text())
+    return {k: v for k, v in m.items() if k not in ("log", "label")}
+
+
+def test_two_runs_at_once_both_complete_as_a_run_alone(tmp_path):
+    procs = [runner(tmp_path), runner(tmp_path)]          # same directory, same second, default domain
+    outs = [p.communicate(timeout=300) for p in procs]
+    for p, (o, e) in zip(procs, outs):
+        assert p.returncode == 0, o + e
+        assert "mission complete" in o and "isolated" in e
+    dirs = sorted((tmp_path / "runs").iterdir())
+    assert len(dirs) == 2, dirs                            # two folders, never one shared
+    domains = {e.split("ROS domain ")[1].split()[0] for _, e in outs}
+    assert len(domains) == 2
+    a, b = (metrics_of(d) for d in dirs)
+    assert a == b                                         # lock-step: bit-identical runs
+    core_run = simulate(Scenario.from_params_file(config_dir() / "paper.yaml"))
+    core = core_run.metrics()
+    assert a["complete"] and a["steps"] == core["steps"]
+    for dof in DOF:
+        for k, v in core[dof].items():
+            assert a[dof][k] == pytest.approx(v, rel=1e-6, abs=1e-9), (dof, k)
+    assert [w["waypoint"] for w in a["waypoint_arrivals"]] == [w["waypoint"] for w in core["waypoint_arrivals"]]
+    for d in dirs:                                        # only this run's messages: stamps never go back
+        bag = read_bag(d / "bag")
+        from rclpy.serialization import deserialize_message
+        stamps = [deserialize_message(m.data, Odometry).header.stamp for m in bag.messages if m.topic == "/odom"]
+        ns = [s.sec * 10**9 + s.nanosec for s in stamps]
+        assert ns == sorted(set(ns))
+        # the steps of the run, and at most the state after the last command
+        assert ns[:core["steps"]] == [round(t * 1e9) for t in core_run.t] and len(ns) <= core["steps"] + 1
+
+
+def _foreign_odometry(domain):
+    """A hand-started node publishing odometry on `domain`, as a user's simulator would."""
+    ctx = RosContext.__new__(RosContext)
+    ctx.domain_id, ctx.context = domain, rclpy.Context()
+    rclpy.init(context=ctx.context, domain_id=domain)
+    node = rclpy.create_node("foreign_plant", context=ctx.context)
+    from auv_fsmc.nodes import qos
+    pub = node.create_publisher(Odometry, "odom", qos.DATA)
+    return ctx, node, pub
+
+
+def _spin_publishing(node, pub, proc, seconds):
+    from rclpy.executors import SingleThreadedExecutor
+    ex = SingleThreadedExecutor(context=node.context)
+    ex.add_node(node)
+    end = time.monotonic() + seconds
+    m = Odometry()
+    m.pose.pose.orientation.w = 1.0
+    k = 0
+    while time.monotonic() < end and proc.poll() is None:
+        m.header.stamp.sec = 500 + k     # far from the run's stamps: it would be rejected or misread
+        pub.publish(m)
+        k += 1
+        ex.spin_once(timeout_sec=0.01)
+
+
+def test_a_run_beside_hand_started_nodes(tmp_path):
+    domain = fresh_domain_id()
+    ctx, node, pub = _foreign_odometry(domain)
+    try:
+        iso = runner(tmp_path, "--out", str(tmp_path / "iso"), domain=domain)
+        _spin_publishing(node, pub, iso, 120)
+        o, e = iso.communicate(timeout=120)
+        assert iso.returncode == 0, o + e                 # isolated by default: not disturbed
+        core = simulate(Scenario.from_params_file(config_dir() / "paper.yaml")).metrics()
+        assert metrics_of(tmp_path / "iso")["steps"] == core["steps"]
+        shared = runner(tmp_path, "--out", str(tmp_path / "shared"), "--shared-domain", domain=domain)
+        _spin_publishing(node, pub, shared, 120)
+        o, e = shared.communicate(timeout=120)
+        assert shared.returncode == 2, o + e              # refused, never a silently wrong result
+        assert "another process publishes on this run's topics" in e and "/odom" in e and "Traceback" not in e
+    finally:
+        node.destroy_node()
+        ctx.shutdown()
+
+
+def test_domain_leases_and_run_folders(tmp_path, monkeypatch):
+    monkeypatch.setenv("AUV_FSMC_LOCK_DIR", str(tmp_path / "locks"))
+    monkeypatch.setenv("AUV_FSMC_RUN_DOMAINS", "220-221")
+    a, b = DomainLease.take(), DomainLease.take()
+    assert {a.domain_id, b.domain_id} == {220, 221}
+    with pytest.raises(NoFreeDomain, match="220-221 are in use"):
+        DomainLease.take()
+    with pytest.raises(NoFreeDomain, match="ROS domain 220 is in use"):
+        DomainLease.take(220)
+    a.release()
+    c = DomainLease.take()
+    assert c.domain_id == 220                             # freed with its holder
+    # a killed run frees its domain: the lock dies with the process
+    code = ("import os, sys; sys.path.insert(0, %r); from auv_fsmc.nodes.isolation import DomainLease; "
+            "l = DomainLease.take(); print(l.domain_id, flush=True); os.kill(os.getpid(), 9)") % str(
+        Path(__file__).parents[1])
+    b.release()
+    c.release()
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert p.stdout.strip() == "220"
+    assert DomainLease.take().domain_id == 220
+    names = [new_run_dir(tmp_path / "runs", "same") for _ in range(3)]
+    assert [d.name for d in names] == ["same", "same-2", "same-3"]
+    (names[0] / "x").write_text("a run")
+    with pytest.raises(FileExistsError, match="refusing to overwrite"):
+        claim_out_dir(names[0])
+    assert claim_out_dir(names[1]) == names[1]            # empty: usable
