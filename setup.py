@@ -16,8 +16,12 @@ setup(
         (f"share/{PACKAGE}/config/vehicles", glob("config/vehicles/*.yaml")),
     ],
     python_requires=">=3.10",
-    # On a ROS install these come from rosdep (package.xml); pip users get them here.
-    install_requires=["numpy", "scipy", "PyYAML", "tqdm", "mcap>=1.2", "zstandard", "matplotlib"],
+    # On a ROS install these come from rosdep (package.xml); pip users get them here. Each lower
+    # bound is a version the suite passed with (all of them installed together, on Python 3.11):
+    # mcap 1.5 is the first with Writer.flush(), which the recorder calls; numpy 1.25 the first with
+    # Generator.spawn (per-vehicle random streams).
+    install_requires=["numpy>=1.25", "scipy>=1.9.3", "PyYAML>=6.0.1", "tqdm>=4.64", "mcap>=1.5",
+                      "zstandard>=0.19", "matplotlib>=3.6.2"],
     extras_require={
         # The pip-only ROS 2 Jazzy wheels; a colcon build on a real Jazzy install does not need them.
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],

@@ -53,6 +53,51 @@ FINDINGS = """## Findings behind the figures
   from one hour to the next. Ratios within one run hold; absolute figures move."""
 
 
+_LEASE = []
+
+
+def bench_domain():
+    """One DDS domain leased for the whole benchmark run (nodes/isolation.py): the benchmarks
+    never hear a test suite, a `make run` or another benchmark on this machine."""
+    if not _LEASE:
+        from auv_fsmc.nodes.isolation import DomainLease
+        _LEASE.append(DomainLease.take())
+    return _LEASE[0].domain_id
+
+
+def long_mission_memory(t_sim):
+    """Peak RSS [MiB] of `mission_runner` recording and reporting a mission of t_sim simulated
+    seconds (a lawn-mower survey of 400 m lanes, 20 m apart, at the paper's 1 m/s and 2-3 m
+    depth), and the wall time, from the child's rusage."""
+    import tempfile
+    import yaml
+    lanes, wps = int(t_sim // 420) + 2, []
+    for i in range(lanes):
+        x0, x1 = (0.0, 400.0) if i % 2 == 0 else (400.0, 0.0)
+        wps += [x0, 20.0 * i, 2.0 + (i % 2), x1, 20.0 * i, 2.0 + (i % 2)]
+    with tempfile.TemporaryDirectory() as tmp:
+        params = Path(tmp) / "long.yaml"
+        doc = yaml.safe_load((ROOT / "config" / "paper.yaml").read_text())
+        doc["plant_sim"]["ros__parameters"]["t_max"] = float(t_sim)
+        doc["plant_sim"]["ros__parameters"]["vehicle_file"] = str(ROOT / "config" / "vehicles" / "paper.yaml")
+        doc["fsmc_controller"]["ros__parameters"]["vehicle_file"] = str(ROOT / "config" / "vehicles" / "paper.yaml")
+        doc["los_guidance"]["ros__parameters"]["waypoints"] = wps
+        params.write_text(yaml.safe_dump(doc))
+        exe = Path(sys.executable).parent / "mission_runner"
+        env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+        t0 = time.perf_counter()
+        import subprocess
+        proc = subprocess.Popen([str(exe), "--params-file", str(params), "--quiet", "--out", str(Path(tmp) / "run"),
+                                 "--wall-limit", "3000"], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        out = proc.stdout.read().decode(errors="replace")
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        wall = time.perf_counter() - t0
+        done = (Path(tmp) / "run" / "report" / "report.md").is_file()
+        steps = json.loads((Path(tmp) / "run" / "report" / "metrics.json").read_text())[0]["steps"] if done else 0
+    return usage.ru_maxrss / 1024.0, wall, steps, done, out[-400:]
+
+
 def median_time(fn, repeats):
     ts = []
     for _ in range(repeats):
@@ -148,7 +193,7 @@ def ros_lockstep(repeats, executor):
     rates = []
     for i in range(repeats):
         ctx = rclpy.Context()
-        rclpy.init(context=ctx, domain_id=90 + (os.getpid() + i) % 10)
+        rclpy.init(context=ctx, domain_id=bench_domain())
         with tempfile.TemporaryDirectory() as tmp:
             m = Mission(None, context=ctx, executor=executor, record=Path(tmp) / "b" / "b_0.mcap")
             try:
@@ -174,7 +219,7 @@ def controller_latency(n):
     from auv_fsmc.nodes.messages import fill_odometry, fill_reference
     from auv_fsmc.nodes.runtime import make_executor
     ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=80 + os.getpid() % 10)
+    rclpy.init(context=ctx, domain_id=bench_domain())
     ctrl = FsmcControllerNode(context=ctx)
     probe = rclpy.create_node("probe", context=ctx)
     got = []
@@ -219,7 +264,7 @@ def recorder_throughput(n):
     from auv_fsmc.recording.reader import read_bag
     from auv_fsmc.recording.recorder_node import McapRecorder
     ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=70 + os.getpid() % 10)
+    rclpy.init(context=ctx, domain_id=bench_domain())
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "t" / "t_0.mcap"
         rec = McapRecorder(output=out, topic_types={"/odom": ("nav_msgs/msg/Odometry", qos.DATA)},
@@ -287,7 +332,7 @@ def realtime_jitter(seconds):
 
     from auv_fsmc.core.paths import config_dir
     from auv_fsmc.nodes import qos
-    domain = 50 + os.getpid() % 10
+    domain = bench_domain()
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     bindir = Path(sys.executable).parent
     with tempfile.TemporaryDirectory() as tmp:
@@ -393,6 +438,11 @@ def main(argv=None):
         p50, p99 = controller_latency(500 if a.quick else 2000)
         record("controller latency odom -> cmd_wrench, p50", p50, "ms", "<= 0.3", p50 <= 0.3)
         record("controller latency odom -> cmd_wrench, p99", p99, "ms", "<= 1", p99 <= 1.0)
+        t_long = 2000.0 if a.quick else 20000.0
+        rss, wall_l, steps_l, done_l, tail = long_mission_memory(t_long)
+        record(f"mission_runner: a {t_long:.0f} s simulated mission recorded and reported, peak RSS", rss, "MiB",
+               "< 300", rss < 300 and done_l, note=f"{steps_l} steps in {wall_l:.0f} s wall"
+               + ("" if done_l else f"; no report: {tail}"))
         rate, lost = recorder_throughput(5000 if a.quick else 20000)
         record("recorder throughput, Odometry messages, zero loss", rate, "messages per s", ">= 20,000 with 0 lost",
                rate >= 20000 and lost == 0, note=f"{lost} lost")

@@ -97,3 +97,17 @@ def test_gauss_markov_current_has_its_stationary_deviation():
     assert np.std(v, axis=0) == pytest.approx([0.3, 0.3], rel=0.06)
     a = math.exp(-0.5 * dt)
     assert np.corrcoef(v[:-1, 0], v[1:, 0])[0, 1] == pytest.approx(a, abs=0.01)
+
+
+def test_a_plain_pip_install_finds_its_config_in_the_environments_share(tmp_path, monkeypatch):
+    """`pip install .` (not editable) puts config/ under <prefix>/share/auv_fsmc (setup.py's
+    data_files), not beside the package: the nodes must look there (they did not: 'vehicle file
+    .../site-packages/config/vehicles/paper.yaml: cannot be read')."""
+    from auv_fsmc.core import paths
+    share = tmp_path / "share" / "auv_fsmc" / "config"
+    share.mkdir(parents=True)
+    monkeypatch.setattr(paths.sys, "prefix", str(tmp_path))
+    monkeypatch.setattr(paths, "_SOURCE_CONFIG", tmp_path / "site-packages" / "config")
+    monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
+    assert paths.config_dir() == share
+    assert paths.resolve_config("vehicles/paper.yaml") == share / "vehicles" / "paper.yaml"

@@ -92,3 +92,42 @@ def test_offers_follow_rosbag2s_rule():
     text = "- history: 3\n  depth: 0\n  reliability: 2\n  durability: 1\n"
     q = adapt_offer(load_profiles(text))
     assert (q.reliability, q.durability) == (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+@pytest.mark.slow
+def test_a_bag_of_the_standalone_recorder_replays_every_message(ros, tmp_path):
+    """The standalone recorder takes its offers from discovery, as rosbag2 does: history unknown."""
+    import signal
+
+    import yaml
+    from nav_msgs.msg import Odometry
+
+    from rosutil import fresh_domain_id
+    from test_recorder_process import publish, start_recorder
+    domain = fresh_domain_id()
+    out = tmp_path / "s" / "s_0.mcap"
+    rec = start_recorder(domain, out)
+    try:
+        publish(domain, 200)
+    finally:
+        rec.send_signal(signal.SIGINT)
+        rec.communicate(timeout=30)
+    bag = read_bag(out)
+    offered = yaml.safe_load(bag.channels["/odom"][1]["offered_qos_profiles"])
+    assert offered and offered[0]["history"] == "unknown"       # the case that used to crash the player
+    node = rclpy.create_node("listener", context=ros.context)
+    got = []
+    node.create_subscription(Odometry, "/odom", lambda m: got.append(m.pose.pose.position.x), RELIABLE_SUB)
+    pnode = rclpy.create_node("player", context=ros.context)
+    ex = make_executor("single", context=ros.context)
+    ex.add_node(node)
+    ex.add_node(pnode)
+    player = Player(pnode, bag, rate=4.0, topics=["/odom"])
+    end = time.monotonic() + 10
+    while player.pubs["/odom"].get_subscription_count() < 1 and time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.02)
+    player.play(ex)
+    end = time.monotonic() + 5
+    while len(got) < 200 and time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.02)
+    assert got == [float(k) for k in range(200)]

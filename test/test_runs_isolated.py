@@ -139,3 +139,20 @@ def test_domain_leases_and_run_folders(tmp_path, monkeypatch):
     with pytest.raises(FileExistsError, match="refusing to overwrite"):
         claim_out_dir(names[0])
     assert claim_out_dir(names[1]) == names[1]            # empty: usable
+
+
+def test_progress_counts_the_waypoints_reached(ros):
+    """What the progress bar shows: waypoints reached of the route's, at the sim time."""
+    from auv_fsmc.nodes.mission_runner import Mission
+    m = Mission(config_dir() / "paper.yaml", context=ros.context)
+    seen = []
+    try:
+        res = m.run(wall_limit=120, progress=lambda t, reached: seen.append((t, reached)))
+    finally:
+        m.destroy()
+    reached = [r for _, r in seen]
+    assert reached == sorted(reached) and reached[-1] <= len(m.guidance.g.wps) - 1   # the start is not reached
+    # every arrival the run logged is counted by the time of the next report
+    for i, (t_arr, _) in enumerate(res.arrivals[:-1]):
+        assert any(r >= i + 1 for t, r in seen if t >= t_arr + 1.0)
+    assert seen[-1][0] <= res.t[-1] + 1e-9          # never ahead of the simulation (not t_max)

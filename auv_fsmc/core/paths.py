@@ -1,5 +1,7 @@
 """Where the package's config files are: the installed share/auv_fsmc/config of a
-colcon or pip install, else the source tree's config/ (editable installs)."""
+colcon install (ament index) or a pip install (the environment's share/, where setup.py's
+data_files go), else the source tree's config/ (editable installs)."""
+import sys
 from pathlib import Path
 
 _SOURCE_CONFIG = Path(__file__).resolve().parents[2] / "config"
@@ -16,6 +18,9 @@ def config_dir():
             pass
     except ImportError:
         pass
+    pip_share = Path(sys.prefix) / "share" / "auv_fsmc" / "config"
+    if pip_share.is_dir() and not _SOURCE_CONFIG.is_dir():
+        return pip_share
     return _SOURCE_CONFIG
 
 

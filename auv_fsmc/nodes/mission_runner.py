@@ -254,7 +254,8 @@ def _run(args, ov, out, context, settle):
     bar = None
     if not args.quiet:
         from tqdm import tqdm
-        bar = tqdm(total=len(mission.guidance.g.wps), unit="waypoint", desc="mission", leave=False)
+        # the waypoints to reach (the first is the start): the mission's length is not known in sim seconds
+        bar = tqdm(total=len(mission.guidance.g.wps) - 1, unit="waypoint", desc="mission", leave=False)
 
     def tick(t, reached):
         bar.update(reached - bar.n)
