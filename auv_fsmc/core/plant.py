@@ -103,7 +103,7 @@ class Plant:
                     x = tuple(np.where(i < n_each, a, b) for a, b in zip(xn, x))
         except (ValueError, OverflowError, ZeroDivisionError):   # math.cos(inf) and the like
             x = (math.nan,)
-        if not (xp.all_finite(x) if xp is ScalarOps else all(map(xp.all_finite, x))):
+        if not xp.all_finite(x):     # x: a tuple of floats, or of arrays (N,) for a batch
             raise PlantDiverged(f"the {self.model.name} model's state is not finite after t = {self.t + self.dt:g} s "
                                 f"(tau {tau}); the state is kept at t = {self.t:g} s")
         self.substeps += n - 1 if n_each is None else int(np.sum(n_each - 1))
