@@ -87,15 +87,19 @@ def long_mission_memory(t_sim):
         env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
         t0 = time.perf_counter()
         import subprocess
-        proc = subprocess.Popen([str(exe), "--params-file", str(params), "--quiet", "--out", str(Path(tmp) / "run"),
-                                 "--wall-limit", "3000"], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-        out = proc.stdout.read().decode(errors="replace")
-        _, status, usage = os.wait4(proc.pid, 0)
-        proc.returncode = os.waitstatus_to_exitcode(status)
+        # started from a small wrapper: a child forked from this (large) process would count the
+        # parent's resident pages in its own peak until exec; the wrapper's are ~10 MiB
+        wrap = ("import resource, subprocess, sys; subprocess.call(sys.argv[1:]); "
+                "print('MAXRSS_KB', resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+        proc = subprocess.run([sys.executable, "-c", wrap, str(exe), "--params-file", str(params), "--quiet",
+                               "--out", str(Path(tmp) / "run"), "--wall-limit", "3000"], env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        out = proc.stdout.decode(errors="replace")
         wall = time.perf_counter() - t0
+        maxrss_kb = float(out.rsplit("MAXRSS_KB", 1)[1].split()[0])
         done = (Path(tmp) / "run" / "report" / "report.md").is_file()
         steps = json.loads((Path(tmp) / "run" / "report" / "metrics.json").read_text())[0]["steps"] if done else 0
-    return usage.ru_maxrss / 1024.0, wall, steps, done, out[-400:]
+    return maxrss_kb / 1024.0, wall, steps, done, out[-400:]
 
 
 def median_time(fn, repeats):

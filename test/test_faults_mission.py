@@ -105,6 +105,12 @@ class Listener:
         rclpy.try_shutdown(context=self.ctx)
 
 
+def assert_no_traceback(outs):
+    """No process printed a traceback; the failure shows each traceback whole."""
+    bad = [o[o.index("Traceback"):][:4000] for o in outs if "Traceback" in o]
+    assert not bad, "\n----\n".join(bad)
+
+
 def _stop(procs):
     for p in procs:
         if p.poll() is None:
@@ -134,7 +140,7 @@ def test_controller_killed_and_restarted_mid_mission(tmp_path):
         lis.close()
     targets = [int(s[0]) for s in lis.status]
     assert targets == sorted(targets) and targets[-1] == 6
-    assert all("Traceback" not in o for o in outs), outs
+    assert_no_traceback(outs)
 
 
 def test_realtime_plant_never_waits_for_a_slow_controller(tmp_path):
@@ -202,7 +208,7 @@ def test_guidance_killed_and_restarted_while_the_controller_times_out_first(tmp_
         lis.close()
     # (a discovery hiccup while the new guidance joins may show a brief no_odom on the way)
     assert "tracking" in lis.modes[lis.modes.index("safe"):] and lis.modes[-1] == "tracking"
-    assert all("Traceback" not in o for o in outs), outs
+    assert_no_traceback(outs)
 
 
 def test_realtime_guidance_stopped_for_two_seconds_gives_the_safe_action(tmp_path):
@@ -227,4 +233,4 @@ def test_realtime_guidance_stopped_for_two_seconds_gives_the_safe_action(tmp_pat
         outs = _stop(procs)
         lis.close()
     assert stopped[-1] == "safe", stopped
-    assert all("Traceback" not in o for o in outs), outs
+    assert_no_traceback(outs)

@@ -292,3 +292,22 @@ def test_realtime_plant_drops_a_stale_command_to_zero(ros):
         pub.publish(fill_wrench(WrenchStamped(), (200.0, 0.0, 0.0, 0.0, 0.0, 0.0), plant.t_ns, "base_link"))
         assert _spin(ex, lambda: plant.plant._tau[0] == 200.0, 2)
         assert _spin(ex, lambda: plant.plant._tau == ZERO, 2)       # older than command_timeout: zero
+
+
+def test_a_publish_after_shutdown_is_dropped_not_raised():
+    """SIGINT shuts the context down while a callback publishes: the message is dropped quietly;
+    before that, a publish error is still an error."""
+    from std_msgs.msg import String
+
+    from auv_fsmc.nodes.runtime import publish
+    from rosutil import RosContext
+    ctx = RosContext()
+    node = rclpy.create_node("talker", context=ctx.context)
+    pub = node.create_publisher(String, "chatter", 10)
+    assert publish(node, pub, String(data="a")) is True
+    with pytest.raises(TypeError):
+        publish(node, pub, 42)                       # a real error while running
+    ctx.shutdown()
+    with pytest.raises(Exception):
+        pub.publish(String(data="b"))                # what rclpy does after shutdown
+    assert publish(node, pub, String(data="b")) is False

@@ -107,6 +107,7 @@ def test_a_run_beside_hand_started_nodes(tmp_path):
         o, e = shared.communicate(timeout=120)
         assert shared.returncode == 2, o + e              # refused, never a silently wrong result
         assert "another process publishes on this run's topics" in e and "/odom" in e and "Traceback" not in e
+        assert not read_bag(tmp_path / "shared" / "bag").truncated     # the refused run's bag is finished
     finally:
         node.destroy_node()
         ctx.shutdown()

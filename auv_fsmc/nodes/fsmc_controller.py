@@ -40,7 +40,7 @@ from . import cdr
 from .messages import (BadMessage, controller_state_names, controller_state_values, nav_from_odometry_fields,
                        reference_bytes_to_ref, wrench_bytes)
 from .ros_params import check_update, declare_schema
-from .runtime import main_for
+from .runtime import main_for, publish
 
 ZERO = (0.0,) * 6
 
@@ -207,8 +207,8 @@ class FsmcControllerNode(Node):
                                                             controller_state_values(out, DOFS)))
 
     def _send(self, pub, msg):
-        pub.publish(msg)
-        self.published[pub.topic_name] += 1
+        if publish(self, pub, msg):
+            self.published[pub.topic_name] += 1
 
     # -- stale inputs ---------------------------------------------------------------------
     def _check_stale(self):

@@ -4,6 +4,8 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 
+from .runtime import publish
+
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 
 
@@ -46,4 +48,4 @@ class Health:
         st.values = [KeyValue(key=k, value=str(v)) for k, v in self.counters.items()]
         arr = DiagnosticArray(status=[st])
         arr.header.stamp = self.node.get_clock().now().to_msg()
-        self.pub.publish(arr)
+        publish(self.node, self.pub, arr)

@@ -23,7 +23,7 @@ from .health import OK, Health
 from . import cdr
 from .messages import STATUS_FIELDS, BadMessage, nav_from_odometry_fields, reference_bytes, status_values
 from .ros_params import check_update, declare_schema
-from .runtime import main_for
+from .runtime import main_for, publish
 
 
 class LosGuidanceNode(Node):
@@ -70,8 +70,8 @@ class LosGuidanceNode(Node):
         self._send(self.pub_markers, markers)
 
     def _send(self, pub, msg):
-        pub.publish(msg)
-        self.published[pub.topic_name] += 1
+        if publish(self, pub, msg):
+            self.published[pub.topic_name] += 1
 
     def _on_set(self, params):
         ok, reason, vals = check_update(GUIDANCE, params)

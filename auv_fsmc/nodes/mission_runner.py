@@ -67,8 +67,8 @@ class Mission:
         try:
             if record is not None:
                 from ..recording.recorder_node import McapRecorder
-                # first, so that it is subscribed before anything is published; log time = sim time
-                # log time: the receive time on the sim clock (the last /clock it received)
+                # first, so that it is subscribed before anything is published; log time: the
+                # receive time on the sim clock (the last /clock it received)
                 self.recorder = self._add(McapRecorder(
                     output=record, topic_types=RECORDED, time_source="clock",
                     message_info=False, exclude=(), context=context, namespace=namespace,
@@ -135,8 +135,7 @@ class Mission:
         progress(t_sim, waypoints reached) is called about once a simulated second. Returns the
         run as a SimResult (read back from the MCAP file when recording): every step, or at
         most max_points (see __init__) of them, evenly spaced; self.log.metrics() covers every
-        step. Raises ForeignPublisher when
-        another process publishes on the run's topics."""
+        step. Raises ForeignPublisher when another process publishes on the run's topics."""
         t0 = time.monotonic()
         while not self._matched() and time.monotonic() - t0 < 10.0:
             self.executor.spin_once(timeout_sec=0.01)
@@ -191,6 +190,10 @@ class Mission:
         return out
 
     def destroy(self):
+        """Shut the executor down and destroy the nodes; a recording is finished (also after an
+        error mid-run), so its bag is never left without its summary."""
+        if self.recording and getattr(self, "recorder", None) is not None:
+            self.recorder.close()
         ex = getattr(self, "executor", None)
         if ex is not None:
             ex.shutdown()
@@ -261,7 +264,7 @@ def _run(args, ov, out, context, settle):
         bar.update(reached - bar.n)
         bar.set_postfix_str(f"t = {t:.0f} s", refresh=False)
     try:
-        result = mission.run(wall_limit=args.wall_limit, progress=tick if bar else None)
+        mission.run(wall_limit=args.wall_limit, progress=tick if bar else None)
     except KeyboardInterrupt:
         print("mission_runner: interrupted", file=sys.stderr)
         return 130

@@ -27,7 +27,7 @@ from .health import ERROR, OK, WARN, Health
 from . import cdr
 from .messages import BadMessage, fill_odometry, odometry_bytes, wrench_bytes_to_tau
 from .ros_params import declare_schema
-from .runtime import main_for
+from .runtime import main_for, publish
 from .tf import TfBroadcaster
 
 ZERO = (0.0,) * 6
@@ -87,8 +87,9 @@ class PlantSim(Node):
 
     def _send(self):
         self._last_send = time.monotonic()
-        self.pub_clock.publish(self._clock_bytes)
-        self.pub_odom.publish(self._odom)
+        if not publish(self, self.pub_clock, self._clock_bytes):
+            return
+        publish(self, self.pub_odom, self._odom)
         self.published["/clock"] += 1
         self.published[self.pub_odom.topic_name] += 1
 

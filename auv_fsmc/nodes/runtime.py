@@ -12,6 +12,18 @@ from ..core.errors import ConfigError
 from .ros_params import note_process_args
 
 
+def publish(node, pub, msg):
+    """pub.publish(msg); False, and nothing sent, once the node's context is shut down (SIGINT
+    mid-callback: a message after shutdown is dropped, not a traceback)."""
+    try:
+        pub.publish(msg)
+        return True
+    except Exception:
+        if node.context.ok():
+            raise
+        return False
+
+
 def make_executor(kind=None, context=None):
     """`events`: rclpy's EventsExecutor (about 5x faster here; no guard conditions, which these
     nodes do not use); `single`: SingleThreadedExecutor, the portable fallback; `auto`: events
