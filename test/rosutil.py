@@ -11,16 +11,10 @@ _ids = itertools.count()
 
 def domain_range():
     """The DDS domain ids this suite may use: AUV_FSMC_TEST_DOMAINS="lo-hi" (inclusive) when the
-    caller sets it, so parallel suites on one machine can be given disjoint ranges; else 1-100.
-    ROS allows 0-232 (Fast DDS ports)."""
-    spec = os.environ.get("AUV_FSMC_TEST_DOMAINS", "1-100")
-    try:
-        lo, hi = (int(v) for v in spec.split("-"))
-    except ValueError:
-        raise ValueError(f"AUV_FSMC_TEST_DOMAINS = {spec!r}: must be 'lo-hi', e.g. '101-150'") from None
-    if not 0 <= lo <= hi <= 232:
-        raise ValueError(f"AUV_FSMC_TEST_DOMAINS = {spec!r}: must satisfy 0 <= lo <= hi <= 232")
-    return lo, hi
+    caller sets it, so parallel suites on one machine can be given disjoint ranges; else 1-100
+    (runs lease 215-232: auv_fsmc/nodes/isolation.py)."""
+    from auv_fsmc.nodes.isolation import parse_domain_range
+    return parse_domain_range(os.environ.get("AUV_FSMC_TEST_DOMAINS", "1-100"), "AUV_FSMC_TEST_DOMAINS")
 
 
 def fresh_domain_id():

@@ -51,17 +51,24 @@ def publish(domain, n, wait_for_recorder=True):
     rclpy.try_shutdown(context=ctx)
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_signal_finishes_the_file(tmp_path, sig):
+def record_talker(out, n, sig):
+    """The standalone recorder, on a domain of its own, records n odometry messages of a talker
+    (x = 0, 1, ...) and is stopped by `sig`: (its exit code, its output)."""
     domain = fresh_domain_id()
-    out = tmp_path / "b" / "b_0.mcap"
     rec = start_recorder(domain, out)
     try:
-        publish(domain, 500)
+        publish(domain, n)
     finally:
         rec.send_signal(sig)
         log = rec.communicate(timeout=30)[0]
-    assert rec.returncode == 0, log
+    return rec.returncode, log
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_finishes_the_file(tmp_path, sig):
+    out = tmp_path / "b" / "b_0.mcap"
+    rc, log = record_talker(out, 500, sig)
+    assert rc == 0, log
     bag = read_bag(out)
     assert not bag.truncated, bag.problem
     assert bag.counts()["/odom"] == 500
@@ -72,14 +79,8 @@ def test_signal_finishes_the_file(tmp_path, sig):
 
 
 def test_sigkill_loses_nothing_older_than_the_chunk_interval(tmp_path):
-    domain = fresh_domain_id()
     out = tmp_path / "k" / "k_0.mcap"
-    rec = start_recorder(domain, out)
-    try:
-        publish(domain, 800)
-    finally:
-        rec.send_signal(signal.SIGKILL)
-        rec.communicate(timeout=30)
+    record_talker(out, 800, signal.SIGKILL)
     bag = read_bag(out)
     assert bag.truncated              # no summary: the writer never finished
     assert bag.counts()["/odom"] == 800

@@ -191,16 +191,9 @@ def test_a_report_refuses_a_recording_that_starts_late(recorded, tmp_path, capsy
 
 # -- killed and damaged bags -------------------------------------------------------------------
 def test_a_sigkilled_recording_is_repaired_for_rosbags_and_indexed_readers(tmp_path):
-    from rosutil import fresh_domain_id
-    from test_recorder_process import publish, start_recorder
-    domain = fresh_domain_id()
+    from test_recorder_process import record_talker
     out = tmp_path / "k" / "k_0.mcap"
-    rec = start_recorder(domain, out)
-    try:
-        publish(domain, 600)
-    finally:
-        rec.send_signal(signal.SIGKILL)
-        rec.communicate(timeout=30)
+    record_talker(out, 600, signal.SIGKILL)
     damaged = read_bag(out)
     assert damaged.truncated and not (out.parent / "metadata.yaml").exists()
     xs = [deserialize_message(m.data, Odometry).pose.pose.position.x for m in damaged.messages]
@@ -321,3 +314,18 @@ def test_a_full_disk_gives_a_message_not_a_traceback(recorded, tmp_path, capsys,
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", full)
     rc, _, err = report_cli(capsys, path, "--out", tmp_path / "full")
     assert rc == 2 and "No space left on device" in err and str(tmp_path / "full") in err
+
+
+def test_mission_runner_on_a_full_disk_says_so_and_keeps_the_bag(tmp_path, monkeypatch, capsys):
+    import matplotlib.figure
+
+    from auv_fsmc.nodes import mission_runner
+
+    def full(*a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", full)
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    rc = mission_runner.main(["--quiet", "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "No space left on device" in err and "Traceback" not in err
+    assert not read_bag(tmp_path / "run" / "bag").truncated

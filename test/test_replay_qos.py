@@ -102,16 +102,9 @@ def test_a_bag_of_the_standalone_recorder_replays_every_message(ros, tmp_path):
     import yaml
     from nav_msgs.msg import Odometry
 
-    from rosutil import fresh_domain_id
-    from test_recorder_process import publish, start_recorder
-    domain = fresh_domain_id()
+    from test_recorder_process import record_talker
     out = tmp_path / "s" / "s_0.mcap"
-    rec = start_recorder(domain, out)
-    try:
-        publish(domain, 200)
-    finally:
-        rec.send_signal(signal.SIGINT)
-        rec.communicate(timeout=30)
+    record_talker(out, 200, signal.SIGINT)
     bag = read_bag(out)
     offered = yaml.safe_load(bag.channels["/odom"][1]["offered_qos_profiles"])
     assert offered and offered[0]["history"] == "unknown"       # the case that used to crash the player

@@ -37,17 +37,20 @@ def lock_dir():
     return d
 
 
-def run_domains():
-    spec = os.environ.get(ENV_RANGE)
-    if not spec:
-        return RUN_DOMAINS
+def parse_domain_range(spec, name):
+    """'lo-hi' (inclusive) -> (lo, hi) within the ids ROS allows, 0-232 (Fast DDS ports)."""
     try:
         lo, hi = (int(v) for v in spec.split("-"))
     except ValueError:
-        raise ValueError(f"{ENV_RANGE} = {spec!r}: must be 'lo-hi', e.g. '215-232'") from None
+        raise ValueError(f"{name} = {spec!r}: must be 'lo-hi', e.g. '215-232'") from None
     if not 0 <= lo <= hi <= 232:
-        raise ValueError(f"{ENV_RANGE} = {spec!r}: must satisfy 0 <= lo <= hi <= 232")
+        raise ValueError(f"{name} = {spec!r}: must satisfy 0 <= lo <= hi <= 232")
     return lo, hi
+
+
+def run_domains():
+    spec = os.environ.get(ENV_RANGE)
+    return parse_domain_range(spec, ENV_RANGE) if spec else RUN_DOMAINS
 
 
 class DomainLease:

@@ -86,12 +86,12 @@ class Mission:
                 self.recorder.writer.add_metadata("auv_fsmc/params", {"yaml": yaml.safe_dump(
                     {"plant_sim": self.plant.p, "los_guidance": self.guidance.p,
                      "fsmc_controller": self.controller.p}, sort_keys=False)})
-        except Exception:
+            self.executor = make_executor(executor, context=context)
+            for n in self.nodes:
+                self.executor.add_node(n)
+        except BaseException:     # no node may outlive a failed start (it would stay on the domain)
             self.destroy()
             raise
-        self.executor = make_executor(executor, context=context)
-        for n in self.nodes:
-            self.executor.add_node(n)
 
     def _add(self, node):
         self.nodes.append(node)
@@ -281,18 +281,25 @@ def _run(args, ov, out, context, settle):
     print(f"{p['model']} model, disturbance {p['disturbance']}, mode {mission.controller.p['mode']}: "
           f"{metrics['duration']:.1f} s simulated in {wall:.1f} s wall "
           f"({metrics['duration'] / max(wall, 1e-9):.0f}x real time)")
-    if mission.bag is not None:
-        from ..recording.report import write_report
-        files = write_report([mission.bag], out / "report", quiet=args.quiet)
+    try:
+        if mission.bag is not None:
+            from ..recording.report import write_report
+            files = write_report([mission.bag], out / "report", quiet=args.quiet)
+            print(format_table(metrics))
+            print(f"\nrecorded: {mission.bag.path} ({sum(mission.bag.counts.values())} messages)")
+            print(f"report:   {files['markdown']} (figures and metrics.json beside it)")
+        else:
+            metrics["wall_time_s"] = wall
+            (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
+            (out / "metrics.md").write_text(format_table(metrics) + "\n")
+            print(format_table(metrics))
+            print(f"\nmetrics: {out / 'metrics.md'} and {out / 'metrics.json'}")
+    except OSError as exc:   # a full disk: the bag is finished, the report could not be written
         print(format_table(metrics))
-        print(f"\nrecorded: {mission.bag.path} ({sum(mission.bag.counts.values())} messages)")
-        print(f"report:   {files['markdown']} (figures and metrics.json beside it)")
-    else:
-        metrics["wall_time_s"] = wall
-        (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
-        (out / "metrics.md").write_text(format_table(metrics) + "\n")
-        print(format_table(metrics))
-        print(f"\nmetrics: {out / 'metrics.md'} and {out / 'metrics.json'}")
+        print(f"mission_runner: error: {exc.strerror or exc}"
+              + (f" (the recording {mission.bag.path} is complete)" if mission.bag is not None else ""),
+              file=sys.stderr)
+        return 2
     return 0 if mission.log.complete else 1
 
 

@@ -1,5 +1,6 @@
 """Running nodes: executor choice and a console-script main with clean start-up errors."""
 import gc
+import io
 import os
 import sys
 
@@ -32,7 +33,16 @@ def make_executor(kind=None, context=None):
     if kind in ("auto", "events"):
         try:
             from rclpy.experimental.events_executor import EventsExecutor
-            return EventsExecutor(context=context)
+            try:
+                return EventsExecutor(context=context)
+            except io.UnsupportedOperation:
+                # it enables faulthandler on sys.stderr, which must then be a real file (not so
+                # under a notebook or pytest's capsys): give it the process's own stderr
+                saved, sys.stderr = sys.stderr, sys.__stderr__
+                try:
+                    return EventsExecutor(context=context)
+                finally:
+                    sys.stderr = saved
         except (ImportError, AttributeError, RuntimeError):
             if kind == "events":
                 raise
