@@ -1,0 +1,82 @@
+"""Reference models: the raw guidance set-point r, smoothed into a desired trajectory x_d with
+its rate v_d and acceleration a_d that a vehicle can follow (Fossen, Handbook of Marine Craft
+Hydrodynamics and Motion Control, 2nd ed., sec. 12.1: a third-order low-pass, a first-order
+filter in cascade with a mass-damper-spring, with saturated rate and acceleration).
+
+  x_d''' + (2 zeta + 1) omega x_d'' + (2 zeta + 1) omega^2 x_d' + omega^3 x_d = omega^3 r
+
+For zeta = 1 the poles are all at -omega: (s + omega)^3. Discretised per step h, the jerk
+j = omega^3 (r - x) - (2 zeta + 1) omega^2 v - (2 zeta + 1) omega a is integrated
+semi-implicitly with the limits applied as it goes:
+
+  a+ = clip(a + h j, -a_max, a_max);  v+ = clip(v + h a+, -v_max, v_max);  a+ = (v+ - v) / h
+  x+ = x + h v+
+
+so |v_d| <= v_max and |a_d| <= a_max hold exactly at every step, and the outputs are
+consistent with each other (x+ - x = h v+, v+ - v = h a+): the accelerations handed to the
+controller as feed-forward are those of the trajectory it is asked to follow. (The limits
+hold whatever the input; only where they bind does the trajectory leave the linear model.)
+
+Heading works on the unwrapped angle: the set-point, given wrapped, is unwrapped next to the
+filter's state by the shortest turn, except within `hysteresis` of a half turn, where the
+direction already taken is kept (or, for a fresh reversal, a turn to starboard: positive yaw
+rate in NED), so that a tiny cross-track error cannot flip the direction of a reversal.
+
+Written once on floats or numpy arrays (core/ops.py): the same lines filter one vehicle's
+reference and a batch's.
+"""
+import math
+
+from .ops import ScalarOps
+
+
+class ThirdOrderReference:
+    """One DOF: state x_d, v_d, a_d (floats, or arrays (N,) with xp = ArrayOps)."""
+
+    def __init__(self, omega, zeta, v_max, a_max, x0=0.0, v0=0.0, a0=0.0, xp=ScalarOps):
+        if not (omega > 0.0 and zeta > 0.0 and v_max > 0.0 and a_max > 0.0):
+            raise ValueError(f"reference model needs omega, zeta, v_max, a_max > 0, got "
+                             f"{omega}, {zeta}, {v_max}, {a_max}")
+        self.omega, self.zeta, self.v_max, self.a_max, self.xp = omega, zeta, v_max, a_max, xp
+        w = omega
+        self._k0, self._k1, self._k2 = w ** 3, (2.0 * zeta + 1.0) * w * w, (2.0 * zeta + 1.0) * w
+        self.x, self.v, self.a = x0, xp.clip(v0, -v_max, v_max), xp.clip(a0, -a_max, a_max)
+
+    def reset(self, x, v=0.0, a=0.0):
+        xp = self.xp
+        self.x, self.v, self.a = x, xp.clip(v, -self.v_max, self.v_max), xp.clip(a, -self.a_max, self.a_max)
+
+    def step(self, r, h):
+        """Advance by h [s] towards the set-point r; returns (x_d, v_d, a_d)."""
+        xp, x, v, a = self.xp, self.x, self.v, self.a
+        j = self._k0 * (r - x) - self._k1 * v - self._k2 * a                 # the third-order model
+        a1 = xp.clip(a + h * j, -self.a_max, self.a_max)
+        v1 = xp.clip(v + h * a1, -self.v_max, self.v_max)
+        a1 = (v1 - v) / h                                                       # consistent with v
+        self.x, self.v, self.a = x + h * v1, v1, a1
+        return self.x, self.v, self.a
+
+
+class HeadingReference(ThirdOrderReference):
+    """Heading psi_d [rad] on the unwrapped angle, with the turn direction chosen once per
+    reversal (see the module docstring). x_d is unwrapped; wrap it for display."""
+
+    def __init__(self, omega, zeta, r_max, a_max, psi0=0.0, hysteresis=0.3, xp=ScalarOps):
+        super().__init__(omega, zeta, r_max, a_max, psi0, xp=xp)
+        if not 0.0 <= hysteresis < math.pi:
+            raise ValueError(f"hysteresis = {hysteresis} rad: must be in [0, pi)")
+        self.hysteresis = hysteresis
+        self.turn = 0.0 * psi0     # +1 starboard, -1 port, 0 none: the sense of an ambiguous turn
+
+    def target(self, psi_wrapped):
+        """The set-point unwrapped next to the filter's state."""
+        xp = self.xp
+        d = xp.wrap_pi(psi_wrapped - self.x)                  # the shortest turn, in [-pi, pi)
+        ambiguous = xp.maximum(d, -d) > math.pi - self.hysteresis
+        sense = xp.where(self.turn != 0.0, self.turn, 1.0)   # kept, or starboard for a fresh reversal
+        d = xp.where(ambiguous & (d * sense < 0.0), d + sense * 2.0 * math.pi, d)
+        self.turn = xp.where(ambiguous, sense, 0.0)
+        return self.x + d
+
+    def step(self, psi_wrapped, h):
+        return super().step(self.target(psi_wrapped), h)
