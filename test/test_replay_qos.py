@@ -124,3 +124,16 @@ def test_a_bag_of_the_standalone_recorder_replays_every_message(ros, tmp_path):
     while len(got) < 200 and time.monotonic() < end:
         ex.spin_once(timeout_sec=0.02)
     assert got == [float(k) for k in range(200)]
+
+
+def test_a_streamed_bag_plays_what_the_read_bag_plays(ros, tmp_path):
+    """mcap_replay streams the file (memory does not grow with the bag): the same messages, at the
+    same times, as from the bag read whole, with a topic filter and a start offset."""
+    path = rosbags_bag(tmp_path / "bag", {})
+    node = rclpy.create_node("player", context=ros.context)
+    for kw in ({}, {"topics": ["/chatter"], "start_offset": 0.05}):
+        whole = Player(node, read_bag(path), **kw)
+        streamed = Player(node, path, **kw)
+        a = [(m.topic, m.log_time, m.data) for m in whole.messages]
+        b = [(m.topic, m.log_time, m.data) for m in streamed.messages]
+        assert a == b and whole.t0 == streamed.t0 and len(a) == (N if not kw else N - 10)

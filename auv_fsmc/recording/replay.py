@@ -13,7 +13,7 @@ from rosgraph_msgs.msg import Clock
 
 from . import msgdefs
 from .qos_yaml import adapt_offer, load_profiles
-from .reader import BagReadError, read_bag
+from .reader import BagReadError, BagStream
 
 
 def parse_remaps(items):
@@ -28,23 +28,36 @@ def parse_remaps(items):
 
 class Player:
     def __init__(self, node, bag, topics=None, remap=None, rate=1.0, start_offset=0.0, clock=False):
+        """bag: a read Bag (its messages in memory, in log-time order) or a path, which is
+        streamed (a first pass finds the start and the topics, each play a pass over the file,
+        in file order: memory does not grow with the bag)."""
         if rate <= 0:
             raise ValueError(f"rate = {rate} is not allowed: must be > 0")
         self.node, self.rate, self.clock = node, float(rate), clock
         remap = remap or {}
-        keep = set(topics) if topics else None
-        msgs = [m for m in bag.messages if (keep is None or m.topic in keep) and not (clock and m.topic == "/clock")]
-        self.t0 = (msgs[0].log_time if msgs else 0) + int(start_offset * 1e9)
-        self.messages = [m for m in msgs if m.log_time >= self.t0]
+        self._keep = set(topics) if topics else None
+        if hasattr(bag, "messages"):
+            self._source = lambda: bag.messages
+            channels, first, self.total = bag.channels, None, None
+            for m in bag.messages:
+                if self._kept(m.topic):
+                    first = m.log_time if first is None else min(first, m.log_time)
+        else:
+            self._source = lambda: BagStream(bag)
+            stream, first, n = BagStream(bag), None, 0
+            for m in stream:
+                if self._kept(m.topic):
+                    first, n = (m.log_time if first is None else min(first, m.log_time)), n + 1
+            channels, self.total = stream.channels, (n if not start_offset else None)
+        self.t0 = (first or 0) + int(start_offset * 1e9)
         self.pubs = {}
-        for topic, (type_name, meta) in bag.channels.items():
-            if keep is not None and topic not in keep:
+        for topic, (type_name, meta) in channels.items():
+            if self._keep is not None and topic not in self._keep:
                 continue
             try:
                 cls = msgdefs.message_class(type_name)
             except msgdefs.DefinitionNotFound as exc:
                 node.get_logger().warn(f"skipping {topic}: {exc}")
-                self.messages = [m for m in self.messages if m.topic != topic]
                 continue
             try:
                 profiles = load_profiles(meta.get("offered_qos_profiles", ""))
@@ -55,10 +68,18 @@ class Player:
         self.pub_clock = node.create_publisher(Clock, "/clock", 10) if clock else None
         self.sent = 0
 
+    def _kept(self, topic):
+        return (self._keep is None or topic in self._keep) and not (self.clock and topic == "/clock")
+
+    @property
+    def messages(self):
+        """The messages to play, from t0 on, as they come from the bag."""
+        return (m for m in self._source() if self._kept(m.topic) and m.log_time >= self.t0 and m.topic in self.pubs)
+
     def play(self, executor, progress=None):
         """Publish every message at (log_time - t0) / rate after the start; returns the count."""
         start = time.monotonic()
-        it = progress(self.messages) if progress else self.messages
+        it = progress(self.messages, self.total) if progress else self.messages
         clk = Clock()
         for m in it:
             due = start + (m.log_time - self.t0) * 1e-9 / self.rate
@@ -70,10 +91,8 @@ class Player:
             if self.pub_clock is not None:
                 clk.clock.sec, clk.clock.nanosec = divmod(m.log_time, 1_000_000_000)
                 self.pub_clock.publish(clk)
-            pub = self.pubs.get(m.topic)
-            if pub is not None:
-                pub.publish(m.data)   # serialized bytes, published raw
-                self.sent += 1
+            self.pubs[m.topic].publish(m.data)   # serialized bytes, published raw
+            self.sent += 1
             executor.spin_once(timeout_sec=0.0)   # let in-process subscribers keep up
         return self.sent
 
@@ -94,13 +113,15 @@ def main(argv=None):
     a, ros_args = ap.parse_known_args(argv)
     try:
         remap = parse_remaps(a.remap)
-        bag = read_bag(a.bag)
+        stream = BagStream(a.bag)
+        for _ in stream:      # a first look: readable at all, and damaged or not
+            pass
     except (BagReadError, ValueError) as exc:
         print(f"mcap_replay: error: {exc}", file=sys.stderr)
         return 2
-    if bag.truncated:
-        print(f"mcap_replay: warning: {bag.path} is truncated ({bag.problem}); playing what is readable",
-              file=sys.stderr)
+    if stream.damaged:
+        print(f"mcap_replay: warning: {stream.path} is truncated or damaged ({stream.problem}); "
+              "playing what is readable", file=sys.stderr)
     from ..nodes.runtime import init_or_explain, make_executor
     ctx = rclpy.Context()
     if not init_or_explain("mcap_replay", ros_args, ctx):
@@ -108,7 +129,7 @@ def main(argv=None):
     try:
         node = rclpy.create_node("mcap_replay", context=ctx)
         try:
-            player = Player(node, bag, a.topics, remap, a.rate, a.start_offset, a.clock)
+            player = Player(node, stream.path, a.topics, remap, a.rate, a.start_offset, a.clock)
         except ValueError as exc:
             print(f"mcap_replay: error: {exc}", file=sys.stderr)
             return 2
@@ -120,7 +141,7 @@ def main(argv=None):
         progress = None
         if not a.quiet:
             from tqdm import tqdm
-            progress = lambda it: tqdm(it, desc="replay", unit="msg")  # noqa: E731
+            progress = lambda it, total: tqdm(it, total=total, desc="replay", unit="msg")  # noqa: E731
         try:
             while True:
                 player.play(ex, progress)
