@@ -13,7 +13,6 @@ the transition table there: with odom but no usable reference for input_timeout 
 the safe action (zero wrench, or hold depth and heading); with no odom for input_timeout it
 commands zero wrench. It recovers when data returns; `diagnostics` says which mode it is in.
 """
-import math
 import sys
 import time
 from collections import Counter
