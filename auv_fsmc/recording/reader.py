@@ -53,7 +53,7 @@ class Bag:
     messages: list                       # Recorded, in log-time order
     channels: dict                       # topic -> (type_name, metadata dict)
     metadata: dict = field(default_factory=dict)   # name -> dict
-    truncated: bool = False              # the file does not end as a finished MCAP file does
+    truncated: bool = False              # truncated (not finished by its writer) or damaged: see problem
     problem: str = ""                    # what was wrong, '; '-joined (truncation, skipped chunks)
     skipped: list = field(default_factory=list)    # one line per damaged region passed over
 
@@ -71,10 +71,6 @@ class Bag:
 
     def params(self):
         return stored_params(self.path, self.metadata)
-
-    @property
-    def damaged(self):
-        return self.truncated or bool(self.skipped)
 
 
 def find_topic(path, channels, suffix, namespace=None):
