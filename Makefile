@@ -5,15 +5,22 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test simulate bench study clean
+.PHONY: run test simulate bench study clean install-locked
 
-$(PY):
-	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
+# Two `make run` (or a `make run` and a `make test`) started at once must not install into the
+# same .venv at the same time (pip removes and rewrites files the other is using): the install
+# runs under a lock, and whoever gets it second finds the stamp fresh and installs nothing.
+LOCK := $(shell command -v flock >/dev/null 2>&1 && echo flock $(VENV).lock)
 
-$(STAMP): setup.py setup.cfg package.xml | $(PY)
-	$(PY) -m pip install -q -e '.[ros,test,dask]'
-	touch $@
+$(STAMP): setup.py setup.cfg package.xml
+	@$(LOCK) $(MAKE) --no-print-directory install-locked
+
+install-locked:
+	@if [ ! -x $(PY) ]; then $(PYTHON) -m venv $(VENV) && $(PY) -m pip install -q --upgrade pip; fi
+	@if [ ! -f $(STAMP) ] || [ -n "$$(find setup.py setup.cfg package.xml -newer $(STAMP))" ]; then \
+		echo "installing into $(VENV)"; \
+		$(PY) -m pip install -q -e '.[ros,test,dask]' && touch $(STAMP); \
+	fi
 
 ## run: the paper's mission through the three ROS nodes, recorded and reported
 run: $(STAMP)
@@ -28,7 +35,7 @@ test: $(STAMP)
 	$(PY) -m pytest $(PYTEST_ARGS)
 
 clean:
-	rm -rf $(VENV) build install log *.egg-info
+	rm -rf $(VENV) $(VENV).lock build install log *.egg-info
 
 ## bench: the benchmark suite (docs/benchmarks.md and .json)
 bench: $(STAMP)
