@@ -26,9 +26,8 @@ class MetricsAccumulator:
         self.n_after, self.sum_e2_after, self.max_after = 0, z(), z()
         self.effort, self.tv, self.t_sat = z(), z(), z()
         self.ct_sum2 = 0.0
-        self._last = None        # (t, |e|, tau, sat) of the step whose interval is still open
+        self._last = None        # (t, |e|, tau, sat) of the latest step, whose interval is still open
         self._last_dt = 0.0
-        self._last_e = None      # |e| of the latest step (the after-transient fallback)
 
     def add(self, t, e, tau, sat, ct):
         """A block of m steps: t (m,), e (m, 3), tau (m, 3), sat (m, 3), ct (m,)."""
@@ -62,7 +61,6 @@ class MetricsAccumulator:
         if dt.size:
             self._last_dt = float(dt[-1])
         self._last = (float(t[-1]), ae[-1], tau[-1], sat[-1])
-        self._last_e = ae[-1]
 
     def _close(self, dt, ae, tau, sat):
         if dt.size == 0:
@@ -84,7 +82,7 @@ class MetricsAccumulator:
         if self.n_after:
             rms_after, max_after = np.sqrt(self.sum_e2_after / self.n_after), self.max_after
         else:   # no step after the transient: the last one stands for it
-            last = self._last_e if self._last_e is not None else np.zeros(3)
+            last = self._last[1] if self._last is not None else np.zeros(3)
             rms_after, max_after = last, last
         out = {"duration": float(duration if duration is not None else
                                  (self._last[0] - self.t0 if self._last is not None else 0.0)),

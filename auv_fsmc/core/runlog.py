@@ -10,6 +10,8 @@ that keeps every step (max_points=None) or at most max_points of them, evenly sp
 way only. The first step that reports the mission complete ends the run (where the core
 simulator stops too).
 """
+import operator
+
 import numpy as np
 
 from .control import DOFS
@@ -20,8 +22,9 @@ STATE_FIELDS = ("error", "s", "d_hat", "B1", "B2", "B3", "B4", "B5", "saturated"
 STATUS_FIELDS = ("target_waypoint", "cross_track", "along_track_to_go", "complete")
 NAV, REF, STATUS, TAU, STATE = range(5)
 # a row: nav (13) | reference (7: psi_d r_d z_d z_dot_d u_d x_aim y_aim) | status (4) | tau (6) | state (3 x 10)
-WIDTHS = (13, 7, 4, 6, len(DOFS) * len(STATE_FIELDS))
+WIDTHS = (13, 7, len(STATUS_FIELDS), 6, len(DOFS) * len(STATE_FIELDS))
 OFFS = np.cumsum((0,) + WIDTHS)
+_ref_row = operator.attrgetter(*REF_FIELDS[:WIDTHS[REF]])   # psi_d r_d z_d z_dot_d u_d x_aim y_aim
 BLOCK = 512            # steps per metrics update
 MAX_PENDING = 256      # incomplete stamps kept waiting for their other parts
 
@@ -66,8 +69,7 @@ class RunLog:
         self.acc = MetricsAccumulator(t_transient)
         self.store = RowStore(int(OFFS[-1]), max_points)
         self._block = []
-        self.arrivals, self._prev_target, self.t_first, self.t_last = [], None, None, None
-        self.n = 0
+        self.arrivals, self._prev_target = [], None
 
     # -- records -----------------------------------------------------------------------------
     def _put(self, key, part, value):
@@ -87,7 +89,7 @@ class RunLog:
         self._put(key, NAV, nav.as_tuple())
 
     def add_ref(self, key, ref):
-        self._put(key, REF, (ref.psi_d, ref.r_d, ref.z_d, ref.z_dot_d, ref.u_d, ref.x_aim, ref.y_aim))
+        self._put(key, REF, _ref_row(ref))
 
     def add_status(self, key, values):
         """values in STATUS_FIELDS order: 1-based target waypoint number, e [m], to go [m], complete (0/1)."""
@@ -116,9 +118,6 @@ class RunLog:
             raise ValueError(f"a step of {len(row)} values, expected {OFFS[-1]}")
         self._block.append(row)
         t, status = parts[NAV][0], parts[STATUS]
-        self.t_first = t if self.t_first is None else self.t_first
-        self.t_last = t
-        self.n += 1
         target = int(round(status[0])) - 1
         if self._prev_target is not None and target > self._prev_target:
             self.arrivals += [(t, j) for j in range(self._prev_target, target)]
@@ -141,7 +140,7 @@ class RunLog:
         self.store.add(a)
 
     def __len__(self):
-        return self.n
+        return self.acc.n + len(self._block)
 
     def metrics(self):
         """The run's metrics over every step (not only the kept ones)."""
@@ -161,7 +160,7 @@ class RunLog:
         nav, status = col(NAV).copy(), col(STATUS)
         st = col(STATE).reshape(n, len(DOFS), len(STATE_FIELDS))
         ref = np.zeros((n, len(REF_FIELDS)))
-        ref[:, :7] = col(REF)
+        ref[:, :WIDTHS[REF]] = col(REF)
         ref[:, 7], ref[:, 8], ref[:, 9] = status[:, 1], status[:, 2], status[:, 0] - 1.0
         return SimResult(t=nav[:, 0].copy(), nav=nav, nav_true=nav.copy(), ref=ref, tau=col(TAU).copy(),
                          error=st[:, :, 0].copy(), s=st[:, :, 1].copy(), d_hat=st[:, :, 2].copy(),

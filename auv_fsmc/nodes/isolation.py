@@ -109,12 +109,12 @@ class DomainLease:
                 f"ROS_DOMAIN_ID={self.domain_id} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ros2 topic echo /odom")
 
 
-def new_run_dir(base="runs", name=None):
-    """A folder that did not exist before: base/<name or time stamp>, or with -2, -3 ... when
-    another run took that name (mkdir is atomic, so two runs in the same second differ)."""
+def new_run_dir(base="runs", name=None, prefix=""):
+    """A folder that did not exist before: base/<name, or prefix + time stamp>, or with -2, -3 ...
+    when another run took that name (mkdir is atomic, so two runs in the same second differ)."""
     base = Path(base)
     base.mkdir(parents=True, exist_ok=True)
-    stem = name or datetime.now().strftime("%Y%m%d-%H%M%S")
+    stem = name or prefix + datetime.now().strftime("%Y%m%d-%H%M%S")
     for k in range(1, 10000):
         d = base / (stem if k == 1 else f"{stem}-{k}")
         try:

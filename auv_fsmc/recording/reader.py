@@ -73,12 +73,16 @@ class Bag:
         return stored_params(self.path, self.metadata)
 
 
+def topic_is(topic, suffix, namespace=None):
+    """`topic` is `suffix` under `namespace` (None: under any namespace)."""
+    if namespace is not None:
+        return topic == (f"{namespace.rstrip('/')}/{suffix}" if namespace.strip("/") else f"/{suffix}")
+    return topic == f"/{suffix}" or topic.endswith(f"/{suffix}")
+
+
 def find_topic(path, channels, suffix, namespace=None):
     """The topic named `suffix` under `namespace`, or the only topic ending in /suffix."""
-    if namespace is not None:
-        name = f"{namespace.rstrip('/')}/{suffix}" if namespace.strip("/") else f"/{suffix}"
-        return name if name in channels else None
-    hits = [t for t in channels if t == f"/{suffix}" or t.endswith(f"/{suffix}")]
+    hits = [t for t in channels if topic_is(t, suffix, namespace)]
     if len(hits) > 1:
         raise BagReadError(f"{path}: several topics end in /{suffix} ({hits}): give a namespace")
     return hits[0] if hits else None

@@ -7,7 +7,7 @@ from sensor_msgs.msg import JointState
 
 from ..core.runlog import RunLog
 from ..nodes.messages import BadMessage, odometry_to_nav, reference_from_msg, stamp_to_ns, wrench_to_tau
-from .reader import BagReadError, BagStream
+from .reader import BagReadError, BagStream, topic_is
 
 ROLES = {  # topic suffix -> (message class, how it enters the RunLog)
     "odom": (Odometry, lambda L, k, m: L.add_nav(k, odometry_to_nav(m))),
@@ -25,14 +25,7 @@ class LateStart(BagReadError):
 
 
 def _role_of(topic, namespace):
-    for suffix in ROLES:
-        if namespace is not None:
-            name = f"{namespace.rstrip('/')}/{suffix}" if namespace.strip("/") else f"/{suffix}"
-            if topic == name:
-                return suffix
-        elif topic == f"/{suffix}" or topic.endswith(f"/{suffix}"):
-            return suffix
-    return None
+    return next((suffix for suffix in ROLES if topic_is(topic, suffix, namespace)), None)
 
 
 def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_late_start=False):

@@ -10,7 +10,6 @@ import argparse
 import shutil
 import sys
 import time
-from datetime import datetime
 from pathlib import Path
 
 import rclpy
@@ -167,7 +166,7 @@ def main(argv=None):
     ap.add_argument("-n", type=int, default=1000, help="campaign scenarios per mode")
     a = ap.parse_args(argv)
     try:
-        out = claim_out_dir(a.out) if a.out else new_run_dir("runs", "study-" + datetime.now().strftime("%Y%m%d-%H%M%S"))
+        out = claim_out_dir(a.out) if a.out else new_run_dir("runs", prefix="study-")
     except OSError as exc:
         print(f"paper_study: error: {exc}", file=sys.stderr)
         return 2
