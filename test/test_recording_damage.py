@@ -329,3 +329,25 @@ def test_mission_runner_on_a_full_disk_says_so_and_keeps_the_bag(tmp_path, monke
     err = capsys.readouterr().err
     assert rc == 2 and "No space left on device" in err and "Traceback" not in err
     assert not read_bag(tmp_path / "run" / "bag").truncated
+
+
+def test_a_bad_topics_entry_is_refused_by_name(tmp_path):
+    out = tmp_path / "b" / "b_0.mcap"
+    p = subprocess.run([str(BIN / "mcap_recorder"), "--ros-args", "-p", f"output:={out}",
+                        "-p", "topics:=['odom:nav_msgs/Odometry/x']"], capture_output=True, text=True, timeout=30)
+    assert p.returncode == 2 and "parameter topics" in p.stderr and "'odom:nav_msgs/Odometry/x'" in p.stderr
+    assert "Traceback" not in p.stderr and not out.exists()       # refused before a file is made
+    from auv_fsmc.recording.recorder_node import parse_topic
+    assert parse_topic("odom:") == ("odom", "")                   # an empty type: a plain name
+
+
+def test_a_topics_entry_of_a_type_not_installed_is_warned_and_skipped(ros, tmp_path):
+    from auv_fsmc.recording.recorder_node import McapRecorder
+    from rclpy.parameter import Parameter
+    rec = McapRecorder(output=tmp_path / "r" / "r_0.mcap", context=ros.context, parameter_overrides=[
+        Parameter("topics", value=["odom", "/x:no_such_msgs/msg/Thing"]), Parameter("discovery_period", value=3600.0)])
+    try:
+        assert set(rec._subs) == {"/odom"}          # the unknown type is not subscribed; the rest records
+    finally:
+        rec.close()
+        rec.destroy_node()

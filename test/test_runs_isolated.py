@@ -157,3 +157,29 @@ def test_progress_counts_the_waypoints_reached(ros):
     for i, (t_arr, _) in enumerate(res.arrivals[:-1]):
         assert any(r >= i + 1 for t, r in seen if t >= t_arr + 1.0)
     assert seen[-1][0] <= res.t[-1] + 1e-9          # never ahead of the simulation (not t_max)
+
+
+@pytest.mark.parametrize("args, env, message", [
+    (["--domain-id", "999"], {}, "--domain-id 999: must be 0-232"),
+    (["--domain-id", "-1"], {}, "--domain-id -1: must be 0-232"),
+    ([], {"AUV_FSMC_RUN_DOMAINS": "many"}, "AUV_FSMC_RUN_DOMAINS = 'many': must be 'lo-hi'"),
+    ([], {"AUV_FSMC_RUN_DOMAINS": "200-300"}, "must satisfy 0 <= lo <= hi <= 232"),
+    ([], {"AUV_FSMC_LOCK_DIR": "/proc/no_such_dir"}, "cannot use the lock directory /proc/no_such_dir"),
+])
+def test_hostile_run_options_are_refused_by_name(tmp_path, monkeypatch, capsys, args, env, message):
+    from auv_fsmc.nodes import mission_runner
+    for k, v in env.items():
+        monkeypatch.setenv(k, v)
+    monkeypatch.chdir(tmp_path)
+    assert mission_runner.main(["--quiet", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_an_out_folder_holding_a_run_is_refused(tmp_path, capsys):
+    from auv_fsmc.nodes import mission_runner
+    (tmp_path / "old").mkdir()
+    (tmp_path / "old" / "metrics.json").write_text("{}")
+    assert mission_runner.main(["--quiet", "--out", str(tmp_path / "old")]) == 2
+    assert "refusing to overwrite a run" in capsys.readouterr().err
+    assert (tmp_path / "old" / "metrics.json").read_text() == "{}"

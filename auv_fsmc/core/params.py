@@ -224,7 +224,8 @@ CONTROLLER = (
 RECORDER = (
     Spec("output", "", "the .mcap file to write (its directory becomes a rosbag2 bag directory); "
          "empty: runs/<time>/bag/bag_0.mcap"),
-    Spec("topics", [], "topics to record; empty: every topic discovered", items="str"),
+    Spec("topics", [], "topics to record, each 'name' (typed from the package's topic table) or "
+         "'name:pkg/msg/Type', subscribed at once; empty: every topic discovered", items="str"),
     Spec("exclude", ["/rosout", "/parameter_events"], "topics never recorded", items="str"),
     Spec("chunk_size", 262144, "bytes of messages per zstd chunk", lo=1024, hi=1 << 30),
     _pos("max_chunk_interval", 1.0, "longest wall time a message waits in memory before its chunk is written "
