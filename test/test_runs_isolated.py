@@ -140,6 +140,9 @@ def test_domain_leases_and_run_folders(tmp_path, monkeypatch):
     with pytest.raises(FileExistsError, match="refusing to overwrite"):
         claim_out_dir(names[0])
     assert claim_out_dir(names[1]) == names[1]            # empty: usable
+    import re
+    study = new_run_dir(tmp_path / "runs", prefix="study-")
+    assert re.fullmatch(r"study-\d{8}-\d{6}", study.name)
 
 
 def test_progress_counts_the_waypoints_reached(ros):
