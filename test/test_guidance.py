@@ -55,12 +55,16 @@ def test_sphere_uses_depth_too():
     assert g.k == 1
 
 
-def test_passing_the_leg_end_outside_the_sphere_switches():
+def test_passing_a_waypoint_outside_its_sphere_is_a_miss_not_an_arrival():
     g = LOSGuidance([(0, 0, 0), (10, 0, 0), (20, 0, 0)], 3.0, 0.5)
     g.update(nav(x=5.0, y=3.0))
     assert g.k == 0
-    g.update(nav(t=1.0, x=10.2, y=3.0))    # 3 m abeam of wp 1, beyond its along-track end
-    assert g.k == 1 and g.arrivals == [(1.0, 1)]
+    ref = g.update(nav(t=1.0, x=10.2, y=3.0))    # 3 m abeam of wp 1, across the plane through it
+    assert g.k == 1 and g.arrivals == []        # it moves on, but wp 1 was never entered
+    assert g.misses == [(1, pytest.approx(math.hypot(0.2, 3.0)))]     # the closest approach
+    assert (ref.reached, ref.missed, ref.miss_distance) == (0, 1, pytest.approx(math.hypot(0.2, 3.0)))
+    g.update(nav(t=10.0, x=19.8, y=0.1))
+    assert g.complete and g.outcome == "complete_with_misses" and g.arrivals == [(10.0, 2)]
 
 
 def test_mission_completes_at_the_last_waypoint_with_zero_speed():

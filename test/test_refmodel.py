@@ -111,3 +111,34 @@ def test_bad_settings_are_refused():
         ThirdOrderReference(0.0, 1.0, 1.0, 1.0)
     with pytest.raises(ValueError, match="hysteresis"):
         HeadingReference(1.0, 1.0, 0.3, 0.2, hysteresis=4.0)
+
+
+@pytest.mark.parametrize("zeta", [0.7, 1.0, 1.5])
+def test_a_ramp_lags_by_the_analytic_amount_and_not_at_all_with_its_rate_fed_forward(zeta):
+    """A ramp r = c t: the plain filter (type 1 in velocity) settles at the lag
+    x - r = -(2 zeta + 1) c / omega (the ratio of the two lowest coefficients of its
+    denominator); with r' = c fed forward the lag is zero. (Both less the one step c h by which
+    the discrete x+ = x + h v+ leads.)"""
+    w, c, h, T = 0.8, 0.3, 0.01, 80.0
+    n = int(round(T / h))
+    plain, fed = ThirdOrderReference(w, zeta, BIG, BIG), ThirdOrderReference(w, zeta, BIG, BIG)
+    for k in range(n):
+        r = c * (k + 1) * h
+        x_plain = plain.step(r, h)[0]
+        x_fed, v_fed, _ = fed.step(r, h, c)
+    assert x_plain - r == pytest.approx(-(2 * zeta + 1) * c / w + c * h, abs=1e-6)
+    assert x_fed - r == pytest.approx(c * h, abs=1e-6) and v_fed == pytest.approx(c, abs=1e-9)
+
+
+def test_the_reference_model_starts_on_the_vehicle_and_keeps_its_limits_over_long_gaps():
+    from auv_fsmc.core.refmodel import ReferenceModel, ReferenceModelConfig
+    from helpers import nav
+    cfg = ReferenceModelConfig()
+    m = ReferenceModel(cfg, nav(z=3.0, psi=1.0, u=0.5, w=0.1, r=0.05))
+    out = m.step(1.0, 3.0, 0.5, 0.0)                      # no time yet: exactly the vehicle's state
+    assert out == (1.0, 0.05, 0.0, 3.0, 0.1, 0.0, 0.5, 0.0)
+    out = m.step(-2.0, 10.0, 2.0, 5.0)                    # 5 s in sub-steps of at most 0.25 / omega
+    assert abs(out[1]) <= cfg.heading.rate_max and abs(out[4]) <= cfg.depth.rate_max
+    assert abs(out[7]) <= cfg.speed.rate_max + 1e-12
+    out = m.step(-2.0, 10.0, 2.0, 1e6)                    # a paused source: restarted on the set-points
+    assert out[0] == pytest.approx(-2.0) and out[3] == 10.0 and out[6] == 2.0 and out[4] == 0.0

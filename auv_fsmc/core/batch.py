@@ -75,6 +75,9 @@ class BatchResult:
     cross_track: np.ndarray  # (K, N)
     arrivals: list           # per vehicle: [(t, waypoint index)]
     complete: np.ndarray     # (N,) bool
+    misses: list = None      # per vehicle: [(waypoint index, miss distance)]
+    outliers: np.ndarray = None   # (N,)
+    circling: np.ndarray = None   # (N,) bool
     full: dict | None = None  # with full=True: nav, nav_true, ref, tau6, s, d_hat, B
 
     def __len__(self):
@@ -84,7 +87,8 @@ class BatchResult:
         """The metrics of vehicle j, computed by the same function as a single run's."""
         K = self.steps[j]
         return run_metrics(self.t[:K], self.error[:K, :, j], self.tau[:K, :, j], self.saturated[:K, :, j],
-                           self.cross_track[:K, j], self.arrivals[j], bool(self.complete[j]), t_transient)
+                           self.cross_track[:K, j], self.arrivals[j], bool(self.complete[j]), t_transient,
+                           self.misses[j], int(self.outliers[j]), bool(self.circling[j]))
 
     def result(self, j):
         """Vehicle j's run as a SimResult (needs full=True)."""
@@ -95,7 +99,8 @@ class BatchResult:
                          ref=f["ref"][:K, :, j], tau=f["tau6"][:K, :, j], error=self.error[:K, :, j],
                          s=f["s"][:K, :, j], d_hat=f["d_hat"][:K, :, j], B=f["B"][:K, :, :, j],
                          saturated=self.saturated[:K, :, j], arrivals=self.arrivals[j],
-                         complete=bool(self.complete[j]))
+                         complete=bool(self.complete[j]), misses=self.misses[j], outliers=int(self.outliers[j]),
+                         circling=bool(self.circling[j]))
 
 
 def simulate_batch(scenarios, t_max=None, full=False, objects=None):
@@ -110,7 +115,7 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None):
     error, tau, sat = np.zeros((n, 3, N)), np.zeros((n, 3, N)), np.zeros((n, 3, N), dtype=bool)
     cross = np.zeros((n, N))
     if full:
-        logs = {"nav": np.zeros((n, 13, N)), "nav_true": np.zeros((n, 13, N)), "ref": np.zeros((n, 10, N)),
+        logs = {"nav": np.zeros((n, 13, N)), "nav_true": np.zeros((n, 13, N)), "ref": np.zeros((n, len(REF_FIELDS), N)),
                 "tau6": np.zeros((n, 6, N)), "s": np.zeros((n, 3, N)), "d_hat": np.zeros((n, 3, N)),
                 "B": np.zeros((n, 3, len(controller.cfg.centres), N))}
     steps = np.full(N, n)
@@ -138,6 +143,8 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None):
     steps = np.minimum(steps, K)
     return BatchResult(t=t[:K], steps=steps, error=error[:K], tau=tau[:K], saturated=sat[:K], cross_track=cross[:K],
                        arrivals=[guidance.arrivals_of(j) for j in range(N)], complete=done,
+                       misses=[guidance.misses_of(j) for j in range(N)], outliers=np.array(guidance.outliers),
+                       circling=np.array(guidance.circling),
                        full={key: v[:K] for key, v in logs.items()} if full else None)
 
 

@@ -37,7 +37,8 @@ def main(argv=None):
         print(f"mode {sc.controller['mode']}, model {sc.plant['model']}, disturbance {sc.plant['disturbance']}: "
               f"{m['duration']:.1f} s simulated in {wall * 1e3:.0f} ms wall")
         print(format_table(m))
-    return 0 if res.complete else 1
+    from .metrics import succeeded
+    return 0 if succeeded(m) else 1
 
 
 if __name__ == "__main__":

@@ -1,19 +1,39 @@
-"""Line-of-sight waypoint guidance (section III, eq. 4-7), NED.
+"""Line-of-sight waypoint guidance (section III, eq. 4-7), NED, with a reference model and
+honest waypoint bookkeeping.
 
 For the active leg p_k -> p_{k+1}:
   alpha_k = atan2(y_{k+1} - y_k, x_{k+1} - x_k)                     (eq. 4)
   along-track s and cross-track e of the vehicle in the path frame rotated by alpha_k
   chi_d = alpha_k + atan(-e / Delta)                                  (eq. 5)
   psi_d = chi_d - beta,  beta = asin(v / U), beta = 0 when U < U_min  (eq. 6)
-  next leg when |p_{k+1} - p| <= R (eq. 7, sphere of acceptance), or when the vehicle has
-  passed the end of the leg (s >= leg length), so a vehicle that misses the sphere
-  never circles forever.
-Depth is interpolated along the leg by along-track progress. The desired yaw rate is
-the analytic derivative of eq. 5 along the motion, chi_d' = -Delta e' / (Delta^2 + e^2)
-(the slowly varying sideslip rate beta' is neglected). Speed is the cruise speed until the
-last waypoint is accepted, then zero, and the mission is complete.
-Integral LOS (optional, sigma > 0) for steady currents: e is replaced by e + sigma e_int,
-e_int' = Delta e / ((e + sigma e_int)^2 + Delta^2) (Borhaug et al. 2008).
+Depth is interpolated along the leg by along-track progress. The raw desired yaw rate is the
+analytic derivative of eq. 5 along the motion, chi_d' = -Delta e' / (Delta^2 + e^2) (the slowly
+varying sideslip rate beta' is neglected). Integral LOS (optional, sigma > 0) for steady
+currents: e is replaced by e + sigma e_int, e_int' = Delta e / ((e + sigma e_int)^2 + Delta^2)
+(Borhaug et al. 2008).
+
+Where eq. 5 cannot bring the vehicle to the waypoint:
+- the waypoint is behind the vehicle along the leg (s >= leg length: a first leg behind the
+  start): head for the waypoint itself, chi_d = atan2(y_{k+1} - y, x_{k+1} - x) (pure pursuit);
+- a vertical leg (no horizontal extent): hold the previous leg's course and the position along
+  it while the depth changes (core/speed_profile.py).
+
+Waypoints (eq. 7): a waypoint is *reached* when the vehicle is inside its sphere of
+acceptance, |p_{k+1} - p| <= R. It is *missed* when the vehicle crosses the plane through it
+normal to the leg (from the side of the leg's start) without having entered the sphere; the
+miss distance is the closest the vehicle came while the leg was active. Either way the next leg
+becomes active; after the last waypoint the route is finished (`complete`) and `outcome` says
+whether every waypoint was reached. A vehicle already beyond that plane when the leg starts
+(behind the start) is not counted as passing: it has to come back.
+
+Odometry that jumps further from the last plausible sample than the vehicle can move
+(max_speed dt + margin) is an outlier: it is counted, and the guidance answers as if the vehicle
+were still at the last plausible sample (the route never advances on it). Circling: the net
+heading change on one leg beyond `circling_angle` (a leg needs at most pi) latches `circling`.
+
+The raw set-points (psi, z, u) go through the reference model (core/refmodel.py) unless it is
+None (the paper's raw LOS: psi_d, z_d step at waypoint switches, accelerations zero).
+Speed: core/speed_profile.py.
 """
 import math
 from typing import NamedTuple
@@ -21,7 +41,10 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import ConfigError
+from .nav import NavState
 from .ops import ArrayOps, ScalarOps
+from .refmodel import ReferenceModel
+from .speed_profile import braking_speed, leg_speed_caps, waypoint_speeds
 
 _EPS = 1e-9
 
@@ -43,7 +66,12 @@ class Reference(NamedTuple):
     target: int = 1              # index of the waypoint being approached
     cross_track: float = 0.0     # e [m]
     along_track: float = 0.0     # distance still to go on the leg [m]
-    complete: bool = False
+    complete: bool = False       # the route is finished (every waypoint reached or missed)
+    reached: int = 0             # waypoints reached so far
+    missed: int = 0              # waypoints missed so far
+    miss_distance: float = 0.0   # closest approach to the latest missed waypoint [m] (0: none missed)
+    outliers: int = 0            # odometry samples rejected as implausible jumps
+    circling: bool = False       # the net heading change on a leg went beyond circling_angle
 
 
 def validate_waypoints(flat, acceptance_radius=None, name="waypoints"):
@@ -80,58 +108,99 @@ class Leg(NamedTuple):
     sa: float      # sin alpha
     L: float       # horizontal length [m]; < _EPS for a vertical leg
     L_inv: float   # 1 / L, 0 for a vertical leg
+    ux: float      # unit vector of the leg in 3-D: the normal of the plane that passes the waypoint
+    uy: float
+    uz: float
+    L3: float      # 3-D length [m]
+    u_wp: float    # speed at the end of the leg (core/speed_profile.py; inf: not slowed)
+    u_cap: float   # fastest speed on the leg (core/speed_profile.py; inf: the cruise speed)
 
 
-def leg_table(wps):
+def leg_table(wps, profile=None):
     """The legs of a route: a list of Leg."""
     legs, alpha = [], 0.0
     for (x0, y0, z0), (x1, y1, z1) in zip(wps[:-1], wps[1:]):
         L = math.hypot(x1 - x0, y1 - y0)
         if L >= _EPS:
             alpha = math.atan2(y1 - y0, x1 - x0)                           # eq. 4
+        L3 = math.dist((x0, y0, z0), (x1, y1, z1))
         legs.append(Leg(x0, y0, z0, x1, y1, z1, alpha, math.cos(alpha), math.sin(alpha), L,
-                        1.0 / L if L >= _EPS else 0.0))
+                        1.0 / L if L >= _EPS else 0.0, (x1 - x0) / L3, (y1 - y0) / L3, (z1 - z0) / L3, L3,
+                        math.inf, math.inf))
+    if profile is not None:
+        legs = [leg._replace(u_wp=u, u_cap=c) for leg, u, c in zip(legs, waypoint_speeds(legs, profile),
+                                                                   leg_speed_caps(legs, profile))]
     return legs
 
 
 class LOSGuidance:
     """LOS guidance for one vehicle, or for a batch of `n` vehicles on the same waypoints
-    (then the NavState fields are arrays (N,) and so is every field of the Reference, except
-    t and u_d)."""
+    (then the NavState fields are arrays (N,) and so is every field of the Reference but t).
+
+    reference: a refmodel.ReferenceModelConfig, or None for the paper's raw LOS.
+    profile: a speed_profile.SpeedProfile, or None for the cruise speed on every leg.
+    max_speed, outlier_margin: the odometry outlier bound, max_speed dt + margin [m].
+    circling_angle: net heading change on one leg that counts as circling [rad]."""
 
     def __init__(self, waypoints, lookahead=4.0, acceptance_radius=1.0, cruise_speed=1.0,
-                 ilos_sigma=0.0, min_speed=0.2, n=None):
+                 ilos_sigma=0.0, min_speed=0.2, n=None, reference=None, profile=None,
+                 max_speed=5.0, outlier_margin=2.0, circling_angle=2.0 * math.pi):
         self.wps = validate_waypoints([c for w in waypoints for c in w], acceptance_radius)
         self.delta, self.R, self.U = float(lookahead), float(acceptance_radius), float(cruise_speed)
         self.sigma, self.min_speed = float(ilos_sigma), float(min_speed)
+        self.reference_config, self.profile = reference, profile
+        self.max_speed, self.margin, self.circling_angle = float(max_speed), float(outlier_margin), circling_angle
         self.n = n
         self.xp = ScalarOps if n is None else ArrayOps
-        legs = leg_table(self.wps)
+        legs = leg_table(self.wps, profile)
         if n is None:
             self._leg = legs.__getitem__                  # leg k
         else:
-            table = np.array(legs).T                      # (11, legs): one gather per lookup
+            table = np.array(legs).T                      # (18, legs): one gather per lookup
             self._leg = lambda k: Leg(*table[:, k])       # each vehicle's leg k[j]
         self.reset()
 
     def reset(self):
-        n, nan = self.n, float("nan")
+        n, nan, inf = self.n, float("nan"), math.inf
         if n is None:
             self.k, self.complete, self.e_int = 0, False, 0.0     # active leg: wps[k] -> wps[k+1]
             self.arrival_t = [nan] * len(self.wps)                 # s, when each waypoint was reached
+            self.miss_d = [nan] * len(self.wps)                    # m, closest approach to each missed one
+            self.p3_prev, self.d_min, self.turn = inf, inf, 0.0
+            self.outliers, self.circling, self.miss_distance = 0, False, 0.0
         else:
             self.k, self.complete, self.e_int = np.zeros(n, int), np.zeros(n, bool), np.zeros(n)
             self.arrival_t = [np.full(n, nan) for _ in self.wps]
-        self._t_prev = None
+            self.miss_d = [np.full(n, nan) for _ in self.wps]
+            self.p3_prev, self.d_min, self.turn = np.full(n, inf), np.full(n, inf), np.zeros(n)
+            self.outliers, self.circling, self.miss_distance = np.zeros(n, int), np.zeros(n, bool), np.zeros(n)
+        self._t_prev = self._last_psi = None
+        self._last = None      # the last plausible odometry (NavState) and its time
+        self.filters = None    # the reference model, started at the first odometry
+
+    _STATE = ("k", "complete", "e_int", "p3_prev", "d_min", "turn", "outliers", "circling", "miss_distance",
+              "_t_prev", "_last", "_last_psi")
 
     def snapshot(self):
         """The route state (one vehicle), for `restore`: an update whose output is rejected undone."""
-        return self.k, self.complete, self.e_int, list(self.arrival_t), self._t_prev
+        f = self.filters
+        filt = None if f is None else [(m.x, m.v, m.a) for m in (f.heading, f.depth, f.speed)] + [f.heading.turn]
+        return ([getattr(self, a) for a in self._STATE], list(self.arrival_t), list(self.miss_d), filt)
 
     def restore(self, snap):
-        self.k, self.complete, self.e_int, arrival_t, self._t_prev = snap
-        self.arrival_t = list(arrival_t)
+        vals, arrival_t, miss_d, filt = snap
+        for a, v in zip(self._STATE, vals):
+            setattr(self, a, v)
+        self.arrival_t, self.miss_d = list(arrival_t), list(miss_d)
+        if filt is None:
+            self.filters = None
+        else:
+            f = self.filters
+            for m, (x, v, a) in zip((f.heading, f.depth, f.speed), filt[:3]):
+                m.x, m.v, m.a = x, v, a
+            f.heading.turn = filt[3]
 
+    # -- the route's record ----------------------------------------------------------------
     @property
     def arrivals(self):
         """[(t, waypoint index)] in the order reached (one vehicle)."""
@@ -141,42 +210,92 @@ class LOSGuidance:
         """[(t, waypoint index)] of vehicle j of a batch."""
         return [(float(t[j]), i) for i, t in enumerate(self.arrival_t) if t[j] == t[j]]
 
-    def _on_leg(self, nav):
-        """The active leg, the vehicle's offset from its start and the along-track distance."""
-        leg = self._leg(self.k)
-        dx, dy = nav.x - leg.x0, nav.y - leg.y0
-        return leg, dx, dy, dx * leg.ca + dy * leg.sa
+    @property
+    def misses(self):
+        """[(waypoint index, miss distance [m])] (one vehicle)."""
+        return [(i, d) for i, d in enumerate(self.miss_d) if d == d]
+
+    def misses_of(self, j):
+        return [(i, float(d[j])) for i, d in enumerate(self.miss_d) if d[j] == d[j]]
+
+    @property
+    def outcome(self):
+        """'complete' (every waypoint reached), 'complete_with_misses' or 'not_complete' (one vehicle)."""
+        return outcome_of(self.complete, len(self.misses))
+
+    # -- one update ------------------------------------------------------------------------
+    def _plausible(self, nav):
+        """nav, or for an outlier (a jump beyond max_speed dt + margin) the last plausible sample
+        at nav.t; counts the outliers."""
+        xp, last = self.xp, self._last
+        if last is None:
+            self._last = (nav, nav.t)
+            return nav
+        prev, t_prev = last
+        dx, dy, dz = nav.x - prev.x, nav.y - prev.y, nav.z - prev.z
+        jump = xp.sqrt(dx * dx + dy * dy + dz * dz)
+        bad = jump > self.max_speed * max(nav.t - t_prev, 0.0) + self.margin
+        if not xp.any(bad):
+            self._last = (nav, nav.t)
+            return nav
+        self.outliers = self.outliers + xp.where(bad & xp.not_(self.complete), 1, 0)
+        kept = NavState(nav.t, *(xp.where(bad, a, b) for a, b in zip(prev[1:], nav[1:])))
+        self._last = (kept, xp.where(bad, t_prev, nav.t))
+        return kept
 
     def _advance(self, nav):
-        """Eq. 7 plus the passed-the-end rule; may skip several legs in one call. Returns
-        `_on_leg` for the leg it settles on (so update does not compute it again)."""
-        xp, n_wp = self.xp, len(self.wps)
+        """Eq. 7 and the missed-waypoint rule (see the module docstring); may pass several
+        waypoints in one call."""
+        xp, n_wp, w = self.xp, len(self.wps), self.xp.where
         for _ in range(n_wp):
             k = self.k
-            leg, dx, dy, s = on_leg = self._on_leg(nav)
+            leg = self._leg(k)
             ex, ey, ez = leg.x1 - nav.x, leg.y1 - nav.y, leg.z1 - nav.z
-            inside = xp.sqrt(ex * ex + ey * ey + ez * ez) <= self.R          # eq. 7
-            passed = (leg.L >= _EPS) & (s >= leg.L)
-            hit = xp.not_(self.complete) & (inside | passed)
+            dist = xp.sqrt(ex * ex + ey * ey + ez * ez)
+            p3 = (nav.x - leg.x0) * leg.ux + (nav.y - leg.y0) * leg.uy + (nav.z - leg.z0) * leg.uz
+            active = xp.not_(self.complete)
+            d_min = xp.minimum(self.d_min, dist)
+            inside = active & (dist <= self.R)                                           # eq. 7
+            passed = active & xp.not_(inside) & (self.p3_prev < leg.L3) & (p3 >= leg.L3)
+            self.d_min, self.p3_prev = w(active, d_min, self.d_min), w(active, p3, self.p3_prev)
+            hit = inside | passed
             if not xp.any(hit):
-                return on_leg
-            last = k + 2 >= n_wp
+                return
             for i in range(1, n_wp):
-                self.arrival_t[i] = xp.where(hit & (k + 1 == i), nav.t, self.arrival_t[i])
+                this = k + 1 == i
+                self.arrival_t[i] = w(inside & this, nav.t, self.arrival_t[i])
+                self.miss_d[i] = w(passed & this, d_min, self.miss_d[i])
+            self.miss_distance = w(passed, d_min, self.miss_distance)
+            last = k + 2 >= n_wp
             go = hit & xp.not_(last)
             self.complete = self.complete | (hit & last)
-            self.k = xp.where(go, k + 1, k)
-            self.e_int = xp.where(go, 0.0, self.e_int)
-        return self._on_leg(nav)
+            self.k = w(go, k + 1, k)
+            self.e_int = w(go, 0.0, self.e_int)
+            # a fresh leg: no crossing is counted until its progress has been seen once
+            self.p3_prev, self.d_min = w(go, math.inf, self.p3_prev), w(go, math.inf, self.d_min)
+            self.turn = w(go, 0.0, self.turn)
+
+    def _count(self, values):
+        """Sum of booleans: an int for one vehicle, an int array for a batch."""
+        return sum(map(int, values)) if self.n is None else np.sum(values, axis=0)
 
     def update(self, nav):
         """Reference for the odometry `nav` (a NavState)."""
-        xp, delta = self.xp, self.delta
-        leg, dx, dy, s = self._advance(nav)     # s: along track
+        xp, delta, w = self.xp, self.delta, self.xp.where
         dt = 0.0 if self._t_prev is None else max(nav.t - self._t_prev, 0.0)
+        psi_prev = None if self._t_prev is None else self._last_psi
         self._t_prev = nav.t
-        k = self.k
-        x0, y0, z0, _, _, z1, a, ca, sa, L, L_inv = leg
+        nav = self._plausible(nav)
+        self._advance(nav)
+        if psi_prev is not None:          # circling: the net heading change on this leg
+            self.turn = w(self.complete, self.turn, self.turn + xp.wrap_pi(nav.psi - psi_prev))
+            self.circling = self.circling | (xp.maximum(self.turn, -self.turn) > self.circling_angle)
+        self._last_psi = nav.psi
+        k, c = self.k, self.complete
+        x0, y0, z0, x1, y1, z1, a, ca, sa, L, L_inv = self._leg(k)[:11]
+        leg = self._leg(k)
+        dx, dy = nav.x - x0, nav.y - y0
+        s = dx * ca + dy * sa          # along track
         e = -dx * sa + dy * ca         # cross track
         # NED velocity over ground (eq. 1, horizontal part)
         cp, sp = xp.cos(nav.psi), xp.sin(nav.psi)
@@ -189,24 +308,70 @@ class LOSGuidance:
             e_eff = e + self.sigma * self.e_int
         else:
             e_eff = e
-        chi_d = a + xp.atan(-e_eff / delta)                                          # eq. 5
-        chi_d_dot = -delta * e_dot / (delta * delta + e_eff * e_eff)
+        horizontal = L >= _EPS
+        beyond = horizontal & (s >= L)              # the waypoint is behind: pursuit
+        gx, gy = x1 - nav.x, y1 - nav.y             # to the waypoint, horizontally
+        g2 = xp.maximum(gx * gx + gy * gy, _EPS)
+        chi_d = w(beyond, xp.atan2(gy, gx), w(horizontal, a + xp.atan(-e_eff / delta), a))    # eq. 5
+        chi_d_dot = w(beyond, (gy * xd - gx * yd) / g2,
+                      w(horizontal, -delta * e_dot / (delta * delta + e_eff * e_eff), 0.0))
         U = xp.hypot(nav.u, nav.v)
         beta = xp.where(U >= self.min_speed,                                          # eq. 6
                         xp.asin(xp.clip(nav.v / xp.maximum(U, _EPS), -1.0, 1.0)), 0.0)
-        psi_d = xp.wrap_pi(chi_d - beta)
+        psi_set = xp.wrap_pi(w(horizontal, chi_d - beta, a))
         f = xp.clip(s * L_inv, 0.0, 1.0)                 # depth interpolated by progress
-        horizontal = L >= _EPS
-        z_d = xp.where(horizontal, z0 + f * (z1 - z0), z1)
-        z_dot_d = xp.where(horizontal & (0.0 < f) & (f < 1.0), (z1 - z0) * L_inv * s_dot, 0.0)
-        s_aim = s + delta
-        ref = Reference(nav.t, psi_d, chi_d_dot, z_d, z_dot_d, self.U, x0 + s_aim * ca, y0 + s_aim * sa,
-                        target=k + 1, cross_track=e, along_track=xp.maximum(L - s, 0.0), complete=self.complete)
-        c = self.complete
+        z_set = w(horizontal, z0 + f * (z1 - z0), z1)
+        z_dot_set = w(horizontal & (0.0 < f) & (f < 1.0), (z1 - z0) * L_inv * s_dot, 0.0)
+        u_set, u_dot_set = self._speed(nav, horizontal, gx, gy, xd, yd, ca, sa, leg, psi_set)
         if xp.any(c):   # finished: hold the last waypoint at zero speed
-            w, (xe, ye, ze) = xp.where, self.wps[-1]
-            ref = Reference(nav.t, w(c, xp.wrap_pi(a), psi_d), w(c, 0.0, chi_d_dot), w(c, ze, z_d),
-                            w(c, 0.0, z_dot_d), w(c, 0.0, self.U), w(c, xe, ref.x_aim), w(c, ye, ref.y_aim),
-                            target=w(c, len(self.wps) - 1, k + 1), cross_track=w(c, 0.0, e),
-                            along_track=w(c, 0.0, ref.along_track), complete=c)
-        return ref
+            ze = self.wps[-1][2]
+            psi_set, chi_d_dot = w(c, xp.wrap_pi(a), psi_set), w(c, 0.0, chi_d_dot)
+            z_set, z_dot_set = w(c, ze, z_set), w(c, 0.0, z_dot_set)
+            u_set, u_dot_set = w(c, 0.0, u_set), w(c, 0.0, u_dot_set)
+        if self.reference_config is None:           # the paper's raw LOS
+            ff = (psi_set, chi_d_dot, 0.0, z_set, z_dot_set, 0.0, u_set, 0.0)
+        else:
+            if self.filters is None:
+                self.filters = ReferenceModel(self.reference_config, nav, xp)
+            ff = self.filters.step(psi_set, z_set, u_set, dt, (chi_d_dot, z_dot_set, u_dot_set))
+        psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d = ff
+        s_aim = s + delta
+        x_aim, y_aim = w(beyond, x1, x0 + s_aim * ca), w(beyond, y1, y0 + s_aim * sa)
+        n_wp = len(self.wps)
+        return Reference(nav.t, psi_d, r_d, z_d, z_dot_d, u_d, w(c, self.wps[-1][0], x_aim),
+                         w(c, self.wps[-1][1], y_aim), r_dot_d, z_ddot_d, u_dot_d,
+                         target=w(c, n_wp - 1, k + 1), cross_track=w(c, 0.0, e),
+                         along_track=w(c, 0.0, xp.maximum(L - s, 0.0)), complete=c,
+                         reached=self._count([t == t for t in self.arrival_t]),
+                         missed=self._count([d == d for d in self.miss_d]),
+                         miss_distance=self.miss_distance, outliers=self.outliers, circling=self.circling)
+
+    def _speed(self, nav, horizontal, gx, gy, xd, yd, ca, sa, leg, psi_set):
+        """The raw speed set-point and its rate (core/speed_profile.py)."""
+        xp, U, p = self.xp, self.U, self.profile
+        if p is None:
+            u, u_dot = U + 0.0 * gx, 0.0
+            u_min, hold_gain = self.min_speed_hold, self.hold_gain
+        else:
+            d = xp.sqrt(gx * gx + gy * gy)
+            d_dot = -(gx * xd + gy * yd) / xp.maximum(d, _EPS)
+            u_brake, u_brake_dot = braking_speed(xp, leg.u_wp, d, d_dot, self.R, p)
+            u_top = xp.minimum(U, leg.u_cap)
+            braking = u_brake < u_top
+            heading_ok = xp.maximum(xp.cos(psi_set - nav.psi), 0.0)    # slow while pointing elsewhere
+            u = xp.minimum(xp.maximum(p.min_speed, xp.minimum(u_top, u_brake) * heading_ok), U)
+            u_dot = xp.where(braking & (u > p.min_speed), u_brake_dot * heading_ok, 0.0)
+            u_min, hold_gain = p.min_speed, p.hold_gain
+        s_go = gx * ca + gy * sa                      # vertical leg: hold the position along the course
+        return (xp.where(horizontal, u, xp.clip(hold_gain * s_go, -u_min, u_min)),
+                xp.where(horizontal, u_dot, 0.0))
+
+    # the vertical-leg position hold without a speed profile (the paper's cruise mode)
+    min_speed_hold, hold_gain = 0.2, 0.2
+
+
+def outcome_of(complete, n_missed):
+    """The mission outcome: 'complete' (every waypoint reached), 'complete_with_misses', 'not_complete'."""
+    if not complete:
+        return "not_complete"
+    return "complete" if n_missed == 0 else "complete_with_misses"

@@ -5,6 +5,8 @@ with the command held over each interval (as the plant applies it).
 """
 import numpy as np
 
+from .guidance import outcome_of
+
 DOF_NAMES = ("surge", "heave", "yaw")
 ERROR_UNITS = {"surge": "m/s", "heave": "m", "yaw": "rad"}
 
@@ -70,8 +72,9 @@ class MetricsAccumulator:
         self.effort += np.sum(tau * tau * d, axis=0)              # integral of tau^2 dt
         self.t_sat += np.sum(np.where(sat > 0.5, d, 0.0), axis=0)
 
-    def result(self, arrivals=(), complete=False, duration=None):
-        """The metrics dict (see run_metrics), the open interval closed as held."""
+    def result(self, arrivals=(), complete=False, duration=None, misses=(), outliers=0, circling=False):
+        """The metrics dict (see run_metrics), the open interval closed as held. arrivals:
+        [(t, waypoint index)]; misses: [(waypoint index, miss distance [m])]."""
         iae, effort, t_sat = self.iae.copy(), self.effort.copy(), self.t_sat.copy()
         if self._last is not None:
             _, lae, ltau, lsat = self._last
@@ -100,6 +103,10 @@ class MetricsAccumulator:
             }
         out["cross_track_rms"] = float(np.sqrt(self.ct_sum2 / self.n)) if self.n else 0.0
         out["waypoint_arrivals"] = [{"waypoint": int(k), "t": float(ta)} for ta, k in arrivals]
+        out["waypoint_misses"] = [{"waypoint": int(k), "distance": float(d)} for k, d in misses]
+        out["outcome"] = outcome_of(complete, len(out["waypoint_misses"]))
+        out["odom_outliers"] = int(outliers)
+        out["circling"] = bool(circling)
         return out
 
 
@@ -112,11 +119,18 @@ def dof_metrics(t, e, tau, sat, t_transient):
     return acc.result()[DOF_NAMES[0]]
 
 
-def run_metrics(t, errors, taus, sats, cross_track, arrivals, complete, t_transient=20.0):
-    """Metrics of a run. errors, taus, sats: (K, 3) for surge, heave, yaw; arrivals: [(t, wp index)]."""
+def run_metrics(t, errors, taus, sats, cross_track, arrivals, complete, t_transient=20.0, misses=(), outliers=0,
+                circling=False):
+    """Metrics of a run. errors, taus, sats: (K, 3) for surge, heave, yaw; arrivals: [(t, wp index)];
+    misses: [(wp index, miss distance)]."""
     acc = MetricsAccumulator(t_transient)
     acc.add(t, errors, taus, sats, cross_track)
-    return acc.result(arrivals, complete)
+    return acc.result(arrivals, complete, misses=misses, outliers=outliers, circling=circling)
+
+
+def succeeded(metrics):
+    """The mission reached every waypoint inside its sphere and did not circle."""
+    return metrics.get("outcome") == "complete" and not metrics.get("circling", False)
 
 
 def format_table(metrics):
@@ -129,8 +143,20 @@ def format_table(metrics):
                     f"{m['rms_after_transient']:.4g} | {m['effort_int_tau2']:.4g} | {m['total_variation']:.4g} | "
                     f"{m['time_saturated']:.3g} |")
     arr = ", ".join(f"wp{a['waypoint'] + 1} at {a['t']:.1f} s" for a in metrics["waypoint_arrivals"])
+    miss = ", ".join(f"wp{a['waypoint'] + 1} by {a['distance']:.2f} m" for a in metrics.get("waypoint_misses", ()))
+    outcome = metrics.get("outcome", "complete" if metrics["complete"] else "not_complete")
     rows.append("")
-    rows.append(f"cross-track RMS {metrics['cross_track_rms']:.4g} m; mission "
-                f"{'complete' if metrics['complete'] else 'NOT complete'} after {metrics['duration']:.1f} s; "
-                f"arrivals: {arr or 'none'}")
+    rows.append(f"cross-track RMS {metrics['cross_track_rms']:.4g} m; mission {OUTCOME_TEXT[outcome]} after "
+                f"{metrics['duration']:.1f} s; reached: {arr or 'none'}; missed: {miss or 'none'}")
+    faults = []
+    if metrics.get("circling"):
+        faults.append("CIRCLING (a leg's net heading change beyond circling_angle)")
+    if metrics.get("odom_outliers"):
+        faults.append(f"{metrics['odom_outliers']} odometry outlier(s) ignored by the guidance")
+    if faults:
+        rows.append("faults: " + "; ".join(faults))
     return "\n".join(rows)
+
+
+OUTCOME_TEXT = {"complete": "complete (every waypoint reached)", "complete_with_misses": "COMPLETE WITH MISSES",
+                "not_complete": "NOT complete"}

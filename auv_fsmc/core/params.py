@@ -161,6 +161,16 @@ PLANT = (
 
 PAPER_WAYPOINTS = [0.0, 0.0, 0.0, 2.0, 0.0, 2.0, 25.0, 0.0, 3.0, 47.0, 0.0, 1.0, 100.0, 0.0, 0.0, 40.0, 0.0, 2.0]
 
+def _refmodel_specs(dof, omega, rate_max, accel_max, rate_unit, accel_unit):
+    what = f"reference.{dof}"
+    return (
+        _pos(f"{what}.omega", omega, f"{dof} reference model: natural frequency [rad/s]; 0.01-10", lo=0.01, hi=10.0),
+        _pos(f"{what}.zeta", 1.0, f"{dof} reference model: relative damping; 0.1-5", lo=0.1, hi=5.0),
+        _pos(f"{what}.rate_max", rate_max, f"{dof} reference model: rate limit [{rate_unit}]", hi=100.0),
+        _pos(f"{what}.accel_max", accel_max, f"{dof} reference model: acceleration limit [{accel_unit}]", hi=100.0),
+    )
+
+
 GUIDANCE = (
     Spec("waypoints", list(PAPER_WAYPOINTS), "route as a flat list [x1, y1, z1, x2, ...], NED [m]"),
     _pos("lookahead", 4.0, "LOS look-ahead distance Delta [m] (eq. 5); at least 0.1 m (Fossen advises 1.5-2.5 "
@@ -171,6 +181,32 @@ GUIDANCE = (
     _nonneg("ilos_sigma", 0.0, "integral LOS gain (0 = plain LOS); at most 10 (typical 0.1-1: beyond, the "
          "integral saturates eq. 5 and the vehicle never settles on the path)", hi=10.0),
     _pos("min_speed_sideslip", 0.2, "speed below which the sideslip correction beta = asin(v/U) is off [m/s]"),
+    Spec("reference_model", "third_order", "third_order: the LOS set-points are smoothed by Fossen's third-order "
+         "reference model with rate and acceleration limits (core/refmodel.py), which hands the controller "
+         "accelerations too; none: the paper's raw LOS (steps at waypoint switches, accelerations zero)",
+         choices=("third_order", "none")),
+    *_refmodel_specs("heading", 0.5, 0.2, 0.1, "rad/s", "rad/s^2"),
+    _pos("reference.heading.hysteresis", 0.3, "a heading change within this of a half turn keeps the turn "
+         "direction already taken (a fresh reversal turns to starboard) [rad]; below pi", hi=3.0, lo=0.0),
+    *_refmodel_specs("depth", 0.5, 0.5, 0.2, "m/s", "m/s^2"),
+    *_refmodel_specs("speed", 0.5, 0.2, 0.2, "m/s^2", "m/s^3"),
+    Spec("speed_profile", "route", "route: slow down before sharp turns, vertical legs and the last waypoint "
+         "(core/speed_profile.py); cruise: the cruise speed on every leg (the paper)", choices=("route", "cruise")),
+    _pos("speed_profile.decel", 0.1, "route profile: braking deceleration towards a waypoint [m/s^2]", hi=10.0),
+    _pos("speed_profile.min_speed", 0.2, "route profile: the slowest speed set before a waypoint is entered, and "
+         "the fastest position-hold speed on a vertical leg [m/s]", hi=5.0),
+    _pos("speed_profile.turn_rate", 0.2, "route profile: yaw rate the turn speed is computed for [rad/s]", hi=5.0),
+    _pos("speed_profile.excursion", 2.0, "route profile: largest excursion from the next leg after a turn at a "
+         "waypoint [m]", hi=1e3),
+    _pos("speed_profile.hold_gain", 0.2, "position hold on a vertical leg: speed per metre of along-course offset "
+         "[1/s]", hi=10.0),
+    _pos("speed_profile.climb_rate", 0.4, "route profile: a sloped leg is flown no faster than its depth change "
+         "can follow at this climb or dive rate [m/s]", hi=10.0),
+    _pos("outlier.max_speed", 5.0, "odometry that moves further than outlier.max_speed * dt + outlier.margin from "
+         "the last plausible sample is an outlier: counted, and the route never advances on it [m/s]", hi=100.0),
+    _nonneg("outlier.margin", 2.0, "see outlier.max_speed [m]", hi=1e4),
+    _pos("circling_angle", 2.0 * math.pi, "net heading change on one leg that is reported as circling (a leg needs "
+         "at most pi) [rad]; 3.2-100", lo=3.2, hi=100.0),
     MAX_STAMP_JUMP,
     Spec("world_frame", "world", "frame_id of the path and the reference (ENU)"),
     Spec("body_frame", "base_link", "child_frame_id of the reference twist (FLU)"),

@@ -5,8 +5,11 @@ filter in cascade with a mass-damper-spring, with saturated rate and acceleratio
 
   x_d''' + (2 zeta + 1) omega x_d'' + (2 zeta + 1) omega^2 x_d' + omega^3 x_d = omega^3 r
 
-For zeta = 1 the poles are all at -omega: (s + omega)^3. Discretised per step h, the jerk
-j = omega^3 (r - x) - (2 zeta + 1) omega^2 v - (2 zeta + 1) omega a is integrated
+For zeta = 1 the poles are all at -omega: (s + omega)^3. A set-point that moves at a known rate
+r' (the LOS depth along a sloped leg, the LOS heading while converging on a leg) is fed forward
+in the velocity term, so a ramp is followed without the lag 3 r' / omega of the plain filter
+(the same poles; r' = 0 is the filter above). Discretised per step h, the jerk
+j = omega^3 (r - x) + (2 zeta + 1) omega^2 (r' - v) - (2 zeta + 1) omega a is integrated
 semi-implicitly with the limits applied as it goes:
 
   a+ = clip(a + h j, -a_max, a_max);  v+ = clip(v + h a+, -v_max, v_max);  a+ = (v+ - v) / h
@@ -26,6 +29,8 @@ Written once on floats or numpy arrays (core/ops.py): the same lines filter one 
 reference and a batch's.
 """
 import math
+from dataclasses import dataclass
+from typing import NamedTuple
 
 from .ops import ScalarOps
 
@@ -46,10 +51,10 @@ class ThirdOrderReference:
         xp = self.xp
         self.x, self.v, self.a = x, xp.clip(v, -self.v_max, self.v_max), xp.clip(a, -self.a_max, self.a_max)
 
-    def step(self, r, h):
-        """Advance by h [s] towards the set-point r; returns (x_d, v_d, a_d)."""
+    def step(self, r, h, r_dot=0.0):
+        """Advance by h [s] towards the set-point r moving at r_dot; returns (x_d, v_d, a_d)."""
         xp, x, v, a = self.xp, self.x, self.v, self.a
-        j = self._k0 * (r - x) - self._k1 * v - self._k2 * a                 # the third-order model
+        j = self._k0 * (r - x) + self._k1 * (r_dot - v) - self._k2 * a       # the third-order model
         a1 = xp.clip(a + h * j, -self.a_max, self.a_max)
         v1 = xp.clip(v + h * a1, -self.v_max, self.v_max)
         a1 = (v1 - v) / h                                                       # consistent with v
@@ -78,5 +83,66 @@ class HeadingReference(ThirdOrderReference):
         self.turn = xp.where(ambiguous, sense, 0.0)
         return self.x + d
 
-    def step(self, psi_wrapped, h):
-        return super().step(self.target(psi_wrapped), h)
+    def step(self, psi_wrapped, h, r_dot=0.0):
+        return super().step(self.target(psi_wrapped), h, r_dot)
+
+
+class DofLimits(NamedTuple):
+    """One DOF's reference model: natural frequency omega [rad/s], damping zeta, rate and
+    acceleration limits (heading: rad/s, rad/s^2; depth: m/s, m/s^2; speed: m/s^2, m/s^3)."""
+    omega: float
+    zeta: float
+    rate_max: float
+    accel_max: float
+
+
+@dataclass(frozen=True)
+class ReferenceModelConfig:
+    heading: DofLimits = DofLimits(0.5, 1.0, 0.2, 0.1)
+    depth: DofLimits = DofLimits(0.5, 1.0, 0.5, 0.2)
+    speed: DofLimits = DofLimits(0.5, 1.0, 0.2, 0.2)
+    hysteresis: float = 0.3       # rad, see HeadingReference
+
+
+# a sub-step is at most this many 1/omega: the semi-implicit scheme is then close to the
+# continuous model (and far from its stability bound)
+_SUBSTEP = 0.25
+_MAX_SUBSTEPS = 1000
+
+
+class ReferenceModel:
+    """Heading, depth and speed filtered together (floats, or arrays (N,) with xp = ArrayOps).
+
+    Started at the vehicle's own state (x_d = x, v_d = x', a_d = 0), so a mission starts on its
+    sliding surfaces (s = 0) instead of with a step. `step(psi_set, z_set, u_set, h, rates)`
+    advances by h [s] (rates: the set-points' own rates, fed forward; in sub-steps of at most
+    0.25 / omega) and returns the Reference fields (psi_d wrapped, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d). A gap longer than
+    1000 sub-steps (a paused source) restarts the filters on the set-points."""
+
+    def __init__(self, config, nav, xp=ScalarOps):
+        c, self.xp = config, xp
+        self.cfg = config
+        h, d, s = c.heading, c.depth, c.speed
+        self.heading = HeadingReference(h.omega, h.zeta, h.rate_max, h.accel_max, nav.psi, c.hysteresis, xp)
+        self.heading.v = xp.clip(nav.psi_dot, -h.rate_max, h.rate_max)
+        self.depth = ThirdOrderReference(d.omega, d.zeta, d.rate_max, d.accel_max, nav.z, nav.z_dot, xp=xp)
+        self.speed = ThirdOrderReference(s.omega, s.zeta, s.rate_max, s.accel_max, nav.u, xp=xp)
+        self.h_max = _SUBSTEP / max(h.omega, d.omega, s.omega)
+
+    def step(self, psi_set, z_set, u_set, h, rates=(0.0, 0.0, 0.0)):
+        hf, df, sf, xp = self.heading, self.depth, self.speed, self.xp
+        r_psi, r_z, r_u = rates
+        psi_t = hf.target(psi_set)
+        if h > 0.0:
+            n = math.ceil(h / self.h_max - 1e-9)
+            if n > _MAX_SUBSTEPS:
+                hf.reset(psi_t)
+                df.reset(z_set)
+                sf.reset(u_set)
+            else:
+                hs = h / n
+                for _ in range(n):
+                    ThirdOrderReference.step(hf, psi_t, hs, r_psi)   # psi_t is unwrapped already
+                    df.step(z_set, hs, r_z)
+                    sf.step(u_set, hs, r_u)
+        return xp.wrap_pi(hf.x), hf.v, hf.a, df.x, df.v, df.a, sf.x, sf.v

@@ -14,6 +14,8 @@ from .guidance import LOSGuidance
 from .models import make_model
 from .paths import default_params_file, resolve_config
 from .plant import Plant
+from .refmodel import DofLimits, ReferenceModelConfig
+from .speed_profile import SpeedProfile
 from .vehicle import load_vehicle
 
 
@@ -34,11 +36,29 @@ def make_plant(p):
     return Plant(model, p["dt"], x0, disturbance, current, noise, tau_max=vehicle.tau_max)
 
 
+def reference_model_config(p):
+    """The reference model of validated los_guidance parameters, or None (raw LOS)."""
+    if p["reference_model"] == "none":
+        return None
+    lim = {d: DofLimits(*(p[f"reference.{d}.{f}"] for f in ("omega", "zeta", "rate_max", "accel_max")))
+           for d in ("heading", "depth", "speed")}
+    return ReferenceModelConfig(**lim, hysteresis=p["reference.heading.hysteresis"])
+
+
+def speed_profile(p):
+    if p["speed_profile"] == "cruise":
+        return None
+    return SpeedProfile(*(p[f"speed_profile.{f}"] for f in ("decel", "min_speed", "turn_rate", "excursion",
+                                                             "hold_gain", "climb_rate")))
+
+
 def make_guidance(p, n=None):
     """LOS guidance from validated los_guidance parameters (for a batch of n vehicles if n)."""
     return LOSGuidance([p["waypoints"][i:i + 3] for i in range(0, len(p["waypoints"]), 3)],
                        p["lookahead"], p["acceptance_radius"], p["cruise_speed"],
-                       p["ilos_sigma"], p["min_speed_sideslip"], n=n)
+                       p["ilos_sigma"], p["min_speed_sideslip"], n=n, reference=reference_model_config(p),
+                       profile=speed_profile(p), max_speed=p["outlier.max_speed"],
+                       outlier_margin=p["outlier.margin"], circling_angle=p["circling_angle"])
 
 
 def controller_config(p, vehicle=None):

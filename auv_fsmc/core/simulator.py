@@ -11,11 +11,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .control import DOFS
+from .guidance import outcome_of
 from .metrics import run_metrics
 from .scenario import Scenario
 
 NAV_FIELDS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
-REF_FIELDS = ("psi_d", "r_d", "z_d", "z_dot_d", "u_d", "x_aim", "y_aim", "cross_track", "along_track", "target")
+REF_FIELDS = ("psi_d", "r_d", "z_d", "z_dot_d", "u_d", "x_aim", "y_aim", "cross_track", "along_track", "target",
+              "r_dot_d", "z_ddot_d", "u_dot_d")
 
 
 @dataclass
@@ -23,19 +25,26 @@ class SimResult:
     t: np.ndarray                 # (K,) s
     nav: np.ndarray               # (K, 13) measured NavState rows (NAV_FIELDS)
     nav_true: np.ndarray          # (K, 13) true state
-    ref: np.ndarray               # (K, 10) REF_FIELDS
+    ref: np.ndarray               # (K, 13) REF_FIELDS
     tau: np.ndarray               # (K, 6) FRD wrench
     error: np.ndarray             # (K, 3) x~ per DOF (surge, heave, yaw)
     s: np.ndarray                 # (K, 3)
     d_hat: np.ndarray             # (K, 3)
     B: np.ndarray                 # (K, 3, 5)
     saturated: np.ndarray         # (K, 3) bool
-    arrivals: list = field(default_factory=list)
-    complete: bool = False
+    arrivals: list = field(default_factory=list)    # [(t, waypoint index)] reached
+    complete: bool = False                          # the route finished (every waypoint reached or missed)
+    misses: list = field(default_factory=list)      # [(waypoint index, miss distance [m])]
+    outliers: int = 0
+    circling: bool = False
+
+    @property
+    def outcome(self):
+        return outcome_of(self.complete, len(self.misses))
 
     def metrics(self, t_transient=20.0):
         return run_metrics(self.t, self.error, self.tau[:, [0, 2, 5]], self.saturated, self.ref[:, 7],
-                           self.arrivals, self.complete, t_transient)
+                           self.arrivals, self.complete, t_transient, self.misses, self.outliers, self.circling)
 
 
 def simulate(scenario: Scenario | None = None, t_max=None, objects=None):
@@ -78,7 +87,8 @@ def _result(navs, trues, refs, outs, guidance):
         error=field(0), s=field(1), d_hat=field(2),
         B=np.array([[row.B for row in col] for col in per_dof], dtype=float).transpose(1, 0, 2).reshape(K, 3, -1),
         saturated=field(5) > 0.5,
-        arrivals=list(guidance.arrivals), complete=guidance.complete)
+        arrivals=list(guidance.arrivals), complete=guidance.complete, misses=list(guidance.misses),
+        outliers=int(guidance.outliers), circling=bool(guidance.circling))
 
 
 def simulate_hold(scenario: Scenario, reference, t_end, objects=None):
@@ -95,5 +105,5 @@ def simulate_hold(scenario: Scenario, reference, t_end, objects=None):
             plant.step(out.tau)
 
     class _Still:
-        arrivals, complete = [], True
+        arrivals, complete, misses, outliers, circling = [], True, [], 0, False
     return _result(navs, navs, [reference] * n, outs, _Still)
