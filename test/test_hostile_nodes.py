@@ -8,7 +8,7 @@ import time
 import pytest
 
 rclpy = pytest.importorskip("rclpy", exc_type=ImportError)
-from geometry_msgs.msg import WrenchStamped  # noqa: E402
+from geometry_msgs.msg import AccelStamped, WrenchStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
@@ -38,7 +38,7 @@ class Capture:
         self.c = FsmcControllerNode(context=ros.context, parameter_overrides=over)
         self.g = LosGuidanceNode(context=ros.context)
         self.sent = []
-        types = {"cmd_wrench": WrenchStamped, "guidance/reference": Odometry}
+        types = {"cmd_wrench": WrenchStamped, "guidance/reference": Odometry, "guidance/accel": AccelStamped}
         for n in (self.c, self.g):
             n._send = lambda pub, data: self.sent.append((pub.topic_name, deserialize_message(data, next(
                 (t for k, t in types.items() if pub.topic_name.endswith(k)), JointState))))
@@ -50,6 +50,8 @@ class Capture:
                                                                            "base_link"))
         self.g._on_odom(data)
         for t, m in list(self.sent):
+            if t.endswith("guidance/accel"):
+                self.c._on_accel(serialize_message(m))
             if t.endswith("guidance/reference"):
                 self.c._on_ref(serialize_message(m))
         self.c._on_odom(data)

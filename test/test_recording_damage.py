@@ -263,7 +263,7 @@ def test_a_corrupt_chunk_is_skipped_and_the_rest_read(recorded, tmp_path, capsys
         assert rc == 0 and "damaged chunk" in err, err
     # the first chunk lost: the run's start is missing, and without the flag the report says so
     rc, _, err = report_cli(capsys, tmp_path / "flip0" / "bag_0.mcap", "--out", tmp_path / "rep_x")
-    assert rc == 2 and "already targets waypoint" in err
+    assert rc == 2 and "the start of the run is in a damaged chunk" in err
 
 
 def test_a_broken_length_field_is_passed_over(recorded, tmp_path):

@@ -19,10 +19,14 @@ from .metrics import MetricsAccumulator
 from .simulator import REF_FIELDS, SimResult
 
 STATE_FIELDS = ("error", "s", "d_hat", "B1", "B2", "B3", "B4", "B5", "saturated", "tau")
-STATUS_FIELDS = ("target_waypoint", "cross_track", "along_track_to_go", "complete")
-NAV, REF, STATUS, TAU, STATE = range(5)
-# a row: nav (13) | reference (7: psi_d r_d z_d z_dot_d u_d x_aim y_aim) | status (4) | tau (6) | state (3 x 10)
-WIDTHS = (13, 7, len(STATUS_FIELDS), 6, len(DOFS) * len(STATE_FIELDS))
+STATUS_FIELDS = ("target_waypoint", "cross_track", "along_track_to_go", "complete", "reached", "missed",
+                 "miss_distance", "odom_outliers", "circling")
+NAV, REF, ACC, STATUS, TAU, STATE = range(6)
+# a row: nav (13) | reference (7: psi_d r_d z_d z_dot_d u_d x_aim y_aim) | its accelerations (3: r_dot_d
+# z_ddot_d u_dot_d) | status (9) | tau (6) | state (3 x 10)
+WIDTHS = (13, 7, 3, len(STATUS_FIELDS), 6, len(DOFS) * len(STATE_FIELDS))
+ACC_FIELDS = ("r_dot_d", "z_ddot_d", "u_dot_d")
+_ST = {name: i for i, name in enumerate(STATUS_FIELDS)}
 OFFS = np.cumsum((0,) + WIDTHS)
 _ref_row = operator.attrgetter(*REF_FIELDS[:WIDTHS[REF]])   # psi_d r_d z_d z_dot_d u_d x_aim y_aim
 BLOCK = 512            # steps per metrics update
@@ -59,17 +63,22 @@ class RowStore:
 
 
 class RunLog:
-    def __init__(self, max_points=None, t_transient=20.0):
+    def __init__(self, max_points=None, t_transient=20.0, accelerations=None):
         """max_points: keep at most this many steps for result() (figures); the metrics always
-        cover every step."""
+        cover every step. accelerations: True, a step also waits for the reference's
+        accelerations (guidance/accel); False, they are zero (a guidance that publishes none);
+        None, waits for them from the first one added on."""
         self._parts = {}
+        self._acc_required = bool(accelerations)
+        self._acc_auto = accelerations is None
         self.last_key = None          # stamp of the latest step taken
         self.complete = False
         self.dropped = 0              # steps that could not be completed or came out of order
         self.acc = MetricsAccumulator(t_transient)
         self.store = RowStore(int(OFFS[-1]), max_points)
         self._block = []
-        self.arrivals, self._prev_target = [], None
+        self.arrivals, self.misses, self._prev = [], [], None
+        self.outliers, self.circling = 0, False
 
     # -- records -----------------------------------------------------------------------------
     def _put(self, key, part, value):
@@ -77,12 +86,17 @@ class RunLog:
             return
         parts = self._parts.get(key)
         if parts is None:
-            parts = self._parts[key] = [None] * 5
+            parts = self._parts[key] = [None] * 6
             if len(self._parts) > MAX_PENDING:
                 self._prune()
+        if part == ACC and self._acc_auto:
+            self._acc_required = True
         if parts[part] is None:       # lock-step: the plant applies the first one for its stamp
             parts[part] = value
-            if all(p is not None for p in parts):
+            if all(p is not None for i, p in enumerate(parts) if i != ACC) and (
+                    parts[ACC] is not None or not self._acc_required):
+                if parts[ACC] is None:
+                    parts[ACC] = (0.0, 0.0, 0.0)
                 self._take(key, self._parts.pop(key))
 
     def add_nav(self, key, nav):
@@ -91,9 +105,15 @@ class RunLog:
     def add_ref(self, key, ref):
         self._put(key, REF, _ref_row(ref))
 
+    def add_accel(self, key, ff):
+        """(r_dot_d, z_ddot_d, u_dot_d) of the reference stamped key."""
+        self._put(key, ACC, tuple(ff))
+
     def add_status(self, key, values):
-        """values in STATUS_FIELDS order: 1-based target waypoint number, e [m], to go [m], complete (0/1)."""
-        self._put(key, STATUS, tuple(values))
+        """values in STATUS_FIELDS order (a log from before the waypoint counters has only the
+        first 4: the missing ones are taken as 0)."""
+        values = tuple(values)
+        self._put(key, STATUS, values + (0.0,) * (WIDTHS[STATUS] - len(values)))
 
     def add_tau(self, key, tau6):
         self._put(key, TAU, tuple(tau6))
@@ -113,18 +133,26 @@ class RunLog:
             del self._parts[k]
             self.dropped += 1
         self.last_key = key
-        row = parts[NAV] + parts[REF] + tuple(parts[STATUS]) + tuple(parts[TAU]) + tuple(parts[STATE])
+        row = parts[NAV] + parts[REF] + parts[ACC] + parts[STATUS] + tuple(parts[TAU]) + tuple(parts[STATE])
         if len(row) != OFFS[-1]:
             raise ValueError(f"a step of {len(row)} values, expected {OFFS[-1]}")
         self._block.append(row)
         t, status = parts[NAV][0], parts[STATUS]
-        target = int(round(status[0])) - 1
-        if self._prev_target is not None and target > self._prev_target:
-            self.arrivals += [(t, j) for j in range(self._prev_target, target)]
-        self._prev_target = target
-        if status[3] > 0.5:
+        target = int(round(status[_ST["target_waypoint"]])) - 1
+        reached, missed = int(round(status[_ST["reached"]])), int(round(status[_ST["missed"]]))
+        complete = status[_ST["complete"]] > 0.5
+        p_target, _, p_missed = self._prev or (1, 0, 0)     # the route starts towards waypoint 1
+        passed = list(range(p_target, target + (1 if complete else 0)))    # waypoints left behind since
+        # a log from before the counters (reached and missed always 0) called every passed waypoint
+        # reached; two passed in one step: which of them was missed is not known (the later taken)
+        n_miss = min(max(missed - p_missed, 0), len(passed))
+        self.arrivals += [(t, j) for j in passed[:len(passed) - n_miss]]
+        self.misses += [(j, status[_ST["miss_distance"]]) for j in passed[len(passed) - n_miss:]]
+        self._prev = (target, reached, missed)
+        self.outliers = int(round(status[_ST["odom_outliers"]]))
+        self.circling = self.circling or status[_ST["circling"]] > 0.5
+        if complete:
             self.complete = True
-            self.arrivals.append((t, target))
             self._parts.clear()
         if len(self._block) >= BLOCK or self.complete:
             self._flush()
@@ -145,7 +173,8 @@ class RunLog:
     def metrics(self):
         """The run's metrics over every step (not only the kept ones)."""
         self._flush()
-        return self.acc.result(self.arrivals, self.complete)
+        return self.acc.result(self.arrivals, self.complete, misses=self.misses, outliers=self.outliers,
+                               circling=self.circling)
 
     @property
     def stride(self):
@@ -162,7 +191,9 @@ class RunLog:
         ref = np.zeros((n, len(REF_FIELDS)))
         ref[:, :WIDTHS[REF]] = col(REF)
         ref[:, 7], ref[:, 8], ref[:, 9] = status[:, 1], status[:, 2], status[:, 0] - 1.0
+        ref[:, 10:13] = col(ACC)
         return SimResult(t=nav[:, 0].copy(), nav=nav, nav_true=nav.copy(), ref=ref, tau=col(TAU).copy(),
                          error=st[:, :, 0].copy(), s=st[:, :, 1].copy(), d_hat=st[:, :, 2].copy(),
                          B=st[:, :, 3:8].copy(), saturated=st[:, :, 8] > 0.5, arrivals=list(self.arrivals),
-                         complete=self.complete)
+                         complete=self.complete, misses=list(self.misses), outliers=self.outliers,
+                         circling=self.circling)

@@ -129,6 +129,18 @@ def unpack_wrench(data):
         raise CdrError(f"truncated or malformed WrenchStamped: {exc}") from None
 
 
+# geometry_msgs/AccelStamped is laid out as WrenchStamped: a header and two Vector3
+pack_accel = pack_wrench
+
+
+def unpack_accel(data):
+    """-> (stamp_ns, frame, linear(3), angular(3))."""
+    try:
+        return unpack_wrench(data)
+    except CdrError as exc:
+        raise CdrError(str(exc).replace("WrenchStamped", "AccelStamped")) from None
+
+
 def joint_state_prefix(frame, names):
     """The part of a JointState after the stamp that does not change between messages."""
     w = _W()

@@ -1,7 +1,11 @@
 """fsmc_controller: SMC / FSMC (auv_fsmc.core.control) between odom + reference and cmd_wrench.
 
 A command is computed when the odom for t_k and the reference stamped t_k are both held
-(lock-step, whichever arrives last triggers it). A reference that does not come stamped
+(lock-step, whichever arrives last triggers it); once the guidance has sent its accelerations
+(guidance/accel, the feed-forward x_d'' of eq. 13) the accelerations stamped t_k are waited
+for too. A reference source that sends none is used with zero feed-forward; an unusable or
+missing acceleration message (a NaN, or none within input_timeout) gives that step zero
+feed-forward, counted. A reference that does not come stamped
 per odom (a hand-made set-point, another planner) is used as the latest set-point while it
 is younger than input_timeout. A repeated odom stamp is answered with the cached command.
 
@@ -17,7 +21,7 @@ import sys
 import time
 from collections import Counter
 
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import AccelStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock as RosClock
@@ -36,8 +40,8 @@ from ..core.vehicle import load_vehicle
 from . import qos
 from .health import ERROR, OK, WARN, Health
 from . import cdr
-from .messages import (BadMessage, controller_state_names, controller_state_values, nav_from_odometry_fields,
-                       reference_bytes_to_ref, wrench_bytes)
+from .messages import (BadMessage, accel_bytes_to_ff, controller_state_names, controller_state_values,
+                       nav_from_odometry_fields, reference_bytes_to_ref, with_feedforward, wrench_bytes)
 from .ros_params import check_update, declare_schema
 from .runtime import main_for, publish
 
@@ -54,12 +58,15 @@ class FsmcControllerNode(Node):
         self.pub_state = self.create_publisher(JointState, "controller/state", qos.DATA)
         self.create_subscription(Odometry, "odom", self._on_odom, qos.DATA, raw=True)
         self.create_subscription(Odometry, "guidance/reference", self._on_ref, qos.DATA, raw=True)
+        self.create_subscription(AccelStamped, "guidance/accel", self._on_accel, qos.DATA, raw=True)
         self.add_on_set_parameters_callback(self._on_set)
         self._cmd = b""          # the last command, serialized
         self._state_prefix = cdr.joint_state_prefix(self.p["body_frame"], controller_state_names(DOFS))
         self.gate = StampGate(self.p["max_stamp_jump"])
         self._odom = None        # (stamp ns, NavState, wall time) of the newest valid odometry
         self._ref = None         # (stamp ns, Reference, wall time)
+        self._acc = None         # (stamp ns, (r_dot_d, z_ddot_d, u_dot_d) or None if unusable)
+        self._acc_seen = False   # the reference source sends accelerations: wait for them
         self._answered = None    # stamp ns of the last odom answered
         self._waiting_since = 0.0    # wall time since which odometry waits for a usable reference
         self._synced = False     # the reference source answers each odom stamp
@@ -67,7 +74,8 @@ class FsmcControllerNode(Node):
         self._pending = None
         self.published = Counter()
         self.stats = {"mode": Mode.WAITING.value, "commands": 0, "rejected_odom": 0, "rejected_reference": 0,
-                      "safe_commands": 0, "zero_commands_no_odom": 0, "non_finite_law": 0, "stamp_resyncs": 0}
+                      "safe_commands": 0, "zero_commands_no_odom": 0, "non_finite_law": 0, "stamp_resyncs": 0,
+                      "rejected_accel": 0, "missing_accel": 0}
         self.health = Health(self, self.stats, single_publisher="odom")
         self.mode = Mode.WAITING
         self.create_timer(0.05, self._check_stale, clock=RosClock(clock_type=ClockType.STEADY_TIME))
@@ -147,16 +155,40 @@ class FsmcControllerNode(Node):
             self._event(Event.REFERENCE_BACK, OK, "reference back: tracking")
         self._try_compute()
 
-    def _usable_reference(self, o_ns):
+    def _on_accel(self, data):
+        try:
+            ns, ff = accel_bytes_to_ff(data)
+        except BadMessage as exc:
+            self.health.reject("rejected_accel", "reference acceleration", exc)
+            ns, ff = getattr(exc, "stamp_ns", None), None
+            if ns is None:
+                return
+        self._acc_seen = True
+        self._acc = (ns, ff)
+        self._try_compute()
+
+    def _with_accel(self, r_ns, ref, give_up=False):
+        """ref with the accelerations stamped r_ns; None to wait for them (unless give_up)."""
+        if self._acc is not None and self._acc[0] == r_ns:
+            return ref if self._acc[1] is None else with_feedforward(ref, self._acc[1])
+        if not self._acc_seen:
+            return ref
+        if give_up:
+            self.stats["missing_accel"] += 1
+            return ref
+        return None
+
+    def _usable_reference(self, o_ns, give_up=False):
         """The reference to use for odometry stamped o_ns, or None to wait for it."""
         if self._ref is None:
             return None
         r_ns, ref, r_wall = self._ref
         if r_ns == o_ns:
             self._synced = True
-            return ref
+            return self._with_accel(r_ns, ref, give_up)
         if not self._synced and time.monotonic() - r_wall <= self.p["input_timeout"]:
-            return ref       # a set-point source that does not answer per odometry
+            # a set-point source that does not answer per odometry
+            return self._with_accel(r_ns, ref, give_up=True)
         return None
 
     def _try_compute(self):
@@ -216,7 +248,11 @@ class FsmcControllerNode(Node):
         o_ns, nav, o_wall = self._odom
         now, timeout = time.monotonic(), self.p["input_timeout"]
         if self._answered != o_ns and now - self._waiting_since > timeout:
-            self._safe(o_ns, nav)   # odometry keeps coming (or not), but no usable reference for it
+            ref = self._usable_reference(o_ns, give_up=True)
+            if ref is not None:     # the reference came, its accelerations did not: zero feed-forward
+                self._compute(o_ns, nav, ref)
+            else:
+                self._safe(o_ns, nav)   # odometry keeps coming (or not), but no usable reference for it
             return
         if now - o_wall <= timeout:
             return

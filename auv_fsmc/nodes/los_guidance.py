@@ -1,14 +1,17 @@
 """los_guidance: answers each odom with the LOS reference for its stamp (auv_fsmc.core.guidance).
 
-Publishes guidance/reference (nav_msgs/Odometry, the desired state), guidance/status
-(sensor_msgs/JointState used as named scalars) and, latched, guidance/path (nav_msgs/Path)
-and guidance/waypoints (visualization_msgs/MarkerArray).
+Publishes guidance/accel (geometry_msgs/AccelStamped, the reference's accelerations: the
+feed-forward) and then guidance/reference (nav_msgs/Odometry, the desired state), both stamped
+with the odometry's stamp, guidance/status (sensor_msgs/JointState used as named scalars:
+target, errors, waypoints reached and missed, outliers, circling) and, latched, guidance/path
+(nav_msgs/Path) and guidance/waypoints (visualization_msgs/MarkerArray). A missed waypoint, an
+odometry outlier and circling are reported on diagnostics (WARN, ERROR for circling).
 """
 import math
 from collections import Counter
 
 from nav_msgs.msg import Odometry, Path
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import AccelStamped, PoseStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -19,9 +22,10 @@ from ..core.params import GUIDANCE
 from ..core.scenario import make_guidance
 from ..core.stamps import Stamp, StampGate
 from . import qos
-from .health import OK, Health
+from .health import ERROR, OK, WARN, Health
 from . import cdr
-from .messages import STATUS_FIELDS, BadMessage, nav_from_odometry_fields, reference_bytes, status_values
+from .messages import (STATUS_FIELDS, BadMessage, accel_bytes, nav_from_odometry_fields, reference_bytes,
+                       status_values)
 from .ros_params import check_update, declare_schema
 from .runtime import main_for, publish
 
@@ -31,22 +35,25 @@ class LosGuidanceNode(Node):
         super().__init__("los_guidance", **kwargs)
         self.p = declare_schema(self, GUIDANCE, kwargs.get("cli_args"))
         self.g = make_guidance(self.p)
+        self.pub_accel = self.create_publisher(AccelStamped, "guidance/accel", qos.DATA)
         self.pub_ref = self.create_publisher(Odometry, "guidance/reference", qos.DATA)
         self.pub_status = self.create_publisher(JointState, "guidance/status", qos.DATA)
         self.pub_path = self.create_publisher(Path, "guidance/path", qos.LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, "guidance/waypoints", qos.LATCHED)
         self.create_subscription(Odometry, "odom", self._on_odom, qos.DATA, raw=True)
         self.add_on_set_parameters_callback(self._on_set)
-        self._ref = self._status = b""       # the last answer, serialized
+        self._ref = self._accel = self._status = b""       # the last answer, serialized
         self._status_prefix = cdr.joint_state_prefix(self.p["world_frame"], list(STATUS_FIELDS))
         self.published = Counter()
         self.gate = StampGate(self.p["max_stamp_jump"])
-        self.stats = {"rejected_odom": 0, "references": 0, "non_finite_reference": 0, "stamp_resyncs": 0}
+        self.stats = {"rejected_odom": 0, "references": 0, "non_finite_reference": 0, "stamp_resyncs": 0,
+                      "reached": 0, "missed": 0, "odom_outliers": 0, "circling": False, "outcome": "not_complete"}
         self.health = Health(self, self.stats)
         self.complete = False
         self._publish_route()
         self.get_logger().info(f"{len(self.g.wps)} waypoints, lookahead {self.g.delta} m, "
-                               f"acceptance radius {self.g.R} m, cruise {self.g.U} m/s")
+                               f"acceptance radius {self.g.R} m, cruise {self.g.U} m/s, reference model "
+                               f"{self.p['reference_model']}, speed profile {self.p['speed_profile']}")
 
     def _publish_route(self):
         frame = self.p["world_frame"]
@@ -89,6 +96,7 @@ class LosGuidanceNode(Node):
             verdict = self.gate.classify(ns)
             self.stats["stamp_resyncs"] = self.gate.resyncs
             if verdict is Stamp.REPEAT:        # a re-sent odom: answer it again, unchanged
+                self._send(self.pub_accel, self._accel)
                 self._send(self.pub_ref, self._ref)
                 self._send(self.pub_status, self._status)
                 return
@@ -100,23 +108,53 @@ class LosGuidanceNode(Node):
             return
         saved = self.g.snapshot()
         ref = self.g.update(nav)
-        if not all(map(math.isfinite, ref[:11])):     # never publish a NaN; the route state stays as it was
+        if not all(map(math.isfinite, ref[:11] + (ref.miss_distance,))):     # never publish a NaN; the route state stays as it was
             self.g.restore(saved)
             self.health.reject("non_finite_reference", "reference", f"non-finite guidance output at t = {nav.t}")
             return
         self.gate.accept(ns)
         self.stats["references"] += 1
-        if self.health.level != OK:
-            self.health.set(OK, "guiding")
-        self._ref = reference_bytes(ref, ns, self.p["world_frame"], self.p["body_frame"])
+        if self.health.level != OK and not ref.circling and ref.missed == 0:
+            self.health.set(OK, "guiding")      # a miss or circling stays reported for the rest of the run
+        self._report(ref, nav.t)
+        body = self.p["body_frame"]
+        self._accel = accel_bytes(ref, ns, body)
+        self._ref = reference_bytes(ref, ns, self.p["world_frame"], body)
         self._status = cdr.pack_joint_state(ns, self._status_prefix, status_values(ref))
+        self._send(self.pub_accel, self._accel)     # first: a controller has it when the reference comes
         self._send(self.pub_ref, self._ref)
         self._send(self.pub_status, self._status)
         if ref.complete and not self.complete:
             self.complete = True
-            self.health.set(OK, "mission complete")
-            self.get_logger().info(f"mission complete at t = {nav.t:.1f} s")
+            outcome = self.g.outcome
+            self.stats["outcome"] = outcome
+            if outcome == "complete":
+                self.health.set(ERROR if ref.circling else OK, "mission complete")
+            else:
+                self.health.set(WARN, "mission complete with misses: " + ", ".join(
+                    f"waypoint {i + 1} by {d:.2f} m" for i, d in self.g.misses))
+            self.get_logger().info(f"mission {outcome.replace('_', ' ')} at t = {nav.t:.1f} s")
 
+    def _report(self, ref, t):
+        """Misses, outliers and circling on the log and diagnostics, once each."""
+        st, log = self.stats, self.get_logger()
+        st["reached"] = ref.reached
+        if ref.missed > st["missed"]:
+            st["missed"] = ref.missed
+            i, d = self.g.misses[-1]
+            log.warn(f"waypoint {i + 1} missed at t = {t:.1f} s: passed {d:.2f} m from it "
+                     f"(acceptance radius {self.g.R} m)")
+            self.health.set(WARN, f"waypoint {i + 1} missed by {d:.2f} m")
+        if ref.outliers > st["odom_outliers"]:
+            st["odom_outliers"] = ref.outliers
+            log.warn(f"odometry at t = {t:.1f} s jumps implausibly far: ignored by the route "
+                     f"({ref.outliers} so far)", throttle_duration_sec=2.0)
+            self.health.set(WARN, f"{ref.outliers} odometry outlier(s) ignored")
+        if ref.circling and not st["circling"]:
+            st["circling"] = True
+            log.error(f"circling at t = {t:.1f} s: the heading turned more than {self.g.circling_angle:.2f} rad "
+                      f"on the leg to waypoint {ref.target + 1}")
+            self.health.set(ERROR, f"circling on the leg to waypoint {ref.target + 1}")
 
     @property
     def last_stamp_ns(self):

@@ -168,6 +168,64 @@ def reference_bytes_to_ref(data):
     return ns, _ref_from_fields(ns, pos, quat, lin, ang)
 
 
+# -- the reference's accelerations (the feed-forward of eq. 13) --------------------------------
+# geometry_msgs/AccelStamped on guidance/accel, stamped as the guidance/reference it belongs to,
+# in the same desired level body frame (FLU): linear.x = u_d', linear.z = -z_d'' (up), angular.z
+# = -r_d' (FLU yaw acceleration). The other fields are zero.
+MAX_ACCEL = 100.0       # m/s^2 and rad/s^2: beyond, no vehicle can follow
+
+
+def _accel_values(ref):
+    return (ref.u_dot_d, 0.0, -ref.z_ddot_d), (0.0, 0.0, -ref.r_dot_d)
+
+
+def fill_accel(msg, ref, stamp_ns, body_frame):
+    """Reference -> geometry_msgs/AccelStamped (see above)."""
+    ns_to_stamp(stamp_ns, msg.header.stamp)
+    msg.header.frame_id = body_frame
+    (msg.accel.linear.x, msg.accel.linear.y, msg.accel.linear.z), (
+        msg.accel.angular.x, msg.accel.angular.y, msg.accel.angular.z) = _accel_values(ref)
+    return msg
+
+
+def accel_bytes(ref, stamp_ns, body_frame):
+    """Reference -> serialized geometry_msgs/AccelStamped (same fields as fill_accel)."""
+    return cdr.pack_accel(stamp_ns, body_frame, *_accel_values(ref))
+
+
+def _ff_from_fields(lin, ang):
+    if not _finite(*lin, *ang):
+        raise BadMessage("reference acceleration has a NaN or infinite field")
+    if max(map(abs, (lin[0], lin[2], ang[2]))) > MAX_ACCEL:
+        raise BadMessage(f"reference acceleration {tuple(lin)}, {tuple(ang)} is beyond {MAX_ACCEL:g}")
+    return -ang[2], -lin[2], lin[0]          # r_dot_d, z_ddot_d, u_dot_d (NED/FRD)
+
+
+def accel_from_msg(msg):
+    """geometry_msgs/AccelStamped -> (r_dot_d, z_ddot_d, u_dot_d); raises BadMessage."""
+    a = msg.accel
+    return _ff_from_fields((a.linear.x, a.linear.y, a.linear.z), (a.angular.x, a.angular.y, a.angular.z))
+
+
+def accel_bytes_to_ff(data):
+    """Serialized AccelStamped -> (stamp ns, (r_dot_d, z_ddot_d, u_dot_d)); BadMessage with the
+    stamp (exc.stamp_ns) when only the values are unusable."""
+    try:
+        ns, _, lin, ang = cdr.unpack_accel(data)
+    except cdr.CdrError as exc:
+        raise BadMessage(str(exc)) from None
+    try:
+        return ns, _ff_from_fields(lin, ang)
+    except BadMessage as exc:
+        exc.stamp_ns = ns
+        raise
+
+
+def with_feedforward(ref, ff):
+    """The reference with the accelerations (r_dot_d, z_ddot_d, u_dot_d)."""
+    return ref._replace(r_dot_d=ff[0], z_ddot_d=ff[1], u_dot_d=ff[2])
+
+
 # -- wrench -----------------------------------------------------------------------------------
 
 def fill_wrench(msg, tau, stamp_ns, body_frame):
@@ -225,4 +283,7 @@ def controller_state_values(out, dofs):
 
 
 def status_values(ref):
-    return [float(ref.target + 1), ref.cross_track, ref.along_track, 1.0 if ref.complete else 0.0]
+    """guidance/status in STATUS_FIELDS order."""
+    return [float(ref.target + 1), ref.cross_track, ref.along_track, 1.0 if ref.complete else 0.0,
+            float(ref.reached), float(ref.missed), ref.miss_distance, float(ref.outliers),
+            1.0 if ref.circling else 0.0]

@@ -2,7 +2,9 @@
 
 Composes plant_sim, los_guidance and fsmc_controller with one executor, runs until the
 mission completes or the time limit passes, shows progress, prints the run's metrics and
-writes them under --out.
+writes them under --out. Exit status: 0 when every waypoint was reached (inside its sphere) and
+the vehicle did not circle; 1 when the mission completed with misses, did not complete, or
+circled; 2 for an error (a bad parameter, a foreign publisher, a full disk); 130 interrupted.
 """
 import argparse
 import json
@@ -16,7 +18,7 @@ import yaml
 from rclpy.parameter import Parameter
 
 from ..core.errors import ConfigError
-from ..core.metrics import format_table
+from ..core.metrics import format_table, succeeded
 from ..core.params import read_params_file
 from ..core.paths import default_params_file
 from .isolation import DomainLease, NoFreeDomain, claim_out_dir, new_run_dir
@@ -102,18 +104,18 @@ class Mission:
 
     def _matched(self):
         """Every publisher of the three nodes has its subscribers (and the recorder) matched."""
-        need = {self.plant.pub_odom: 3, self.guidance.pub_ref: 2, self.guidance.pub_status: 1,
+        need = {self.plant.pub_odom: 3, self.guidance.pub_ref: 2, self.guidance.pub_accel: 2, self.guidance.pub_status: 1,
                 self.controller.pub_cmd: 2, self.controller.pub_state: 1}
         if self.recording:
             need.update({self.plant.pub_clock: 1, self.guidance.pub_path: 1, self.guidance.pub_markers: 1})
         return all(p.get_subscription_count() >= n for p, n in need.items())
 
     def waypoints_reached(self):
-        return sum(1 for t in self.guidance.g.arrival_t if t == t)   # not NaN
+        return len(self.guidance.g.arrivals)
 
     def foreign_publishers(self):
         """{topic: count} of the run's topics that have more publishers than the run's own nodes."""
-        own = {self.plant.pub_odom: 1, self.plant.pub_clock: 1, self.guidance.pub_ref: 1,
+        own = {self.plant.pub_odom: 1, self.plant.pub_clock: 1, self.guidance.pub_ref: 1, self.guidance.pub_accel: 1,
                self.guidance.pub_status: 1, self.controller.pub_cmd: 1, self.controller.pub_state: 1}
         out = {}
         for pub, n in own.items():
@@ -300,7 +302,7 @@ def _run(args, ov, out, context, settle):
               + (f" (the recording {mission.bag.path} is complete)" if mission.bag is not None else ""),
               file=sys.stderr)
         return 2
-    return 0 if mission.log.complete else 1
+    return 0 if succeeded(metrics) else 1
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ DIAGNOSTICS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=
 TOPICS = {
     "odom": ("nav_msgs/msg/Odometry", qos.DATA),
     "guidance/reference": ("nav_msgs/msg/Odometry", qos.DATA),
+    "guidance/accel": ("geometry_msgs/msg/AccelStamped", qos.DATA),
     "guidance/status": ("sensor_msgs/msg/JointState", qos.DATA),
     "guidance/path": ("nav_msgs/msg/Path", qos.LATCHED),
     "guidance/waypoints": ("visualization_msgs/msg/MarkerArray", qos.LATCHED),

@@ -56,6 +56,7 @@ class Bag:
     truncated: bool = False              # truncated (not finished by its writer) or damaged: see problem
     problem: str = ""                    # what was wrong, '; '-joined (truncation, skipped chunks)
     skipped: list = field(default_factory=list)    # one line per damaged region passed over
+    lost_from: int | None = None         # earliest log time [ns] of a damaged chunk's messages (None: none)
 
     def topics(self):
         return sorted(self.channels)
@@ -238,6 +239,7 @@ class BagStream:
         self.channels, self.metadata, self.counts = {}, {}, Counter()
         self.schemas = {}        # type name -> (encoding, schema bytes) as recorded
         self.truncated, self.skipped, self.unknown_channel = False, [], 0
+        self.lost_from = None    # earliest log time [ns] in a skipped chunk (its header survives)
         self._end = ""
 
     @property
@@ -315,6 +317,9 @@ class BagStream:
                 except ValueError as exc:
                     if op == OP_CHUNK:    # its length is good: skip just this chunk
                         self.skipped.append(f"a damaged chunk at byte {pos} skipped ({exc})")
+                        if len(content) >= 8:       # message_start_time leads the chunk record
+                            (t0,) = struct.unpack_from("<Q", content, 0)
+                            self.lost_from = t0 if self.lost_from is None else min(self.lost_from, t0)
                         pos += 9 + length
                         continue
                     bad = f"a damaged record ({exc})"
@@ -352,4 +357,4 @@ def read_bag(path, topics=None):
     st = BagStream(path, topics)
     msgs = list(st)
     msgs.sort(key=lambda m: m.log_time)
-    return Bag(st.path, msgs, st.channels, st.metadata, st.damaged, st.problem, list(st.skipped))
+    return Bag(st.path, msgs, st.channels, st.metadata, st.damaged, st.problem, list(st.skipped), st.lost_from)

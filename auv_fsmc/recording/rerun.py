@@ -1,4 +1,4 @@
-"""mcap_rerun: feed a log's odom and guidance/reference through the controller again, offline,
+"""mcap_rerun: feed a log's odom and guidance/reference (with guidance/accel) through the controller again, offline,
 and compare its commands with the recorded cmd_wrench.
 
 This is how to check that a controller change did not change behaviour (the deviation is
@@ -35,7 +35,8 @@ def rerun(bag, params=None, overrides=None, namespace=None):
     ctrl = make_controller(params)
     res = runlog_from_bag(bag, namespace, allow_late_start=True).to_result()
     n = res.t.size
-    new = np.array([ctrl.step(NavState(*res.nav[i].tolist()), Reference(res.t[i], *res.ref[i, :7].tolist())).tau
+    new = np.array([ctrl.step(NavState(*res.nav[i].tolist()),
+                              Reference(res.t[i], *res.ref[i, :7].tolist(), *res.ref[i, 10:13].tolist())).tau
                     for i in range(n)]).reshape(n, 6)
     dev = np.abs(new - res.tau)
     out = {d: float(dev[:, c].max()) if n else 0.0 for d, c in DOF_COLS.items()}

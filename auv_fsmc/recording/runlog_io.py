@@ -1,12 +1,13 @@
 """A recorded run (MCAP) -> the core's RunLog, through the same message translation the
 nodes use, streamed: a bag of any length is read in bounded memory."""
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import AccelStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from ..core.runlog import RunLog
-from ..nodes.messages import BadMessage, odometry_to_nav, reference_from_msg, stamp_to_ns, wrench_to_tau
+from ..nodes.messages import (BadMessage, accel_from_msg, odometry_to_nav, reference_from_msg, stamp_to_ns,
+                              wrench_to_tau)
 from .reader import BagReadError, BagStream, topic_is
 
 ROLES = {  # topic suffix -> (message class, how it enters the RunLog)
@@ -15,7 +16,9 @@ ROLES = {  # topic suffix -> (message class, how it enters the RunLog)
     "guidance/status": (JointState, lambda L, k, m: L.add_status(k, m.position)),
     "cmd_wrench": (WrenchStamped, lambda L, k, m: L.add_tau(k, wrench_to_tau(m))),
     "controller/state": (JointState, lambda L, k, m: L.add_state(k, m.position)),
+    "guidance/accel": (AccelStamped, lambda L, k, m: L.add_accel(k, accel_from_msg(m))),
 }
+OPTIONAL = ("guidance/accel",)      # a guidance that hands no feed-forward publishes none
 LATE_TOLERANCE_NS = 1_000_000_000   # the answers to one odometry agree in stamp; 1 s of slack
 FIRST_TARGET = 2                    # the first leg's target waypoint (1-based), what a run starts with
 
@@ -35,7 +38,7 @@ def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_l
     if not hasattr(bag, "messages") and not isinstance(bag, BagStream):
         bag = BagStream(bag)
     log = RunLog(max_points=max_points)
-    topics, firsts, first_target = {}, {}, None
+    topics, firsts, first_target, first_log = {}, {}, None, None
     msgs = bag.messages if hasattr(bag, "messages") else bag
     it = progress(msgs) if progress else msgs
     for m in it:
@@ -47,6 +50,8 @@ def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_l
                 raise BagReadError(f"{bag.path}: several topics end in /{role} ({others}): give a namespace")
         if role is None:
             continue
+        if first_log is None:
+            first_log = m.log_time
         cls, add = ROLES[role]
         try:
             msg = deserialize_message(m.data, cls)
@@ -61,10 +66,15 @@ def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_l
             firsts[role] = k
             if role == "guidance/status" and len(msg.position):
                 first_target = int(round(msg.position[0]))
-    missing = [r for r in ROLES if r not in firsts]
+    missing = [r for r in ROLES if r not in firsts and r not in OPTIONAL]
     if missing:
         raise BagReadError(f"{bag.path}: no {missing[0]} messages: not a run of the three nodes")
     if not allow_late_start:
+        lost = getattr(bag, "lost_from", None)
+        if lost is not None and first_log is not None and lost < first_log:
+            raise LateStart(f"{bag.path}: the start of the run is in a damaged chunk (its messages from "
+                            f"{lost * 1e-9:.2f} s on are lost; the first readable step is at "
+                            f"{first_log * 1e-9:.2f} s): --allow-late-start reports the rest anyway")
         check_start(bag.path, firsts, first_target)
     return log
 
