@@ -47,3 +47,24 @@ def test_contract_catches_a_wrong_sign_controller(ros, monkeypatch):
         node.destroy_node()
     assert not results["too shallow: downward force (FLU force.z < 0)"]
     assert not results["desired heading to starboard: clockwise torque (FLU torque.z < 0)"]
+
+
+def test_our_guidance_publishes_the_accelerations_and_a_wrong_frame_fails(ros, monkeypatch):
+    import auv_fsmc.nodes.los_guidance as lg
+    name = "guidance/accel (optional) is stamped like the references, finite, in base_link"
+
+    def run():
+        node = LosGuidanceNode(context=ros.context)
+        ex = make_executor(context=ros.context)
+        ex.add_node(node)
+        try:
+            return {n: (ok, why) for n, ok, why in run_checks("guidance", ros.context, ex, timeout=5.0)}
+        finally:
+            ex.shutdown()
+            node.destroy_node()
+    ok, why = run()[name]
+    assert ok and "not published" not in why
+    real = lg.accel_bytes
+    monkeypatch.setattr(lg, "accel_bytes", lambda ref, ns, body: real(ref, ns, "base_link_frd"))
+    ok, why = run()[name]
+    assert not ok and "base_link_frd" in why

@@ -14,9 +14,8 @@ from rclpy.serialization import serialize_message  # noqa: E402
 
 from auv_fsmc.core.guidance import Reference  # noqa: E402
 from auv_fsmc.nodes.fsmc_controller import FsmcControllerNode  # noqa: E402
-from auv_fsmc.nodes.los_guidance import LosGuidanceNode  # noqa: E402
 from auv_fsmc.nodes.messages import (STATUS_FIELDS, fill_accel, fill_odometry, fill_reference,  # noqa: E402
-                                     wrench_to_tau)
+                                     wrench_bytes_to_tau)
 from test_hostile_nodes import Capture, _nav  # noqa: E402
 
 pytestmark = pytest.mark.ros
@@ -46,7 +45,6 @@ def ctrl(ros):
 
 
 def _cmd(c):
-    from auv_fsmc.nodes.messages import wrench_bytes_to_tau
     cmds = [d for t, d in c.sent if t.endswith("cmd_wrench")]
     c.sent.clear()
     return [wrench_bytes_to_tau(d)[2] for d in cmds]

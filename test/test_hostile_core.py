@@ -204,6 +204,13 @@ def test_the_shipped_vehicle_files_pass_the_key_check():
     ("plant_sim", "dt", 10.0), ("plant_sim", "disturbance_amplitude", [1e6, 0.0, 0.0, 0.0, 0.0, 0.0]),
     ("los_guidance", "lookahead", 1e-300), ("los_guidance", "ilos_sigma", 1e300),
     ("fsmc_controller", "fuzzy.sigma", 1e-300), ("fsmc_controller", "input_timeout", 1e-9),
+    ("los_guidance", "reference.heading.omega", 1e-300), ("los_guidance", "reference.depth.omega", 1e300),
+    ("los_guidance", "reference.heading.rate_max", 1e-300), ("los_guidance", "reference.speed.accel_max", 1e300),
+    ("los_guidance", "reference.heading.zeta", 0.0), ("los_guidance", "reference.heading.hysteresis", 3.5),
+    ("los_guidance", "reference_model", "third"), ("los_guidance", "speed_profile", "fast"),
+    ("los_guidance", "speed_profile.decel", 1e-300), ("los_guidance", "speed_profile.min_speed", 1e300),
+    ("los_guidance", "speed_profile.excursion", 0.0), ("los_guidance", "outlier.max_speed", 0.0),
+    ("los_guidance", "outlier.margin", -1.0), ("los_guidance", "circling_angle", 1.0),
 ])
 def test_meaningless_values_are_refused_by_range(node, name, value):
     with pytest.raises(ConfigError, match=f"parameter {name} = .* is not allowed"):
@@ -217,3 +224,26 @@ def test_a_huge_gain_with_a_huge_limit_flies_finite():
     objs = sc.build()
     res = simulate(sc, objects=objs)
     assert np.all(np.isfinite(res.nav)) and objs[0].clipped > 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(omega=st.floats(0.01, 10.0), rate=st.floats(1e-3, 100.0), acc=st.floats(1e-3, 100.0),
+       decel=st.floats(1e-3, 10.0), dt=st.sampled_from([0.01, 0.1, 1.0]))
+def test_any_allowed_reference_and_profile_keeps_the_guidance_finite_and_within_its_limits(omega, rate, acc, decel,
+                                                                                        dt):
+    """The guidance fed a vehicle that wanders (random walk) with the extremes of every range."""
+    over = {f"reference.{d}.{f}": v for d in ("heading", "depth", "speed")
+            for f, v in (("omega", omega), ("rate_max", rate), ("accel_max", acc))}
+    sc = Scenario.from_params_file(None, {"los_guidance": {**over, "speed_profile.decel": decel}})
+    from auv_fsmc.core.scenario import make_guidance
+    g = make_guidance(sc.guidance)
+    rng = np.random.default_rng(0)
+    p = np.zeros(3)
+    for k in range(200):
+        p = p + rng.normal(0.0, 0.3, 3) * dt
+        ref = g.update(nav(t=k * dt, x=p[0], y=p[1], z=p[2], psi=float(rng.uniform(-3, 3)), u=float(rng.normal()),
+                           v=float(rng.normal(0, 0.2)), w=float(rng.normal(0, 0.2)), r=float(rng.normal(0, 0.2))))
+        vals = ref[1:11]
+        assert all(map(math.isfinite, vals)), ref
+        assert abs(ref.r_d) <= rate + 1e-9 and abs(ref.z_dot_d) <= rate + 1e-9 and abs(ref.u_dot_d) <= rate + 1e-9
+        assert abs(ref.r_dot_d) <= acc * (1 + 1e-9) and abs(ref.z_ddot_d) <= acc * (1 + 1e-9)

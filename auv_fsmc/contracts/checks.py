@@ -6,15 +6,15 @@ reports (name, passed, detail). Sign checks use REP-103: FLU body, ENU world.
 import math
 import time
 
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import AccelStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
 from ..core.guidance import Reference
 from ..core.nav import NavState
 from ..nodes import qos
-from ..nodes.messages import (BadMessage, fill_odometry, fill_reference, fill_wrench, odometry_to_nav,
-                              stamp_to_ns, wrench_to_tau)
+from ..nodes.messages import (BadMessage, accel_from_msg, fill_accel, fill_odometry, fill_reference, fill_wrench,
+                              odometry_to_nav, stamp_to_ns, wrench_to_tau)
 
 ROLES = ("plant", "guidance", "controller")
 
@@ -90,6 +90,7 @@ def check_plant(probe, ex, timeout, world="world", body="base_link"):
 def check_guidance(probe, ex, timeout, world="world", body="base_link"):
     res = []
     probe.listen("guidance/reference", Odometry)
+    probe.listen("guidance/accel", AccelStamped)
     pub = probe.create_publisher(Odometry, "odom", qos.DATA)
     ok_all, detail = True, ""
     for k in range(3):
@@ -112,6 +113,23 @@ def check_guidance(probe, ex, timeout, world="world", body="base_link"):
             ok_all, detail = False, why
             break
     res.append(("each odom is answered by a reference with its stamp, finite, unit quaternion", ok_all, detail))
+    probe.wait_for(ex, lambda: False, 0.1)          # the accelerations, if any, are out with the references
+    acc = probe.inbox["guidance/accel"]
+    refs = {stamp_to_ns(r.header.stamp) for r in probe.inbox["guidance/reference"]}
+    if not acc:
+        res.append(("guidance/accel (optional) is stamped like the references, finite, in base_link", True,
+                    "not published: a controller flies this guidance without feed-forward"))
+    else:
+        bad = []
+        for a in acc:
+            try:
+                accel_from_msg(a)
+            except BadMessage as exc:
+                bad.append(str(exc))
+            if stamp_to_ns(a.header.stamp) not in refs or a.header.frame_id != body:
+                bad.append(f"stamp {stamp_to_ns(a.header.stamp)} ns, frame {a.header.frame_id!r}")
+        res.append(("guidance/accel (optional) is stamped like the references, finite, in base_link", not bad,
+                    "; ".join(bad[:3])))
     return res
 
 
@@ -151,6 +169,23 @@ def check_controller(probe, ex, timeout, world="world", body="base_link"):
     res.append(("desired heading to starboard: clockwise torque (FLU torque.z < 0)", f.torque.z < 0,
                 f"torque.z = {f.torque.z:.3g}"))
     assert all(math.isfinite(v) for v in tau)
+    # with the reference's accelerations (guidance/accel, same stamp) the command still answers
+    ns2 = 2 * ns
+    pa = probe.create_publisher(AccelStamped, "guidance/accel", qos.DATA)
+    odom = fill_odometry(Odometry(), _nav(0.2, u=0.0), ns2, world, body)
+    r2 = Reference(0.2, 0.5, 0.0, 5.0, 0.0, 1.0, 10.0, 5.0, 0.0, 0.0, 0.2)
+    ref, acc = fill_reference(Odometry(), r2, ns2, world, body), fill_accel(AccelStamped(), r2, ns2, body)
+    got = None
+    for _ in range(3):
+        pa.publish(acc)
+        po.publish(odom)
+        pr.publish(ref)
+        got = probe.wait_for(ex, lambda: [c for c in probe.inbox["cmd_wrench"]
+                                          if stamp_to_ns(c.header.stamp) == ns2], timeout)
+        if got:
+            break
+    res.append(("odom + reference + guidance/accel are answered by cmd_wrench with the odom's stamp", bool(got),
+                "" if got else f"no cmd_wrench stamped {ns2} ns in {timeout} s"))
     return res
 
 

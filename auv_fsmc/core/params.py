@@ -166,8 +166,10 @@ def _refmodel_specs(dof, omega, rate_max, accel_max, rate_unit, accel_unit):
     return (
         _pos(f"{what}.omega", omega, f"{dof} reference model: natural frequency [rad/s]; 0.01-10", lo=0.01, hi=10.0),
         _pos(f"{what}.zeta", 1.0, f"{dof} reference model: relative damping; 0.1-5", lo=0.1, hi=5.0),
-        _pos(f"{what}.rate_max", rate_max, f"{dof} reference model: rate limit [{rate_unit}]", hi=100.0),
-        _pos(f"{what}.accel_max", accel_max, f"{dof} reference model: acceleration limit [{accel_unit}]", hi=100.0),
+        _pos(f"{what}.rate_max", rate_max, f"{dof} reference model: rate limit [{rate_unit}]; 0.001-100 (below, "
+             "the reference never gets anywhere)", lo=1e-3, hi=100.0),
+        _pos(f"{what}.accel_max", accel_max, f"{dof} reference model: acceleration limit [{accel_unit}]; 0.001-100",
+             lo=1e-3, hi=100.0),
     )
 
 
@@ -192,18 +194,21 @@ GUIDANCE = (
     *_refmodel_specs("speed", 0.5, 0.2, 0.2, "m/s^2", "m/s^3"),
     Spec("speed_profile", "route", "route: slow down before sharp turns, vertical legs and the last waypoint "
          "(core/speed_profile.py); cruise: the cruise speed on every leg (the paper)", choices=("route", "cruise")),
-    _pos("speed_profile.decel", 0.1, "route profile: braking deceleration towards a waypoint [m/s^2]", hi=10.0),
+    _pos("speed_profile.decel", 0.1, "route profile: braking deceleration towards a waypoint [m/s^2]; 0.001-10",
+         lo=1e-3, hi=10.0),
     _pos("speed_profile.min_speed", 0.2, "route profile: the slowest speed set before a waypoint is entered, and "
-         "the fastest position-hold speed on a vertical leg [m/s]", hi=5.0),
-    _pos("speed_profile.turn_rate", 0.2, "route profile: yaw rate the turn speed is computed for [rad/s]", hi=5.0),
+         "the fastest position-hold speed on a vertical leg [m/s]; 0.01-5", lo=0.01, hi=5.0),
+    _pos("speed_profile.turn_rate", 0.2, "route profile: yaw rate the turn speed is computed for [rad/s]; 0.01-5",
+         lo=0.01, hi=5.0),
     _pos("speed_profile.excursion", 2.0, "route profile: largest excursion from the next leg after a turn at a "
-         "waypoint [m]", hi=1e3),
+         "waypoint [m]; 0.01-1000", lo=0.01, hi=1e3),
     _pos("speed_profile.hold_gain", 0.2, "position hold on a vertical leg: speed per metre of along-course offset "
-         "[1/s]", hi=10.0),
+         "[1/s]; 0.01-10", lo=0.01, hi=10.0),
     _pos("speed_profile.climb_rate", 0.4, "route profile: a sloped leg is flown no faster than its depth change "
-         "can follow at this climb or dive rate [m/s]", hi=10.0),
+         "can follow at this climb or dive rate [m/s]; 0.01-10", lo=0.01, hi=10.0),
     _pos("outlier.max_speed", 5.0, "odometry that moves further than outlier.max_speed * dt + outlier.margin from "
-         "the last plausible sample is an outlier: counted, and the route never advances on it [m/s]", hi=100.0),
+         "the last plausible sample is an outlier: counted, and the route never advances on it [m/s]; 0.1-100",
+         lo=0.1, hi=100.0),
     _nonneg("outlier.margin", 2.0, "see outlier.max_speed [m]", hi=1e4),
     _pos("circling_angle", 2.0 * math.pi, "net heading change on one leg that is reported as circling (a leg needs "
          "at most pi) [rad]; 3.2-100", lo=3.2, hi=100.0),

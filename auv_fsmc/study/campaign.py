@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.batch import simulate_batch
-from ..core.metrics import DOF_NAMES
+from ..core.metrics import DOF_NAMES, succeeded
 from ..core.scenario import Scenario
 
 MODES = ("smc_sign", "smc_tanh", "fsmc")
@@ -54,7 +54,8 @@ def draw(campaign_seed, index):
 
 
 def _row(index, mode, m):
-    row = {"index": index, "mode": mode, "complete": m["complete"], "duration": m["duration"],
+    row = {"index": index, "mode": mode, "complete": m["complete"], "outcome": m["outcome"],
+           "circling": m["circling"], "succeeded": succeeded(m), "duration": m["duration"],
            "cross_track_rms": m["cross_track_rms"]}
     for d in DOF_NAMES:
         for k in ("rms_after_transient", "total_variation", "effort_int_tau2", "max_abs"):
@@ -62,23 +63,27 @@ def _row(index, mode, m):
     return row
 
 
-def scenario(params_file, seed, index, mode):
+def scenario(params_file, seed, index, mode, guidance=()):
+    """Scenario `index` of a campaign; guidance: los_guidance overrides for all, as (name, value) pairs."""
     ov = draw(seed, index)
     ov["fsmc_controller"]["mode"] = mode
+    ov["los_guidance"] = dict(guidance)
     return Scenario.from_params_file(params_file, ov)
 
 
 def run_batch(task):
-    """(params_file, campaign_seed, indices, mode) -> one flat dict of metrics per scenario,
-    all scenarios stepped together by the batch engine."""
-    params_file, seed, indices, mode = task
-    res = simulate_batch([scenario(params_file, seed, i, mode) for i in indices])
+    """(params_file, campaign_seed, indices, mode[, guidance]) -> one flat dict of metrics per
+    scenario, all scenarios stepped together by the batch engine."""
+    params_file, seed, indices, mode, *guidance = task
+    res = simulate_batch([scenario(params_file, seed, i, mode, *guidance) for i in indices])
     return [_row(i, mode, res.metrics(j)) for j, i in enumerate(indices)]
 
 
-def tasks(n, seed=1, modes=MODES, params_file=None, batch=BATCH):
-    """The campaign cut into batches of at most `batch` scenarios, per mode."""
-    return [(params_file, seed, tuple(range(i, min(i + batch, n))), mode)
+def tasks(n, seed=1, modes=MODES, params_file=None, batch=BATCH, guidance=None):
+    """The campaign cut into batches of at most `batch` scenarios, per mode (guidance: los_guidance
+    overrides for every scenario)."""
+    g = tuple(sorted((guidance or {}).items()))
+    return [(params_file, seed, tuple(range(i, min(i + batch, n))), mode, g)
             for mode in modes for i in range(0, n, batch)]
 
 
@@ -111,7 +116,7 @@ def summarise(rows, keys=None):
     out = {}
     for mode in sorted({r["mode"] for r in rows}, key=lambda m: MODES.index(m) if m in MODES else 9):
         rs = [r for r in rows if r["mode"] == mode]
-        s = {"runs": len(rs), "failures": sum(not r["complete"] for r in rs)}
+        s = {"runs": len(rs), "failures": sum(not r["succeeded"] for r in rs)}
         for k in keys:
             v = np.array([r[k] for r in rs])
             s[k] = {"median": float(np.median(v)), "p95": float(np.percentile(v, 95)), "worst": float(v.max())}

@@ -24,6 +24,9 @@ from ..nodes.mission_runner import Mission
 from ..recording.report import _figures, comparison_table, load_runs
 from . import campaign as C
 
+# the paper's own guidance: raw LOS at the cruise speed (the shipped configs default to the
+# reference model and the route speed profile: README, "Guidance")
+PAPER_LOS = {"reference_model": "none", "speed_profile": "cruise"}
 CASES = [("certain, FSMC", "paper.yaml", "fsmc"),
          ("uncertain, SMC sgn", "paper_disturbed.yaml", "smc_sign"),
          ("uncertain, SMC tanh", "paper_disturbed.yaml", "smc_tanh"),
@@ -36,7 +39,8 @@ def run_case(params, mode, out):
         ctx = rclpy.Context()
         rclpy.init(context=ctx, domain_id=lease.domain_id)
         try:
-            m = Mission(config_dir() / params, {"fsmc_controller": {"mode": mode}}, context=ctx,
+            m = Mission(config_dir() / params, {"fsmc_controller": {"mode": mode}, "los_guidance": PAPER_LOS},
+                        context=ctx,
                         record=out / "bag" / "bag_0.mcap")
             try:
                 m.run(wall_limit=600)
@@ -67,7 +71,8 @@ def write_page(out_doc, runs, labels, hold, camp, camp_wall, n_camp, gains, figd
          "Vehicle: Table 1 (`config/vehicles/paper.yaml`), semi-decoupled model, RK4 at 0.1 s, lock-step through "
          "the three ROS nodes, recorded to MCAP. Route: the six (x, z) waypoints (0,0) (2,2) (25,3) (47,1) "
          "(100,0) (40,2) at y = 0, which include a heading reversal at (100, 0); LOS look-ahead 4 m, sphere of "
-         "acceptance 1 m, cruise 1 m/s. Uncertain case (`config/paper_disturbed.yaml`): d_u = 3 sin(0.1t − π/4) N, "
+         "acceptance 1 m, cruise 1 m/s; the paper's raw LOS (`reference_model: none`, `speed_profile: cruise`; "
+         "the shipped configs default to the reference model, README \"Guidance\"). Uncertain case (`config/paper_disturbed.yaml`): d_u = 3 sin(0.1t − π/4) N, "
          "d_w = 10 sin(…) N, d_r = 0.2 sin(…) N·m on the plant, and the controller's estimates off by 20 %: "
          "0.8 × inertia and Coriolis, 1.2 × drag.", "",
          "## Gains and why", "",
@@ -189,7 +194,7 @@ def main(argv=None):
     cert_dir.rmdir()
     hold = {mode: station_keeping(mode) for mode in C.MODES}
     t0 = time.perf_counter()
-    rows = C.run_local(C.tasks(a.n))
+    rows = C.run_local(C.tasks(a.n, guidance=PAPER_LOS))
     camp_wall = time.perf_counter() - t0
     camp = C.summarise(rows)
     C.plot(rows, figdir / "campaign.png")
