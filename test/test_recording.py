@@ -119,7 +119,7 @@ def test_report_writes_tables_and_figures(recorded, tmp_path):
     from auv_fsmc.recording.report import write_report
     path, res, _ = recorded
     files = write_report([path, path.parent], tmp_path, labels=["a", "b"])
-    for k in ("trajectory", "tracking_surge", "tracking_heave", "tracking_yaw", "fuzzy_weights"):
+    for k in ("trajectory", "plan", "tracking_surge", "tracking_heave", "tracking_yaw", "fuzzy_weights"):
         assert files[k].stat().st_size > 10_000
     m = json.loads(files["json"].read_text())
     assert m[0]["heave"]["rms_after_transient"] == pytest.approx(res.metrics()["heave"]["rms_after_transient"])

@@ -2,6 +2,7 @@
 
 Figures (PNG, several runs overlaid so SMC and FSMC compare in one picture):
   trajectory_vertical.png   x-z plane, actual against the waypoint route (figs. 11, 15)
+  trajectory_plan.png       x-y plane (plan view), the same; missed waypoints marked with a red cross
   tracking_<dof>.png        per DOF: actual and desired, error, control effort (figs. 4-10, 12-14)
   fuzzy_weights.png         the five weights B of each DOF over time (fig. 16)
 Tables: report.md (markdown) and metrics.json.
@@ -100,23 +101,33 @@ def _figures(runs, labels, out):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     files = {}
-    # vertical plane (figs. 11, 15)
-    fig, ax = plt.subplots(figsize=(8, 3.6))
+    # vertical plane (figs. 11, 15) and plan view; missed waypoints marked
     wps = waypoints_of(runs[0])
-    if wps is not None:
-        ax.plot(wps[:, 0], wps[:, 2], "k--o", lw=1, ms=4, label="desired route")
-    for run, lab in zip(runs, labels):
-        ax.plot(run.result.nav[:, 1], run.result.nav[:, 3], lw=1.2, label=lab)
-    ax.invert_yaxis()
-    ax.set_xlabel("x (north) [m]")
-    ax.set_ylabel("z (depth) [m]")
-    ax.set_title("Vertical-plane trajectory")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    files["trajectory"] = out / "trajectory_vertical.png"
-    fig.savefig(files["trajectory"], dpi=120)
-    plt.close(fig)
+    for key, name, (c0, c1), (lab0, lab1), title in (
+            ("trajectory", "trajectory_vertical.png", (1, 3), ("x (north) [m]", "z (depth) [m]"),
+             "Vertical-plane trajectory"),
+            ("plan", "trajectory_plan.png", (2, 1), ("y (east) [m]", "x (north) [m]"), "Plan view")):
+        fig, ax = plt.subplots(figsize=(8, 3.6) if key == "trajectory" else (6, 6))
+        if wps is not None:
+            ax.plot(wps[:, c0 - 1], wps[:, c1 - 1], "k--o", lw=1, ms=4, label="desired route")
+        for run, lab in zip(runs, labels):
+            ax.plot(run.result.nav[:, c0], run.result.nav[:, c1], lw=1.2, label=lab)
+            missed = [m["waypoint"] for m in run.metrics.get("waypoint_misses", ())]
+            if wps is not None and missed:
+                ax.plot(wps[missed, c0 - 1], wps[missed, c1 - 1], "rx", ms=10, mew=2, label=f"missed ({lab})")
+        if key == "trajectory":
+            ax.invert_yaxis()
+        else:
+            ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel(lab0)
+        ax.set_ylabel(lab1)
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        files[key] = out / name
+        fig.savefig(files[key], dpi=120)
+        plt.close(fig)
     # per DOF tracking (figs. 4-10, 12-14)
     for i, dof in enumerate(DOF_NAMES):
         a_col, d_col, ylab = ACTUAL[dof]
