@@ -80,5 +80,5 @@ def test_mission_runner_from_the_install(workspace, tmp_path):
     ws, env = workspace
     p = sourced(ws, env, f"install/auv_fsmc/lib/auv_fsmc/mission_runner --quiet --out {tmp_path}", timeout=300)
     assert p.returncode == 0, p.stdout + p.stderr
-    assert "mission complete after" in p.stdout
+    assert "mission complete (every waypoint reached) after" in p.stdout
     assert (tmp_path / "report" / "metrics.json").is_file() and (tmp_path / "bag" / "bag_0.mcap").is_file()

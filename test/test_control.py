@@ -1,12 +1,16 @@
 """SMC/FSMC (eq. 9-18): steady states under a constant unknown disturbance, saturation, adaptation."""
 import math
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from auv_fsmc.core.control import SlidingModeController
 from auv_fsmc.core.disturbances import ConstantDisturbance
 from auv_fsmc.core.guidance import Reference
 from auv_fsmc.core.models import PaperModel
+from auv_fsmc.core.paths import config_dir
 from auv_fsmc.core.plant import Plant
 from auv_fsmc.core.scenario import Scenario, controller_config
 
@@ -100,3 +104,37 @@ def test_sign_mode_uses_the_sign_function():
     out = ctrl.step(nav(z=1.0), Reference(0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
     # z~ = 1, s = lam > 0, tau_z = m_hat (0 - lam * 0) - k sgn(s)
     assert out.tau[2] == pytest.approx(-SC.controller["heave.k"])
+
+
+# -- eq. 3: the eta-frame laws mapped to the body wrench -----------------------------------
+
+def test_level_flight_maps_the_laws_to_the_wrench_bit_for_bit():
+    """The paper model reports phi = theta = 0 exactly: the wrench is the laws' outputs, as
+    before eq. 3 was applied, over the whole paper mission."""
+    from auv_fsmc.core.scenario import Scenario
+    sc = Scenario.from_params_file(config_dir() / "paper_disturbed.yaml")
+    plant, g, c = sc.build()
+    for _ in range(1500):
+        n = plant.measure()
+        out = c.step(n, g.update(n))
+        d = out.dofs
+        assert out.tau == (d["surge"].tau, 0.0, d["heave"].tau, 0.0, 0.0, d["yaw"].tau)
+        plant.step(out.tau)
+
+
+@settings(max_examples=200, deadline=None)
+@given(phi=st.floats(-1.2, 1.2), theta=st.floats(-1.2, 1.2), psi=st.floats(-3.1, 3.1),
+       X=st.floats(-300, 300), Fz=st.floats(-500, 500), M=st.floats(-100, 100))
+def test_the_body_wrench_makes_exactly_the_eta_frame_force_and_moment(phi, theta, psi, X, Fz, M):
+    """tau_eta = J^-T tau (eq. 3), checked with scipy's rotation and the Euler-rate matrix: the
+    body force less the surge force is F_z along NED z and nothing else; the body moment is the
+    generalised moment M on psi and nothing on phi or theta."""
+    from scipy.spatial.transform import Rotation
+
+    from auv_fsmc.core.kinematics import body_wrench_from_eta, euler_rate_matrix
+    from auv_fsmc.core.ops import ScalarOps
+    tau = np.array(body_wrench_from_eta(ScalarOps, phi, theta, X, Fz, M))
+    R = Rotation.from_euler("ZYX", [psi, theta, phi]).as_matrix()        # body FRD -> NED
+    np.testing.assert_allclose(R @ (tau[:3] - [X, 0.0, 0.0]), [0.0, 0.0, Fz], atol=1e-9)
+    T = euler_rate_matrix(phi, theta)
+    np.testing.assert_allclose(np.linalg.solve(T.T, tau[3:]), [0.0, 0.0, M], atol=1e-9)

@@ -49,3 +49,15 @@ def test_a_missed_waypoint_is_reported_and_mission_runner_exits_1(tmp_path):
     assert p.returncode == 1, p.stdout + p.stderr
     assert "COMPLETE WITH MISSES" in p.stdout and "missed: wp3 by" in p.stdout and "reached: wp2" in p.stdout
     assert "Traceback" not in p.stderr
+
+
+@pytest.mark.parametrize("mode", ["smc_tanh", "fsmc"])
+def test_the_6dof_vehicle_flies_the_disturbed_paper_route_well_through_the_nodes(tmp_path_factory, mode):
+    from test_simulator import _good_6dof_tracking
+    over = {"plant_sim": {"model": "fossen6dof"}, "fsmc_controller": {"mode": mode}}
+    _, res, _ = record_mission(tmp_path_factory, "paper_disturbed.yaml", over)
+    sc = Scenario.from_params_file(config_dir() / "paper_disturbed.yaml", over)
+    core = simulate(sc)
+    np.testing.assert_allclose(res.nav, core.nav, rtol=0, atol=1e-9)     # lock-step: the core's run
+    res.nav_true = res.nav                                                 # no odometry noise here
+    _good_6dof_tracking(res, sc)

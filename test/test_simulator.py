@@ -58,6 +58,41 @@ def test_runs_are_deterministic_with_noise_and_a_gauss_markov_current():
     assert not np.array_equal(a.nav[:50], c.nav[:50])
 
 
-def test_fossen6dof_plant_completes_the_route():
-    res = run(plant_sim={"model": "fossen6dof"})
-    assert res.complete
+def _good_6dof_tracking(res, sc):
+    """What good tracking on the 6-DOF paper vehicle is: every waypoint inside its sphere in
+    order, no circling, |roll|, |pitch| <= 0.35 rad, never more than 0.3 m above the surface,
+    depth within 10 % of the sphere's radius and heading within 0.05 rad after the transient,
+    no saturation and under half of every actuator limit, the fuzzy estimate below 50 N in heave
+    (twice the disturbance plus model error the gains are designed for, 15-25 N) and 5 N m in yaw."""
+    n_wp = len(sc.guidance["waypoints"]) // 3
+    m = res.metrics()
+    assert res.outcome == "complete" and [i for _, i in res.arrivals] == list(range(1, n_wp)) and not res.circling
+    nav = res.nav_true
+    assert np.abs(nav[:, 4]).max() <= 0.35 and np.abs(nav[:, 5]).max() <= 0.35
+    assert nav[:, 3].min() >= -0.3
+    assert m["heave"]["rms_after_transient"] <= 0.1 * sc.guidance["acceptance_radius"]
+    assert m["yaw"]["rms_after_transient"] <= 0.05 and m["surge"]["rms_after_transient"] <= 0.1
+    assert not res.saturated.any()
+    lim = np.array([sc.controller[f"{d}.tau_max"] for d in ("surge", "heave", "yaw")])
+    assert (np.abs(res.tau[:, [0, 2, 5]]).max(axis=0) < 0.5 * lim).all()
+    assert np.abs(res.d_hat[:, 1]).max() < 50.0 and np.abs(res.d_hat[:, 2]).max() < 5.0
+
+
+@pytest.mark.parametrize("params", ["paper.yaml", "paper_disturbed.yaml"])
+@pytest.mark.parametrize("mode", ["smc_tanh", "fsmc"])
+def test_fossen6dof_plant_flies_the_route_well(params, mode):
+    """With the reference model (the default) the 6-DOF paper vehicle flies the paper's route
+    well by every measure above, certain and disturbed, SMC-tanh and FSMC."""
+    sc = Scenario.from_params_file(config_dir() / params, {"plant_sim": {"model": "fossen6dof"},
+                                                          "fsmc_controller": {"mode": mode}})
+    _good_6dof_tracking(simulate(sc), sc)
+
+
+@pytest.mark.xfail(strict=True, reason="#14: with the paper's raw LOS the 6-DOF vehicle pitches to 0.4-0.6 rad "
+                   "and misses the first waypoint (pitch is not controlled and the reaching transient is learnt "
+                   "into d_hat; eq. 3's mapping alone does not cure it); strict, so a fix shows up as a failure "
+                   "of this marker")
+def test_fossen6dof_with_the_papers_raw_los_flies_the_route_well():
+    sc = Scenario.from_params_file(config_dir() / "paper_disturbed.yaml", {
+        "plant_sim": {"model": "fossen6dof"}, "los_guidance": {"reference_model": "none", "speed_profile": "cruise"}})
+    _good_6dof_tracking(simulate(sc), sc)

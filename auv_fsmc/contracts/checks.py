@@ -133,6 +133,18 @@ def check_guidance(probe, ex, timeout, world="world", body="base_link"):
     return res
 
 
+def _answered(probe, ex, sends, ns, timeout, tries=3):
+    """Publish (publisher, message) pairs until a cmd_wrench stamped ns comes (or tries run out)."""
+    for _ in range(tries):
+        for pub, msg in sends:
+            pub.publish(msg)
+        got = probe.wait_for(ex, lambda: [c for c in probe.inbox["cmd_wrench"]
+                                          if stamp_to_ns(c.header.stamp) == ns], timeout)
+        if got:
+            return got
+    return None
+
+
 def check_controller(probe, ex, timeout, world="world", body="base_link"):
     """The command answers the odom's stamp and pushes towards the reference in every DOF."""
     res = []
@@ -143,14 +155,7 @@ def check_controller(probe, ex, timeout, world="world", body="base_link"):
     ns = 100_000_000
     odom = fill_odometry(Odometry(), _nav(0.1, u=0.0), ns, world, body)
     ref = fill_reference(Odometry(), Reference(0.1, 0.5, 0.0, 5.0, 0.0, 1.0, 10.0, 5.0), ns, world, body)
-    got = None
-    for _ in range(3):
-        po.publish(odom)
-        pr.publish(ref)
-        got = probe.wait_for(ex, lambda: [c for c in probe.inbox["cmd_wrench"]
-                                          if stamp_to_ns(c.header.stamp) == ns], timeout)
-        if got:
-            break
+    got = _answered(probe, ex, ((po, odom), (pr, ref)), ns, timeout)
     res.append(("odom + reference are answered by cmd_wrench with the odom's stamp", bool(got),
                 "" if got else f"no cmd_wrench stamped {ns} ns in {timeout} s"))
     if not got:
@@ -175,15 +180,7 @@ def check_controller(probe, ex, timeout, world="world", body="base_link"):
     odom = fill_odometry(Odometry(), _nav(0.2, u=0.0), ns2, world, body)
     r2 = Reference(0.2, 0.5, 0.0, 5.0, 0.0, 1.0, 10.0, 5.0, 0.0, 0.0, 0.2)
     ref, acc = fill_reference(Odometry(), r2, ns2, world, body), fill_accel(AccelStamped(), r2, ns2, body)
-    got = None
-    for _ in range(3):
-        pa.publish(acc)
-        po.publish(odom)
-        pr.publish(ref)
-        got = probe.wait_for(ex, lambda: [c for c in probe.inbox["cmd_wrench"]
-                                          if stamp_to_ns(c.header.stamp) == ns2], timeout)
-        if got:
-            break
+    got = _answered(probe, ex, ((pa, acc), (po, odom), (pr, ref)), ns2, timeout)
     res.append(("odom + reference + guidance/accel are answered by cmd_wrench with the odom's stamp", bool(got),
                 "" if got else f"no cmd_wrench stamped {ns2} ns in {timeout} s"))
     return res

@@ -70,7 +70,7 @@ class BatchResult:
     t: np.ndarray            # (K,) s
     steps: np.ndarray        # (N,) steps logged per vehicle
     error: np.ndarray        # (K, 3, N)
-    tau: np.ndarray          # (K, 3, N) surge, heave, yaw command
+    tau: np.ndarray          # (K, 3, N) the body wrench's X, Z, N (FRD)
     saturated: np.ndarray    # (K, 3, N)
     cross_track: np.ndarray  # (K, N)
     arrivals: list           # per vehicle: [(t, waypoint index)]
@@ -126,9 +126,9 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None):
         ref = guidance.update(nav)
         out = controller.step(nav, ref)
         t[k] = nav.t
-        for i, d in enumerate(DOFS):
+        for i, (d, c) in enumerate(zip(DOFS, (0, 2, 5))):      # the body wrench's X, Z, N (eq. 3)
             st = out.dofs[d]
-            error[k, i], tau[k, i], sat[k, i] = st.error, st.tau, st.saturated
+            error[k, i], tau[k, i], sat[k, i] = st.error, out.tau[c], st.saturated
         cross[k] = ref.cross_track
         if full:
             _log_full(logs, k, nav, plant.true_nav() if plant.noise.active else nav, ref, out)

@@ -6,7 +6,10 @@ and the law is eq. 13 with the switching term of eq. 12 or 14:
     tau = c_hat(nu) + X_hat |x'| x' + g_hat + d_hat + m_hat (x_d'' - lam x~') - k sw(s),
     s = x~' + lam x~ (eq. 9),  x~ = x - x_d.
 Heave controls depth z (x' = z'), yaw controls heading psi (x~ wrapped to [-pi, pi)),
-surge controls speed with s = u - u_d (a first-order DOF has no position error).
+surge controls speed with s = u - u_d (a first-order DOF has no position error). Depth and
+heading are laws in eta (a force along NED z, a moment on psi) and surge a law in the body;
+eq. 3 (tau_eta = J^-T tau) maps them to the body wrench, tau = J^T tau_eta
+(core/kinematics.py), the identity in level flight.
 Modes: `smc_sign` (sw = sgn, eq. 12, d_hat = 0), `smc_tanh` (sw = tanh(s/phi), eq. 14,
 d_hat = 0) and `fsmc` (eq. 14 plus d_hat from the adaptive fuzzy system, eq. 15-18).
 With the exact model and a constant disturbance force d on the vehicle (d_p = -d),
@@ -21,6 +24,7 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA, FuzzyEstimator
+from .kinematics import body_wrench_from_eta
 from .ops import ScalarOps
 
 MODES = ("smc_sign", "smc_tanh", "fsmc")
@@ -141,5 +145,5 @@ class SlidingModeController:
                 fz.B = B
             raise NonFiniteLaw(f"non-finite control law output at t = {nav.t}")
         self._last = (nav.t, memo)
-        return ControlOutput(nav.t, (states[0].tau, 0.0, states[1].tau, 0.0, 0.0, states[2].tau),
-                             dict(zip(DOFS, states)))
+        tau = body_wrench_from_eta(xp, nav.phi, nav.theta, states[0].tau, states[1].tau, states[2].tau)   # eq. 3
+        return ControlOutput(nav.t, tau, dict(zip(DOFS, states)))

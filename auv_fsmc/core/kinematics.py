@@ -38,3 +38,16 @@ def jacobian(eta):
     J[:3, :3] = rotation_nb(eta[3], eta[4], eta[5])
     J[3:, 3:] = euler_rate_matrix(eta[3], eta[4])
     return J
+
+
+def body_wrench_from_eta(xp, phi, theta, X, F_z, M_psi):
+    """Eq. 3: the body wrench (X, Y, Z, K, M, N, FRD) that a force F_z along NED z and a moment
+    M_psi on the yaw angle (both generalised forces in eta, tau_eta = J^-T tau) make, plus the
+    surge force X, a body force: tau = [X, 0, 0, 0, 0, 0] + J(eta)^T [0, 0, F_z, 0, 0, M_psi].
+    J^T's rows are the third rows of R_b^n (-s theta, c theta s phi, c theta c phi) and of T
+    (0, s phi / c theta, c phi / c theta). Level (phi = theta = 0 exactly, as the paper model
+    reports) it is the identity: (X, 0, F_z, 0, 0, M_psi), bit for bit."""
+    if isinstance(phi, float) and phi == 0.0 and isinstance(theta, float) and theta == 0.0:
+        return (X, 0.0, F_z, 0.0, 0.0, M_psi)
+    cf, sf, ct, st = xp.cos(phi), xp.sin(phi), xp.cos(theta), xp.sin(theta)
+    return (X - st * F_z, ct * sf * F_z, ct * cf * F_z, 0.0 * F_z, sf / ct * M_psi, cf / ct * M_psi)

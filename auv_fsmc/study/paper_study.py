@@ -15,7 +15,7 @@ from pathlib import Path
 import rclpy
 
 from ..core.guidance import Reference
-from ..core.metrics import DOF_NAMES
+from ..core.metrics import DOF_NAMES, succeeded
 from ..core.paths import config_dir
 from ..core.scenario import Scenario
 from ..core.simulator import simulate_hold
@@ -110,8 +110,8 @@ def write_page(out_doc, runs, labels, hold, camp, camp_wall, n_camp, gains, figd
     # claims
     rows = ["| claim | verdict | numbers |", "|---|---|---|"]
     claim(rows, "Without disturbances the route is followed (figs. 4-7)",
-          cert["complete"] and cert["heave"]["rms_after_transient"] < 0.05,
-          f"all 6 waypoints reached; depth RMS after transient {cert['heave']['rms_after_transient']:.3g} m, "
+          succeeded(cert) and cert["heave"]["rms_after_transient"] < 0.05,
+          f"{len(cert['waypoint_arrivals'])} of 5 waypoints reached inside their spheres ({cert['outcome']}); depth RMS after transient {cert['heave']['rms_after_transient']:.3g} m, "
           f"cross-track RMS {cert['cross_track_rms']:.3g} m")
     eff = [sgn[d]["effort_int_tau2"] / fz[d]["effort_int_tau2"] for d in DOF_NAMES]
     claim(rows, "With disturbances SMC needs more control effort than FSMC", all(e > 1 for e in eff),
