@@ -45,14 +45,20 @@ def test_each_vehicle_of_a_batch_flies_its_own_single_run(mode):
 def test_the_sign_law_amplifies_rounding_but_keeps_the_outcome():
     """The chattering sgn loop is sensitive to rounding: a last-bit difference between numpy's
     and math's sin grows over tens of seconds (to centimetres by t = 60 s here). The runs agree
-    to rounding at first, and the missions' outcomes are the same."""
+    to rounding at first, and the missions' outcomes are the same: the same waypoints passed
+    in order, each with the same verdict unless it was a near thing (a miss within 0.25 m of the
+    sphere in one of the two runs)."""
     scs = scenarios("smc_sign", n=3)
     batch = simulate_batch(scs, full=True)
     for j, sc in enumerate(scs):
         one, b = simulate(sc), batch.result(j)
         np.testing.assert_allclose(b.nav[:100], one.nav[:100], rtol=0, atol=1e-9)   # the first 10 s
         assert b.complete and one.complete
-        assert [k for _, k in b.arrivals] == [k for _, k in one.arrivals]
+        R = sc.guidance["acceptance_radius"]
+        passed = lambda r: sorted([k for _, k in r.arrivals] + [k for k, _ in r.misses])  # noqa: E731
+        assert passed(b) == passed(one)
+        near = {k for r in (b, one) for k, d in r.misses if d < R + 0.25}
+        assert {k for k, _ in b.misses} ^ {k for k, _ in one.misses} <= near
 
 
 def test_vehicles_do_not_influence_each_other():

@@ -199,3 +199,59 @@ def test_6dof_kinematics_are_eq_1():
         x = np.concatenate([rng.normal(size=3), rng.uniform(-1.2, 1.2, 3), rng.normal(size=6)])
         eta_dot = np.asarray(m.deriv(0.0, tuple(x), (0.0,) * 6, (0.0,) * 6))[:6]
         np.testing.assert_allclose(eta_dot, jacobian(x[:6]) @ x[6:], atol=1e-12)
+
+
+# -- currents: added mass and damping on the velocity relative to the water ------------------
+
+def _drift(model_name, vc, psi, steps=1000):
+    from auv_fsmc.core.disturbances import Current
+    m = make_model(model_name, PAPER)
+    c, s = math.cos(psi), math.sin(psi)
+    nu_c = (vc[0] * c + vc[1] * s, -vc[0] * s + vc[1] * c, 0.0)      # the current in body axes
+    x0 = m.initial_state((0.0, 0.0, 1.0, 0.0, 0.0, psi), (*nu_c, 0.0, 0.0, 0.0))
+    plant = Plant(m, 0.1, x0, current=Current(vc))
+    for _ in range(steps):
+        plant.step((0.0,) * 6)
+    return plant.true_nav()
+
+
+@pytest.mark.parametrize("model_name", ["paper", "fossen6dof"])
+def test_a_vehicle_drifting_with_the_current_feels_no_force(model_name):
+    """At rest in the water (nu_r = 0), 30 degrees to a 0.3 m/s current: no damping, no added-mass
+    Coriolis; the rigid-body terms are zero with no rotation. It drifts with the current, its
+    heading and yaw rate unchanged (with the Coriolis terms on nu, the paper model turned it)."""
+    vc, psi = (0.3 * math.cos(0.5), 0.3 * math.sin(0.5), 0.0), 0.5 - math.radians(30)
+    n = _drift(model_name, vc, psi)
+    assert abs(n.r) < 1e-12 and n.psi == pytest.approx(psi, abs=1e-12)
+    assert (n.x, n.y) == (pytest.approx(100.0 * vc[0], abs=1e-9), pytest.approx(100.0 * vc[1], abs=1e-9))
+
+
+def test_thrust_in_a_head_current_settles_at_the_analytic_relative_speed():
+    """tau_X = 50 N into a 0.3 m/s head current: d_u u_r |u_r| = tau_X, so u_r = sqrt(50 / 100)
+    and the speed over ground is u_r - 0.3."""
+    from auv_fsmc.core.disturbances import Current
+    m = PaperModel(PAPER)
+    plant = Plant(m, 0.1, m.initial_state((0.0,) * 6, (0.0,) * 6), current=Current((-0.3, 0.0, 0.0)))
+    for _ in range(3000):
+        plant.step((50.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+    n = plant.true_nav()
+    assert n.u == pytest.approx(math.sqrt(0.5) - 0.3, abs=1e-9) and abs(n.v) < 1e-12 and abs(n.r) < 1e-12
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.tuples(st.floats(-1.5, 1.5), st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), st.floats(-1.0, 1.0)),
+       st.tuples(st.floats(-0.5, 0.5), st.floats(-0.5, 0.5)), st.floats(-3.1, 3.1))
+def test_kinetic_energy_relative_to_the_water_never_grows_unforced(nu, vc, psi):
+    """In a constant current the paper model's kinetic energy relative to the water is
+    non-increasing without input (Table 1's c_u - c_v - c_r = 10 injects 10 u_r v_r r, which the
+    quadratic damping always dominates: AM-GM)."""
+    from auv_fsmc.core.disturbances import Current
+    m = PaperModel(PAPER)
+    cur = (vc[0], vc[1], 0.0)
+    plant = Plant(m, 0.05, m.initial_state((0.0, 0.0, 0.0, 0.0, 0.0, psi), (nu[0], nu[1], nu[2], 0.0, 0.0, nu[3])),
+                  current=Current(cur))
+    E = [m.kinetic_energy(plant.x, cur)]
+    for _ in range(400):
+        plant.step((0.0,) * 6)
+        E.append(m.kinetic_energy(plant.x, cur))
+    assert np.all(np.diff(E) <= 1e-9 * max(1.0, E[0]))

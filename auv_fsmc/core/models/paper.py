@@ -9,8 +9,28 @@ velocities [m/s] and yaw rate [rad/s]. Roll and pitch are zero. Written out (c, 
     m_r r' = tau_N + d_N - c_r u v - d_r r|r|
     x' = u cos psi - v sin psi,  y' = u sin psi + v cos psi,  z' = w,  psi' = r   (eq. 1)
 
-with (u_r, v_r, w_r) the velocity relative to the water (damping acts on it; Coriolis
-on the velocity over ground). Neutral buoyancy: g(eta) = 0.
+Neutral buoyancy: g(eta) = 0. That is the model in still water. In a current (Fossen 2011,
+ch. 10) the rigid-body terms act on the velocity over ground nu, the added-mass terms and the
+damping on the velocity relative to the water nu_r = nu - nu_c (nu_c = R^T V_c, the current
+in body axes), and a current constant in NED turns in body axes as the vehicle turns,
+nu_c' = -omega x nu_c = (r v_c, -r u_c, 0):
+
+    M_RB nu' + C_RB(nu) nu + M_A nu_r' + C_A(nu_r) nu_r + D(nu_r) nu_r = tau + d
+
+For such a current this equals the same equation written wholly in nu_r (Fossen's Property
+8.1: M_RB nu' + C_RB(nu) nu = M_RB nu_r' + C_RB(nu_r) nu_r), so Table 1's lumped coefficients
+need not be split into rigid body and added mass: with c_u = m_v and c_v = m_u (this file's
+sway assumptions) the split cancels for any rigid-body mass. Shipped:
+
+    m_u u_r' = tau_X + d_X + c_u v_r r - d_u u_r|u_r|,     u' = u_r' + r v_c
+    m_v v_r' = tau_Y + d_Y - c_v u_r r - d_v v_r|v_r|,     v' = v_r' - r u_c
+    m_w w'   = tau_Z + d_Z             - d_w w_r|w_r|
+    m_r r'   = tau_N + d_N - c_r u_r v_r - d_r r|r|        (the Munk moment: added mass only)
+
+so a vehicle drifting with the current feels no Coriolis force or moment (with the Coriolis
+terms on nu it would: c_r u v = 133.5 * 1 * 0.3 = 40 N m in a 0.3 m/s cross current at 1 m/s).
+The current's own rate of change in NED (a Gauss-Markov current) is neglected, as in the
+6-DOF model.
 
 `deriv` is written on plain components so that the same code steps one vehicle in
 floats (fast, no small-array overhead) or many vehicles at once with numpy arrays.
@@ -54,20 +74,28 @@ class PaperModel:
         _, _, _, psi, u, v, w, r = x
         c, s = xp.cos(psi), xp.sin(psi)
         if vc_ned is STILL_WATER:
-            ur, vr, wr = u, v, w
-        else:
-            ur = u - (vc_ned[0] * c + vc_ned[1] * s)
-            vr = v - (-vc_ned[0] * s + vc_ned[1] * c)
-            wr = w - vc_ned[2]
+            return (
+                u * c - v * s,
+                u * s + v * c,
+                w,
+                r,
+                (tau[0] + d[0] + p.c_u * v * r - p.d_u * u * abs(u)) / p.m_u,
+                (tau[1] + d[1] - p.c_v * u * r - p.d_v * v * abs(v)) / p.m_v,
+                (tau[2] + d[2] - p.d_w * w * abs(w)) / p.m_w,
+                (tau[5] + d[5] - p.c_r * u * v - p.d_r * r * abs(r)) / p.m_r,
+            )
+        uc = vc_ned[0] * c + vc_ned[1] * s            # nu_c = R^T V_c
+        vc = -vc_ned[0] * s + vc_ned[1] * c
+        ur, vr, wr = u - uc, v - vc, w - vc_ned[2]
         return (
             u * c - v * s,
             u * s + v * c,
             w,
             r,
-            (tau[0] + d[0] + p.c_u * v * r - p.d_u * ur * abs(ur)) / p.m_u,
-            (tau[1] + d[1] - p.c_v * u * r - p.d_v * vr * abs(vr)) / p.m_v,
+            (tau[0] + d[0] + p.c_u * vr * r - p.d_u * ur * abs(ur)) / p.m_u + r * vc,
+            (tau[1] + d[1] - p.c_v * ur * r - p.d_v * vr * abs(vr)) / p.m_v - r * uc,
             (tau[2] + d[2] - p.d_w * wr * abs(wr)) / p.m_w,
-            (tau[5] + d[5] - p.c_r * u * v - p.d_r * r * abs(r)) / p.m_r,
+            (tau[5] + d[5] - p.c_r * ur * vr - p.d_r * r * abs(r)) / p.m_r,
         )
 
     def stiffness(self, x, vc_ned=STILL_WATER, force=(0.0,) * 6, maxn=max):
@@ -82,10 +110,10 @@ class PaperModel:
         _, _, _, _, u, v, w, r = x
         c = abs(vc_ned[0]) + abs(vc_ned[1]) + abs(vc_ned[2])
         au, av, ar = abs(u), abs(v), abs(r)
-        rows = (ku * (reach(u, force[0], p.d_u) + c) + cu * (ar + av),
-                kv * (reach(v, force[1], p.d_v) + c) + cv * (ar + au),
+        rows = (ku * (reach(u, force[0], p.d_u) + c) + cu * (ar + av + c) + c,    # + c: d(r v_c)/dr
+                kv * (reach(v, force[1], p.d_v) + c) + cv * (ar + au + c) + c,
                 kw * (reach(w, force[2], p.d_w) + c),
-                kr * reach(r, force[5], p.d_r) + cr * (au + av))
+                kr * reach(r, force[5], p.d_r) + cr * (au + av + 2.0 * c))
         return maxn(rows)
 
     def initial_state(self, eta, nu):
@@ -97,7 +125,11 @@ class PaperModel:
         X, Y, Z, psi, u, v, w, r = x
         return NavState(t, X, Y, Z, 0.0, 0.0, wrap_pi(psi), u, v, w, 0.0, 0.0, r)
 
-    def kinetic_energy(self, x):
+    def kinetic_energy(self, x, vc_ned=STILL_WATER):
+        """Kinetic energy [J], relative to the water in a current vc_ned (NED, m/s)."""
         p = self.p
-        u, v, w, r = x[4], x[5], x[6], x[7]
+        psi, u, v, w, r = x[3], x[4], x[5], x[6], x[7]
+        if vc_ned is not STILL_WATER:
+            c, s = math.cos(psi), math.sin(psi)
+            u, v, w = u - (vc_ned[0] * c + vc_ned[1] * s), v - (-vc_ned[0] * s + vc_ned[1] * c), w - vc_ned[2]
         return 0.5 * (p.m_u * u * u + p.m_v * v * v + p.m_w * w * w + p.m_r * r * r)
