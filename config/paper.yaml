@@ -30,9 +30,12 @@ fsmc_controller:
   ros__parameters:
     mode: fsmc
     vehicle_file: vehicles/paper.yaml
-    # k above the bound of disturbance plus 20 % model error; k dt / (m phi) < 2 (no discrete chattering);
-    # theta = (k / phi) * omega_a / sum(eps(0)^2) puts the adaptation pole at omega_a = 1.5 rad/s, 15 times
-    # the disturbance frequency (docs/results.md, "Gains and why")
-    surge: {k: 50.0, phi: 0.1, theta: 1200.0, tau_max: 300.0}
-    heave: {lam: 0.5, k: 30.0, phi: 0.1, theta: 710.0, tau_max: 500.0}
-    yaw:   {lam: 0.5, k: 25.0, phi: 0.3, theta: 200.0, tau_max: 100.0}
+    # k above the bound of disturbance plus 20 % model error; d_max (the fuzzy estimate is projected onto
+    # it) also covers a 0.3 m/s current, whose drag and Munk terms the law, computing them from the
+    # velocity over ground, gets wrong by up to ~70 N and ~40 N m; theta sets the adaptation's natural
+    # frequency, phi its damping: every closed-loop pole
+    # damped (zeta >= 0.7; heave phi 0.055 for zeta 0.85, phi 0.1 gave 0.47) and k dt / (m phi) < 2
+    # (docs/control.md, "Gains"; the poles printed in docs/results.md)
+    surge: {k: 50.0, phi: 0.1, theta: 1200.0, tau_max: 300.0, d_max: 120.0}
+    heave: {lam: 0.5, k: 30.0, phi: 0.055, theta: 710.0, tau_max: 500.0, d_max: 30.0}
+    yaw:   {lam: 0.5, k: 25.0, phi: 0.3, theta: 200.0, tau_max: 100.0, d_max: 60.0}

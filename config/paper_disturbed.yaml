@@ -30,10 +30,8 @@ fsmc_controller:
   ros__parameters:
     mode: fsmc
     vehicle_file: vehicles/paper.yaml
-    # k above the bound of disturbance plus 20 % model error; k dt / (m phi) < 2 (no discrete chattering);
-    # theta = (k / phi) * omega_a / sum(eps(0)^2) puts the adaptation pole at omega_a = 1.5 rad/s, 15 times
-    # the disturbance frequency (docs/results.md, "Gains and why")
-    surge: {k: 50.0, phi: 0.1, theta: 1200.0, tau_max: 300.0}
-    heave: {lam: 0.5, k: 30.0, phi: 0.1, theta: 710.0, tau_max: 500.0}
-    yaw:   {lam: 0.5, k: 25.0, phi: 0.3, theta: 200.0, tau_max: 100.0}
+    # the gains of config/paper.yaml (see there; docs/control.md, "Gains")
+    surge: {k: 50.0, phi: 0.1, theta: 1200.0, tau_max: 300.0, d_max: 120.0}
+    heave: {lam: 0.5, k: 30.0, phi: 0.055, theta: 710.0, tau_max: 500.0, d_max: 30.0}
+    yaw:   {lam: 0.5, k: 25.0, phi: 0.3, theta: 200.0, tau_max: 100.0, d_max: 60.0}
     estimate_scale: {inertia: 0.8, damping: 1.2, coriolis: 0.8}

@@ -60,6 +60,27 @@ def test_fsmc_learns_the_disturbance_and_removes_the_offset():
     assert out.dofs["surge"].d_hat == pytest.approx(-D[0], rel=1e-2)
 
 
+def test_from_large_errors_the_estimate_stays_within_its_bound_and_the_disturbance_is_rejected_exactly():
+    """A 5 m depth error and a 3.1 rad heading error at t = 0 under a constant force: |d_hat| never
+    leaves d_max (the projection), the reaching transient is not latched into the weights (d_hat
+    ends at -d, the force the law adds to cancel it), and the e-modification's leakage vanishes
+    with s, so the steady error goes to 0 (<= 1e-6), as the equilibrium analysis of
+    docs/control.md says; the smc_tanh law keeps its boundary-layer offset."""
+    g = SC.controller
+    p = dict(g, mode="fsmc")
+    ctrl = SlidingModeController(controller_config(p))
+    plant = Plant(PaperModel(ctrl_vehicle()), 0.1, disturbance=ConstantDisturbance(D))
+    for _ in range(4000):
+        nav = plant.measure()
+        out = ctrl.step(nav, Reference(nav.t, 3.1, 0.0, 5.0, 0.0, 0.0))
+        for dof in ("surge", "heave", "yaw"):
+            assert abs(out.dofs[dof].d_hat) <= g[f"{dof}.d_max"] + 1e-12
+        plant.step(out.tau)
+    assert abs(nav.z - 5.0) < 1e-6 and abs(nav.psi - 3.1) < 1e-6 and abs(nav.u) < 1e-6
+    for dof, d in (("surge", D[0]), ("heave", D[2]), ("yaw", D[5])):
+        assert out.dofs[dof].d_hat == pytest.approx(-d, rel=1e-4)
+
+
 def test_fsmc_tracks_at_least_ten_times_better_than_smc_tanh_under_a_constant_force():
     n_t, _ = hold("smc_tanh", D)
     n_f, _ = hold("fsmc", D, T=400.0)
@@ -85,8 +106,8 @@ def test_commands_saturate_and_adaptation_freezes_while_saturated():
 
 
 def test_weights_stay_bounded_under_a_large_disturbance_for_a_long_time():
-    """Projection keeps every |B_r| <= b_max even when the disturbance exceeds what can be learned."""
-    p = dict(SC.controller, mode="fsmc", **{"fuzzy.b_max": 20.0, "heave.tau_max": 1e4})
+    """Projection keeps every |B_r| <= d_max even when the disturbance exceeds what can be learned."""
+    p = dict(SC.controller, mode="fsmc", **{"heave.d_max": 20.0, "heave.tau_max": 1e4})
     ctrl = SlidingModeController(controller_config(p))
     plant = Plant(PaperModel(ctrl_vehicle()), 0.1, disturbance=ConstantDisturbance((0, 0, 200.0, 0, 0, 0)))
     for _ in range(5000):
@@ -138,3 +159,24 @@ def test_the_body_wrench_makes_exactly_the_eta_frame_force_and_moment(phi, theta
     np.testing.assert_allclose(R @ (tau[:3] - [X, 0.0, 0.0]), [0.0, 0.0, Fz], atol=1e-9)
     T = euler_rate_matrix(phi, theta)
     np.testing.assert_allclose(np.linalg.solve(T.T, tau[3:]), [0.0, 0.0, M], atol=1e-9)
+
+
+@pytest.mark.parametrize("case", [
+    {"plant_sim": {"current_ned": [0.0, 0.3, 0.0]}},
+    {"plant_sim": {"current_ned": [-0.3, 0.0, 0.0]}},
+    {"fsmc_controller": {"estimate_scale.inertia": 0.5, "estimate_scale.damping": 0.5, "estimate_scale.coriolis": 0.5}},
+    {"fsmc_controller": {"estimate_scale.inertia": 1.5, "estimate_scale.damping": 1.5, "estimate_scale.coriolis": 1.5}},
+    {"plant_sim": {"model": "fossen6dof", "current_ned": [0.0, 0.3, 0.0]}},
+], ids=["cross-current", "head-current", "mismatch-0.5", "mismatch-1.5", "6dof-cross-current"])
+def test_fsmc_flies_the_disturbed_route_in_a_current_and_with_a_50_percent_mismatch(case):
+    """Every waypoint inside its sphere, in order, no circling, no saturation, the estimate within
+    its bound, |pitch| <= 0.35 rad (docs/control.md, "Beyond the paper's case")."""
+    from auv_fsmc.core.simulator import simulate
+    over = {k: dict(v) for k, v in case.items()}
+    over.setdefault("fsmc_controller", {})["mode"] = "fsmc"
+    sc = Scenario.from_params_file(config_dir() / "paper_disturbed.yaml", over)
+    res = simulate(sc)
+    assert res.outcome == "complete" and [i for _, i in res.arrivals] == [1, 2, 3, 4, 5] and not res.circling
+    assert not res.saturated.any() and np.abs(res.nav_true[:, 5]).max() <= 0.35
+    for i, d in enumerate(("surge", "heave", "yaw")):
+        assert np.abs(res.d_hat[:, i]).max() <= sc.controller[f"{d}.d_max"] + 1e-9

@@ -32,10 +32,23 @@ def test_basis_is_a_partition_of_unity_for_any_input(s):
 
 
 def test_adaptation_follows_eq_18_and_projects():
-    f = FuzzyEstimator(b_max=1.0)
+    f = FuzzyEstimator()
     eps = f.basis(0.2)
-    f.adapt(0.2, eps, theta=2.0, dt=0.1)
+    f.adapt(0.2, eps, theta=2.0, dt=0.1, d_max=1.0)            # no leakage: eq. 18 exactly
     assert f.B == pytest.approx([-2.0 * 0.2 * 0.1 * e for e in eps])
     for _ in range(10000):
-        f.adapt(0.2, eps, theta=2.0, dt=0.1)
+        f.adapt(0.2, eps, theta=2.0, dt=0.1, d_max=1.0)
     assert min(f.B) == -1.0
+
+
+def test_the_leakage_is_the_e_modification_by_hand():
+    """B_r' = -theta (s eps_r + sigma_e |s| B_r / d_max), one Euler step from given weights."""
+    f = FuzzyEstimator(B0=[1.0, -2.0, 3.0, 0.5, 0.0])
+    s, theta, dt, d_max, sig = -0.3, 5.0, 0.1, 10.0, 0.2
+    eps = f.basis(s)
+    B0 = list(f.B)
+    f.adapt(s, eps, theta, dt, d_max, sig)
+    assert f.B == pytest.approx([b - theta * dt * (s * e + sig * abs(s) * b / d_max) for b, e in zip(B0, eps)])
+    f2 = FuzzyEstimator(B0=B0)
+    f2.adapt(0.0, f2.basis(0.0), theta, dt, d_max, sig)      # s = 0: no learning and no leakage
+    assert f2.B == B0

@@ -211,6 +211,8 @@ def test_the_shipped_vehicle_files_pass_the_key_check():
     ("los_guidance", "speed_profile.decel", 1e-300), ("los_guidance", "speed_profile.min_speed", 1e300),
     ("los_guidance", "speed_profile.excursion", 0.0), ("los_guidance", "outlier.max_speed", 0.0),
     ("los_guidance", "outlier.margin", -1.0), ("los_guidance", "circling_angle", 1.0),
+    ("fsmc_controller", "heave.d_max", 1e-300), ("fsmc_controller", "fuzzy.leakage", 1e300),
+    ("fsmc_controller", "fuzzy.leakage", -0.1),
 ])
 def test_meaningless_values_are_refused_by_range(node, name, value):
     with pytest.raises(ConfigError, match=f"parameter {name} = .* is not allowed"):

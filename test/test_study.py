@@ -16,10 +16,14 @@ def hold(mode):
     return simulate_hold(sc, Reference(0.0, 0.5, 0.0, 2.0, 0.0, 0.0), 300.0).metrics(t_transient=100.0)
 
 
-def test_station_keeping_fsmc_is_ten_times_better_than_tanh_and_sign_chatters():
+def test_station_keeping_fsmc_is_five_times_better_than_tanh_and_sign_chatters():
+    """FSMC's station-keeping error is that of its adaptation lag; smc_tanh's is its boundary-layer
+    offset phi atanh(d/k) / lam, halved in heave when phi went from 0.1 to 0.055 for a damped loop
+    (docs/control.md): the ratio is about 15x in surge and yaw and 8x in heave (it was 15x with the
+    under-damped phi), so the test asks 5x, and docs/results.md reports the 10x claim's verdict."""
     f, t, s = hold("fsmc"), hold("smc_tanh"), hold("smc_sign")
     for d in DOF_NAMES:
-        assert f[d]["rms_after_transient"] * 10 <= t[d]["rms_after_transient"], d
+        assert f[d]["rms_after_transient"] * 5 <= t[d]["rms_after_transient"], d
         assert s[d]["total_variation"] > 30 * t[d]["total_variation"], d
 
 

@@ -15,10 +15,9 @@ d_hat = 0) and `fsmc` (eq. 14 plus d_hat from the adaptive fuzzy system, eq. 15-
 With the exact model and a constant disturbance force d on the vehicle (d_p = -d),
 smc_tanh settles at s = phi atanh(d/k), i.e. x~ = phi atanh(d/k) / lam; fsmc drives
 d_hat -> -d and x~ -> 0.
-Commands are clipped to +-tau_max; the adaptation is frozen while a DOF is saturated and
-while |s| is outside the fuzzy sets' universe of discourse (|s| > adapt_band, default the
-outermost centre, 1): there eps(s) is one-hot on an outer set and eq. 18 would integrate
-the whole reaching transient into that one weight (wind-up), which is not a disturbance.
+Commands are clipped to +-tau_max and the adaptation is frozen while a DOF is saturated
+(anti-windup); the adaptation law is eq. 18 with e-modification and projection onto the
+disturbance bound d_max of each DOF (core/fuzzy.py, docs/control.md).
 """
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -38,6 +37,7 @@ class DofGains:
     phi: float = 0.1        # boundary layer thickness, units of s
     theta: float = 1.0      # adaptation gain of eq. 18
     tau_max: float = 1e3    # actuator limit, N or N m
+    d_max: float = 1e3      # the disturbance bound designed for: |d_hat| <= d_max, N or N m
 
 
 @dataclass
@@ -55,9 +55,8 @@ class ControllerConfig:
     model: dict = field(default_factory=dict)       # dof -> DofModel
     centres: tuple = PAPER_CENTRES
     sigma: float = PAPER_SIGMA
-    b_max: float = 1e3
+    leakage: float = 0.1        # sigma_e of the e-modification (dimensionless)
     max_adapt_dt: float = 1.0   # s, longest gap integrated by one adaptation step
-    adapt_band: float = 1.0     # adapt only while |s| <= adapt_band (the sets' universe of discourse)
 
 
 class DofState(NamedTuple):
@@ -86,7 +85,7 @@ class SlidingModeController:
 
     def __init__(self, config: ControllerConfig, xp=ScalarOps):
         self.xp = xp
-        self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, config.b_max, xp=xp) for d in DOFS}
+        self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, xp=xp) for d in DOFS}
         self.cfg = config
         self._last = None  # (t, [(s, eps, saturated) per DOF]) of the previous step
 
@@ -117,7 +116,6 @@ class SlidingModeController:
                 (nav.z - ref.z_d, z_dot - ref.z_dot_d, z_dot, ref.z_ddot_d, 0.0),
                 (xp.wrap_pi(nav.psi - ref.psi_d), psi_dot - ref.r_d, psi_dot, ref.r_dot_d, u * v))
         states, memo = [], []
-        band = cfg.adapt_band
         for i, ((err, err_dot, xd, acc_d, coupling), (g, mdl, fz)) in enumerate(zip(errs, self._per_dof)):
             if err_dot is None:       # surge: first order, s = u - u_d
                 s = err
@@ -126,12 +124,12 @@ class SlidingModeController:
                 s = err_dot + g.lam * err
                 ff = mdl.m * (acc_d - g.lam * err_dot)
             if self._fsmc:
-                # eq. 18 over the last period, frozen where saturated or outside the band
+                # eq. 18 (robust: core/fuzzy.py) over the last period, frozen where saturated
                 adapt_from, active = None, False
                 if prev is not None:
                     s_p, eps_p, sat_p = prev[1][i]
-                    adapt_from, active = (s_p, eps_p), xp.not_(sat_p) & (abs(s_p) <= band)
-                d_hat, eps = fz.update(s, adapt_from, g.theta, dt, active)   # eq. 16-18
+                    adapt_from, active = (s_p, eps_p), xp.not_(sat_p)
+                d_hat, eps = fz.update(s, adapt_from, g.theta, dt, g.d_max, cfg.leakage, active)   # eq. 16-18
             else:
                 eps, d_hat = None, 0.0
             sw = xp.sign(s) if self._sign else xp.tanh(s / g.phi)                  # eq. 12 / eq. 14

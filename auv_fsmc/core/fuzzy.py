@@ -46,19 +46,24 @@ def basis(s, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, xp=ScalarOps, lines=None,
 
 
 class FuzzyEstimator:
-    """d_hat = B^T eps(s) (eq. 17) with B adapted by B' = -theta s eps(s) (eq. 18).
+    """d_hat = B^T eps(s) (eq. 17), B adapted by eq. 18 made robust: e-modification (Narendra &
+    Annaswamy 1987) and projection onto the disturbance bound the gains are designed for,
 
-    The sign follows from V = m s^2 / 2 + B~^T B~ / (2 theta) (eq. 20) for the closed loop
-    m s' = d_hat - d_p - k tanh(s/phi), where d_p is the disturbance on the left-hand side of
-    eq. 8 (the paper's convention): V' = -s k tanh(s/phi) + s xi <= 0 outside a bound set by
-    the approximation error xi. The estimate d_hat therefore tends to d_p, i.e. to minus the
-    disturbance force acting on the vehicle, and the control law adds it.
-    Projection: each B_r is kept in [-b_max, b_max].
+        B_r' = -theta (s eps_r(s) + sigma_e |s| B_r / d_max),   |B_r| <= d_max,
+
+    so |d_hat| <= d_max always (the eps_r sum to 1). The sign follows from
+    V = m s^2 / 2 + B~^T B~ / (2 theta) (eq. 20) for the closed loop m s' = d_hat - d_p - k tanh(s/phi),
+    with d_p the disturbance on the left-hand side of eq. 8 (the paper's convention): d_hat tends to
+    d_p, i.e. to minus the disturbance force acting on the vehicle, and the control law adds it.
+    The leakage sigma_e |s| B / d_max vanishes with s, so a constant disturbance is still rejected
+    exactly (s -> 0), while a large |s| (a reaching transient) leaks the weights instead of
+    integrating the transient into them. The Lyapunov argument and the bound it gives are in
+    docs/control.md.
     B holds one component per set: floats for one vehicle, arrays (N,) for a batch.
     """
 
-    def __init__(self, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, b_max=1e3, B0=None, xp=ScalarOps):
-        self.centres, self.sigma, self.b_max, self.xp = tuple(centres), float(sigma), float(b_max), xp
+    def __init__(self, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, B0=None, xp=ScalarOps):
+        self.centres, self.sigma, self.xp = tuple(centres), float(sigma), xp
         self.B = list(B0) if B0 is not None else [0.0] * len(self.centres)
         self._lines = exponent_lines(self.centres, self.sigma)
         self._band = shift_free_band(self._lines)
@@ -69,21 +74,22 @@ class FuzzyEstimator:
     def estimate(self, eps):
         return sum(map(mul, self.B, eps))     # B^T eps (map: half the time of a comprehension)
 
-    def update(self, s, prev, theta, dt, active=True):
-        """One controller step in one call (the per-step hot path): first adapt B by eq. 18 over
-        the last period from `prev` = (s_prev, eps_prev) where `active` (unless prev is None),
-        then return (d_hat, eps) at the new s (eq. 16-17)."""
+    def update(self, s, prev, theta, dt, d_max, leakage, active=True):
+        """One controller step in one call (the per-step hot path): first adapt B over the last
+        period from `prev` = (s_prev, eps_prev) where `active` (unless prev is None), then return
+        (d_hat, eps) at the new s (eq. 16-17)."""
         if prev is not None:
-            self.adapt(prev[0], prev[1], theta, dt, active)
+            self.adapt(prev[0], prev[1], theta, dt, d_max, leakage, active)
         eps = self.basis(s)
         return self.estimate(eps), eps
 
-    def adapt(self, s, eps, theta, dt, active=True):
-        """One explicit-Euler step of eq. 18, with projection onto |B_r| <= b_max; frozen where
-        `active` is false (a bool, or a mask over the batch)."""
-        xp, bm = self.xp, self.b_max
-        g = xp.where(active, -theta * s * dt, 0.0)
-        B = [b + g * e for b, e in zip(self.B, eps)]
-        if xp.any(xp.maxn(B) > bm) or xp.any(xp.minn(B) < -bm):
-            B = [xp.clip(b, -bm, bm) for b in B]
+    def adapt(self, s, eps, theta, dt, d_max, leakage=0.0, active=True):
+        """One explicit-Euler step of the law above, with projection onto |B_r| <= d_max; frozen
+        where `active` is false (a bool, or a mask over the batch)."""
+        xp = self.xp
+        g = xp.where(active, -theta * dt, 0.0)
+        lk = leakage * abs(s) / d_max
+        B = [b + g * (s * e + lk * b) for b, e in zip(self.B, eps)]
+        if xp.any(xp.maxn(B) > d_max) or xp.any(xp.minn(B) < -d_max):
+            B = [xp.clip(b, -d_max, d_max) for b in B]
         self.B = B

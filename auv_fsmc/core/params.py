@@ -218,7 +218,7 @@ GUIDANCE = (
 )
 
 
-def _dof_specs(dof, lam, k, phi, theta, tau_max, lam_used=True):
+def _dof_specs(dof, lam, k, phi, theta, tau_max, d_max, lam_used=True):
     unit = "N m" if dof == "yaw" else "N"
     specs = []
     if lam_used:
@@ -228,6 +228,9 @@ def _dof_specs(dof, lam, k, phi, theta, tau_max, lam_used=True):
         _pos(f"{dof}.phi", phi, f"{dof}: boundary layer thickness phi (eq. 14)", read_only=False),
         _pos(f"{dof}.theta", theta, f"{dof}: fuzzy adaptation gain theta (eq. 18)", read_only=False),
         _pos(f"{dof}.tau_max", tau_max, f"{dof}: actuator limit [{unit}]", read_only=False),
+        _pos(f"{dof}.d_max", d_max, f"{dof}: the disturbance bound the gains are designed for [{unit}]; the fuzzy "
+             "weights are projected onto |B_r| <= d_max, so |d_hat| <= d_max; 0.001-1e5", read_only=False, lo=1e-3,
+             hi=1e5),
     ]
     return specs
 
@@ -235,9 +238,9 @@ def _dof_specs(dof, lam, k, phi, theta, tau_max, lam_used=True):
 CONTROLLER = (
     Spec("mode", "fsmc", "control law: SMC with sgn (eq. 12), SMC with tanh (eq. 14), or FSMC (eq. 14-18)",
          choices=("smc_sign", "smc_tanh", "fsmc"), read_only=False),
-    *_dof_specs("surge", 1.0, 50.0, 0.1, 1200.0, 300.0, lam_used=False),
-    *_dof_specs("heave", 0.5, 30.0, 0.1, 710.0, 500.0),
-    *_dof_specs("yaw", 0.5, 25.0, 0.3, 200.0, 100.0),
+    *_dof_specs("surge", 1.0, 50.0, 0.1, 1200.0, 300.0, 120.0, lam_used=False),
+    *_dof_specs("heave", 0.5, 30.0, 0.055, 710.0, 500.0, 30.0),
+    *_dof_specs("yaw", 0.5, 25.0, 0.3, 200.0, 100.0, 60.0),
     Spec("vehicle_file", "vehicles/paper.yaml", "vehicle file the model estimates m_hat, X_hat, c_hat come from"),
     _pos("estimate_scale.inertia", 1.0, "factor on the estimated inertias m_hat (model mismatch)", hi=100.0),
     _pos("estimate_scale.damping", 1.0, "factor on the estimated drags X_hat (model mismatch)", hi=100.0),
@@ -246,8 +249,8 @@ CONTROLLER = (
     _pos("fuzzy.sigma", PAPER_SIGMA, "deviation of the Gaussian sets (section V: pi/12); 0.01-10 (narrower sets "
          "than 0.01 do not overlap: the basis is one-hot and eq. 18 learns nothing between centres)", lo=0.01,
          hi=10.0),
-    _pos("fuzzy.b_max", 1000.0, "projection bound on each fuzzy weight |B_r|"),
-    _pos("fuzzy.adapt_band", 1.0, "adapt only while |s| <= this (the sets' universe of discourse)"),
+    _nonneg("fuzzy.leakage", 0.1, "e-modification gain sigma_e of the adaptation (core/fuzzy.py); 0-0.4 (0: "
+            "eq. 18 with projection only; beyond 0.4 the ultimate bound of docs/control.md needs k > d_max)", hi=0.4),
     _pos("max_adapt_dt", 1.0, "longest interval integrated by one adaptation step [s]"),
     _pos("input_timeout", 1.0, "wall age of odometry (or of the reference for the latest odometry) after which "
          "the safe command is given [s]; at least 0.01 s, more than a message takes to arrive (a shorter one "

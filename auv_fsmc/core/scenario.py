@@ -73,10 +73,9 @@ def controller_config(p, vehicle=None):
         "yaw": DofModel(sd.m_r * si, sd.d_r * sx, sd.c_r * sc),
     }
     gains = {d: DofGains(lam=p.get(f"{d}.lam", 1.0), k=p[f"{d}.k"], phi=p[f"{d}.phi"],
-                         theta=p[f"{d}.theta"], tau_max=p[f"{d}.tau_max"]) for d in DOFS}
+                         theta=p[f"{d}.theta"], tau_max=p[f"{d}.tau_max"], d_max=p[f"{d}.d_max"]) for d in DOFS}
     return ControllerConfig(mode=p["mode"], gains=gains, model=model, centres=tuple(p["fuzzy.centres"]),
-                            sigma=p["fuzzy.sigma"], b_max=p["fuzzy.b_max"], max_adapt_dt=p["max_adapt_dt"],
-                            adapt_band=p["fuzzy.adapt_band"])
+                            sigma=p["fuzzy.sigma"], leakage=p["fuzzy.leakage"], max_adapt_dt=p["max_adapt_dt"])
 
 
 def make_controller(p):

@@ -84,17 +84,23 @@ def write_page(out_doc, runs, labels, hold, camp, camp_wall, n_camp, gains, figd
         g = gains[d]
         L.append(f"| {d} | {g.get('lam', '—')} | {g['k']} | {g['phi']} | {g['theta']} | "
                  f"{g['k'] * 0.1 / (g['m'] * g['phi']):.2f} | {bounds[d]} |")
-    from ..core.fuzzy import basis
-    e2 = sum(x * x for x in basis(0.0))
+    from ..core import gains as G
+    S = G.sum_eps0_sq()
+    pole_text = []
+    for d in DOF_NAMES:
+        g = gains[d]
+        lam = g["lam"] if d != "surge" else None
+        ps = G.poles(g["m"], g["k"], g["phi"], g["theta"], S, lam)
+        uniq = [p for p in ps if p.imag >= 0.0]
+        pole_text.append(f"{d} " + ", ".join(G.describe(p) for p in uniq))
     L += ["", "k is above the disturbance plus model-error bound of each DOF (the SMC condition V̇ < 0), and "
-          "k·dt/(m·φ) < 2 keeps the tanh law from chattering under the 0.1 s hold. θ: near the surface the "
-          "boundary layer makes the loop m ṡ = −(k/φ) s + (d̂ − d_p) stiff, so s ≈ (φ/k)(d̂ − d_p) and eq. 18 "
-          f"gives d̂' ≈ −θ Σε(0)² (φ/k)(d̂ − d_p), with Σε(0)² = {e2:.3f} for the paper's sets: a first-order "
-          "estimator with pole θ Σε² φ/k, which leaves about ω_d/ω_a of a sinusoidal disturbance of frequency ω_d. "
-          "θ = (k/φ) ω_a / Σε² puts the pole at ω_a = 1.5 rad/s, fifteen times the disturbance frequency of "
-          "0.1 rad/s, for a tenfold reduction with margin for the model-error terms. "
-          f"Achieved poles: " + ", ".join(f"{d} {gains[d]['theta'] * e2 * gains[d]['phi'] / gains[d]['k']:.2f} rad/s"
-                                          for d in DOF_NAMES) + ".", "",
+          "k·dt/(m·φ) < 2 keeps the tanh law from chattering under the 0.1 s hold. Linearised about s = 0 each "
+          f"DOF is m ṡ = e − (k/φ) s, ė = −θ S s with e = d̂ − d_p and S = Σε(0)² = {S:.3f} for the paper's sets, "
+          "and x̃̇ = s − λ x̃ for depth and heading: θ sets the adaptation's natural frequency, φ its damping, "
+          "required ζ ≥ 0.7 (docs/control.md, \"Gains\", with the Lyapunov argument of the adaptation law). "
+          "Closed-loop poles of the configured gains with the exact model, computed by `core/gains.py` (and "
+          "checked against the simulated loop): " + "; ".join(pole_text) + ". With the uncertain case's "
+          "0.8 × inertia the damping ratios scale by √0.8.", "",
           "## Metrics", "", "Per DOF over the whole run (after-transient: t > 20 s):", "",
           comparison_table([m[lab] for lab in labels], labels), "",
           "| run | complete | cross-track RMS [m] | waypoints reached (t [s]) |", "|---|---|---|---|"]
@@ -152,8 +158,11 @@ def write_page(out_doc, runs, labels, hold, camp, camp_wall, n_camp, gains, figd
           "each mode's scenarios together in numpy, one batch per process; `--dask` runs the same batches on Dask "
           "with identical results). A vehicle of a batch flies exactly its single run for the continuous laws "
           "(to 1e-9, tested); the chattering sgn loop amplifies last-bit differences between numpy's and math's "
-          "sine, so its individual runs differ from single runs by up to about 10 % in a metric; their outcome "
-          "(completion, waypoints in order) is the same (tested).", "",
+          "sine, so its individual runs differ from single runs by up to about 10 % in a metric; they pass the "
+          "same waypoints in order with the same verdicts, except where a waypoint is a near miss (within 0.25 m "
+          "of its sphere) in one of them (tested). A failure is a run that missed a waypoint (passed it outside "
+          "its sphere), circled, or did not finish the route in t_max; before waypoints were judged by their "
+          "spheres, a passed waypoint counted as reached and the campaign reported no failures.", "",
           C.markdown(camp), "", "![campaign](figures/campaign.png)", "",
           "## Figures", "",
           "Uncertain case, the three modes overlaid: vertical plane (figs. 11, 15), per-DOF tracking, error and "
