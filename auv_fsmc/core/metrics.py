@@ -28,11 +28,13 @@ class MetricsAccumulator:
         self.n_after, self.sum_e2_after, self.max_after = 0, z(), z()
         self.effort, self.tv, self.t_sat = z(), z(), z()
         self.ct_sum2 = 0.0
+        self.att = None          # max |roll|, max |pitch| [rad], min depth [m] (negative: above the surface)
         self._last = None        # (t, |e|, tau, sat) of the latest step, whose interval is still open
         self._last_dt = 0.0
 
-    def add(self, t, e, tau, sat, ct):
-        """A block of m steps: t (m,), e (m, 3), tau (m, 3), sat (m, 3), ct (m,)."""
+    def add(self, t, e, tau, sat, ct, att=None):
+        """A block of m steps: t (m,), e (m, 3), tau (m, 3), sat (m, 3), ct (m,); att (m, 3):
+        roll, pitch [rad] and depth [m] of the vehicle (optional)."""
         t = np.asarray(t, dtype=float).reshape(-1)
         m = t.size
         if m == 0:
@@ -50,6 +52,11 @@ class MetricsAccumulator:
             self.sum_e2_after += np.sum(e[after] ** 2, axis=0)
             self.max_after = np.maximum(self.max_after, ae[after].max(axis=0))
         self.ct_sum2 += float(np.sum(np.asarray(ct, dtype=float) ** 2))
+        if att is not None:
+            a = np.asarray(att, dtype=float).reshape(m, 3)
+            now = (float(np.abs(a[:, 0]).max()), float(np.abs(a[:, 1]).max()), float(a[:, 2].min()))
+            self.att = now if self.att is None else (max(self.att[0], now[0]), max(self.att[1], now[1]),
+                                                     min(self.att[2], now[2]))
         # the intervals that this block closes: the open step's and all but the block's last
         if self._last is not None:
             lt, lae, ltau, lsat = self._last
@@ -102,6 +109,8 @@ class MetricsAccumulator:
                 "time_saturated": float(t_sat[i]),
             }
         out["cross_track_rms"] = float(np.sqrt(self.ct_sum2 / self.n)) if self.n else 0.0
+        if self.att is not None:
+            out["max_abs_roll"], out["max_abs_pitch"], out["min_depth"] = self.att
         out["waypoint_arrivals"] = [{"waypoint": int(k), "t": float(ta)} for ta, k in arrivals]
         out["waypoint_misses"] = [{"waypoint": int(k), "distance": float(d)} for k, d in misses]
         out["outcome"] = outcome_of(complete, len(out["waypoint_misses"]))
@@ -120,11 +129,11 @@ def dof_metrics(t, e, tau, sat, t_transient):
 
 
 def run_metrics(t, errors, taus, sats, cross_track, arrivals, complete, t_transient=20.0, misses=(), outliers=0,
-                circling=False):
+                circling=False, att=None):
     """Metrics of a run. errors, taus, sats: (K, 3) for surge, heave, yaw; arrivals: [(t, wp index)];
-    misses: [(wp index, miss distance)]."""
+    misses: [(wp index, miss distance)]; att: (K, 3) roll, pitch, depth (optional)."""
     acc = MetricsAccumulator(t_transient)
-    acc.add(t, errors, taus, sats, cross_track)
+    acc.add(t, errors, taus, sats, cross_track, att)
     return acc.result(arrivals, complete, misses=misses, outliers=outliers, circling=circling)
 
 
@@ -148,6 +157,10 @@ def format_table(metrics):
     rows.append("")
     rows.append(f"cross-track RMS {metrics['cross_track_rms']:.4g} m; mission {OUTCOME_TEXT[outcome]} after "
                 f"{metrics['duration']:.1f} s; reached: {arr or 'none'}; missed: {miss or 'none'}")
+    if "max_abs_roll" in metrics:
+        rows.append(f"attitude: max |roll| {metrics['max_abs_roll']:.3g} rad, max |pitch| "
+                    f"{metrics['max_abs_pitch']:.3g} rad; shallowest depth {metrics['min_depth']:.3g} m "
+                    "(negative: above the surface)")
     faults = []
     if metrics.get("circling"):
         faults.append("CIRCLING (a leg's net heading change beyond circling_angle)")

@@ -164,7 +164,7 @@ class RunLog:
         self._block = []
         st = a[:, OFFS[STATE]:OFFS[STATE + 1]].reshape(-1, len(DOFS), len(STATE_FIELDS))
         self.acc.add(a[:, 0], st[:, :, 0], a[:, OFFS[TAU]:OFFS[TAU + 1]][:, [0, 2, 5]], st[:, :, 8],
-                     a[:, OFFS[STATUS] + 1])
+                     a[:, OFFS[STATUS] + 1], a[:, [4, 5, 3]])      # nav: roll, pitch, depth
         self.store.add(a)
 
     def __len__(self):

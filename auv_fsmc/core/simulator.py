@@ -44,7 +44,8 @@ class SimResult:
 
     def metrics(self, t_transient=20.0):
         return run_metrics(self.t, self.error, self.tau[:, [0, 2, 5]], self.saturated, self.ref[:, 7],
-                           self.arrivals, self.complete, t_transient, self.misses, self.outliers, self.circling)
+                           self.arrivals, self.complete, t_transient, self.misses, self.outliers, self.circling,
+                           self.nav[:, [4, 5, 3]])
 
 
 def simulate(scenario: Scenario | None = None, t_max=None, objects=None):

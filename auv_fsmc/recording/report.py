@@ -3,6 +3,7 @@
 Figures (PNG, several runs overlaid so SMC and FSMC compare in one picture):
   trajectory_vertical.png   x-z plane, actual against the waypoint route (figs. 11, 15)
   trajectory_plan.png       x-y plane (plan view), the same; missed waypoints marked with a red cross
+  attitude.png              roll, pitch and depth against time (only for a vehicle that rolls or pitches)
   tracking_<dof>.png        per DOF: actual and desired, error, control effort (figs. 4-10, 12-14)
   fuzzy_weights.png         the five weights B of each DOF over time (fig. 16)
 Tables: report.md (markdown) and metrics.json.
@@ -127,6 +128,28 @@ def _figures(runs, labels, out):
         fig.tight_layout()
         files[key] = out / name
         fig.savefig(files[key], dpi=120)
+        plt.close(fig)
+    # attitude and height above the surface, for a vehicle that rolls or pitches (6-DOF)
+    tilted = [(run.result, lab) for run, lab in zip(runs, labels) if np.any(run.result.nav[:, 4:6] != 0.0)]
+    if tilted:
+        fig, axs = plt.subplots(3, 1, figsize=(8, 6), sharex=True)
+        for r, lab in tilted:
+            for ax, col in zip(axs, (4, 5, 3)):
+                ax.plot(r.t, r.nav[:, col], lw=1.0, label=lab)
+        for ax, ylab in zip(axs, ("roll φ [rad]", "pitch θ [rad]", "depth z [m]")):
+            ax.set_ylabel(ylab)
+            ax.grid(alpha=0.3)
+        for ax in axs[:2]:
+            for b in (-0.35, 0.35):
+                ax.axhline(b, color="r", lw=0.7, ls="--")
+        axs[2].axhline(0.0, color="b", lw=0.7, ls="--")
+        axs[2].invert_yaxis()
+        axs[0].set_title("Attitude (dashed: ±0.35 rad) and depth (dashed: the surface)")
+        axs[0].legend(fontsize=8)
+        axs[2].set_xlabel("t [s]")
+        fig.tight_layout()
+        files["attitude"] = out / "attitude.png"
+        fig.savefig(files["attitude"], dpi=110)
         plt.close(fig)
     # per DOF tracking (figs. 4-10, 12-14)
     for i, dof in enumerate(DOF_NAMES):

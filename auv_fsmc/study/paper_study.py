@@ -139,16 +139,14 @@ def write_page(out_doc, runs, labels, hold, camp, camp_wall, n_camp, gains, figd
     claim(rows, "Station keeping: FSMC at least 10× below smc_tanh in every DOF", all(b >= 10 for b in hb),
           "RMS tanh / FSMC: " + ", ".join(f"{d} {b:.1f}" for d, b in zip(DOF_NAMES, hb)))
     L += ["", "## The paper's claims, in numbers", ""] + rows + ["",
-          "Why the 10× claim fails on the route while it holds in station keeping: on the route the after-transient "
-          "error is dominated by the guidance's own transients (the heading reversal of π at (100, 0), the depth "
-          "kinks at each waypoint, the speed step to zero at the end). Those are changes of the reference, not "
-          "disturbances, and no disturbance estimate removes them; the fuzzy estimate removes the disturbance-driven "
-          "part of the error, which station keeping isolates. The adaptation that tracks the sinusoid also puts its "
-          "variation into τ: in heave the total variation exceeds 1.5× smc_tanh's; a θ three times smaller keeps it "
-          "nearer (2×) but then the estimate lags and station keeping gains only 3.4×. The effort claim fails in "
-          "heave for a related reason: FSMC really cancels the 10 N disturbance and the model error, holding depth "
-          "six times tighter, and that costs more ∫τ² than sgn's ±k switching about a looser track; in surge and "
-          "yaw sgn does cost more.", "",
+          "Why the 10× claim fails on the route: with the paper's raw LOS the after-transient error is dominated "
+          "by the guidance's own steps (the heading reversal of π at (100, 0), the depth kinks at each waypoint, "
+          "the speed step to zero at the end). Those are changes of the reference, not disturbances, and no "
+          "disturbance estimate removes them; the fuzzy estimate removes the disturbance-driven part of the error, "
+          "which station keeping isolates. There FSMC's error is that of its adaptation lag, and smc_tanh's its "
+          "boundary-layer offset φ atanh(d/k)/λ, so the ratio follows φ: heave's φ of 0.055, chosen for a damped "
+          "(s, d̂) loop (docs/control.md), gives smc_tanh a thinner layer, and a smaller ratio, than surge's and "
+          "yaw's. The effort and total-variation rows compare whole runs, start-up included.", "",
           "## Robustness campaign", "",
           f"{n_camp} scenarios per mode on the paper's route, drawn from: disturbance amplitude ×U(0.5, 1.5) and "
           "phase U(−π, π); current N(0, 0.1) m/s per horizontal axis plus Gauss–Markov (σ ≤ 0.05 m/s); "
