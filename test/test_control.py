@@ -180,3 +180,48 @@ def test_fsmc_flies_the_disturbed_route_in_a_current_and_with_a_50_percent_misma
     assert not res.saturated.any() and np.abs(res.nav_true[:, 5]).max() <= 0.35
     for i, d in enumerate(("surge", "heave", "yaw")):
         assert np.abs(res.d_hat[:, i]).max() <= sc.controller[f"{d}.d_max"] + 1e-9
+
+
+@pytest.mark.parametrize("setpoint", [0.0, 0.1])
+def test_roll_and_pitch_are_stabilised_on_the_6dof_vehicle(setpoint):
+    """The 6-DOF paper vehicle at rest, rolled 0.2 rad and pitched 0.15 rad, holding depth and
+    heading: with attitude_control both angles settle on their set-points (a pitch set-point of
+    0.1 rad held against the restoring moment, which alone would bring it to 0), and the lightly
+    damped roll (restoring 243 N m/rad) settles faster than it swings freely."""
+    from auv_fsmc.core.scenario import make_plant
+    over = {"plant_sim": {"model": "fossen6dof", "initial_euler": [0.2, 0.15, 0.0], "initial_position_ned": [0, 0, 2]},
+            "fsmc_controller": {"pitch.setpoint": setpoint}}
+    tails = {}
+    for on in (True, False):
+        over["fsmc_controller"]["attitude_control"] = on
+        sc = Scenario.from_params_file(config_dir() / "paper.yaml", over)
+        plant = make_plant(sc.plant)
+        ctrl = SlidingModeController(controller_config(sc.controller))
+        assert ("pitch" in ctrl.dofs) == on
+        tail = []
+        for k in range(300):
+            nav = plant.measure()
+            out = ctrl.step(nav, Reference(nav.t, 0.0, 0.0, 2.0, 0.0, 0.0))
+            plant.step(out.tau)
+            if k >= 150:                 # 15 s on
+                tail.append((nav.phi, nav.theta))
+        tails[on] = np.array(tail)
+    err = np.abs(tails[True] - [0.0, setpoint])
+    assert err[-1].max() < 2e-3 and err[-50:].max() < 5e-3
+    assert np.abs(tails[False][:, 0]).max() > 5 * np.abs(tails[True][:, 0]).max()
+    if setpoint:
+        assert np.abs(tails[False][-1, 1]) < 1e-3        # without control the hull rights itself to 0
+
+
+def test_pitch_control_halves_the_pitch_excursion_of_the_6dof_mission():
+    """The disturbed paper route on fossen6dof (FSMC, reference model): the Munk moment of the
+    finless hull pitches it as it dives and climbs; the pitch law holds it flatter."""
+    from auv_fsmc.core.simulator import simulate
+    peak = {}
+    for on in (True, False):
+        sc = Scenario.from_params_file(config_dir() / "paper_disturbed.yaml", {
+            "plant_sim": {"model": "fossen6dof"}, "fsmc_controller": {"attitude_control": on}})
+        res = simulate(sc)
+        assert res.outcome == "complete"
+        peak[on] = np.abs(res.nav_true[:, 5]).max()
+    assert peak[True] < 0.6 * peak[False] and peak[True] < 0.15

@@ -70,6 +70,12 @@ def test_the_shipped_gains_are_damped_and_do_not_chatter():
             for p in poles(m_true, c[f"{dof}.k"], c[f"{dof}.phi"], c[f"{dof}.theta"], S, lam):
                 assert p.real < 0 and damping(p) >= 0.7, (params, dof, p)
             assert chatter_index(m_true * c["estimate_scale.inertia"], c[f"{dof}.k"], c[f"{dof}.phi"], dt) < 2
+        six = load_vehicle(config_dir() / "vehicles/paper.yaml").six
+        for j, dof in ((3, "roll"), (4, "pitch")):                       # on the 6-DOF vehicle
+            m_true = six.inertia[j - 3, j - 3] + six.M_A[j, j]
+            for p in poles(m_true, c[f"{dof}.k"], c[f"{dof}.phi"], c[f"{dof}.theta"], S, c[f"{dof}.lam"]):
+                assert p.real < 0 and damping(p) >= 0.7, (params, dof, p)
+            assert chatter_index(m_true * c["estimate_scale.inertia"], c[f"{dof}.k"], c[f"{dof}.phi"], dt) < 2
 
 
 def test_the_heave_gains_follow_their_rule_and_the_old_ones_were_under_damped():

@@ -51,15 +51,16 @@ def test_a_missed_waypoint_is_reported_and_mission_runner_exits_1(tmp_path):
     assert "Traceback" not in p.stderr
 
 
+@pytest.mark.parametrize("params", ["paper.yaml", "paper_disturbed.yaml"])
 @pytest.mark.parametrize("mode", ["smc_tanh", "fsmc"])
-def test_the_6dof_vehicle_flies_the_disturbed_paper_route_well_through_the_nodes(tmp_path_factory, tmp_path, mode):
+def test_the_6dof_vehicle_flies_the_paper_route_well_through_the_nodes(tmp_path_factory, tmp_path, mode, params):
     from test_simulator import _good_6dof_tracking
     over = {"plant_sim": {"model": "fossen6dof"}, "fsmc_controller": {"mode": mode}}
-    bag, res, _ = record_mission(tmp_path_factory, "paper_disturbed.yaml", over)
+    bag, res, _ = record_mission(tmp_path_factory, params, over)
     files = write_report([bag], tmp_path / "report")
     text = Path(files["markdown"]).read_text()
     assert "attitude" in files and "attitude: max |roll|" in text
-    sc = Scenario.from_params_file(config_dir() / "paper_disturbed.yaml", over)
+    sc = Scenario.from_params_file(config_dir() / params, over)
     core = simulate(sc)
     np.testing.assert_allclose(res.nav, core.nav, rtol=0, atol=1e-9)     # lock-step: the core's run
     res.nav_true = res.nav                                                 # no odometry noise here

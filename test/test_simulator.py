@@ -88,9 +88,10 @@ def test_fossen6dof_plant_flies_the_route_well(params, mode):
     _good_6dof_tracking(simulate(sc), sc)
 
 
-@pytest.mark.xfail(strict=True, reason="#14: with the paper's raw LOS at cruise speed the 6-DOF vehicle misses the "
-                   "45-degree first leg's waypoint by 1.4 m (SMC-tanh and FSMC alike) and pitches to 0.37-0.51 rad: "
-                   "pitch is not controlled; strict, so a fix shows up as a failure of this marker")
+@pytest.mark.xfail(strict=True, reason="the paper's raw LOS at cruise speed asks for 2 m of depth within 2 m of "
+                   "track on the first leg: the 6-DOF vehicle misses that waypoint by 1.3 m (SMC-tanh and FSMC alike; "
+                   "its pitch stays within 0.35 rad now); the reference model and speed profile fly it (tests above); "
+                   "strict, so a change shows up as a failure of this marker")
 def test_fossen6dof_with_the_papers_raw_los_flies_the_route_well():
     sc = Scenario.from_params_file(config_dir() / "paper_disturbed.yaml", {
         "plant_sim": {"model": "fossen6dof"}, "los_guidance": {"reference_model": "none", "speed_profile": "cruise"}})

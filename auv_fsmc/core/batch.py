@@ -43,8 +43,8 @@ def stack_configs(cfgs):
     c0 = cfgs[0]
     gains = {d: DofGains(*(stack([getattr(c.gains[d], f) for c in cfgs]) for f in ("lam", "k", "phi", "theta",
                                                                                       "tau_max", "d_max")))
-             for d in DOFS}
-    model = {d: DofModel(*(stack([getattr(c.model[d], f) for c in cfgs]) for f in ("m", "X", "c"))) for d in DOFS}
+             for d in c0.dofs}
+    model = {d: DofModel(*(stack([getattr(c.model[d], f) for c in cfgs]) for f in ("m", "X", "c"))) for d in c0.dofs}
     return replace(c0, gains=gains, model=model)
 
 
@@ -55,7 +55,8 @@ def build_batch(scenarios):
     if scenarios[0].plant["model"] != "paper":
         raise ConfigError(f"plant_sim.model = {scenarios[0].plant['model']!r} is not allowed in a batch: "
                           "the batch engine steps the paper model")
-    _same(scenarios, "controller", ("mode", "fuzzy.centres", "fuzzy.sigma", "fuzzy.leakage", "max_adapt_dt"))
+    _same(scenarios, "controller", ("mode", "fuzzy.centres", "fuzzy.sigma", "fuzzy.leakage", "max_adapt_dt",
+                                    "attitude_control", "roll.setpoint", "pitch.setpoint"))
     singles = [sc.build() for sc in scenarios]
     plant = Plant.stacked([p for p, _, _ in singles])
     g = scenarios[0].guidance

@@ -24,10 +24,12 @@ from typing import NamedTuple
 
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA, FuzzyEstimator
 from .kinematics import body_wrench_from_eta
+from .nav import _level
 from .ops import ScalarOps
 
 MODES = ("smc_sign", "smc_tanh", "fsmc")
 DOFS = ("surge", "heave", "yaw")
+ATTITUDE_DOFS = ("roll", "pitch")   # stabilised on a vehicle that rolls or pitches (attitude_control)
 
 
 @dataclass
@@ -57,6 +59,12 @@ class ControllerConfig:
     sigma: float = PAPER_SIGMA
     leakage: float = 0.1        # sigma_e of the e-modification (dimensionless)
     max_adapt_dt: float = 1.0   # s, longest gap integrated by one adaptation step
+    attitude: bool = False      # also roll and pitch (gains and model have entries for ATTITUDE_DOFS)
+    attitude_setpoint: tuple = (0.0, 0.0)   # phi_d, theta_d [rad]
+
+    @property
+    def dofs(self):
+        return DOFS + ATTITUDE_DOFS if self.attitude else DOFS
 
 
 class DofState(NamedTuple):
@@ -85,7 +93,7 @@ class SlidingModeController:
 
     def __init__(self, config: ControllerConfig, xp=ScalarOps):
         self.xp = xp
-        self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, xp=xp) for d in DOFS}
+        self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, xp=xp) for d in config.dofs}
         self.cfg = config
         self._last = None  # (t, [(s, eps, saturated) per DOF]) of the previous step
 
@@ -99,7 +107,11 @@ class SlidingModeController:
         self._cfg = config
         self._sign = config.mode == "smc_sign"
         self._fsmc = config.mode == "fsmc"
-        self._per_dof = [(config.gains[d], config.model[d], self.fuzzy[d]) for d in DOFS]
+        self._per_dof = [(config.gains[d], config.model[d], self.fuzzy[d]) for d in config.dofs]
+
+    @property
+    def dofs(self):
+        return self._cfg.dofs
 
     def step(self, nav, ref):
         """Command for the odometry `nav` and reference `ref` (both at time nav.t)."""
@@ -115,33 +127,53 @@ class SlidingModeController:
         errs = ((u - ref.u_d, None, u, ref.u_dot_d, -v * r),
                 (nav.z - ref.z_d, z_dot - ref.z_dot_d, z_dot, ref.z_ddot_d, 0.0),
                 (xp.wrap_pi(nav.psi - ref.psi_d), psi_dot - ref.r_d, psi_dot, ref.r_dot_d, u * v))
-        states, memo = [], []
-        for i, ((err, err_dot, xd, acc_d, coupling), (g, mdl, fz)) in enumerate(zip(errs, self._per_dof)):
-            if err_dot is None:       # surge: first order, s = u - u_d
-                s = err
-                ff = mdl.m * acc_d
-            else:                     # eq. 9 and the m_hat term of eq. 13
-                s = err_dot + g.lam * err
-                ff = mdl.m * (acc_d - g.lam * err_dot)
-            if self._fsmc:
-                # eq. 18 (robust: core/fuzzy.py) over the last period, frozen where saturated
-                adapt_from, active = None, False
-                if prev is not None:
-                    s_p, eps_p, sat_p = prev[1][i]
-                    adapt_from, active = (s_p, eps_p), xp.not_(sat_p)
-                d_hat, eps = fz.update(s, adapt_from, g.theta, dt, g.d_max, cfg.leakage, active)   # eq. 16-18
+        if cfg.attitude:       # roll and pitch towards their set-points, in eta (Euler rates)
+            if _level(nav):    # nothing to stabilise: the laws would give exactly zero
+                errs += (None, None)
             else:
-                eps, d_hat = None, 0.0
-            sw = xp.sign(s) if self._sign else xp.tanh(s / g.phi)                  # eq. 12 / eq. 14
-            tau = mdl.c * coupling + mdl.X * abs(xd) * xd + d_hat + ff - g.k * sw  # eq. 13
-            sat = abs(tau) > g.tau_max
-            tau = xp.clip(tau, -g.tau_max, g.tau_max)
-            states.append(DofState(err, s, d_hat, tuple(fz.B), tau, sat))
-            memo.append((s, eps, sat))
+                phi_d, theta_d = cfg.attitude_setpoint
+                phi_dot, theta_dot = nav.phi_dot, nav.theta_dot
+                errs += ((nav.phi - phi_d, phi_dot, phi_dot, 0.0, 0.0),
+                         (nav.theta - theta_d, theta_dot, theta_dot, 0.0, 0.0))
+        states, memo = [], []
+        for i, (e, (g, mdl, fz)) in enumerate(zip(errs, self._per_dof)):
+            if e is None:
+                states.append(DofState(0.0, 0.0, 0.0, tuple(fz.B), 0.0, False))
+                memo.append((0.0, None, False))
+                continue
+            st, mem = self._law(i, e, g, mdl, fz, prev, dt)
+            states.append(st)
+            memo.append(mem)
         if xp is ScalarOps and not xp.all_finite([v for st in states for v in (st.s, st.d_hat, st.tau, *st.B)]):
             for fz, B in zip(self.fuzzy.values(), saved):   # the step never happened: no NaN is learnt
                 fz.B = B
             raise NonFiniteLaw(f"non-finite control law output at t = {nav.t}")
         self._last = (nav.t, memo)
-        tau = body_wrench_from_eta(xp, nav.phi, nav.theta, states[0].tau, states[1].tau, states[2].tau)   # eq. 3
-        return ControlOutput(nav.t, tau, dict(zip(DOFS, states)))
+        att = (states[3].tau, states[4].tau) if cfg.attitude else (0.0, 0.0)
+        tau = body_wrench_from_eta(xp, nav.phi, nav.theta, states[0].tau, states[1].tau, states[2].tau, *att)  # eq. 3
+        return ControlOutput(nav.t, tau, dict(zip(cfg.dofs, states)))
+
+    def _law(self, i, e, g, mdl, fz, prev, dt):
+        """Eq. 9-18 for DOF i: e = (x~, x~' (None: first order), x', x_d'', the coupling input of c_hat)."""
+        xp, cfg = self.xp, self._cfg
+        err, err_dot, xd, acc_d, coupling = e
+        if err_dot is None:       # surge: first order, s = u - u_d
+            s = err
+            ff = mdl.m * acc_d
+        else:                     # eq. 9 and the m_hat term of eq. 13
+            s = err_dot + g.lam * err
+            ff = mdl.m * (acc_d - g.lam * err_dot)
+        if self._fsmc:
+            # eq. 18 (robust: core/fuzzy.py) over the last period, frozen where saturated
+            adapt_from, active = None, False
+            if prev is not None and prev[1][i][1] is not None:
+                s_p, eps_p, sat_p = prev[1][i]
+                adapt_from, active = (s_p, eps_p), xp.not_(sat_p)
+            d_hat, eps = fz.update(s, adapt_from, g.theta, dt, g.d_max, cfg.leakage, active)   # eq. 16-18
+        else:
+            eps, d_hat = None, 0.0
+        sw = xp.sign(s) if self._sign else xp.tanh(s / g.phi)                  # eq. 12 / eq. 14
+        tau = mdl.c * coupling + mdl.X * abs(xd) * xd + d_hat + ff - g.k * sw  # eq. 13
+        sat = abs(tau) > g.tau_max
+        tau = xp.clip(tau, -g.tau_max, g.tau_max)
+        return DofState(err, s, d_hat, tuple(fz.B), tau, sat), (s, eps, sat)

@@ -40,14 +40,17 @@ def jacobian(eta):
     return J
 
 
-def body_wrench_from_eta(xp, phi, theta, X, F_z, M_psi):
-    """Eq. 3: the body wrench (X, Y, Z, K, M, N, FRD) that a force F_z along NED z and a moment
-    M_psi on the yaw angle (both generalised forces in eta, tau_eta = J^-T tau) make, plus the
-    surge force X, a body force: tau = [X, 0, 0, 0, 0, 0] + J(eta)^T [0, 0, F_z, 0, 0, M_psi].
-    J^T's rows are the third rows of R_b^n (-s theta, c theta s phi, c theta c phi) and of T
-    (0, s phi / c theta, c phi / c theta). Level (phi = theta = 0 exactly, as the paper model
-    reports) it is the identity: (X, 0, F_z, 0, 0, M_psi), bit for bit."""
+def body_wrench_from_eta(xp, phi, theta, X, F_z, M_psi, M_phi=0.0, M_theta=0.0):
+    """Eq. 3: the body wrench (X, Y, Z, K, M, N, FRD) that a force F_z along NED z and moments
+    M_phi, M_theta, M_psi on the Euler angles (generalised forces in eta, tau_eta = J^-T tau) make,
+    plus the surge force X, a body force: tau = [X, 0, 0, 0, 0, 0] + J(eta)^T [0, 0, F_z, M_phi,
+    M_theta, M_psi]. J^T's force rows are the third row of R_b^n (-s theta, c theta s phi,
+    c theta c phi); its moment rows are T^T: (M_phi, s phi t theta M_phi + c phi M_theta +
+    s phi / c theta M_psi, c phi t theta M_phi - s phi M_theta + c phi / c theta M_psi). Level
+    (phi = theta = 0 exactly, as the paper model reports) it is the identity, bit for bit."""
     if isinstance(phi, float) and phi == 0.0 and isinstance(theta, float) and theta == 0.0:
-        return (X, 0.0, F_z, 0.0, 0.0, M_psi)
+        return (X, 0.0, F_z, M_phi, M_theta, M_psi)
     cf, sf, ct, st = xp.cos(phi), xp.sin(phi), xp.cos(theta), xp.sin(theta)
-    return (X - st * F_z, ct * sf * F_z, ct * cf * F_z, 0.0 * F_z, sf / ct * M_psi, cf / ct * M_psi)
+    tt = st / ct
+    return (X - st * F_z, ct * sf * F_z, ct * cf * F_z, M_phi + 0.0 * F_z,
+            sf * tt * M_phi + cf * M_theta + sf / ct * M_psi, cf * tt * M_phi - sf * M_theta + cf / ct * M_psi)

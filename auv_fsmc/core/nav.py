@@ -49,5 +49,22 @@ class NavState(NamedTuple):
         cf, sf, ct = xp.cos(self.phi), xp.sin(self.phi), xp.cos(self.theta)
         return (sf * self.q + cf * self.r) / ct
 
+    @property
+    def phi_dot(self):
+        """Roll rate [rad/s] from eq. 1 (first row of T(Theta) omega)."""
+        if _level(self):
+            return self.p
+        xp = ops_of(self.phi)
+        sf, cf, tt = xp.sin(self.phi), xp.cos(self.phi), xp.tan(self.theta)
+        return self.p + sf * tt * self.q + cf * tt * self.r
+
+    @property
+    def theta_dot(self):
+        """Pitch rate [rad/s] from eq. 1 (second row of T(Theta) omega)."""
+        if _level(self):
+            return self.q
+        xp = ops_of(self.phi)
+        return xp.cos(self.phi) * self.q - xp.sin(self.phi) * self.r
+
     def as_tuple(self):
         return tuple(self)

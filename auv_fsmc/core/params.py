@@ -219,7 +219,7 @@ GUIDANCE = (
 
 
 def _dof_specs(dof, lam, k, phi, theta, tau_max, d_max, lam_used=True):
-    unit = "N m" if dof == "yaw" else "N"
+    unit = "N" if dof in ("surge", "heave") else "N m"
     specs = []
     if lam_used:
         specs.append(_pos(f"{dof}.lam", lam, f"{dof}: sliding surface slope lambda [1/s] (eq. 9)", read_only=False))
@@ -241,6 +241,12 @@ CONTROLLER = (
     *_dof_specs("surge", 1.0, 50.0, 0.1, 1200.0, 300.0, 120.0, lam_used=False),
     *_dof_specs("heave", 0.5, 30.0, 0.055, 710.0, 500.0, 30.0),
     *_dof_specs("yaw", 0.5, 25.0, 0.3, 200.0, 100.0, 60.0),
+    Spec("attitude_control", True, "also stabilise roll and pitch (on a vehicle that rolls or pitches, with a 6-DOF "
+         "section in its vehicle file; the paper model is level and gets exactly zero K and M)"),
+    *_dof_specs("roll", 1.0, 10.0, 0.465, 29.9, 100.0, 20.0),
+    Spec("roll.setpoint", 0.0, "roll set-point phi_d [rad]", lo=-0.5, hi=0.5, read_only=False),
+    *_dof_specs("pitch", 1.0, 60.0, 1.29, 64.8, 100.0, 100.0),
+    Spec("pitch.setpoint", 0.0, "pitch set-point theta_d [rad]", lo=-0.5, hi=0.5, read_only=False),
     Spec("vehicle_file", "vehicles/paper.yaml", "vehicle file the model estimates m_hat, X_hat, c_hat come from"),
     _pos("estimate_scale.inertia", 1.0, "factor on the estimated inertias m_hat (model mismatch)", hi=100.0),
     _pos("estimate_scale.damping", 1.0, "factor on the estimated drags X_hat (model mismatch)", hi=100.0),

@@ -119,7 +119,8 @@ class RunLog:
         self._put(key, TAU, tuple(tau6))
 
     def add_state(self, key, values):
-        self._put(key, STATE, tuple(values))
+        """controller/state in its order: surge, heave, yaw first (roll, pitch after them are not kept)."""
+        self._put(key, STATE, tuple(values[:WIDTHS[STATE]]))
 
     def _prune(self):
         """Stamps older than the latest complete step can never complete in order: dropped."""

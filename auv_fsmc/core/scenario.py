@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import params as P
-from .control import DOFS, ControllerConfig, DofGains, DofModel, SlidingModeController
+from .control import ATTITUDE_DOFS, DOFS, ControllerConfig, DofGains, DofModel, SlidingModeController
 from .disturbances import NO_DISTURBANCE, Current, OdometryNoise, SinusoidDisturbance
 from .guidance import LOSGuidance
 from .models import make_model
@@ -72,10 +72,17 @@ def controller_config(p, vehicle=None):
         "heave": DofModel(sd.m_w * si, sd.d_w * sx, 0.0),
         "yaw": DofModel(sd.m_r * si, sd.d_r * sx, sd.c_r * sc),
     }
+    six = vehicle.six
+    attitude = p["attitude_control"] and six is not None     # roll and pitch need the 6-DOF data
+    if attitude:           # inertia with added mass, quadratic damping, from the vehicle's 6-DOF section
+        for j, d in ((3, "roll"), (4, "pitch")):
+            model[d] = DofModel((six.inertia[j - 3, j - 3] + six.M_A[j, j]) * si, six.D_quad[j] * sx, 0.0)
+    dofs = DOFS + ATTITUDE_DOFS if attitude else DOFS
     gains = {d: DofGains(lam=p.get(f"{d}.lam", 1.0), k=p[f"{d}.k"], phi=p[f"{d}.phi"],
-                         theta=p[f"{d}.theta"], tau_max=p[f"{d}.tau_max"], d_max=p[f"{d}.d_max"]) for d in DOFS}
+                         theta=p[f"{d}.theta"], tau_max=p[f"{d}.tau_max"], d_max=p[f"{d}.d_max"]) for d in dofs}
     return ControllerConfig(mode=p["mode"], gains=gains, model=model, centres=tuple(p["fuzzy.centres"]),
-                            sigma=p["fuzzy.sigma"], leakage=p["fuzzy.leakage"], max_adapt_dt=p["max_adapt_dt"])
+                            sigma=p["fuzzy.sigma"], leakage=p["fuzzy.leakage"], max_adapt_dt=p["max_adapt_dt"],
+                            attitude=attitude, attitude_setpoint=(p["roll.setpoint"], p["pitch.setpoint"]))
 
 
 def make_controller(p):

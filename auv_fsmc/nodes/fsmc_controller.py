@@ -29,7 +29,7 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from ..core.control import DOFS, NonFiniteLaw, SlidingModeController
+from ..core.control import NonFiniteLaw, SlidingModeController
 from ..core.guidance import Reference
 from ..core.modes import Event, Mode, next_mode
 from ..core.params import CONTROLLER
@@ -61,7 +61,7 @@ class FsmcControllerNode(Node):
         self.create_subscription(AccelStamped, "guidance/accel", self._on_accel, qos.DATA, raw=True)
         self.add_on_set_parameters_callback(self._on_set)
         self._cmd = b""          # the last command, serialized
-        self._state_prefix = cdr.joint_state_prefix(self.p["body_frame"], controller_state_names(DOFS))
+        self._state_prefix = cdr.joint_state_prefix(self.p["body_frame"], controller_state_names(self.ctrl.dofs))
         self.gate = StampGate(self.p["max_stamp_jump"])
         self._odom = None        # (stamp ns, NavState, wall time) of the newest valid odometry
         self._ref = None         # (stamp ns, Reference, wall time)
@@ -235,7 +235,7 @@ class FsmcControllerNode(Node):
         self._send(self.pub_cmd, self._cmd)
         if out is not None:
             self._send(self.pub_state, cdr.pack_joint_state(ns, self._state_prefix,
-                                                            controller_state_values(out, DOFS)))
+                                                            controller_state_values(out, self.ctrl.dofs)))
 
     def _send(self, pub, msg):
         if publish(self, pub, msg):

@@ -3,6 +3,7 @@ import gc
 import io
 import os
 import sys
+import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -97,9 +98,16 @@ def main_for(node_cls, prog, args=None):
                 try:
                     executor.spin_once(timeout_sec=0.1)
                 except Exception:
-                    if rclpy.ok():
+                    # SIGINT shut the context down while a callback was publishing, or the
+                    # EventsExecutor failed to hand a message to a callback as the signal arrived
+                    # ("Unable to convert call argument '0'", seen once under load): a clean stop
+                    # if the context goes down within a moment; any other error is raised
+                    for _ in range(10):
+                        if not rclpy.ok():
+                            break
+                        time.sleep(0.01)
+                    else:
                         raise
-                    # SIGINT shut the context down while a callback was publishing: a clean stop
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
