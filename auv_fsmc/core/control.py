@@ -128,8 +128,8 @@ class SlidingModeController:
                 (nav.z - ref.z_d, z_dot - ref.z_dot_d, z_dot, ref.z_ddot_d, 0.0),
                 (xp.wrap_pi(nav.psi - ref.psi_d), psi_dot - ref.r_d, psi_dot, ref.r_dot_d, u * v))
         if cfg.attitude:       # roll and pitch towards their set-points, in eta (Euler rates)
-            if _level(nav):    # nothing to stabilise: the laws would give exactly zero
-                errs += (None, None)
+            if _level(nav) and cfg.attitude_setpoint == (0.0, 0.0):
+                errs += (None, None)     # nothing to stabilise: the laws would give exactly zero
             else:
                 phi_d, theta_d = cfg.attitude_setpoint
                 phi_dot, theta_dot = nav.phi_dot, nav.theta_dot
