@@ -1,5 +1,6 @@
 """Faults during a mission: a lossy, late odometry link; a controller killed and restarted;
 a controller too slow for real time."""
+import ast
 import os
 import signal
 import subprocess
@@ -155,14 +156,19 @@ def test_realtime_plant_never_waits_for_a_slow_controller(tmp_path):
     try:
         ok = lis.spin_until(lambda: int(lis.diag.get("/plant_sim", {}).get("steps", "0")) >= 150, 60)
         d = dict(lis.diag.get("/plant_sim", {}))
-        c = dict(lis.diag.get("/fsmc_controller", {}))
-        assert lis.spin_until(lambda: "/fsmc_controller" in lis.diag, 5)
-        c = dict(lis.diag["/fsmc_controller"])
     finally:
-        _stop(procs)
+        outs = _stop(procs)
         lis.close()
     assert ok, d
+    # the counts from the lines the plant and the controller print when they stop, at the same
+    # moment (the controller's 1 Hz diagnostics may not have gone out yet when a loaded machine
+    # started it late)
+    def stopped(out, name):
+        line = next(x for x in out.splitlines() if f"[{name}] stopped" in x)
+        return ast.literal_eval(line.split(": ", 1)[1])
+    d, c = stopped(outs[0], "plant_sim"), stopped(outs[2], "fsmc_controller")
     steps, missed, commands = int(d["steps"]), int(d["missed"]), int(c["commands"])
+    assert steps >= 150
     assert missed > steps // 2            # most steps went ahead without the answer to the last odom
     assert commands < steps               # the plant did not wait for the controller
 
