@@ -32,7 +32,9 @@ def pytest_collectreport(report):
 
 
 def pytest_runtest_logreport(report):
-    if report.skipped:
+    # an expected failure (a strict xfail that records a known limitation) is reported as skipped
+    # too; it ran, so it is not a skip
+    if report.skipped and not hasattr(report, "wasxfail"):
         _skipped.append(report.nodeid)
 
 

@@ -39,3 +39,16 @@ def test_without_rclpy_the_core_tests_run_and_ros_tests_skip(tmp_path):
     assert " passed" in p.stdout and "skipped" in p.stdout
     p = _pytest(tmp_path, {**env, "AUV_FSMC_REQUIRE_ROS": "1"}, TEST / "test_hostile_core.py", TEST / "test_cdr.py")
     assert p.returncode == 1 and "AUV_FSMC_REQUIRE_ROS=1 but" in p.stdout, p.stdout
+
+
+def test_required_ros_counts_a_skip_as_a_failure_but_not_a_strict_xfail(tmp_path):
+    """AUV_FSMC_REQUIRE_ROS=1: a skipped test fails the run; a strict xfail (a known limitation,
+    recorded so that a change shows) ran, and does not."""
+    for body, code in (("import pytest\n\n\ndef test_x():\n    pytest.skip('no')\n", 1),
+                       ("import pytest\n\n\n@pytest.mark.xfail(strict=True, reason='known')\ndef test_x():\n"
+                        "    assert False\n", 0)):
+        f = tmp_path / "test_probe.py"
+        f.write_text(body)
+        (tmp_path / "conftest.py").write_text((TEST / "conftest.py").read_text())
+        p = _pytest(tmp_path, {"PYTHONPATH": str(TEST), "AUV_FSMC_REQUIRE_ROS": "1"}, f)
+        assert p.returncode == code, p.stdout + p.stderr
