@@ -116,8 +116,9 @@ class ReferenceModel:
     Started at the vehicle's own state (x_d = x, v_d = x', a_d = 0), so a mission starts on its
     sliding surfaces (s = 0) instead of with a step. `step(psi_set, z_set, u_set, h, rates)`
     advances by h [s] (rates: the set-points' own rates, fed forward; in sub-steps of at most
-    0.25 / omega) and returns the Reference fields (psi_d wrapped, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d). A gap longer than
-    1000 sub-steps (a paused source) restarts the filters on the set-points."""
+    0.25 / omega) and returns the Reference fields (psi_d wrapped, r_d, r_dot_d, z_d, z_dot_d,
+    z_ddot_d, u_d, u_dot_d). A gap longer than 1000 sub-steps (a paused source) restarts the
+    filters on the set-points."""
 
     def __init__(self, config, nav, xp=ScalarOps):
         c, self.xp = config, xp

@@ -108,7 +108,8 @@ class LosGuidanceNode(Node):
             return
         saved = self.g.snapshot()
         ref = self.g.update(nav)
-        if not all(map(math.isfinite, ref[:11] + (ref.miss_distance,))):     # never publish a NaN; the route state stays as it was
+        # never publish a NaN; the route state stays as it was
+        if not all(map(math.isfinite, ref[:11] + (ref.miss_distance,))):
             self.g.restore(saved)
             self.health.reject("non_finite_reference", "reference", f"non-finite guidance output at t = {nav.t}")
             return

@@ -104,7 +104,8 @@ class Mission:
 
     def _matched(self):
         """Every publisher of the three nodes has its subscribers (and the recorder) matched."""
-        need = {self.plant.pub_odom: 3, self.guidance.pub_ref: 2, self.guidance.pub_accel: 2, self.guidance.pub_status: 1,
+        need = {self.plant.pub_odom: 3, self.guidance.pub_ref: 2, self.guidance.pub_accel: 2,
+                self.guidance.pub_status: 1,
                 self.controller.pub_cmd: 2, self.controller.pub_state: 1}
         if self.recording:
             need.update({self.plant.pub_clock: 1, self.guidance.pub_path: 1, self.guidance.pub_markers: 1})
