@@ -89,7 +89,8 @@ class BatchResult:
         K = self.steps[j]
         return run_metrics(self.t[:K], self.error[:K, :, j], self.tau[:K, :, j], self.saturated[:K, :, j],
                            self.cross_track[:K, j], self.arrivals[j], bool(self.complete[j]), t_transient,
-                           self.misses[j], int(self.outliers[j]), bool(self.circling[j]))
+                           self.misses[j], int(self.outliers[j]), bool(self.circling[j]),
+                           self.full["nav"][:K, [4, 5, 3], j] if self.full else None)
 
     def result(self, j):
         """Vehicle j's run as a SimResult (needs full=True)."""

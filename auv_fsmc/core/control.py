@@ -24,7 +24,7 @@ from typing import NamedTuple
 
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA, FuzzyEstimator
 from .kinematics import body_wrench_from_eta
-from .nav import _level
+from .nav import level
 from .ops import ScalarOps
 
 MODES = ("smc_sign", "smc_tanh", "fsmc")
@@ -128,7 +128,7 @@ class SlidingModeController:
                 (nav.z - ref.z_d, z_dot - ref.z_dot_d, z_dot, ref.z_ddot_d, 0.0),
                 (xp.wrap_pi(nav.psi - ref.psi_d), psi_dot - ref.r_d, psi_dot, ref.r_dot_d, u * v))
         if cfg.attitude:       # roll and pitch towards their set-points, in eta (Euler rates)
-            if _level(nav) and cfg.attitude_setpoint == (0.0, 0.0):
+            if level(nav.phi, nav.theta) and cfg.attitude_setpoint == (0.0, 0.0):
                 errs += (None, None)     # nothing to stabilise: the laws would give exactly zero
             else:
                 phi_d, theta_d = cfg.attitude_setpoint

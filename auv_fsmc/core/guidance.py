@@ -44,9 +44,10 @@ from .errors import ConfigError
 from .nav import NavState
 from .ops import ArrayOps, ScalarOps
 from .refmodel import ReferenceModel
-from .speed_profile import braking_speed, leg_speed_caps, waypoint_speeds
+from .speed_profile import SpeedProfile, braking_speed, leg_speed_caps, waypoint_speeds
 
 _EPS = 1e-9
+_HOLD = SpeedProfile()    # the vertical-leg position hold without a speed profile (the paper's cruise mode)
 
 
 class Reference(NamedTuple):
@@ -292,8 +293,8 @@ class LOSGuidance:
             self.circling = self.circling | (xp.maximum(self.turn, -self.turn) > self.circling_angle)
         self._last_psi = nav.psi
         k, c = self.k, self.complete
-        x0, y0, z0, x1, y1, z1, a, ca, sa, L, L_inv = self._leg(k)[:11]
         leg = self._leg(k)
+        x0, y0, z0, x1, y1, z1, a, ca, sa, L, L_inv = leg[:11]
         dx, dy = nav.x - x0, nav.y - y0
         s = dx * ca + dy * sa          # along track
         e = -dx * sa + dy * ca         # cross track
@@ -351,7 +352,7 @@ class LOSGuidance:
         xp, U, p = self.xp, self.U, self.profile
         if p is None:
             u, u_dot = U + 0.0 * gx, 0.0
-            u_min, hold_gain = self.min_speed_hold, self.hold_gain
+            u_min, hold_gain = _HOLD.min_speed, _HOLD.hold_gain
         else:
             d = xp.sqrt(gx * gx + gy * gy)
             d_dot = -(gx * xd + gy * yd) / xp.maximum(d, _EPS)
@@ -366,8 +367,6 @@ class LOSGuidance:
         return (xp.where(horizontal, u, xp.clip(hold_gain * s_go, -u_min, u_min)),
                 xp.where(horizontal, u_dot, 0.0))
 
-    # the vertical-leg position hold without a speed profile (the paper's cruise mode)
-    min_speed_hold, hold_gain = 0.2, 0.2
 
 
 def outcome_of(complete, n_missed):

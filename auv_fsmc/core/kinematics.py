@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 
+from .nav import level
+
 
 def skew(a):
     """S(a) with S(a) b = a x b."""
@@ -48,7 +50,7 @@ def body_wrench_from_eta(xp, phi, theta, X, F_z, M_psi, M_phi=0.0, M_theta=0.0):
     c theta c phi); its moment rows are T^T: (M_phi, s phi t theta M_phi + c phi M_theta +
     s phi / c theta M_psi, c phi t theta M_phi - s phi M_theta + c phi / c theta M_psi). Level
     (phi = theta = 0 exactly, as the paper model reports) it is the identity, bit for bit."""
-    if isinstance(phi, float) and phi == 0.0 and isinstance(theta, float) and theta == 0.0:
+    if level(phi, theta):
         return (X, 0.0, F_z, M_phi, M_theta, M_psi)
     cf, sf, ct, st = xp.cos(phi), xp.sin(phi), xp.cos(theta), xp.sin(theta)
     tt = st / ct

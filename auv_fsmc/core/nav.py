@@ -4,9 +4,14 @@ from typing import NamedTuple
 from .ops import ops_of
 
 
+def level(phi, theta):
+    """Roll and pitch exactly zero floats (the paper model without angle noise): eq. 1 and eq. 3
+    simplify, bit for bit."""
+    return isinstance(phi, float) and phi == 0.0 and isinstance(theta, float) and theta == 0.0
+
+
 def _level(nav):
-    """Roll and pitch exactly zero (the paper model without angle noise): eq. 1 simplifies."""
-    return isinstance(nav.phi, float) and nav.phi == 0.0 and isinstance(nav.theta, float) and nav.theta == 0.0
+    return level(nav.phi, nav.theta)
 
 
 class NavState(NamedTuple):

@@ -72,10 +72,10 @@ def scenario(params_file, seed, index, mode, guidance=()):
 
 
 def run_batch(task):
-    """(params_file, campaign_seed, indices, mode[, guidance]) -> one flat dict of metrics per
+    """(params_file, campaign_seed, indices, mode, guidance) -> one flat dict of metrics per
     scenario, all scenarios stepped together by the batch engine."""
-    params_file, seed, indices, mode, *guidance = task
-    res = simulate_batch([scenario(params_file, seed, i, mode, *guidance) for i in indices])
+    params_file, seed, indices, mode, guidance = task
+    res = simulate_batch([scenario(params_file, seed, i, mode, guidance) for i in indices])
     return [_row(i, mode, res.metrics(j)) for j, i in enumerate(indices)]
 
 
