@@ -169,6 +169,10 @@ def test_a_non_finite_law_output_leaves_the_weights_as_they_were():
     ("los_guidance", {"lookahed": 3.0}, "unknown parameter 'lookahed' (did you mean 'lookahead'?)"),
     ("fsmc_controller", {"heave.kk": 3.0}, "unknown parameter 'heave.kk' (did you mean 'heave.k'?)"),
     ("plant_sim", {"use_sim_time": "yes"}, "use_sim_time = 'yes' is not allowed"),
+    ("los_guidance", {"reference.heading.omgea": 1.0},
+     "unknown parameter 'reference.heading.omgea' (did you mean 'reference.heading.omega'?)"),
+    ("los_guidance", {"speed_profil": "route"}, "unknown parameter 'speed_profil' (did you mean 'speed_profile'?)"),
+    ("fsmc_controller", {"heave.dmax": 30.0}, "unknown parameter 'heave.dmax' (did you mean 'heave.d_max'?)"),
 ])
 def test_unknown_names_are_refused_with_the_closest_known(node, values, message):
     with pytest.raises(ConfigError, match=re.escape(message)):
@@ -212,7 +216,9 @@ def test_the_shipped_vehicle_files_pass_the_key_check():
     ("los_guidance", "speed_profile.excursion", 0.0), ("los_guidance", "outlier.max_speed", 0.0),
     ("los_guidance", "outlier.margin", -1.0), ("los_guidance", "circling_angle", 1.0),
     ("fsmc_controller", "heave.d_max", 1e-300), ("fsmc_controller", "fuzzy.leakage", 1e300),
-    ("fsmc_controller", "fuzzy.leakage", -0.1),
+    ("fsmc_controller", "fuzzy.leakage", -0.1), ("fsmc_controller", "roll.setpoint", 3.0),
+    ("fsmc_controller", "pitch.k", float("nan")), ("fsmc_controller", "attitude_control", "yes"),
+    ("los_guidance", "reference.speed.rate_max", float("inf")),
 ])
 def test_meaningless_values_are_refused_by_range(node, name, value):
     with pytest.raises(ConfigError, match=f"parameter {name} = .* is not allowed"):

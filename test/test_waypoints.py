@@ -194,3 +194,54 @@ def test_one_odometry_outlier_changes_nothing_in_the_closed_loop():
     assert [i for _, i in hit.arrivals] == [i for _, i in clean.arrivals] == [1, 2, 3, 4, 5]
     assert hit.misses == [] and hit.outcome == "complete"
     np.testing.assert_allclose([t for t, _ in hit.arrivals], [t for t, _ in clean.arrivals], atol=1.0)
+
+
+# -- the run log from recorded status and accelerations ---------------------------------------
+
+def _step(log, k, status, accel=True):
+    from auv_fsmc.core.guidance import Reference
+    from auv_fsmc.core.runlog import STATE_FIELDS
+    t = 0.1 * k
+    log.add_nav(k, nav(t=t))
+    log.add_ref(k, Reference(t, 0.0, 0.0, 0.0, 0.0, 1.0))
+    if accel:
+        log.add_accel(k, (0.0, 0.0, 0.0))
+    log.add_status(k, status)
+    log.add_tau(k, (0.0,) * 6)
+    log.add_state(k, (0.0,) * (5 * len(STATE_FIELDS)))      # roll and pitch too: only three are kept
+
+
+def test_the_run_log_reads_arrivals_and_misses_from_the_status_counters():
+    from auv_fsmc.core.runlog import RunLog
+    log = RunLog(accelerations=True)
+    #            target  e    to go  complete reached missed miss_d outliers circling
+    _step(log, 1, (2, 0.0, 5.0, 0.0, 0, 0, 0.0, 0, 0))
+    _step(log, 2, (3, 0.0, 5.0, 0.0, 1, 0, 0.0, 0, 0))       # wp 2 (index 1) reached
+    _step(log, 3, (4, 0.0, 5.0, 0.0, 1, 1, 2.5, 1, 0))       # wp 3 missed by 2.5 m; an outlier
+    _step(log, 4, (4, 0.0, 0.0, 1.0, 2, 1, 2.5, 1, 1))       # the last reached: complete; circled
+    assert [i for _, i in log.arrivals] == [1, 3] and log.misses == [(2, 2.5)] and log.complete
+    m = log.metrics()
+    assert m["outcome"] == "complete_with_misses" and m["circling"] and m["odom_outliers"] == 1
+
+
+def test_old_and_future_status_layouts_and_a_broken_acceleration_lose_no_step():
+    """A log from before the counters (4 status fields: every passed waypoint was called
+    reached), one with more fields than known (cut), and an AccelStamped with a NaN (the
+    controller flew that step with zero feed-forward, and the log says so)."""
+    from geometry_msgs.msg import AccelStamped
+    from auv_fsmc.core.runlog import RunLog
+    from auv_fsmc.nodes.messages import feedforward_used
+    old = RunLog(accelerations=False)
+    _step(old, 1, (2, 0.0, 5.0, 0.0), accel=False)
+    _step(old, 2, (3, 0.0, 5.0, 1.0), accel=False)
+    assert [i for _, i in old.arrivals] == [1, 2] and old.misses == [] and len(old) == 2
+    future = RunLog()
+    _step(future, 1, (2, 0.0, 5.0, 0.0, 0, 0, 0.0, 0, 0, 7.0, 8.0))
+    assert len(future) == 1
+    bad = AccelStamped()
+    bad.accel.linear.x = float("nan")
+    assert feedforward_used(bad) == (0.0, 0.0, 0.0)
+    log = RunLog(accelerations=True)
+    _step(log, 1, (2, 0.0, 5.0, 0.0, 0, 0, 0.0, 0, 0), accel=False)
+    log.add_accel(1, feedforward_used(bad))
+    assert len(log) == 1

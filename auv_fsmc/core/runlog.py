@@ -111,8 +111,8 @@ class RunLog:
 
     def add_status(self, key, values):
         """values in STATUS_FIELDS order (a log from before the waypoint counters has only the
-        first 4: the missing ones are taken as 0)."""
-        values = tuple(values)
+        first 4: the missing ones are taken as 0; fields beyond the known ones are not kept)."""
+        values = tuple(values[:WIDTHS[STATUS]])
         self._put(key, STATUS, values + (0.0,) * (WIDTHS[STATUS] - len(values)))
 
     def add_tau(self, key, tau6):

@@ -207,6 +207,15 @@ def accel_from_msg(msg):
     return _ff_from_fields((a.linear.x, a.linear.y, a.linear.z), (a.angular.x, a.angular.y, a.angular.z))
 
 
+def feedforward_used(msg):
+    """What fsmc_controller flies with for this AccelStamped: its accelerations, or zero
+    feed-forward when they are unusable (so a log records the step the controller took)."""
+    try:
+        return accel_from_msg(msg)
+    except BadMessage:
+        return (0.0, 0.0, 0.0)
+
+
 def accel_bytes_to_ff(data):
     """Serialized AccelStamped -> (stamp ns, (r_dot_d, z_ddot_d, u_dot_d)); BadMessage with the
     stamp (exc.stamp_ns) when only the values are unusable."""

@@ -6,7 +6,7 @@ from sensor_msgs.msg import JointState
 
 from ..core.runlog import RunLog
 from . import qos
-from .messages import BadMessage, accel_from_msg, odometry_to_nav, reference_from_msg, stamp_to_ns, wrench_to_tau
+from .messages import BadMessage, feedforward_used, odometry_to_nav, reference_from_msg, stamp_to_ns, wrench_to_tau
 
 DEPTH = 1000
 
@@ -31,7 +31,7 @@ class RunRecorder(Node):
         self.create_subscription(Odometry, "guidance/reference",
                                  _keep(lambda k, m: L.add_ref(k, reference_from_msg(m))), q)
         self.create_subscription(AccelStamped, "guidance/accel",
-                                 _keep(lambda k, m: L.add_accel(k, accel_from_msg(m))), q)
+                                 _keep(lambda k, m: L.add_accel(k, feedforward_used(m))), q)
         self.create_subscription(JointState, "guidance/status", _keep(lambda k, m: L.add_status(k, m.position)), q)
         self.create_subscription(WrenchStamped, "cmd_wrench", _keep(lambda k, m: L.add_tau(k, wrench_to_tau(m))), q)
         self.create_subscription(JointState, "controller/state", _keep(lambda k, m: L.add_state(k, m.position)), q)

@@ -6,7 +6,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from ..core.runlog import RunLog
-from ..nodes.messages import (BadMessage, accel_from_msg, odometry_to_nav, reference_from_msg, stamp_to_ns,
+from ..nodes.messages import (BadMessage, feedforward_used, odometry_to_nav, reference_from_msg, stamp_to_ns,
                               wrench_to_tau)
 from .reader import BagReadError, BagStream, topic_is
 
@@ -16,7 +16,7 @@ ROLES = {  # topic suffix -> (message class, how it enters the RunLog)
     "guidance/status": (JointState, lambda L, k, m: L.add_status(k, m.position)),
     "cmd_wrench": (WrenchStamped, lambda L, k, m: L.add_tau(k, wrench_to_tau(m))),
     "controller/state": (JointState, lambda L, k, m: L.add_state(k, m.position)),
-    "guidance/accel": (AccelStamped, lambda L, k, m: L.add_accel(k, accel_from_msg(m))),
+    "guidance/accel": (AccelStamped, lambda L, k, m: L.add_accel(k, feedforward_used(m))),
 }
 OPTIONAL = ("guidance/accel",)      # a guidance that hands no feed-forward publishes none
 LATE_TOLERANCE_NS = 1_000_000_000   # the answers to one odometry agree in stamp; 1 s of slack
