@@ -24,16 +24,22 @@ def _series(seed, n):
        t_tr=st.floats(0.0, 40.0))
 def test_metrics_in_blocks_equal_the_metrics_of_the_whole(seed, n, cuts, t_tr):
     t, e, tau, sat, ct = _series(seed, n)
-    whole = run_metrics(t, e, tau, sat, ct, [], True, t_tr)
-    acc = MetricsAccumulator(t_tr)
+    target = np.cumsum(np.random.default_rng(seed + 1).random(n) < 0.02)     # waypoint switches, settle windows
+    whole = run_metrics(t, e, tau, sat, ct, [], True, t_tr, target=target, t_settle=3.0)
+    acc = MetricsAccumulator(t_tr, 3.0)
+    done = np.arange(n) == n - 1          # a complete run: its last step is the terminal sample
     edges = [0] + sorted({c for c in cuts if c < n}) + [n]
     for a, b in zip(edges[:-1], edges[1:]):
-        acc.add(t[a:b], e[a:b], tau[a:b], sat[a:b], ct[a:b])
+        acc.add(t[a:b], e[a:b], tau[a:b], sat[a:b], ct[a:b], target=target[a:b], done=done[a:b])
     parts = acc.result([], True)
     for dof in ("surge", "heave", "yaw"):
         for k, v in whole[dof].items():
-            assert parts[dof][k] == pytest.approx(v, rel=1e-12, abs=1e-12), (dof, k)
+            assert parts[dof][k] == pytest.approx(v, rel=1e-12, abs=1e-12, nan_ok=True), (dof, k)
+    assert [(g["waypoint"], g["steps"]) for g in parts["legs"]] == [(g["waypoint"], g["steps"]) for g in whole["legs"]]
+    for a, b in zip(parts["legs"], whole["legs"]):
+        assert [a[d] for d in ("surge", "heave", "yaw")] == pytest.approx([b[d] for d in ("surge", "heave", "yaw")])
     assert parts["cross_track_rms"] == pytest.approx(whole["cross_track_rms"], rel=1e-12)
+    assert parts["steady_steps"] == whole["steady_steps"]
     assert parts["steps"] == whole["steps"] == n and parts["duration"] == pytest.approx(t[-1] - t[0])
 
 

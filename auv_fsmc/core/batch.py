@@ -15,7 +15,7 @@ import numpy as np
 
 from .control import DOFS, DofGains, DofModel, SlidingModeController
 from .errors import ConfigError
-from .metrics import run_metrics
+from .metrics import T_SETTLE, T_TRANSIENT, run_metrics
 from .ops import ArrayOps, stack
 from .plant import Plant
 from .scenario import make_guidance
@@ -74,23 +74,26 @@ class BatchResult:
     tau: np.ndarray          # (K, 3, N) the body wrench's X, Z, N (FRD)
     saturated: np.ndarray    # (K, 3, N)
     cross_track: np.ndarray  # (K, N)
+    target: np.ndarray       # (K, N) the waypoint approached
     arrivals: list           # per vehicle: [(t, waypoint index)]
     complete: np.ndarray     # (N,) bool
     misses: list = None      # per vehicle: [(waypoint index, miss distance)]
     outliers: np.ndarray = None   # (N,)
     circling: np.ndarray = None   # (N,) bool
+    arrival_distances: list = None   # per vehicle: [(waypoint index, distance as reached)]
     full: dict | None = None  # with full=True: nav, nav_true, ref, tau6, s, d_hat, B
 
     def __len__(self):
         return len(self.steps)
 
-    def metrics(self, j, t_transient=20.0):
+    def metrics(self, j, t_transient=T_TRANSIENT, t_settle=T_SETTLE):
         """The metrics of vehicle j, computed by the same function as a single run's."""
         K = self.steps[j]
         return run_metrics(self.t[:K], self.error[:K, :, j], self.tau[:K, :, j], self.saturated[:K, :, j],
                            self.cross_track[:K, j], self.arrivals[j], bool(self.complete[j]), t_transient,
                            self.misses[j], int(self.outliers[j]), bool(self.circling[j]),
-                           self.full["nav"][:K, [4, 5, 3], j] if self.full else None)
+                           self.full["nav"][:K, [4, 5, 3], j] if self.full else None, self.target[:K, j], t_settle,
+                           self.arrival_distances[j])
 
     def result(self, j):
         """Vehicle j's run as a SimResult (needs full=True)."""
@@ -102,7 +105,7 @@ class BatchResult:
                          s=f["s"][:K, :, j], d_hat=f["d_hat"][:K, :, j], B=f["B"][:K, :, :, j],
                          saturated=self.saturated[:K, :, j], arrivals=self.arrivals[j],
                          complete=bool(self.complete[j]), misses=self.misses[j], outliers=int(self.outliers[j]),
-                         circling=bool(self.circling[j]))
+                         circling=bool(self.circling[j]), arrival_distances=self.arrival_distances[j])
 
 
 def simulate_batch(scenarios, t_max=None, full=False, objects=None):
@@ -115,7 +118,7 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None):
     # machine the first write to such pages costs 4-7x more (measured in docs/benchmarks.md)
     t = np.zeros(n)
     error, tau, sat = np.zeros((n, 3, N)), np.zeros((n, 3, N)), np.zeros((n, 3, N), dtype=bool)
-    cross = np.zeros((n, N))
+    cross, target = np.zeros((n, N)), np.zeros((n, N))
     if full:
         logs = {"nav": np.zeros((n, 13, N)), "nav_true": np.zeros((n, 13, N)), "ref": np.zeros((n, len(REF_FIELDS), N)),
                 "tau6": np.zeros((n, 6, N)), "s": np.zeros((n, 3, N)), "d_hat": np.zeros((n, 3, N)),
@@ -131,7 +134,7 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None):
         for i, (d, c) in enumerate(zip(DOFS, (0, 2, 5))):      # the body wrench's X, Z, N (eq. 3)
             st = out.dofs[d]
             error[k, i], tau[k, i], sat[k, i] = st.error, out.tau[c], st.saturated
-        cross[k] = ref.cross_track
+        cross[k], target[k] = ref.cross_track, ref.target
         if full:
             _log_full(logs, k, nav, plant.true_nav() if plant.noise.active else nav, ref, out)
         K = k + 1
@@ -144,9 +147,11 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None):
             plant.step(out.tau)
     steps = np.minimum(steps, K)
     return BatchResult(t=t[:K], steps=steps, error=error[:K], tau=tau[:K], saturated=sat[:K], cross_track=cross[:K],
+                       target=target[:K],
                        arrivals=[guidance.arrivals_of(j) for j in range(N)], complete=done,
                        misses=[guidance.misses_of(j) for j in range(N)], outliers=np.array(guidance.outliers),
                        circling=np.array(guidance.circling),
+                       arrival_distances=[guidance.arrival_distances_of(j) for j in range(N)],
                        full={key: v[:K] for key, v in logs.items()} if full else None)
 
 

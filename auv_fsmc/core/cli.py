@@ -37,7 +37,7 @@ def main(argv=None):
         print(f"mode {sc.controller['mode']}, model {sc.plant['model']}, disturbance {sc.plant['disturbance']}: "
               f"{m['duration']:.1f} s simulated in {wall * 1e3:.0f} ms wall")
         print(format_table(m))
-    from .metrics import succeeded
+    from .failures import succeeded
     return 0 if succeeded(m) else 1
 
 

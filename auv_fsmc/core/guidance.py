@@ -73,6 +73,7 @@ class Reference(NamedTuple):
     miss_distance: float = 0.0   # closest approach to the latest missed waypoint [m] (0: none missed)
     outliers: int = 0            # odometry samples rejected as implausible jumps
     circling: bool = False       # the net heading change on a leg went beyond circling_angle
+    arrival_distance: float = 0.0   # distance to the latest reached waypoint as it was reached [m] (0: none)
 
 
 def validate_waypoints(flat, acceptance_radius=None, name="waypoints"):
@@ -167,32 +168,36 @@ class LOSGuidance:
             self.k, self.complete, self.e_int = 0, False, 0.0     # active leg: wps[k] -> wps[k+1]
             self.arrival_t = [nan] * len(self.wps)                 # s, when each waypoint was reached
             self.miss_d = [nan] * len(self.wps)                    # m, closest approach to each missed one
+            self.arrival_d = [nan] * len(self.wps)                 # m, distance to each as it was reached
             self.p3_prev, self.d_min, self.turn = inf, inf, 0.0
-            self.outliers, self.circling, self.miss_distance = 0, False, 0.0
+            self.outliers, self.circling, self.miss_distance, self.arrival_distance = 0, False, 0.0, 0.0
         else:
             self.k, self.complete, self.e_int = np.zeros(n, int), np.zeros(n, bool), np.zeros(n)
             self.arrival_t = [np.full(n, nan) for _ in self.wps]
             self.miss_d = [np.full(n, nan) for _ in self.wps]
+            self.arrival_d = [np.full(n, nan) for _ in self.wps]
             self.p3_prev, self.d_min, self.turn = np.full(n, inf), np.full(n, inf), np.zeros(n)
             self.outliers, self.circling, self.miss_distance = np.zeros(n, int), np.zeros(n, bool), np.zeros(n)
+            self.arrival_distance = np.zeros(n)
         self._t_prev = self._last_psi = None
         self._last = None      # the last plausible odometry (NavState) and its time
         self.filters = None    # the reference model, started at the first odometry
 
     _STATE = ("k", "complete", "e_int", "p3_prev", "d_min", "turn", "outliers", "circling", "miss_distance",
-              "_t_prev", "_last", "_last_psi")
+              "arrival_distance", "_t_prev", "_last", "_last_psi")
 
     def snapshot(self):
         """The route state (one vehicle), for `restore`: an update whose output is rejected undone."""
         f = self.filters
         filt = None if f is None else [(m.x, m.v, m.a) for m in (f.heading, f.depth, f.speed)] + [f.heading.turn]
-        return ([getattr(self, a) for a in self._STATE], list(self.arrival_t), list(self.miss_d), filt)
+        return ([getattr(self, a) for a in self._STATE], list(self.arrival_t), list(self.miss_d), list(self.arrival_d),
+                filt)
 
     def restore(self, snap):
-        vals, arrival_t, miss_d, filt = snap
+        vals, arrival_t, miss_d, arrival_d, filt = snap
         for a, v in zip(self._STATE, vals):
             setattr(self, a, v)
-        self.arrival_t, self.miss_d = list(arrival_t), list(miss_d)
+        self.arrival_t, self.miss_d, self.arrival_d = list(arrival_t), list(miss_d), list(arrival_d)
         if filt is None:
             self.filters = None
         else:
@@ -218,6 +223,14 @@ class LOSGuidance:
 
     def misses_of(self, j):
         return [(i, float(d[j])) for i, d in enumerate(self.miss_d) if d[j] == d[j]]
+
+    @property
+    def arrival_distances(self):
+        """[(waypoint index, distance [m] as it was reached)] (one vehicle)."""
+        return [(i, d) for i, d in enumerate(self.arrival_d) if d == d]
+
+    def arrival_distances_of(self, j):
+        return [(i, float(d[j])) for i, d in enumerate(self.arrival_d) if d[j] == d[j]]
 
     @property
     def outcome(self):
@@ -266,7 +279,9 @@ class LOSGuidance:
                 this = k + 1 == i
                 self.arrival_t[i] = w(inside & this, nav.t, self.arrival_t[i])
                 self.miss_d[i] = w(passed & this, d_min, self.miss_d[i])
+                self.arrival_d[i] = w(inside & this, dist, self.arrival_d[i])
             self.miss_distance = w(passed, d_min, self.miss_distance)
+            self.arrival_distance = w(inside, dist, self.arrival_distance)
             last = k + 2 >= n_wp
             go = hit & xp.not_(last)
             self.complete = self.complete | (hit & last)
@@ -345,7 +360,8 @@ class LOSGuidance:
                          along_track=w(c, 0.0, xp.maximum(L - s, 0.0)), complete=c,
                          reached=self._count([t == t for t in self.arrival_t]),
                          missed=self._count([d == d for d in self.miss_d]),
-                         miss_distance=self.miss_distance, outliers=self.outliers, circling=self.circling)
+                         miss_distance=self.miss_distance, outliers=self.outliers, circling=self.circling,
+                         arrival_distance=self.arrival_distance)
 
     def _speed(self, nav, horizontal, gx, gy, xd, yd, ca, sa, leg, psi_set):
         """The raw speed set-point and its rate (core/speed_profile.py)."""

@@ -2,13 +2,26 @@
 
 Inputs are uniformly or non-uniformly sampled series; integrals use the rectangle rule
 with the command held over each interval (as the plant applies it).
+
+Which samples count:
+- every error is x~ = x - x_d against the reference the controller was handed (its own
+  DofState.error), not against the raw set-point of the guidance;
+- the terminal sample (the step that reports the route complete, u_d = 0, whose command the
+  plant never applies) enters no figure;
+- a non-finite error or command is counted (`non_finite_steps`) and enters no sum;
+- "after transient": t >= t0 + t_transient; "steady": after the transient and at least
+  t_settle after the latest waypoint switch (the guidance's step to a new leg is a change of
+  the reference, not a disturbance). Per-leg steady RMS are kept too.
 """
+import math
+
 import numpy as np
 
 from .guidance import outcome_of
 
 DOF_NAMES = ("surge", "heave", "yaw")
 ERROR_UNITS = {"surge": "m/s", "heave": "m", "yaw": "rad"}
+T_TRANSIENT, T_SETTLE = 20.0, 15.0     # s: the start-up transient, the window after each waypoint switch
 
 
 class MetricsAccumulator:
@@ -16,102 +29,161 @@ class MetricsAccumulator:
     any length); run_metrics() is this with one block, so there is one implementation.
 
     Per step: t [s], e (3,) x~ per DOF, tau (3,) the command of each DOF, sat (3,) saturation
-    flags, ct the cross-track error [m]. A step's interval is held until the next step's t
-    (the rectangle rule with the command held, as the plant applies it); the last step holds
-    for the interval before it."""
+    flags, ct the cross-track error [m], target the index of the waypoint being approached,
+    done the step reports the route complete. A step's interval is held until the next step's
+    t (the rectangle rule with the command held, as the plant applies it); the last step holds
+    for the interval before it, unless it is the terminal sample."""
 
-    def __init__(self, t_transient=20.0):
-        self.t_transient = float(t_transient)
+    def __init__(self, t_transient=T_TRANSIENT, t_settle=T_SETTLE):
+        self.t_transient, self.t_settle = float(t_transient), float(t_settle)
         self.n, self.t0 = 0, None
         z = lambda: np.zeros(3)  # noqa: E731
-        self.sum_e2, self.max_abs, self.iae = z(), z(), z()
+        self.n_use, self.sum_e2, self.max_abs, self.iae = 0, z(), z(), z()
         self.n_after, self.sum_e2_after, self.max_after = 0, z(), z()
+        self.n_steady, self.sum_e2_steady, self.max_steady = 0, z(), z()
+        self.legs = {}           # target waypoint -> [steady samples, sum e^2 (3,)]
         self.effort, self.tv, self.t_sat = z(), z(), z()
+        self.effort_after, self.tv_after = z(), z()
+        self.t_sat_any, self.t_live = 0.0, 0.0
+        self.non_finite = 0
         self.ct_sum2 = 0.0
         self.att = None          # max |roll|, max |pitch| [rad], min depth [m] (negative: above the surface)
-        self._last = None        # (t, |e|, tau, sat) of the latest step, whose interval is still open
+        self._last = None        # (t, |e|, tau, sat, live, after) of the latest step, whose interval is still open
         self._last_dt = 0.0
+        self._target, self._t_switch = None, -math.inf
 
-    def add(self, t, e, tau, sat, ct, att=None):
+    def add(self, t, e, tau, sat, ct, att=None, target=None, done=None):
         """A block of m steps: t (m,), e (m, 3), tau (m, 3), sat (m, 3), ct (m,); att (m, 3):
-        roll, pitch [rad] and depth [m] of the vehicle (optional)."""
+        roll, pitch [rad] and depth [m] of the vehicle (optional); target (m,) the waypoint
+        approached (default: one leg); done (m,) the step reports the route complete."""
         t = np.asarray(t, dtype=float).reshape(-1)
         m = t.size
         if m == 0:
             return
         e, tau, sat = (np.asarray(a, dtype=float).reshape(m, 3) for a in (e, tau, sat))
-        ae = np.abs(e)
+        ct = np.asarray(ct, dtype=float).reshape(m)
+        target = np.zeros(m) if target is None else np.asarray(target, dtype=float).reshape(m)
+        done = np.zeros(m, bool) if done is None else np.asarray(done, dtype=bool).reshape(m)
         if self.t0 is None:
             self.t0 = float(t[0])
         self.n += m
+        finite = np.isfinite(e).all(axis=1) & np.isfinite(tau).all(axis=1) & np.isfinite(ct)
+        self.non_finite += int(np.count_nonzero(~finite))
+        live = finite & ~done                     # the samples that enter the figures
+        L = live[:, None]
+        e, tau, ct = np.where(L, e, 0.0), np.where(L, tau, 0.0), np.where(live, ct, 0.0)
+        sat = np.where(L, sat, 0.0)
+        ae = np.abs(e)
+        # the latest waypoint switch at or before each step
+        prev = np.concatenate(([target[0] if self._target is None else self._target], target[:-1]))
+        t_sw = np.maximum.accumulate(np.concatenate(([self._t_switch], np.where(target != prev, t, -math.inf))))[1:]
+        self._target, self._t_switch = float(target[-1]), float(t_sw[-1])
+        after = live & (t >= self.t0 + self.t_transient)
+        steady = after & (t >= t_sw + self.t_settle)
+        self.n_use += int(live.sum())
         self.sum_e2 += np.sum(e * e, axis=0)
         self.max_abs = np.maximum(self.max_abs, ae.max(axis=0))
-        after = t >= self.t0 + self.t_transient
+        self.ct_sum2 += float(np.sum(ct * ct))
         if after.any():
             self.n_after += int(after.sum())
             self.sum_e2_after += np.sum(e[after] ** 2, axis=0)
             self.max_after = np.maximum(self.max_after, ae[after].max(axis=0))
-        self.ct_sum2 += float(np.sum(np.asarray(ct, dtype=float) ** 2))
+        if steady.any():
+            es = e[steady]
+            self.n_steady += int(steady.sum())
+            self.sum_e2_steady += np.sum(es ** 2, axis=0)
+            self.max_steady = np.maximum(self.max_steady, np.abs(es).max(axis=0))
+            for k in np.unique(target[steady]):
+                sel = steady & (target == k)
+                leg = self.legs.setdefault(int(k), [0, np.zeros(3)])
+                leg[0] += int(sel.sum())
+                leg[1] += np.sum(e[sel] ** 2, axis=0)
         if att is not None:
-            a = np.asarray(att, dtype=float).reshape(m, 3)
-            now = (float(np.abs(a[:, 0]).max()), float(np.abs(a[:, 1]).max()), float(a[:, 2].min()))
-            self.att = now if self.att is None else (max(self.att[0], now[0]), max(self.att[1], now[1]),
-                                                     min(self.att[2], now[2]))
+            a = np.asarray(att, dtype=float).reshape(m, 3)[finite]
+            if a.size:
+                now = (float(np.abs(a[:, 0]).max()), float(np.abs(a[:, 1]).max()), float(a[:, 2].min()))
+                self.att = now if self.att is None else (max(self.att[0], now[0]), max(self.att[1], now[1]),
+                                                         min(self.att[2], now[2]))
         # the intervals that this block closes: the open step's and all but the block's last
         if self._last is not None:
-            lt, lae, ltau, lsat = self._last
+            lt, lae, ltau, lsat, llive, lafter = self._last
             T = np.concatenate(([lt], t))
             AE, TAU, SAT = np.vstack((lae, ae)), np.vstack((ltau, tau)), np.vstack((lsat, sat))
+            LIVE, AFTER = np.concatenate(([llive], live)), np.concatenate(([lafter], after))
         else:
-            T, AE, TAU, SAT = t, ae, tau, sat
+            T, AE, TAU, SAT, LIVE, AFTER = t, ae, tau, sat, live, after
         dt = np.diff(T)
-        self._close(dt, AE[:-1], TAU[:-1], SAT[:-1])
-        self.tv += np.sum(np.abs(np.diff(TAU, axis=0)), axis=0)   # chattering: sum |tau_{k+1} - tau_k|
+        self._close(dt, AE[:-1], TAU[:-1], SAT[:-1], LIVE[:-1], AFTER[:-1])
+        # chattering: sum |tau_{k+1} - tau_k| over consecutive samples that both count
+        dtau = np.abs(np.diff(TAU, axis=0))
+        both = (LIVE[1:] & LIVE[:-1])[:, None]
+        self.tv += np.sum(np.where(both, dtau, 0.0), axis=0)
+        self.tv_after += np.sum(np.where(both & (AFTER[1:] & AFTER[:-1])[:, None], dtau, 0.0), axis=0)
         if dt.size:
             self._last_dt = float(dt[-1])
-        self._last = (float(t[-1]), ae[-1], tau[-1], sat[-1])
+        self._last = (float(t[-1]), ae[-1], tau[-1], sat[-1], bool(live[-1]), bool(after[-1]))
 
-    def _close(self, dt, ae, tau, sat):
+    def _close(self, dt, ae, tau, sat, live, after):
+        """Rectangle rule over intervals that start at a counted sample."""
         if dt.size == 0:
             return
-        d = dt[:, None]
+        d = np.where(live, dt, 0.0)[:, None]
         self.iae += np.sum(ae * d, axis=0)
         self.effort += np.sum(tau * tau * d, axis=0)              # integral of tau^2 dt
-        self.t_sat += np.sum(np.where(sat > 0.5, d, 0.0), axis=0)
+        self.effort_after += np.sum(np.where(after[:, None], tau * tau * d, 0.0), axis=0)
+        s = sat > 0.5
+        self.t_sat += np.sum(np.where(s, d, 0.0), axis=0)
+        self.t_sat_any += float(np.sum(np.where(s.any(axis=1), d[:, 0], 0.0)))
+        self.t_live += float(d.sum())
 
-    def result(self, arrivals=(), complete=False, duration=None, misses=(), outliers=0, circling=False):
+    def result(self, arrivals=(), complete=False, duration=None, misses=(), outliers=0, circling=False,
+               arrival_distances=()):
         """The metrics dict (see run_metrics), the open interval closed as held. arrivals:
-        [(t, waypoint index)]; misses: [(waypoint index, miss distance [m])]."""
+        [(t, waypoint index)]; misses: [(waypoint index, miss distance [m])]; arrival_distances:
+        [(waypoint index, distance as reached [m])]."""
         iae, effort, t_sat = self.iae.copy(), self.effort.copy(), self.t_sat.copy()
-        if self._last is not None:
-            _, lae, ltau, lsat = self._last
+        effort_after, t_sat_any, t_live = self.effort_after.copy(), self.t_sat_any, self.t_live
+        if self._last is not None and self._last[4]:      # the last counted step holds for the interval before
+            _, lae, ltau, lsat, _, lafter = self._last
             iae += lae * self._last_dt
             effort += ltau * ltau * self._last_dt
+            if lafter:
+                effort_after += ltau * ltau * self._last_dt
             t_sat += np.where(lsat > 0.5, self._last_dt, 0.0)
-        n = max(self.n, 1)
-        if self.n_after:
-            rms_after, max_after = np.sqrt(self.sum_e2_after / self.n_after), self.max_after
-        else:   # no step after the transient: the last one stands for it
-            last = self._last[1] if self._last is not None else np.zeros(3)
-            rms_after, max_after = last, last
+            t_sat_any += self._last_dt if (lsat > 0.5).any() else 0.0
+            t_live += self._last_dt
+        n = max(self.n_use, 1)
+        rms_after = np.sqrt(self.sum_e2_after / self.n_after) if self.n_after else np.full(3, math.nan)
+        rms_steady = np.sqrt(self.sum_e2_steady / self.n_steady) if self.n_steady else np.full(3, math.nan)
         out = {"duration": float(duration if duration is not None else
                                  (self._last[0] - self.t0 if self._last is not None else 0.0)),
-               "steps": int(self.n), "t_transient": self.t_transient, "complete": bool(complete)}
+               "steps": int(self.n), "t_transient": self.t_transient, "t_settle": self.t_settle,
+               "steady_steps": int(self.n_steady), "complete": bool(complete), "non_finite_steps": int(self.non_finite)}
         for i, dof in enumerate(DOF_NAMES):
             out[dof] = {
                 "rms": float(np.sqrt(self.sum_e2[i] / n)),
                 "iae": float(iae[i]),
                 "max_abs": float(self.max_abs[i]),
                 "rms_after_transient": float(rms_after[i]),
-                "max_abs_after_transient": float(max_after[i]),
+                "max_abs_after_transient": float(self.max_after[i]) if self.n_after else math.nan,
+                "rms_steady": float(rms_steady[i]),
+                "max_abs_steady": float(self.max_steady[i]) if self.n_steady else math.nan,
                 "effort_int_tau2": float(effort[i]),
+                "effort_after_transient": float(effort_after[i]),
                 "total_variation": float(self.tv[i]),
+                "total_variation_after_transient": float(self.tv_after[i]),
                 "time_saturated": float(t_sat[i]),
+                "saturated_share": float(t_sat[i] / t_live) if t_live > 0 else 0.0,
             }
-        out["cross_track_rms"] = float(np.sqrt(self.ct_sum2 / self.n)) if self.n else 0.0
+        out["saturated_share_any"] = float(t_sat_any / t_live) if t_live > 0 else 0.0
+        out["legs"] = [{"waypoint": k, "steps": c, **{d: float(np.sqrt(s2[i] / c)) for i, d in enumerate(DOF_NAMES)}}
+                       for k, (c, s2) in sorted(self.legs.items())]
+        out["cross_track_rms"] = float(np.sqrt(self.ct_sum2 / n)) if self.n_use else 0.0
         if self.att is not None:
             out["max_abs_roll"], out["max_abs_pitch"], out["min_depth"] = self.att
-        out["waypoint_arrivals"] = [{"waypoint": int(k), "t": float(ta)} for ta, k in arrivals]
+        dist = {int(k): float(d) for k, d in arrival_distances}
+        out["waypoint_arrivals"] = [{"waypoint": int(k), "t": float(ta), "distance": dist.get(int(k), math.nan)}
+                                    for ta, k in arrivals]
         out["waypoint_misses"] = [{"waypoint": int(k), "distance": float(d)} for k, d in misses]
         out["outcome"] = outcome_of(complete, len(out["waypoint_misses"]))
         out["odom_outliers"] = int(outliers)
@@ -119,42 +191,46 @@ class MetricsAccumulator:
         return out
 
 
-def dof_metrics(t, e, tau, sat, t_transient):
+def dof_metrics(t, e, tau, sat, t_transient, t_settle=T_SETTLE):
     """Metrics of one DOF: error e (x~), command tau, saturation flags sat (booleans)."""
     t = np.asarray(t, dtype=float)
     col = lambda a: np.repeat(np.asarray(a, dtype=float).reshape(-1, 1), 3, axis=1)  # noqa: E731
-    acc = MetricsAccumulator(t_transient)
+    acc = MetricsAccumulator(t_transient, t_settle)
     acc.add(t, col(e), col(tau), col(sat), np.zeros(t.size))
     return acc.result()[DOF_NAMES[0]]
 
 
-def run_metrics(t, errors, taus, sats, cross_track, arrivals, complete, t_transient=20.0, misses=(), outliers=0,
-                circling=False, att=None):
+def run_metrics(t, errors, taus, sats, cross_track, arrivals, complete, t_transient=T_TRANSIENT, misses=(),
+                outliers=0, circling=False, att=None, target=None, t_settle=T_SETTLE, arrival_distances=()):
     """Metrics of a run. errors, taus, sats: (K, 3) for surge, heave, yaw; arrivals: [(t, wp index)];
-    misses: [(wp index, miss distance)]; att: (K, 3) roll, pitch, depth (optional)."""
-    acc = MetricsAccumulator(t_transient)
-    acc.add(t, errors, taus, sats, cross_track, att)
-    return acc.result(arrivals, complete, misses=misses, outliers=outliers, circling=circling)
-
-
-def succeeded(metrics):
-    """The mission reached every waypoint inside its sphere and did not circle."""
-    return metrics.get("outcome") == "complete" and not metrics.get("circling", False)
+    misses: [(wp index, miss distance)]; att: (K, 3) roll, pitch, depth (optional); target: (K,)
+    the waypoint approached at each step. A complete run's last step is its terminal sample."""
+    t = np.asarray(t, dtype=float)
+    done = np.zeros(t.size, bool)
+    if complete and t.size:
+        done[-1] = True
+    acc = MetricsAccumulator(t_transient, t_settle)
+    acc.add(t, errors, taus, sats, cross_track, att, target, done)
+    return acc.result(arrivals, complete, misses=misses, outliers=outliers, circling=circling,
+                      arrival_distances=arrival_distances)
 
 
 def format_table(metrics):
     """A markdown table of a run's metrics."""
-    rows = ["| DOF | RMS | IAE | max abs | RMS after transient | int tau^2 dt | total variation | time saturated [s] |",
-            "|---|---|---|---|---|---|---|---|"]
+    rows = ["| DOF | RMS | steady RMS | IAE | max abs | int tau^2 dt (after transient) | total variation (after "
+            "transient) | time saturated [s] |", "|---|---|---|---|---|---|---|---|"]
     for dof in DOF_NAMES:
         m = metrics[dof]
-        rows.append(f"| {dof} [{ERROR_UNITS[dof]}] | {m['rms']:.4g} | {m['iae']:.4g} | {m['max_abs']:.4g} | "
-                    f"{m['rms_after_transient']:.4g} | {m['effort_int_tau2']:.4g} | {m['total_variation']:.4g} | "
+        rows.append(f"| {dof} [{ERROR_UNITS[dof]}] | {m['rms']:.4g} | {m['rms_steady']:.4g} | {m['iae']:.4g} | "
+                    f"{m['max_abs']:.4g} | {m['effort_int_tau2']:.4g} ({m['effort_after_transient']:.4g}) | "
+                    f"{m['total_variation']:.4g} ({m['total_variation_after_transient']:.4g}) | "
                     f"{m['time_saturated']:.3g} |")
     arr = ", ".join(f"wp{a['waypoint'] + 1} at {a['t']:.1f} s" for a in metrics["waypoint_arrivals"])
     miss = ", ".join(f"wp{a['waypoint'] + 1} by {a['distance']:.2f} m" for a in metrics.get("waypoint_misses", ()))
     outcome = metrics.get("outcome", "complete" if metrics["complete"] else "not_complete")
     rows.append("")
+    rows.append(f"steady: after {metrics['t_transient']:g} s and {metrics['t_settle']:g} s after each waypoint "
+                f"switch, the terminal sample excluded ({metrics['steady_steps']} steps)")
     rows.append(f"cross-track RMS {metrics['cross_track_rms']:.4g} m; mission {OUTCOME_TEXT[outcome]} after "
                 f"{metrics['duration']:.1f} s; reached: {arr or 'none'}; missed: {miss or 'none'}")
     if "max_abs_roll" in metrics:
@@ -166,6 +242,8 @@ def format_table(metrics):
         faults.append("CIRCLING (a leg's net heading change beyond circling_angle)")
     if metrics.get("odom_outliers"):
         faults.append(f"{metrics['odom_outliers']} odometry outlier(s) ignored by the guidance")
+    if metrics.get("non_finite_steps"):
+        faults.append(f"{metrics['non_finite_steps']} step(s) with a non-finite error or command")
     if faults:
         rows.append("faults: " + "; ".join(faults))
     return "\n".join(rows)

@@ -15,12 +15,12 @@ import operator
 import numpy as np
 
 from .control import DOFS
-from .metrics import MetricsAccumulator
+from .metrics import T_SETTLE, T_TRANSIENT, MetricsAccumulator
 from .simulator import REF_FIELDS, SimResult
 
 STATE_FIELDS = ("error", "s", "d_hat", "B1", "B2", "B3", "B4", "B5", "saturated", "tau")
 STATUS_FIELDS = ("target_waypoint", "cross_track", "along_track_to_go", "complete", "reached", "missed",
-                 "miss_distance", "odom_outliers", "circling")
+                 "miss_distance", "odom_outliers", "circling", "arrival_distance")
 NAV, REF, ACC, STATUS, TAU, STATE = range(6)
 # a row: nav (13) | reference (7: psi_d r_d z_d z_dot_d u_d x_aim y_aim) | its accelerations (3: r_dot_d
 # z_ddot_d u_dot_d) | status (9) | tau (6) | state (3 x 10)
@@ -63,7 +63,7 @@ class RowStore:
 
 
 class RunLog:
-    def __init__(self, max_points=None, t_transient=20.0, accelerations=None):
+    def __init__(self, max_points=None, t_transient=T_TRANSIENT, accelerations=None, t_settle=T_SETTLE):
         """max_points: keep at most this many steps for result() (figures); the metrics always
         cover every step. accelerations: True, a step also waits for the reference's
         accelerations (guidance/accel); False, they are zero (a guidance that publishes none);
@@ -74,10 +74,10 @@ class RunLog:
         self.last_key = None          # stamp of the latest step taken
         self.complete = False
         self.dropped = 0              # steps that could not be completed or came out of order
-        self.acc = MetricsAccumulator(t_transient)
+        self.acc = MetricsAccumulator(t_transient, t_settle)
         self.store = RowStore(int(OFFS[-1]), max_points)
         self._block = []
-        self.arrivals, self.misses, self._prev = [], [], None
+        self.arrivals, self.misses, self.arrival_distances, self._prev = [], [], [], None
         self.outliers, self.circling = 0, False
 
     # -- records -----------------------------------------------------------------------------
@@ -147,7 +147,11 @@ class RunLog:
         # a log from before the counters (reached and missed always 0) called every passed waypoint
         # reached; two passed in one step: which of them was missed is not known (the later taken)
         n_miss = min(max(missed - p_missed, 0), len(passed))
-        self.arrivals += [(t, j) for j in passed[:len(passed) - n_miss]]
+        reached_now = passed[:len(passed) - n_miss]
+        self.arrivals += [(t, j) for j in reached_now]
+        d = status[_ST["arrival_distance"]]
+        if reached_now and d > 0.0:       # the latest reached one's (0: a log from before the field)
+            self.arrival_distances.append((reached_now[-1], d))
         self.misses += [(j, status[_ST["miss_distance"]]) for j in passed[len(passed) - n_miss:]]
         self._prev = (target, reached, missed)
         self.outliers = int(round(status[_ST["odom_outliers"]]))
@@ -164,8 +168,10 @@ class RunLog:
         a = np.array(self._block, dtype=float)
         self._block = []
         st = a[:, OFFS[STATE]:OFFS[STATE + 1]].reshape(-1, len(DOFS), len(STATE_FIELDS))
+        status = a[:, OFFS[STATUS]:OFFS[STATUS + 1]]
         self.acc.add(a[:, 0], st[:, :, 0], a[:, OFFS[TAU]:OFFS[TAU + 1]][:, [0, 2, 5]], st[:, :, 8],
-                     a[:, OFFS[STATUS] + 1], a[:, [4, 5, 3]])      # nav: roll, pitch, depth
+                     status[:, _ST["cross_track"]], a[:, [4, 5, 3]],          # nav: roll, pitch, depth
+                     status[:, _ST["target_waypoint"]], status[:, _ST["complete"]] > 0.5)
         self.store.add(a)
 
     def __len__(self):
@@ -175,7 +181,7 @@ class RunLog:
         """The run's metrics over every step (not only the kept ones)."""
         self._flush()
         return self.acc.result(self.arrivals, self.complete, misses=self.misses, outliers=self.outliers,
-                               circling=self.circling)
+                               circling=self.circling, arrival_distances=self.arrival_distances)
 
     @property
     def stride(self):
@@ -197,4 +203,4 @@ class RunLog:
                          error=st[:, :, 0].copy(), s=st[:, :, 1].copy(), d_hat=st[:, :, 2].copy(),
                          B=st[:, :, 3:8].copy(), saturated=st[:, :, 8] > 0.5, arrivals=list(self.arrivals),
                          complete=self.complete, misses=list(self.misses), outliers=self.outliers,
-                         circling=self.circling)
+                         circling=self.circling, arrival_distances=list(self.arrival_distances))

@@ -12,7 +12,7 @@ import numpy as np
 
 from .control import DOFS
 from .guidance import outcome_of
-from .metrics import run_metrics
+from .metrics import T_SETTLE, T_TRANSIENT, run_metrics
 from .scenario import Scenario
 
 NAV_FIELDS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
@@ -37,15 +37,16 @@ class SimResult:
     misses: list = field(default_factory=list)      # [(waypoint index, miss distance [m])]
     outliers: int = 0
     circling: bool = False
+    arrival_distances: list = field(default_factory=list)   # [(waypoint index, distance as reached [m])]
 
     @property
     def outcome(self):
         return outcome_of(self.complete, len(self.misses))
 
-    def metrics(self, t_transient=20.0):
+    def metrics(self, t_transient=T_TRANSIENT, t_settle=T_SETTLE):
         return run_metrics(self.t, self.error, self.tau[:, [0, 2, 5]], self.saturated, self.ref[:, 7],
                            self.arrivals, self.complete, t_transient, self.misses, self.outliers, self.circling,
-                           self.nav[:, [4, 5, 3]])
+                           self.nav[:, [4, 5, 3]], self.ref[:, 9], t_settle, self.arrival_distances)
 
 
 def simulate(scenario: Scenario | None = None, t_max=None, objects=None):
@@ -89,7 +90,8 @@ def _result(navs, trues, refs, outs, guidance):
         B=np.array([[row.B for row in col] for col in per_dof], dtype=float).transpose(1, 0, 2).reshape(K, 3, -1),
         saturated=field(5) > 0.5,
         arrivals=list(guidance.arrivals), complete=guidance.complete, misses=list(guidance.misses),
-        outliers=int(guidance.outliers), circling=bool(guidance.circling))
+        outliers=int(guidance.outliers), circling=bool(guidance.circling),
+        arrival_distances=list(guidance.arrival_distances))
 
 
 def simulate_hold(scenario: Scenario, reference, t_end, objects=None):
@@ -105,6 +107,6 @@ def simulate_hold(scenario: Scenario, reference, t_end, objects=None):
         if k + 1 < n:
             plant.step(out.tau)
 
-    class _Still:
-        arrivals, complete, misses, outliers, circling = [], True, [], 0, False
+    class _Still:    # the hold is complete when its time is up (its last sample, like a route's, ends it)
+        arrivals, complete, misses, outliers, circling, arrival_distances = [], True, [], 0, False, []
     return _result(navs, navs, [reference] * n, outs, _Still)

@@ -109,7 +109,7 @@ class LosGuidanceNode(Node):
         saved = self.g.snapshot()
         ref = self.g.update(nav)
         # never publish a NaN; the route state stays as it was
-        if not all(map(math.isfinite, ref[:11] + (ref.miss_distance,))):
+        if not all(map(math.isfinite, ref[:11] + (ref.miss_distance, ref.arrival_distance))):
             self.g.restore(saved)
             self.health.reject("non_finite_reference", "reference", f"non-finite guidance output at t = {nav.t}")
             return

@@ -295,4 +295,4 @@ def status_values(ref):
     """guidance/status in STATUS_FIELDS order."""
     return [float(ref.target + 1), ref.cross_track, ref.along_track, 1.0 if ref.complete else 0.0,
             float(ref.reached), float(ref.missed), ref.miss_distance, float(ref.outliers),
-            1.0 if ref.circling else 0.0]
+            1.0 if ref.circling else 0.0, ref.arrival_distance]

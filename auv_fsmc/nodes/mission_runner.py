@@ -18,7 +18,8 @@ import yaml
 from rclpy.parameter import Parameter
 
 from ..core.errors import ConfigError
-from ..core.metrics import format_table, succeeded
+from ..core.failures import succeeded
+from ..core.metrics import format_table
 from ..core.params import read_params_file
 from ..core.paths import default_params_file
 from .isolation import DomainLease, NoFreeDomain, claim_out_dir, new_run_dir

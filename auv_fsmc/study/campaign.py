@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from ..core.batch import simulate_batch
-from ..core.metrics import DOF_NAMES, succeeded
+from ..core.failures import failure_reasons, succeeded
+from ..core.metrics import DOF_NAMES
 from ..core.scenario import Scenario
 
 MODES = ("smc_sign", "smc_tanh", "fsmc")

@@ -15,7 +15,8 @@ from pathlib import Path
 import rclpy
 
 from ..core.guidance import Reference
-from ..core.metrics import DOF_NAMES, succeeded
+from ..core.failures import succeeded
+from ..core.metrics import DOF_NAMES
 from ..core.paths import config_dir
 from ..core.scenario import Scenario
 from ..core.simulator import simulate_hold
