@@ -25,7 +25,7 @@ def scenarios(mode, n=N, seed=3):
     return out
 
 
-@pytest.mark.parametrize("mode", ["fsmc", "smc_tanh"])
+@pytest.mark.parametrize("mode", ["fsmc", "smc_tanh", "pid"])
 def test_each_vehicle_of_a_batch_flies_its_own_single_run(mode):
     scs = scenarios(mode)
     batch = simulate_batch(scs, full=True)

@@ -59,8 +59,9 @@ def test_lockstep_run_reproduces_the_core_simulator(paper_pair):
     np.testing.assert_allclose([t for t, _ in res.arrivals], [t for t, _ in core.arrivals], atol=1e-9)
 
 
-def test_disturbed_mismatched_case_equals_the_core_too(ros):
-    ov = {"fsmc_controller": {"mode": "smc_tanh"}, "plant_sim": {"noise_position": 0.02, "seed": 5}}
+@pytest.mark.parametrize("mode", ["smc_tanh", "pid"])
+def test_disturbed_mismatched_case_equals_the_core_too(ros, mode):
+    ov = {"fsmc_controller": {"mode": mode}, "plant_sim": {"noise_position": 0.02, "seed": 5}}
     res, _ = ros_run(ros, "paper_disturbed.yaml", ov)
     core = core_run("paper_disturbed.yaml", ov)
     assert res.complete and core.complete

@@ -12,7 +12,7 @@ from auv_fsmc.core.vehicle import load_vehicle, parse_vehicle
     ("plant_sim", "dt", float("nan"), "> 0"),
     ("plant_sim", "model", "submarine", "one of ['paper', 'fossen6dof']"),
     ("plant_sim", "initial_velocity", [0.0, 1.0], "a list of 6 finite numbers"),
-    ("fsmc_controller", "mode", "pid", "one of ['smc_sign', 'smc_tanh', 'fsmc']"),
+    ("fsmc_controller", "mode", "lqr", "one of ['pid', 'smc_sign', 'smc_tanh', 'fsmc']"),
     ("fsmc_controller", "heave.k", -1.0, "> 0"),
     ("fsmc_controller", "yaw.phi", float("inf"), "> 0"),
     ("fsmc_controller", "surge.theta", 0.0, "> 0"),

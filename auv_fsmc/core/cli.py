@@ -4,6 +4,7 @@ import json
 import sys
 import time
 
+from .control import MODES
 from .errors import ConfigError
 from .scenario import Scenario
 from .simulator import simulate
@@ -12,7 +13,7 @@ from .simulator import simulate
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="simulate", description=__doc__)
     ap.add_argument("--params-file", default=None, help="ROS 2 params file (default: the paper's scenario)")
-    ap.add_argument("--mode", choices=("smc_sign", "smc_tanh", "fsmc"), help="override the controller mode")
+    ap.add_argument("--mode", choices=MODES, help="override the controller mode")
     ap.add_argument("--disturbance", choices=("none", "paper"), help="override the plant disturbance")
     ap.add_argument("--json", action="store_true", help="print the metrics as JSON")
     a = ap.parse_args(argv)

@@ -11,7 +11,12 @@ heading are laws in eta (a force along NED z, a moment on psi) and surge a law i
 eq. 3 (tau_eta = J^-T tau) maps them to the body wrench, tau = J^T tau_eta
 (core/kinematics.py), the identity in level flight.
 Modes: `smc_sign` (sw = sgn, eq. 12, d_hat = 0), `smc_tanh` (sw = tanh(s/phi), eq. 14,
-d_hat = 0) and `fsmc` (eq. 14 plus d_hat from the adaptive fuzzy system, eq. 15-18).
+d_hat = 0) and `fsmc` (eq. 14 plus d_hat from the adaptive fuzzy system, eq. 15-18); and the
+baseline `pid`, not in the paper: the same model feed-forward (c_hat, X_hat, m_hat x_d'') with
+a PID on the error whose gains are smc_tanh's boundary-layer slope k/phi on the integral
+surface s_I = x~' + 2 lam x~ + lam^2 int x~ (surge: s_I = x~ + lam int x~), so inside the layer
+it is smc_tanh plus integral action (docs/control.md, "The PID baseline"); its integral is
+frozen while saturated and bounded by |K_i int x~| <= d_max, and is reported as d_hat.
 With the exact model and a constant disturbance force d on the vehicle (d_p = -d),
 smc_tanh settles at s = phi atanh(d/k), i.e. x~ = phi atanh(d/k) / lam; fsmc drives
 d_hat -> -d and x~ -> 0.
@@ -27,14 +32,14 @@ from .kinematics import body_wrench_from_eta
 from .nav import level
 from .ops import ScalarOps
 
-MODES = ("smc_sign", "smc_tanh", "fsmc")
+MODES = ("pid", "smc_sign", "smc_tanh", "fsmc")
 DOFS = ("surge", "heave", "yaw")
 ATTITUDE_DOFS = ("roll", "pitch")   # stabilised on a vehicle that rolls or pitches (attitude_control)
 
 
 @dataclass
 class DofGains:
-    lam: float = 1.0        # 1/s, sliding-surface slope (unused in surge)
+    lam: float = 1.0        # 1/s, sliding-surface slope (surge: the pid mode's integral rate only)
     k: float = 1.0          # N or N m, switching gain
     phi: float = 0.1        # boundary layer thickness, units of s
     theta: float = 1.0      # adaptation gain of eq. 18
@@ -94,8 +99,9 @@ class SlidingModeController:
     def __init__(self, config: ControllerConfig, xp=ScalarOps):
         self.xp = xp
         self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, xp=xp) for d in config.dofs}
+        self.integral = [0.0] * len(config.dofs)   # pid: int x~ dt per DOF
         self.cfg = config
-        self._last = None  # (t, [(s, eps, saturated) per DOF]) of the previous step
+        self._last = None  # (t, [(s, eps or x~, saturated) per DOF]) of the previous step
 
     @property
     def cfg(self):
@@ -107,6 +113,7 @@ class SlidingModeController:
         self._cfg = config
         self._sign = config.mode == "smc_sign"
         self._fsmc = config.mode == "fsmc"
+        self._pid = config.mode == "pid"
         self._per_dof = [(config.gains[d], config.model[d], self.fuzzy[d]) for d in config.dofs]
 
     @property
@@ -118,6 +125,7 @@ class SlidingModeController:
         cfg, xp = self._cfg, self.xp
         prev = self._last
         saved = [fz.B for fz in self.fuzzy.values()]   # adapt() rebinds B: these are the old weights
+        saved_integral = list(self.integral)
         dt = 0.0
         if prev is not None:
             dt = min(max(nav.t - prev[0], 0.0), cfg.max_adapt_dt)
@@ -147,6 +155,7 @@ class SlidingModeController:
         if xp is ScalarOps and not xp.all_finite([v for st in states for v in (st.s, st.d_hat, st.tau, *st.B)]):
             for fz, B in zip(self.fuzzy.values(), saved):   # the step never happened: no NaN is learnt
                 fz.B = B
+            self.integral = saved_integral
             raise NonFiniteLaw(f"non-finite control law output at t = {nav.t}")
         self._last = (nav.t, memo)
         att = (states[3].tau, states[4].tau) if cfg.attitude else (0.0, 0.0)
@@ -157,6 +166,8 @@ class SlidingModeController:
         """Eq. 9-18 for DOF i: e = (x~, x~' (None: first order), x', x_d'', the coupling input of c_hat)."""
         xp, cfg = self.xp, self._cfg
         err, err_dot, xd, acc_d, coupling = e
+        if self._pid:
+            return self._pid_law(i, e, g, mdl, fz, prev, dt)
         if err_dot is None:       # surge: first order, s = u - u_d
             s = err
             ff = mdl.m * acc_d
@@ -177,3 +188,27 @@ class SlidingModeController:
         sat = abs(tau) > g.tau_max
         tau = xp.clip(tau, -g.tau_max, g.tau_max)
         return DofState(err, s, d_hat, tuple(fz.B), tau, sat), (s, eps, sat)
+
+    def _pid_law(self, i, e, g, mdl, fz, prev, dt):
+        """The PID baseline for DOF i (module docstring): tau = c_hat + X_hat |x'| x' + m_hat x_d''
+        - (k/phi) s_I, s_I = x~' + 2 lam x~ + lam^2 I (surge: x~ + lam I), I = int x~ dt."""
+        xp = self.xp
+        err, err_dot, xd, acc_d, coupling = e
+        gain = g.k / g.phi                      # smc_tanh's slope in its boundary layer
+        I = self.integral[i]
+        if prev is not None and prev[1][i][1] is not None:
+            _, e_p, sat_p = prev[1][i]
+            I = xp.where(sat_p, I, I + dt * e_p)      # the last period's error, held; frozen while saturated
+        if err_dot is None:
+            k_i, s = gain * g.lam, err
+        else:
+            k_i, s = gain * g.lam * g.lam, err_dot + 2.0 * g.lam * err
+        I_max = g.d_max / k_i                   # the integral action never beyond the disturbance bound
+        I = xp.minimum(xp.maximum(I, -I_max), I_max)
+        self.integral[i] = I
+        d_hat = -k_i * I
+        s = s + (g.lam if err_dot is None else g.lam * g.lam) * I
+        tau = mdl.c * coupling + mdl.X * abs(xd) * xd + mdl.m * acc_d - gain * s
+        sat = abs(tau) > g.tau_max
+        tau = xp.clip(tau, -g.tau_max, g.tau_max)
+        return DofState(err, s, d_hat, tuple(fz.B), tau, sat), (s, err, sat)

@@ -53,6 +53,22 @@ def poles(m, k, phi, theta, S, lam=None, adaptive=True):
     return sorted(out, key=lambda p: (p.real, p.imag))
 
 
+def pid_gains(k, phi, lam, first_order=False):
+    """(K_p, K_i, K_d) of the pid mode: smc_tanh's boundary-layer slope k/phi on the integral
+    surface s_I = x~' + 2 lam x~ + lam^2 int x~ (first order, surge: x~ + lam int x~)."""
+    g = k / phi
+    return (g, g * lam, 0.0) if first_order else (2.0 * lam * g, lam * lam * g, g)
+
+
+def pid_poles(m, k, phi, lam, first_order=False):
+    """Closed-loop poles of the pid mode with the exact model: the roots of
+    m p^3 + (k/phi)(p + lam)^2 (surge: m p^2 + (k/phi)(p + lam)), sorted by real part."""
+    import numpy as np
+    g = k / phi
+    coeffs = [m, g, g * lam] if first_order else [m, g, 2.0 * g * lam, g * lam * lam]
+    return sorted((complex(p) for p in np.roots(coeffs)), key=lambda p: (p.real, p.imag))
+
+
 def damping(p):
     """zeta of a pole (1 for a real one)."""
     return 1.0 if p.imag == 0.0 else -p.real / abs(p)

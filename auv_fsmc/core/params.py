@@ -14,6 +14,7 @@ from pathlib import Path
 
 import yaml
 
+from .control import MODES
 from .disturbances import PAPER_AMPLITUDE, PAPER_OMEGA, PAPER_PHASE
 from .errors import ConfigError, closest
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA
@@ -236,8 +237,10 @@ def _dof_specs(dof, lam, k, phi, theta, tau_max, d_max, lam_used=True):
 
 
 CONTROLLER = (
-    Spec("mode", "fsmc", "control law: SMC with sgn (eq. 12), SMC with tanh (eq. 14), or FSMC (eq. 14-18)",
-         choices=("smc_sign", "smc_tanh", "fsmc"), read_only=False),
+    Spec("mode", "fsmc", "control law: the PID baseline (not in the paper: docs/control.md), SMC with sgn (eq. 12), "
+         "SMC with tanh (eq. 14), or FSMC (eq. 14-18)", choices=MODES, read_only=False),
+    _pos("surge.lam", 0.5, "surge: the integral rate lambda of the pid mode [1/s] (the SMC modes do not use it: "
+         "surge's surface is s = u - u_d)", read_only=False),
     *_dof_specs("surge", 1.0, 50.0, 0.1, 1200.0, 300.0, 120.0, lam_used=False),
     *_dof_specs("heave", 0.5, 30.0, 0.055, 710.0, 500.0, 30.0),
     *_dof_specs("yaw", 0.5, 25.0, 0.3, 200.0, 100.0, 60.0),

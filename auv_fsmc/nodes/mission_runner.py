@@ -17,6 +17,7 @@ import rclpy
 import yaml
 from rclpy.parameter import Parameter
 
+from ..core.control import MODES
 from ..core.errors import ConfigError
 from ..core.failures import succeeded
 from ..core.metrics import format_table
@@ -210,7 +211,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="mission_runner", description=__doc__.split("\n\n")[0])
     ap.add_argument("--params-file", default=None, help="ROS 2 params file (default: the paper's scenario)")
     ap.add_argument("--out", default=None, help="output directory, new or empty (default: a new runs/<time stamp>)")
-    ap.add_argument("--mode", choices=("smc_sign", "smc_tanh", "fsmc"), help="controller mode override")
+    ap.add_argument("--mode", choices=MODES, help="controller mode override")
     ap.add_argument("--disturbance", choices=("none", "paper"), help="plant disturbance override")
     ap.add_argument("--model", choices=("paper", "fossen6dof"), help="plant model override")
     ap.add_argument("--executor", choices=("auto", "events", "single"), default="auto")
