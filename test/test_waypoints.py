@@ -164,6 +164,21 @@ def test_a_route_with_vertical_legs_and_a_leg_behind_the_start_is_flown_through_
             assert off.max() < R
 
 
+def test_a_vehicle_that_drifts_off_a_vertical_leg_steers_back_over_its_waypoint():
+    """A 0.1 m/s cross current pushes the vehicle sideways (sway is unactuated) while it dives 6 m
+    on a vertical leg: it turns back over the point and reaches the waypoint (holding the course
+    alone it drifted out of the sphere and missed it by 1-3 m)."""
+    over = {"los_guidance": {"waypoints": [0.0, 0.0, 2.0, 20.0, 0.0, 2.0, 20.0, 0.0, 8.0, 40.0, 0.0, 8.0]},
+            "plant_sim": {"current_ned": [0.0, 0.1, 0.0]}}
+    sc, res = _run(None, over)
+    R = sc.guidance["acceptance_radius"]
+    assert res.outcome == "complete" and [i for _, i in res.arrivals] == [1, 2, 3]
+    _assert_honest(res, R)
+    (t0, _), (t1, _) = res.arrivals[:2]
+    k = (res.t >= t0) & (res.t <= t1)
+    assert np.hypot(res.nav_true[k, 1] - 20.0, res.nav_true[k, 2]).max() < R
+
+
 def test_a_waypoint_the_vehicle_cannot_make_is_reported_missed_never_reached():
     """A 0.4 m sphere 1 m off the line of a 40 m straight run, flown at cruise speed without the
     profile: the vehicle goes past it outside the sphere."""

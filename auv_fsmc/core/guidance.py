@@ -16,7 +16,9 @@ Where eq. 5 cannot bring the vehicle to the waypoint:
 - the waypoint is behind the vehicle along the leg (s >= leg length: a first leg behind the
   start): head for the waypoint itself, chi_d = atan2(y_{k+1} - y, x_{k+1} - x) (pure pursuit);
 - a vertical leg (no horizontal extent): hold the previous leg's course and the position along
-  it while the depth changes (core/speed_profile.py).
+  it while the depth changes (core/speed_profile.py); sway is unactuated, so a vehicle that has
+  drifted more than R/2 off the waypoint horizontally turns towards it and closes the distance
+  at the hold speed, until within R/5 (hysteresis), then holds the course again.
 
 Waypoints (eq. 7): a waypoint is *reached* when the vehicle is inside its sphere of
 acceptance, |p_{k+1} - p| <= R. It is *missed* when the vehicle crosses the plane through it
@@ -171,6 +173,7 @@ class LOSGuidance:
             self.arrival_d = [nan] * len(self.wps)                 # m, distance to each as it was reached
             self.p3_prev, self.d_min, self.turn = inf, inf, 0.0
             self.outliers, self.circling, self.miss_distance, self.arrival_distance = 0, False, 0.0, 0.0
+            self.repos = False      # a vertical leg: steering back over the waypoint
         else:
             self.k, self.complete, self.e_int = np.zeros(n, int), np.zeros(n, bool), np.zeros(n)
             self.arrival_t = [np.full(n, nan) for _ in self.wps]
@@ -179,12 +182,13 @@ class LOSGuidance:
             self.p3_prev, self.d_min, self.turn = np.full(n, inf), np.full(n, inf), np.zeros(n)
             self.outliers, self.circling, self.miss_distance = np.zeros(n, int), np.zeros(n, bool), np.zeros(n)
             self.arrival_distance = np.zeros(n)
+            self.repos = np.zeros(n, bool)
         self._t_prev = self._last_psi = None
         self._last = None      # the last plausible odometry (NavState) and its time
         self.filters = None    # the reference model, started at the first odometry
 
     _STATE = ("k", "complete", "e_int", "p3_prev", "d_min", "turn", "outliers", "circling", "miss_distance",
-              "arrival_distance", "_t_prev", "_last", "_last_psi")
+              "arrival_distance", "repos", "_t_prev", "_last", "_last_psi")
 
     def snapshot(self):
         """The route state (one vehicle), for `restore`: an update whose output is rejected undone."""
@@ -334,7 +338,9 @@ class LOSGuidance:
         U = xp.hypot(nav.u, nav.v)
         beta = xp.where(U >= self.min_speed,                                          # eq. 6
                         xp.asin(xp.clip(nav.v / xp.maximum(U, _EPS), -1.0, 1.0)), 0.0)
-        psi_set = xp.wrap_pi(w(horizontal, chi_d - beta, a))
+        g_h = xp.sqrt(gx * gx + gy * gy)            # vertical leg: drifted off the waypoint? (R/2 in, R/5 out)
+        self.repos = xp.not_(horizontal) & w(self.repos, g_h > 0.2 * self.R, g_h > 0.5 * self.R)
+        psi_set = xp.wrap_pi(w(horizontal, chi_d - beta, w(self.repos, xp.atan2(gy, gx), a)))
         f = xp.clip(s * L_inv, 0.0, 1.0)                 # depth interpolated by progress
         z_set = w(horizontal, z0 + f * (z1 - z0), z1)
         z_dot_set = w(horizontal & (0.0 < f) & (f < 1.0), (z1 - z0) * L_inv * s_dot, 0.0)
@@ -379,7 +385,8 @@ class LOSGuidance:
             u = xp.minimum(xp.maximum(p.min_speed, xp.minimum(u_top, u_brake) * heading_ok), U)
             u_dot = xp.where(braking & (u > p.min_speed), u_brake_dot * heading_ok, 0.0)
             u_min, hold_gain = p.min_speed, p.hold_gain
-        s_go = gx * ca + gy * sa                      # vertical leg: hold the position along the course
+        # vertical leg: hold the position along the course, or along the heading while steering back
+        s_go = xp.where(self.repos, gx * xp.cos(nav.psi) + gy * xp.sin(nav.psi), gx * ca + gy * sa)
         return (xp.where(horizontal, u, xp.clip(hold_gain * s_go, -u_min, u_min)),
                 xp.where(horizontal, u_dot, 0.0))
 
