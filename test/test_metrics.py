@@ -22,12 +22,12 @@ def test_the_terminal_sample_enters_no_figure():
     done = run_metrics(t, e, tau, sat, [0.0] * 4, [], True)["surge"]
     assert done["rms"] == pytest.approx(0.1) and done["max_abs"] == pytest.approx(0.1)
     assert done["iae"] == pytest.approx(0.3) and done["effort_int_tau2"] == pytest.approx(3.0)
-    assert done["total_variation"] == 0.0 and done["time_saturated"] == 0.0
+    assert done["total_variation"] == 0.0 and done["time_saturated"] == 0.0 and done["max_abs_tau"] == 1.0
     # the same log of a run that did not finish: its last sample is an ordinary one, held 1 s
     open_ = run_metrics(t, e, tau, sat, [0.0] * 4, [], False)["surge"]
     assert open_["rms"] == pytest.approx(math.sqrt((3 * 0.01 + 1.0) / 4)) and open_["max_abs"] == 1.0
     assert open_["effort_int_tau2"] == pytest.approx(3.0 + 25.0) and open_["total_variation"] == pytest.approx(4.0)
-    assert open_["time_saturated"] == pytest.approx(1.0)
+    assert open_["time_saturated"] == pytest.approx(1.0) and open_["max_abs_tau"] == 5.0
 
 
 def test_the_settling_window_after_each_waypoint_switch_and_per_leg_rms():

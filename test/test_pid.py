@@ -81,7 +81,8 @@ def test_the_integral_is_frozen_while_saturated_and_bounded_by_d_max():
     |K_i int x~| never exceeds d_max; a disturbance beyond d_max is met with d_max."""
     p = dict(SC.controller, mode="pid")
     ctrl = SlidingModeController(controller_config(p))
-    plant = Plant(PaperModel(ctrl_vehicle()), 0.1, disturbance=ConstantDisturbance((0, 0, 3 * p["heave.d_max"], 0, 0, 0)))
+    plant = Plant(PaperModel(ctrl_vehicle()), 0.1,
+                  disturbance=ConstantDisturbance((0, 0, 3 * p["heave.d_max"], 0, 0, 0)))
     prev = None
     n_sat = 0
     for _ in range(1500):

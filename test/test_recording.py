@@ -40,6 +40,24 @@ def test_the_recorded_run_is_the_core_simulation(recorded):
     np.testing.assert_allclose(res.tau, core.tau, rtol=0, atol=1e-6)
 
 
+def test_the_metrics_of_the_recording_are_the_core_runs(recorded):
+    """Read back from the bag (the run log's path: status target and complete, the terminal sample,
+    the settling windows, arrival distances), the metrics are the core simulator's."""
+    from auv_fsmc.recording.report import load_runs
+    path, _, _ = recorded
+    m = load_runs([path])[0].metrics
+    core = simulate(Scenario.from_params_file(config_dir() / "paper_disturbed.yaml")).metrics()
+    assert m["steady_steps"] == core["steady_steps"] > 500
+    assert [(g["waypoint"], g["steps"]) for g in m["legs"]] == [(g["waypoint"], g["steps"]) for g in core["legs"]]
+    for d in ("surge", "heave", "yaw"):
+        for k in ("rms_steady", "rms", "effort_after_transient", "total_variation_after_transient", "max_abs_tau",
+                  "saturated_share"):
+            assert m[d][k] == pytest.approx(core[d][k], rel=1e-5, abs=1e-9), (d, k)
+    assert [a["distance"] for a in m["waypoint_arrivals"]] == pytest.approx(
+        [a["distance"] for a in core["waypoint_arrivals"]], abs=1e-8)
+    assert m["outcome"] == core["outcome"] == "complete"
+
+
 def test_rosbag2_layout(recorded):
     from mcap.reader import make_reader
     path, _, _ = recorded

@@ -46,10 +46,99 @@ def test_campaign_is_reproducible_from_its_seeds_and_parallel_equals_serial():
     other = C.run_local(C.tasks(3, seed=6, modes=("fsmc", "smc_tanh")), workers=1)
     assert a != other
     s = C.summarise(a)
-    assert s["fsmc"]["runs"] == 3 and "heave.rms_after_transient" in s["fsmc"]
+    assert s["fsmc"]["runs"] == 3 and "heave.rms_steady" in s["fsmc"]
 
 
 def test_dask_gives_the_same_results_as_the_local_run():
     pytest.importorskip("dask.distributed")
     tl = C.tasks(2, seed=9, modes=("fsmc",))
     assert C.run_dask(tl) == C.run_local(tl, workers=1)
+
+
+# -- failures in the campaign, paired statistics, the study file and page -------------------
+
+import json  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from auv_fsmc.core.errors import ConfigError  # noqa: E402
+from auv_fsmc.study import stats as S  # noqa: E402
+from auv_fsmc.study.scenarios import load  # noqa: E402
+
+
+def test_a_run_that_misses_a_waypoint_or_circles_is_a_campaign_failure():
+    small = C.run_batch((str(DISTURBED), json.dumps({"los_guidance": {"acceptance_radius": 0.3}}), 1, (0,), "fsmc"))[0]
+    assert small["missed"] and "missed_waypoint" in small["reasons"] and not small["succeeded"]
+    current = json.dumps({"plant_sim": {"current_ned": [0.0, 0.3, 0.0]}})
+    circ = C.run_batch((str(DISTURBED), current, 1, (3,), "smc_tanh"))[0]
+    assert circ["circling"] and "circling" in circ["reasons"] and not circ["succeeded"]
+    s = C.summarise([small, circ])
+    assert s["fsmc"]["failures"] == 1 and s["fsmc"]["by_reason"]["missed_waypoint"] == 1
+    assert s["smc_tanh"]["by_reason"]["circling"] == 1 and s["fsmc"]["missed_by_waypoint"] == {small["missed"][0]: 1}
+
+
+def _rows(n=40, seed=3):
+    rng = np.random.default_rng(seed)
+    a = rng.lognormal(0.0, 2.0, n)          # a wide spread: pairing by anything but the index shows
+    rows = [{"index": i, "mode": "fsmc", "succeeded": True, "surge.rms_steady": a[i]} for i in range(n)]
+    rows += [{"index": i, "mode": "pid", "succeeded": True, "surge.rms_steady": 2.0 * a[i]} for i in range(n)]
+    rng.shuffle(rows)
+    return rows
+
+
+def test_ratios_are_paired_by_scenario_and_failed_pairs_are_left_out():
+    rows = _rows()
+    r = S.paired_ratios(rows, metrics=("surge.rms_steady",))[0]
+    assert (r["n"], r["median"], r["lo"], r["hi"], r["verdict"]) == (40, 2.0, 2.0, 2.0, "lower")
+    bad = next(x for x in rows if x["mode"] == "pid" and x["index"] == 7)
+    bad.update(succeeded=False, **{"surge.rms_steady": 1e6})
+    r = S.paired_ratios(rows, metrics=("surge.rms_steady",))[0]
+    assert r["n"] == 39 and r["median"] == 2.0
+
+
+def test_the_bootstrap_ci_of_a_median_has_the_asymptotic_width():
+    """For N(0, 1) samples of 400 the median's standard error is sqrt(pi/2)/sqrt(n) = 0.0627: the
+    95 % CI is about 2 x 1.96 x 0.0627 = 0.246 wide, and contains the sample median."""
+    v = np.random.default_rng(11).normal(size=400)
+    med, lo, hi = S.median_ci(v, seed=1)
+    assert lo < med < hi and med == np.median(v)
+    assert 0.7 * 0.246 < hi - lo < 1.3 * 0.246
+    assert S.median_ci([3.0] * 5) == (3.0, 3.0, 3.0)
+
+
+def test_verdicts_by_hand():
+    assert S.verdict(1.2, 1.05, 1.3, 20) == "lower"
+    assert S.verdict(1.05, 1.01, 1.09, 20) == "within 10 %"
+    assert S.verdict(0.8, 0.7, 0.88, 20) == "higher"
+    assert S.verdict(0.95, 0.93, 0.97, 20) == "within 10 %"
+    assert S.verdict(1.0, 0.9, 1.1, 20) == "not resolved"
+    assert S.verdict(3.0, 2.0, 4.0, S.MIN_PAIRS - 1) == "too few pairs"
+
+
+def test_the_shipped_study_file_loads_and_a_typo_names_itself(tmp_path):
+    seed, scs = load()
+    assert seed == 1 and {"paper_raw_los", "paper_reference", "lawnmower", "cross_current_los", "cross_current_ilos",
+                          "disturbance_x3", "mismatch_50", "six_dof", "station_keeping"} <= {s.name for s in scs}
+    base = {"name": "x", "title": "X", "params": "paper_disturbed.yaml", "runner": "core", "campaign": 0}
+    for change, needle in (({"overrides": {"los_guidance": {"lookahed": 4.0}}}, "lookahead"),
+                           ({"runner": "rosbag"}, "runner"), ({"campain": 3}, "campain"),
+                           ({"campaign": -1}, "campaign"), ({"runner": "hold"}, "hold"),
+                           ({"params": "nope.yaml"}, "nope.yaml"),
+                           ({"overrides": {"fsmc_controller": {"mode": "lqr"}}}, "mode")):
+        f = tmp_path / "s.yaml"
+        f.write_text(json.dumps({"scenarios": [{**base, **change}]}))
+        with pytest.raises(ConfigError, match=needle):
+            load(f)
+
+
+def test_the_study_page_is_computed_with_thresholds_and_figures(tmp_path):
+    from auv_fsmc.study import paper_study
+    rc = paper_study.main(["--docs", str(tmp_path / "docs"), "--out", str(tmp_path / "runs"), "--only",
+                           "paper_reference", "station_keeping", "--campaign-scale", "0.02"])
+    assert rc == 0
+    page = (tmp_path / "docs" / "results.md").read_text()
+    assert "Campaign sizes scaled by 0.02" in page
+    assert "| Station keeping: FSMC at least 10× below smc_tanh in every DOF | steady RMS smc_tanh / fsmc ≥ 10" in page
+    assert "## The paper's case, with the reference model" in page and "Where FSMC does not win" in page
+    assert "A run **fails** for: a missed waypoint" in page
+    assert (tmp_path / "docs" / "figures" / "campaign_paper_reference.png").stat().st_size > 10_000

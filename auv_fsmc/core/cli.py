@@ -6,6 +6,7 @@ import time
 
 from .control import MODES
 from .errors import ConfigError
+from .failures import failure_reasons
 from .scenario import Scenario
 from .simulator import simulate
 
@@ -31,15 +32,16 @@ def main(argv=None):
         print(f"simulate: error: {exc}", file=sys.stderr)
         return 2
     m = res.metrics()
+    reasons = failure_reasons(m)
     if a.json:
-        print(json.dumps(m, indent=2))
+        print(json.dumps({**m, "failure_reasons": reasons}, indent=2))
     else:
         from .metrics import format_table
         print(f"mode {sc.controller['mode']}, model {sc.plant['model']}, disturbance {sc.plant['disturbance']}: "
               f"{m['duration']:.1f} s simulated in {wall * 1e3:.0f} ms wall")
         print(format_table(m))
-    from .failures import succeeded
-    return 0 if succeeded(m) else 1
+        print("verdict: succeeded" if not reasons else "verdict: FAILED: " + ", ".join(reasons) + " (core/failures.py)")
+    return 0 if not reasons else 1
 
 
 if __name__ == "__main__":

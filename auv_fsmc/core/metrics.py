@@ -39,6 +39,7 @@ class MetricsAccumulator:
         self.n, self.t0 = 0, None
         z = lambda: np.zeros(3)  # noqa: E731
         self.n_use, self.sum_e2, self.max_abs, self.iae = 0, z(), z(), z()
+        self.max_tau = z()
         self.n_after, self.sum_e2_after, self.max_after = 0, z(), z()
         self.n_steady, self.sum_e2_steady, self.max_steady = 0, z(), z()
         self.legs = {}           # target waypoint -> [steady samples, sum e^2 (3,)]
@@ -83,6 +84,7 @@ class MetricsAccumulator:
         self.n_use += int(live.sum())
         self.sum_e2 += np.sum(e * e, axis=0)
         self.max_abs = np.maximum(self.max_abs, ae.max(axis=0))
+        self.max_tau = np.maximum(self.max_tau, np.abs(tau).max(axis=0))
         self.ct_sum2 += float(np.sum(ct * ct))
         if after.any():
             self.n_after += int(after.sum())
@@ -168,6 +170,7 @@ class MetricsAccumulator:
                 "max_abs_after_transient": float(self.max_after[i]) if self.n_after else math.nan,
                 "rms_steady": float(rms_steady[i]),
                 "max_abs_steady": float(self.max_steady[i]) if self.n_steady else math.nan,
+                "max_abs_tau": float(self.max_tau[i]),
                 "effort_int_tau2": float(effort[i]),
                 "effort_after_transient": float(effort_after[i]),
                 "total_variation": float(self.tv[i]),

@@ -171,7 +171,7 @@ class RunLog:
         status = a[:, OFFS[STATUS]:OFFS[STATUS + 1]]
         self.acc.add(a[:, 0], st[:, :, 0], a[:, OFFS[TAU]:OFFS[TAU + 1]][:, [0, 2, 5]], st[:, :, 8],
                      status[:, _ST["cross_track"]], a[:, [4, 5, 3]],          # nav: roll, pitch, depth
-                     status[:, _ST["target_waypoint"]], status[:, _ST["complete"]] > 0.5)
+                     status[:, _ST["target_waypoint"]] - 1.0, status[:, _ST["complete"]] > 0.5)   # 0-based, as the core
         self.store.add(a)
 
     def __len__(self):

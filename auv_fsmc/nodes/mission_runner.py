@@ -19,7 +19,7 @@ from rclpy.parameter import Parameter
 
 from ..core.control import MODES
 from ..core.errors import ConfigError
-from ..core.failures import succeeded
+from ..core.failures import failure_reasons
 from ..core.metrics import format_table
 from ..core.params import read_params_file
 from ..core.paths import default_params_file
@@ -305,7 +305,9 @@ def _run(args, ov, out, context, settle):
               + (f" (the recording {mission.bag.path} is complete)" if mission.bag is not None else ""),
               file=sys.stderr)
         return 2
-    return 0 if succeeded(metrics) else 1
+    reasons = failure_reasons(metrics)
+    print("verdict: succeeded" if not reasons else "verdict: FAILED: " + ", ".join(reasons) + " (core/failures.py)")
+    return 0 if not reasons else 1
 
 
 if __name__ == "__main__":

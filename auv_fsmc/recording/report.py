@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.failures import DEFAULT, failure_reasons
 from ..core.metrics import DOF_NAMES, ERROR_UNITS, format_table
 from .reader import BagReadError, BagStream
 from .runlog_io import runlog_from_bag
@@ -97,7 +98,7 @@ def load_runs(paths, namespace=None, quiet=True, allow_late_start=False):
     return runs
 
 
-def _figures(runs, labels, out):
+def figures(runs, labels, out):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -200,14 +201,24 @@ def _figures(runs, labels, out):
 
 
 def comparison_table(metrics, labels):
-    rows = ["| run | DOF | RMS after transient | max abs | int tau^2 dt | total variation | time saturated [s] |",
-            "|---|---|---|---|---|---|---|"]
+    rows = ["| run | DOF | steady RMS | RMS after transient | max abs | ∫τ²dt (after transient) | total variation "
+            "(after transient) | saturated share |", "|---|---|---|---|---|---|---|---|"]
     for m, lab in zip(metrics, labels):
         for dof in DOF_NAMES:
             d = m[dof]
-            rows.append(f"| {lab} | {dof} | {d['rms_after_transient']:.4g} | {d['max_abs']:.4g} | "
-                        f"{d['effort_int_tau2']:.4g} | {d['total_variation']:.4g} | {d['time_saturated']:.3g} |")
+            rows.append(f"| {lab} | {dof} | {d['rms_steady']:.4g} | {d['rms_after_transient']:.4g} | "
+                        f"{d['max_abs']:.4g} | "
+                        f"{d['effort_int_tau2']:.4g} ({d['effort_after_transient']:.4g}) | {d['total_variation']:.4g} "
+                        f"({d['total_variation_after_transient']:.4g}) | {d['saturated_share']:.3g} |")
+    rows += ["", "| run | verdict |", "|---|---|"]
+    rows += [f"| {lab} | {verdict_text(m)} |" for m, lab in zip(metrics, labels)]
     return "\n".join(rows)
+
+
+def verdict_text(m):
+    """'succeeded', or 'FAILED: reasons' by the one failure definition (core/failures.py)."""
+    reasons = failure_reasons(m)
+    return "succeeded" if not reasons else "FAILED: " + ", ".join(reasons)
 
 
 def _decimation_note(runs):
@@ -225,11 +236,12 @@ def write_report(paths, out, labels=None, namespace=None, quiet=True, allow_late
     metrics = [r.metrics for r in runs]
     try:
         out.mkdir(parents=True, exist_ok=True)
-        files = _figures(runs, labels, out)
+        files = figures(runs, labels, out)
         doc = ["# Mission report", ""]
         for run, m, lab in zip(runs, metrics, labels):
             doc += [f"## {lab}", "", f"log: `{run.path}`" + (f" (damaged: {run.problem})" if run.truncated else ""),
-                    "", format_table(m), ""]
+                    "", format_table(m), "", f"verdict: {verdict_text(m)} (failure definition: {DEFAULT.describe()})",
+                    ""]
         if len(runs) > 1:
             doc += ["## Comparison", "", comparison_table(metrics, labels), ""]
         doc += ["## Figures", ""] + _decimation_note(runs) + [f"![{k}]({Path(f).name})" for k, f in files.items()] \

@@ -1,11 +1,14 @@
-"""Robustness campaigns: N scenarios drawn from distributions, run through the core's batch
-engine, the metrics' distribution per controller mode.
+"""Robustness campaigns: N scenarios drawn around a base scenario, every mode flying the same
+N (paired), run through the core's batch engine; per mode the failures by reason, and per
+pair of modes the per-scenario ratios (study/stats.py).
 
-Each scenario is a list of parameter overrides drawn from its own seed, and the vehicles of a
-batch do not influence each other, so a scenario's result depends on nothing but (campaign
-seed, index, mode): however the scenarios are cut into batches, and whether the batches run
-in the local process pool or on Dask (`dask.distributed`, the `dask` extra: a local cluster,
-or a scheduler address to scale out), the results are identical.
+Each scenario is a list of parameter overrides drawn from its own seed, relative to the base
+(the disturbance amplitudes scaled, a current added to the base's, the estimate scales
+multiplied), and the vehicles of a batch do not influence each other, so a scenario's result
+depends on nothing but (base, campaign seed, index, mode): however the scenarios are cut into
+batches, and whether the batches run in the local process pool or on Dask
+(`dask.distributed`, the `dask` extra: a local cluster, or a scheduler address to scale out),
+the results are identical. A base on the 6-DOF model runs its scenarios one by one.
 """
 import argparse
 import json
@@ -19,72 +22,97 @@ from pathlib import Path
 import numpy as np
 
 from ..core.batch import simulate_batch
-from ..core.failures import failure_reasons, succeeded
+from ..core.control import MODES
+from ..core.failures import REASONS, failure_reasons
 from ..core.metrics import DOF_NAMES
 from ..core.scenario import Scenario
+from ..core.simulator import simulate
 
-MODES = ("smc_sign", "smc_tanh", "fsmc")
 BATCH = 500   # scenarios stepped together per process (logs: about 0.1 GB per 1,000 vehicles)
-PAPER_AMPL = (3.0, 0.0, 10.0, 0.0, 0.0, 0.2)
+ROW_METRICS = ("rms_steady", "rms_after_transient", "max_abs_steady", "max_abs_tau", "effort_int_tau2",
+               "effort_after_transient",
+               "total_variation", "total_variation_after_transient", "saturated_share")
 
 
-def draw(campaign_seed, index):
-    """The overrides of scenario `index`: disturbance amplitude and phase, current, model
-    mismatch, initial offsets, odometry noise, and the plant's own seed."""
+def draw(campaign_seed, index, base=None):
+    """The overrides of scenario `index` around the validated Scenario `base` (default: the
+    paper's disturbed case): disturbance amplitude ×U(0.5, 1.5) and phase U(−π, π), a current
+    N(0, 0.1) m/s per horizontal axis added to the base's plus Gauss–Markov (σ U(0, 0.05)),
+    estimate scales ×U(0.7, 1.3), initial offsets ±1 m, 0-0.5 m depth, ±0.3 rad heading,
+    odometry noise up to 2 cm and 0.005 rad, and the plant's own seed."""
+    base = base or Scenario.from_params_file(None, {"plant_sim": {"disturbance": "paper"}})
+    p, c = base.plant, base.controller
     rng = np.random.default_rng([campaign_seed, index])
     scale = rng.uniform(0.5, 1.5)
     cur = rng.normal(0.0, 0.1, 2)
+    x0 = p["initial_position_ned"]
     return {
         "plant_sim": {
             "disturbance": "paper",
-            "disturbance_amplitude": [a * scale for a in PAPER_AMPL],
+            "disturbance_amplitude": [a * scale for a in p["disturbance_amplitude"]],
             "disturbance_phase": float(rng.uniform(-math.pi, math.pi)),
-            "current_ned": [float(cur[0]), float(cur[1]), 0.0],
+            "current_ned": [p["current_ned"][0] + float(cur[0]), p["current_ned"][1] + float(cur[1]),
+                            p["current_ned"][2]],
             "current_mu": 0.05, "current_sigma": float(rng.uniform(0.0, 0.05)),
-            "initial_position_ned": [float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(0, 0.5))],
-            "initial_euler": [0.0, 0.0, float(rng.uniform(-0.3, 0.3))],
+            "initial_position_ned": [x0[0] + float(rng.uniform(-1, 1)), x0[1] + float(rng.uniform(-1, 1)),
+                                     x0[2] + float(rng.uniform(0, 0.5))],
+            "initial_euler": [0.0, 0.0, p["initial_euler"][2] + float(rng.uniform(-0.3, 0.3))],
             "noise_position": float(rng.uniform(0.0, 0.02)), "noise_angle": float(rng.uniform(0.0, 0.005)),
             "seed": int(rng.integers(0, 2**31 - 1)),
         },
-        "fsmc_controller": {
-            "estimate_scale.inertia": float(rng.uniform(0.7, 1.3)),
-            "estimate_scale.damping": float(rng.uniform(0.7, 1.3)),
-            "estimate_scale.coriolis": float(rng.uniform(0.7, 1.3)),
-        },
+        "fsmc_controller": {f"estimate_scale.{k}": c[f"estimate_scale.{k}"] * float(rng.uniform(0.7, 1.3))
+                            for k in ("inertia", "damping", "coriolis")},
     }
 
 
 def _row(index, mode, m):
-    row = {"index": index, "mode": mode, "complete": m["complete"], "outcome": m["outcome"],
-           "circling": m["circling"], "succeeded": succeeded(m), "duration": m["duration"],
-           "cross_track_rms": m["cross_track_rms"]}
+    reasons = failure_reasons(m)
+    row = {"index": index, "mode": mode, "outcome": m["outcome"], "complete": m["complete"],
+           "circling": m["circling"], "reasons": reasons, "succeeded": not reasons, "duration": m["duration"],
+           "cross_track_rms": m["cross_track_rms"], "missed": [x["waypoint"] for x in m["waypoint_misses"]],
+           "saturated_share_any": m["saturated_share_any"]}
     for d in DOF_NAMES:
-        for k in ("rms_after_transient", "total_variation", "effort_int_tau2", "max_abs"):
+        for k in ROW_METRICS:
             row[f"{d}.{k}"] = m[d][k]
+    for k in ("max_abs_roll", "max_abs_pitch", "min_depth"):
+        if k in m:
+            row[k] = m[k]
     return row
 
 
-def scenario(params_file, seed, index, mode, guidance=()):
-    """Scenario `index` of a campaign; guidance: los_guidance overrides for all, as (name, value) pairs."""
-    ov = draw(seed, index)
-    ov["fsmc_controller"]["mode"] = mode
-    ov["los_guidance"] = dict(guidance)
+def _overrides(base_overrides, mode):
+    ov = {node: dict(v) for node, v in (base_overrides or {}).items()}
+    ov.setdefault("fsmc_controller", {})["mode"] = mode
+    return ov
+
+
+def scenario(params_file, seed, index, mode, base_overrides=None):
+    """Scenario `index` of a campaign around params_file + base_overrides ({node: {name: value}})."""
+    base = Scenario.from_params_file(params_file, _overrides(base_overrides, mode))
+    ov = _overrides(base_overrides, mode)
+    for node, v in draw(seed, index, base).items():
+        ov.setdefault(node, {}).update(v)
     return Scenario.from_params_file(params_file, ov)
 
 
 def run_batch(task):
-    """(params_file, campaign_seed, indices, mode, guidance) -> one flat dict of metrics per
-    scenario, all scenarios stepped together by the batch engine."""
-    params_file, seed, indices, mode, guidance = task
-    res = simulate_batch([scenario(params_file, seed, i, mode, guidance) for i in indices])
-    return [_row(i, mode, res.metrics(j)) for j, i in enumerate(indices)]
+    """(params_file, base overrides as JSON, campaign_seed, indices, mode) -> one flat dict of
+    metrics per scenario, all scenarios stepped together by the batch engine (the paper model)
+    or one after the other (any other model)."""
+    params_file, ov_json, seed, indices, mode = task
+    ov = json.loads(ov_json)
+    scs = [scenario(params_file, seed, i, mode, ov) for i in indices]
+    if scs[0].plant["model"] == "paper":
+        res = simulate_batch(scs)
+        return [_row(i, mode, res.metrics(j)) for j, i in enumerate(indices)]
+    return [_row(i, mode, simulate(sc).metrics()) for i, sc in zip(indices, scs)]
 
 
-def tasks(n, seed=1, modes=MODES, params_file=None, batch=BATCH, guidance=None):
-    """The campaign cut into batches of at most `batch` scenarios, per mode (guidance: los_guidance
-    overrides for every scenario)."""
-    g = tuple(sorted((guidance or {}).items()))
-    return [(params_file, seed, tuple(range(i, min(i + batch, n))), mode, g)
+def tasks(n, seed=1, modes=MODES, params_file=None, batch=BATCH, overrides=None):
+    """The campaign cut into batches of at most `batch` scenarios, per mode (overrides: the base
+    scenario's, {node: {name: value}}, on top of params_file)."""
+    ov = json.dumps(overrides or {}, sort_keys=True)
+    return [(str(params_file) if params_file else None, ov, seed, tuple(range(i, min(i + batch, n))), mode)
             for mode in modes for i in range(0, n, batch)]
 
 
@@ -110,17 +138,29 @@ def run_dask(task_list, address=None):
         return _flat(client.gather(client.map(run_batch, task_list, pure=False)))
 
 
+def modes_of(rows):
+    return [m for m in MODES if any(r["mode"] == m for r in rows)]
+
+
 def summarise(rows, keys=None):
-    """Per mode and metric: median, 95th percentile, worst; and the failure count."""
-    keys = keys or [f"{d}.rms_after_transient" for d in DOF_NAMES] + [f"{d}.total_variation" for d in DOF_NAMES] + \
-        ["cross_track_rms"]
+    """Per mode: runs, failures, failures by reason, and median / 95th percentile / worst of each metric."""
+    keys = keys or [f"{d}.rms_steady" for d in DOF_NAMES] + [f"{d}.total_variation_after_transient"
+                                                            for d in DOF_NAMES] + ["cross_track_rms"]
     out = {}
-    for mode in sorted({r["mode"] for r in rows}, key=lambda m: MODES.index(m) if m in MODES else 9):
+    for mode in modes_of(rows):
         rs = [r for r in rows if r["mode"] == mode]
-        s = {"runs": len(rs), "failures": sum(not r["succeeded"] for r in rs)}
+        missed = {}
+        for r in rs:
+            for k in r["missed"]:
+                missed[k] = missed.get(k, 0) + 1
+        s = {"runs": len(rs), "failures": sum(not r["succeeded"] for r in rs),
+             "by_reason": {k: sum(k in r["reasons"] for r in rs) for k in REASONS},
+             "missed_by_waypoint": dict(sorted(missed.items()))}
         for k in keys:
-            v = np.array([r[k] for r in rs])
-            s[k] = {"median": float(np.median(v)), "p95": float(np.percentile(v, 95)), "worst": float(v.max())}
+            v = np.array([r[k] for r in rs], dtype=float)
+            v = v[np.isfinite(v)]
+            s[k] = ({"median": float(np.median(v)), "p95": float(np.percentile(v, 95)), "worst": float(v.max())}
+                    if v.size else {"median": math.nan, "p95": math.nan, "worst": math.nan})
         out[mode] = s
     return out
 
@@ -129,51 +169,38 @@ def markdown(summary):
     rows = ["| mode | runs | failures | metric | median | 95th percentile | worst |", "|---|---|---|---|---|---|---|"]
     for mode, s in summary.items():
         for k, v in s.items():
-            if isinstance(v, dict):
+            if isinstance(v, dict) and "median" in v:
                 rows.append(f"| {mode} | {s['runs']} | {s['failures']} | {k} | {v['median']:.4g} | {v['p95']:.4g} | "
                             f"{v['worst']:.4g} |")
     return "\n".join(rows)
 
 
-def plot(rows, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    modes = [m for m in MODES if any(r["mode"] == m for r in rows)]
-    fig, axs = plt.subplots(1, 3, figsize=(11, 3.6))
-    for ax, d in zip(axs, DOF_NAMES):
-        data = [[r[f"{d}.rms_after_transient"] for r in rows if r["mode"] == m] for m in modes]
-        ax.boxplot(data, tick_labels=modes, showfliers=True)
-        ax.set_yscale("log")
-        ax.set_title(f"{d}: RMS error after transient")
-        ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
 def main(argv=None):
+    from . import stats
     ap = argparse.ArgumentParser(prog="campaign", description=__doc__.split("\n\n")[0])
     ap.add_argument("-n", type=int, default=100, help="scenarios per mode")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--modes", nargs="*", default=list(MODES), choices=MODES)
-    ap.add_argument("--params-file", default=None)
+    ap.add_argument("--params-file", default=None, help="the base scenario (default: the paper's disturbed case)")
     ap.add_argument("--dask", nargs="?", const="", default=None, help="run on Dask: a local cluster, or ADDRESS")
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--batch", type=int, default=BATCH, help="scenarios stepped together (per process)")
     ap.add_argument("--out", default="runs/campaign")
     a = ap.parse_args(argv)
-    tl = tasks(a.n, a.seed, a.modes, a.params_file, a.batch)
+    ov = None if a.params_file else {"plant_sim": {"disturbance": "paper"}}
+    tl = tasks(a.n, a.seed, a.modes, a.params_file, a.batch, ov)
     t0 = time.perf_counter()
     rows = run_dask(tl, a.dask or None) if a.dask is not None else run_local(tl, a.workers)
     wall = time.perf_counter() - t0
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     summary = summarise(rows)
+    text = markdown(summary) + "\n\n" + stats.failure_table(summary) + "\n\n" + stats.ratio_table(
+        stats.paired_ratios(rows, seed=a.seed))
     (out / "campaign.json").write_text(json.dumps({"rows": rows, "summary": summary, "wall_s": wall}, indent=2))
-    (out / "campaign.md").write_text(markdown(summary) + "\n")
-    plot(rows, out / "campaign.png")
-    print(markdown(summary))
+    (out / "campaign.md").write_text(text + "\n")
+    stats.plot(rows, out / "campaign.png", seed=a.seed)
+    print(text)
     print(f"\n{len(rows)} missions in {wall:.1f} s; {out / 'campaign.md'}, campaign.json, campaign.png")
     return 0
 

@@ -1,0 +1,125 @@
+# The scenarios of `make study` (paper_study, docs/results.md), in the order of the page.
+# Each: a base params file of config/, overrides per node (validated like a params file: a
+# typo is an error that names it), how it runs, and the size of its paired Monte Carlo.
+#   runner: ros   the three ROS nodes in lock-step, recorded to MCAP (the paper's case)
+#           core  the core simulator (the ROS run equals it to 1e-9: test_nodes_mission.py)
+#           hold  station keeping: plant and controller holding `hold` without guidance
+#   campaign: scenarios per mode drawn around this one (study/campaign.py); 0: none. Only the
+#           paper model runs as a batch; the 6-DOF vehicle's campaign steps one run at a time.
+# Every mode flies every scenario: pid, smc_sign, smc_tanh, fsmc.
+seed: 1
+scenarios:
+  - name: paper_certain
+    title: "The paper's certain case"
+    text: >-
+      The paper's route without disturbances and with the exact model (figs. 4-7), raw LOS at 1 m/s.
+    params: paper.yaml
+    runner: ros
+    campaign: 0
+    overrides:
+      los_guidance: {reference_model: none, speed_profile: cruise}
+
+  - name: paper_raw_los
+    title: "The paper's case, with the paper's raw LOS"
+    text: >-
+      The paper's route, disturbances (d_u = 3 sin(0.1t − π/4) N, d_w = 10 sin(…) N, d_r = 0.2 sin(…) N·m)
+      and 20 % estimate mismatch (0.8 × inertia and Coriolis, 1.2 × drag), with the paper's guidance: raw
+      LOS at a constant 1 m/s, no reference model.
+    params: paper_disturbed.yaml
+    runner: ros
+    campaign: 1000
+    overrides:
+      los_guidance: {reference_model: none, speed_profile: cruise}
+
+  - name: paper_reference
+    title: "The paper's case, with the reference model"
+    text: >-
+      The same, with the shipped guidance: the third-order reference model and the route speed
+      profile (README, "Guidance"), so the controllers are handed a reference the vehicle can follow.
+    params: paper_disturbed.yaml
+    runner: core
+    campaign: 1000
+    overrides: {}
+
+  - name: lawnmower
+    title: "A lawnmower survey with vertical legs"
+    text: >-
+      Three 50 m survey lines 10 m apart joined by 90° turns, at 2, 6 and 3 m depth, the depth changes
+      made on two vertical legs (pure depth changes at one horizontal position), under the paper's
+      disturbances and mismatch.
+    params: paper_disturbed.yaml
+    runner: core
+    campaign: 200
+    overrides:
+      plant_sim: {t_max: 700.0}
+      los_guidance:
+        waypoints: [0.0, 0.0, 0.0,  10.0, 0.0, 2.0,  60.0, 0.0, 2.0,  60.0, 10.0, 2.0,  60.0, 10.0, 6.0,
+                    10.0, 10.0, 6.0,  10.0, 20.0, 6.0,  10.0, 20.0, 3.0,  60.0, 20.0, 3.0]
+
+  - name: cross_current_los
+    title: "A 0.3 m/s cross current, plain LOS"
+    text: >-
+      The paper's case (reference model) in a steady 0.3 m/s current from the west (NED [0, 0.3, 0]),
+      across the route's long legs, with LOS that only corrects the sideslip it measures.
+    params: paper_disturbed.yaml
+    runner: core
+    campaign: 200
+    overrides:
+      plant_sim: {current_ned: [0.0, 0.3, 0.0]}
+
+  - name: cross_current_ilos
+    title: "A 0.3 m/s cross current, integral LOS"
+    text: >-
+      The same current with integral LOS (ilos_sigma = 0.5), which integrates the cross-track error
+      and so removes the offset a current leaves.
+    params: paper_disturbed.yaml
+    runner: core
+    campaign: 200
+    overrides:
+      plant_sim: {current_ned: [0.0, 0.3, 0.0]}
+      los_guidance: {ilos_sigma: 0.5}
+
+  - name: disturbance_x3
+    title: "The paper's disturbances × 3"
+    text: >-
+      The paper's case (reference model) with every disturbance amplitude tripled: 9 N in surge, 30 N in
+      heave (the heave gain k is 30 N), 0.6 N·m in yaw.
+    params: paper_disturbed.yaml
+    runner: core
+    campaign: 200
+    overrides:
+      plant_sim: {disturbance_amplitude: [9.0, 0.0, 30.0, 0.0, 0.0, 0.6]}
+
+  - name: mismatch_50
+    title: "A 50 % model mismatch"
+    text: >-
+      The paper's case (reference model) with the controller's estimates off by 50 %: 0.5 × inertia
+      and Coriolis, 1.5 × drag.
+    params: paper_disturbed.yaml
+    runner: core
+    campaign: 200
+    overrides:
+      fsmc_controller:
+        estimate_scale: {inertia: 0.5, damping: 1.5, coriolis: 0.5}
+
+  - name: six_dof
+    title: "The 6-DOF paper vehicle"
+    text: >-
+      The paper's case (reference model) on the coupled 6-DOF model of the same hull
+      (model: fossen6dof), which rolls and pitches; roll and pitch held level by the attitude laws.
+    params: paper_disturbed.yaml
+    runner: core
+    campaign: 20
+    overrides:
+      plant_sim: {model: fossen6dof}
+
+  - name: station_keeping
+    title: "Station keeping"
+    text: >-
+      No route: hold 2 m depth, heading 0.5 rad and zero speed for 300 s under the paper's
+      disturbances and mismatch; figures after 100 s.
+    params: paper_disturbed.yaml
+    runner: hold
+    campaign: 0
+    hold: {psi_d: 0.5, z_d: 2.0, u_d: 0.0, duration: 300.0, t_transient: 100.0}
+    overrides: {}
