@@ -34,7 +34,7 @@ CASES = [
     ("los_guidance", ["-p", "waypoints:=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]"], "zero length"),
     ("los_guidance", ["-p", "lookahead:=0.0"], "parameter lookahead = 0.0 is not allowed: must be >= 0.1"),
     ("los_guidance", ["-p", "acceptance_radius:=50.0"], "acceptance_radius = 50.0 is not allowed: must be smaller"),
-    ("fsmc_controller", ["-p", "mode:=pid"], "parameter mode = 'pid' is not allowed"),
+    ("fsmc_controller", ["-p", "mode:=lqr"], "parameter mode = 'lqr' is not allowed"),
     ("fsmc_controller", ["-p", "heave.k:=-3.0"], "parameter heave.k = -3.0 is not allowed: must be > 0"),
     ("fsmc_controller", ["-p", "yaw.lam:=0.0"], "parameter yaw.lam = 0.0 is not allowed: must be > 0"),
     ("fsmc_controller", ["-p", "surge.phi:=.inf"], "parameter surge.phi = inf is not allowed"),

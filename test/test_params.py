@@ -16,6 +16,8 @@ from auv_fsmc.core.vehicle import load_vehicle, parse_vehicle
     ("fsmc_controller", "heave.k", -1.0, "> 0"),
     ("fsmc_controller", "yaw.phi", float("inf"), "> 0"),
     ("fsmc_controller", "surge.theta", 0.0, "> 0"),
+    ("fsmc_controller", "surge.lam", float("nan"), "> 0"),
+    ("fsmc_controller", "surge.lam", -0.5, "> 0"),
     ("los_guidance", "lookahead", 0.0, ">= 0.1"),
     ("los_guidance", "acceptance_radius", -2.0, "> 0"),
 ])
