@@ -40,7 +40,7 @@ setup(
             "plant_sim = auv_fsmc.nodes.plant_sim:main",
             "los_guidance = auv_fsmc.nodes.los_guidance:main",
             "fsmc_controller = auv_fsmc.nodes.fsmc_controller:main",
-            "mission_runner = auv_fsmc.nodes.mission_runner:main",
+            "mission_runner = auv_fsmc.apps.mission_runner:main",
             "contract_check = auv_fsmc.contracts.checks:main",
             "fault_relay = auv_fsmc.nodes.fault_relay:main",
             "paper_study = auv_fsmc.study.paper_study:main",

@@ -193,7 +193,7 @@ def ros_lockstep(repeats, executor):
 
     import rclpy
 
-    from auv_fsmc.nodes.mission_runner import Mission
+    from auv_fsmc.apps.mission_runner import Mission
     rates = []
     for i in range(repeats):
         ctx = rclpy.Context()
@@ -218,9 +218,9 @@ def controller_latency(n):
 
     from auv_fsmc.core.guidance import Reference
     from auv_fsmc.core.nav import NavState
-    from auv_fsmc.nodes import qos
+    from auv_fsmc.wire import qos
     from auv_fsmc.nodes.fsmc_controller import FsmcControllerNode
-    from auv_fsmc.nodes.messages import fill_odometry, fill_reference
+    from auv_fsmc.wire.messages import fill_odometry, fill_reference
     from auv_fsmc.nodes.runtime import make_executor
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=bench_domain())
@@ -263,7 +263,7 @@ def recorder_throughput(n):
     import rclpy
     from nav_msgs.msg import Odometry
 
-    from auv_fsmc.nodes import qos
+    from auv_fsmc.wire import qos
     from auv_fsmc.nodes.runtime import make_executor
     from auv_fsmc.recording.reader import read_bag
     from auv_fsmc.recording.recorder_node import McapRecorder
@@ -335,7 +335,7 @@ def realtime_jitter(seconds):
     from rclpy.executors import SingleThreadedExecutor
 
     from auv_fsmc.core.paths import config_dir
-    from auv_fsmc.nodes import qos
+    from auv_fsmc.wire import qos
     domain = bench_domain()
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     bindir = Path(sys.executable).parent

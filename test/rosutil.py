@@ -44,7 +44,7 @@ def ros():
 def record_mission(tmp_path_factory, params="paper_disturbed.yaml", overrides=None, executor="auto"):
     """One recorded lock-step mission in its own context: (bag path, SimResult, published counts)."""
     from auv_fsmc.core.paths import config_dir
-    from auv_fsmc.nodes.mission_runner import Mission
+    from auv_fsmc.apps.mission_runner import Mission
     ctx = RosContext()
     out = tmp_path_factory.mktemp("rec") / "bag" / "bag_0.mcap"
     m = Mission(config_dir() / params, overrides, context=ctx.context, record=out, executor=executor)

@@ -12,7 +12,7 @@ rclpy = pytest.importorskip("rclpy", exc_type=ImportError)
 from sensor_msgs.msg import JointState  # noqa: E402
 
 from auv_fsmc.core.paths import config_dir  # noqa: E402
-from auv_fsmc.nodes import qos  # noqa: E402
+from auv_fsmc.wire import qos  # noqa: E402
 from rosutil import fresh_domain_id  # noqa: E402
 
 BIN = Path(sys.executable).parent

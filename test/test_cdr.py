@@ -12,7 +12,7 @@ from rclpy.serialization import deserialize_message, serialize_message  # noqa: 
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
-from auv_fsmc.nodes import cdr  # noqa: E402
+from auv_fsmc.wire import cdr  # noqa: E402
 
 f = st.floats(allow_nan=False, allow_infinity=True, width=64)
 text = st.text(st.characters(min_codepoint=33, max_codepoint=126), max_size=20)

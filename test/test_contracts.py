@@ -32,7 +32,7 @@ def test_contract_catches_a_wrong_sign_controller(ros, monkeypatch):
     """A controller that publishes FRD numbers as if they were FLU fails the sign checks."""
     import auv_fsmc.nodes.fsmc_controller as fc
 
-    from auv_fsmc.nodes import cdr
+    from auv_fsmc.wire import cdr
 
     def frd_on_the_wire(tau, stamp_ns, body_frame):
         return cdr.pack_wrench(stamp_ns, body_frame, tau[:3], tau[3:])

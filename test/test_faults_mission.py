@@ -19,12 +19,12 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from auv_fsmc.core.paths import config_dir  # noqa: E402
 from auv_fsmc.core.scenario import Scenario  # noqa: E402
 from auv_fsmc.core.simulator import simulate  # noqa: E402
-from auv_fsmc.nodes import qos  # noqa: E402
+from auv_fsmc.wire import qos  # noqa: E402
 from auv_fsmc.nodes.fault_relay import FaultRelay  # noqa: E402
 from auv_fsmc.nodes.fsmc_controller import FsmcControllerNode  # noqa: E402
 from auv_fsmc.nodes.los_guidance import LosGuidanceNode  # noqa: E402
 from auv_fsmc.nodes.plant_sim import PlantSim  # noqa: E402
-from auv_fsmc.nodes.run_recorder import RunRecorder  # noqa: E402
+from auv_fsmc.apps.run_recorder import RunRecorder  # noqa: E402
 from auv_fsmc.nodes.runtime import make_executor  # noqa: E402
 from rosutil import fresh_domain_id  # noqa: E402
 

@@ -16,7 +16,7 @@ from auv_fsmc.core.guidance import Reference  # noqa: E402
 from auv_fsmc.core.nav import NavState  # noqa: E402
 from auv_fsmc.nodes.fsmc_controller import FsmcControllerNode  # noqa: E402
 from auv_fsmc.nodes.los_guidance import LosGuidanceNode  # noqa: E402
-from auv_fsmc.nodes.messages import fill_odometry, fill_reference, wrench_to_tau  # noqa: E402
+from auv_fsmc.wire.messages import fill_odometry, fill_reference, wrench_to_tau  # noqa: E402
 from rosutil import RosContext  # noqa: E402
 
 pytestmark = pytest.mark.ros

@@ -14,8 +14,8 @@ from rclpy.serialization import serialize_message  # noqa: E402
 
 from auv_fsmc.core.guidance import Reference  # noqa: E402
 from auv_fsmc.nodes.fsmc_controller import FsmcControllerNode  # noqa: E402
-from auv_fsmc.nodes.messages import (STATUS_FIELDS, fill_accel, fill_odometry, fill_reference,  # noqa: E402
-                                     wrench_bytes_to_tau)
+from auv_fsmc.core.runlog import STATUS_FIELDS  # noqa: E402
+from auv_fsmc.wire.messages import fill_accel, fill_odometry, fill_reference, wrench_bytes_to_tau  # noqa: E402
 from test_hostile_nodes import Capture, _nav  # noqa: E402
 
 pytestmark = pytest.mark.ros

@@ -16,11 +16,11 @@ from sensor_msgs.msg import JointState  # noqa: E402
 
 from auv_fsmc.core.guidance import Reference  # noqa: E402
 from auv_fsmc.core.nav import NavState  # noqa: E402
-from auv_fsmc.nodes import qos  # noqa: E402
+from auv_fsmc.wire import qos  # noqa: E402
 from auv_fsmc.nodes.fsmc_controller import FsmcControllerNode  # noqa: E402
 from auv_fsmc.nodes.health import ERROR  # noqa: E402
 from auv_fsmc.nodes.los_guidance import LosGuidanceNode  # noqa: E402
-from auv_fsmc.nodes.messages import (fill_odometry, fill_reference, fill_wrench, odometry_to_nav,  # noqa: E402
+from auv_fsmc.wire.messages import (fill_odometry, fill_reference, fill_wrench, odometry_to_nav,  # noqa: E402
                                      wrench_to_tau)
 from auv_fsmc.nodes.plant_sim import PlantSim  # noqa: E402
 from auv_fsmc.nodes.runtime import make_executor  # noqa: E402

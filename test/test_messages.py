@@ -11,7 +11,7 @@ from nav_msgs.msg import Odometry  # noqa: E402
 
 from auv_fsmc.core.guidance import Reference  # noqa: E402
 from auv_fsmc.core.nav import NavState  # noqa: E402
-from auv_fsmc.nodes import messages as M  # noqa: E402
+from auv_fsmc.wire import messages as M  # noqa: E402
 from auv_fsmc.nodes.tf import static_frames  # noqa: E402
 
 f = st.floats(-1e4, 1e4)

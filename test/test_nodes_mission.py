@@ -7,7 +7,7 @@ pytest.importorskip("rclpy", exc_type=ImportError)
 from auv_fsmc.core.paths import config_dir  # noqa: E402
 from auv_fsmc.core.scenario import Scenario  # noqa: E402
 from auv_fsmc.core.simulator import simulate  # noqa: E402
-from auv_fsmc.nodes.mission_runner import Mission  # noqa: E402
+from auv_fsmc.apps.mission_runner import Mission  # noqa: E402
 
 pytestmark = pytest.mark.ros
 

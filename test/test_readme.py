@@ -2,14 +2,14 @@
 import re
 from pathlib import Path
 
-from auv_fsmc.core.params import markdown_tables
+from auv_fsmc.recording.recorder_params import all_tables as markdown_tables
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 
 
 def test_parameter_tables_match_the_schemas():
     block = re.search(r"<!-- params:begin.*?-->\n(.*?)\n<!-- params:end -->", README, re.S).group(1)
-    assert block.strip() == markdown_tables().strip(), "regenerate with: python -m auv_fsmc.core.params"
+    assert block.strip() == markdown_tables().strip(), "regenerate with: python -m auv_fsmc.recording.recorder_params"
 
 
 def test_the_two_setup_commands_come_first():

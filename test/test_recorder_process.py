@@ -12,7 +12,7 @@ rclpy = pytest.importorskip("rclpy", exc_type=ImportError)
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
-from auv_fsmc.nodes import qos  # noqa: E402
+from auv_fsmc.wire import qos  # noqa: E402
 from auv_fsmc.recording.reader import read_bag  # noqa: E402
 from rosutil import fresh_domain_id  # noqa: E402
 

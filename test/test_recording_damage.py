@@ -16,7 +16,7 @@ rclpy = pytest.importorskip("rclpy", exc_type=ImportError)
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.serialization import deserialize_message  # noqa: E402
 
-from auv_fsmc.nodes.topics import TOPICS  # noqa: E402
+from auv_fsmc.wire.topics import TOPICS  # noqa: E402
 from auv_fsmc.recording import msgdefs  # noqa: E402
 from auv_fsmc.recording import report as R  # noqa: E402
 from auv_fsmc.recording.bag_writer import BagError, BagWriter  # noqa: E402
@@ -153,7 +153,7 @@ def test_the_recorder_subscribes_to_named_topics_before_they_exist(ros, tmp_path
 def test_a_standalone_recorder_named_the_topics_has_the_whole_lockstep_run(ros, tmp_path):
     """The fast lock-step case where discovery alone started cmd_wrench at 108 s."""
     from auv_fsmc.core.paths import config_dir
-    from auv_fsmc.nodes.mission_runner import Mission
+    from auv_fsmc.apps.mission_runner import Mission
     from auv_fsmc.recording.recorder_node import McapRecorder
     from rclpy.parameter import Parameter
     rec = McapRecorder(output=tmp_path / "s" / "s_0.mcap", context=ros.context, message_info=False,
@@ -319,7 +319,7 @@ def test_a_full_disk_gives_a_message_not_a_traceback(recorded, tmp_path, capsys,
 def test_mission_runner_on_a_full_disk_says_so_and_keeps_the_bag(tmp_path, monkeypatch, capsys):
     import matplotlib.figure
 
-    from auv_fsmc.nodes import mission_runner
+    from auv_fsmc.apps import mission_runner
 
     def full(*a, **k):
         raise OSError(errno.ENOSPC, "No space left on device")

@@ -72,7 +72,7 @@ def _foreign_odometry(domain):
     ctx.domain_id, ctx.context = domain, rclpy.Context()
     rclpy.init(context=ctx.context, domain_id=domain)
     node = rclpy.create_node("foreign_plant", context=ctx.context)
-    from auv_fsmc.nodes import qos
+    from auv_fsmc.wire import qos
     pub = node.create_publisher(Odometry, "odom", qos.DATA)
     return ctx, node, pub
 
@@ -147,7 +147,7 @@ def test_domain_leases_and_run_folders(tmp_path, monkeypatch):
 
 def test_progress_counts_the_waypoints_reached(ros):
     """What the progress bar shows: waypoints reached of the route's, at the sim time."""
-    from auv_fsmc.nodes.mission_runner import Mission
+    from auv_fsmc.apps.mission_runner import Mission
     m = Mission(config_dir() / "paper.yaml", context=ros.context)
     seen = []
     try:
@@ -170,7 +170,7 @@ def test_progress_counts_the_waypoints_reached(ros):
     ([], {"AUV_FSMC_LOCK_DIR": "/proc/no_such_dir"}, "cannot use the lock directory /proc/no_such_dir"),
 ])
 def test_hostile_run_options_are_refused_by_name(tmp_path, monkeypatch, capsys, args, env, message):
-    from auv_fsmc.nodes import mission_runner
+    from auv_fsmc.apps import mission_runner
     for k, v in env.items():
         monkeypatch.setenv(k, v)
     monkeypatch.chdir(tmp_path)
@@ -180,7 +180,7 @@ def test_hostile_run_options_are_refused_by_name(tmp_path, monkeypatch, capsys, 
 
 
 def test_an_out_folder_holding_a_run_is_refused(tmp_path, capsys):
-    from auv_fsmc.nodes import mission_runner
+    from auv_fsmc.apps import mission_runner
     (tmp_path / "old").mkdir()
     (tmp_path / "old" / "metrics.json").write_text("{}")
     assert mission_runner.main(["--quiet", "--out", str(tmp_path / "old")]) == 2

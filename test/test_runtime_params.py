@@ -5,7 +5,7 @@ pytest.importorskip("rclpy", exc_type=ImportError)
 from rclpy.parameter import Parameter  # noqa: E402
 
 from auv_fsmc.core.paths import config_dir  # noqa: E402
-from auv_fsmc.nodes.mission_runner import Mission  # noqa: E402
+from auv_fsmc.apps.mission_runner import Mission  # noqa: E402
 
 pytestmark = pytest.mark.ros
 

@@ -4,7 +4,7 @@ import math
 import pytest
 
 from auv_fsmc.core.guidance import Reference
-from auv_fsmc.core.setpoints import autopilot_setpoints
+from auv_fsmc.wire.setpoints import autopilot_setpoints
 
 
 @pytest.mark.parametrize("psi_d,deg", [(0.0, 0.0), (math.pi / 2, 90.0), (-math.pi / 2, 270.0), (-math.pi, 180.0)])
@@ -18,8 +18,8 @@ def test_from_the_wire_message():
     pytest.importorskip("nav_msgs", exc_type=ImportError)
     from nav_msgs.msg import Odometry
 
-    from auv_fsmc.core.setpoints import setpoints_from_reference_msg
-    from auv_fsmc.nodes.messages import fill_reference
+    from auv_fsmc.wire.setpoints import setpoints_from_reference_msg
+    from auv_fsmc.wire.messages import fill_reference
     msg = fill_reference(Odometry(), Reference(0.0, math.radians(135.0), 0.0, 4.5, 0.0, 0.8, 1.0, 2.0),
                          0, "world", "base_link")
     # on the wire: ENU yaw of heading 135 deg (south-east) is -45 deg, depth is -z

@@ -245,7 +245,7 @@ def test_old_and_future_status_layouts_and_a_broken_acceleration_lose_no_step():
     controller flew that step with zero feed-forward, and the log says so)."""
     from geometry_msgs.msg import AccelStamped
     from auv_fsmc.core.runlog import RunLog
-    from auv_fsmc.nodes.messages import feedforward_used
+    from auv_fsmc.wire.messages import feedforward_used
     old = RunLog(accelerations=False)
     _step(old, 1, (2, 0.0, 5.0, 0.0), accel=False)
     _step(old, 2, (3, 0.0, 5.0, 1.0), accel=False)

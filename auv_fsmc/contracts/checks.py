@@ -12,9 +12,18 @@ from rclpy.node import Node
 
 from ..core.guidance import Reference
 from ..core.nav import NavState
-from ..nodes import qos
-from ..nodes.messages import (BadMessage, accel_from_msg, fill_accel, fill_odometry, fill_reference, fill_wrench,
-                              odometry_to_nav, stamp_to_ns, wrench_to_tau)
+from ..wire import qos
+from ..wire.messages import (
+    BadMessage,
+    accel_from_msg,
+    fill_accel,
+    fill_odometry,
+    fill_reference,
+    fill_wrench,
+    odometry_to_nav,
+    stamp_to_ns,
+    wrench_to_tau,
+)
 
 ROLES = ("plant", "guidance", "controller")
 

@@ -274,18 +274,6 @@ CONTROLLER = (
     Spec("body_frame", "base_link", "frame_id of cmd_wrench and expected child_frame_id of odometry (FLU)"),
 )
 
-RECORDER = (
-    Spec("output", "", "the .mcap file to write (its directory becomes a rosbag2 bag directory); "
-         "empty: runs/<time>/bag/bag_0.mcap"),
-    Spec("topics", [], "topics to record, each 'name' (typed from the package's topic table) or "
-         "'name:pkg/msg/Type', subscribed at once; empty: every topic discovered", items="str"),
-    Spec("exclude", ["/rosout", "/parameter_events"], "topics never recorded", items="str"),
-    Spec("chunk_size", 262144, "bytes of messages per zstd chunk", lo=1024, hi=1 << 30),
-    _pos("max_chunk_interval", 1.0, "longest wall time a message waits in memory before its chunk is written "
-         "(what a crash can lose) [s]", hi=3600.0),
-    _pos("discovery_period", 0.5, "how often new topics are looked for [s]", hi=3600.0),
-)
-
 SCHEMAS = {"plant_sim": PLANT, "los_guidance": GUIDANCE, "fsmc_controller": CONTROLLER}
 
 
@@ -340,14 +328,18 @@ def _parse_yaml(path, _mtime_ns):
     return yaml.safe_load(path.read_text())
 
 
-NODES = (*SCHEMAS, "mcap_recorder")
+# the package's nodes above the core (their schemas live with them: recording/recorder_params.py);
+# a params file may hold their sections, validated when the caller passes their schema in `extra`
+OTHER_NODES = ("mcap_recorder",)
+NODES = (*SCHEMAS, *OTHER_NODES)
 
 
-def read_params_file(path, strict=True):
+def read_params_file(path, strict=True, extra=None):
     """A ROS 2 params file -> {node_name: {param: value}} (flat dotted names), for the nodes of
     this package. Accepts `node: {ros__parameters: {...}}` and the wildcard `/**` section, which
     applies to every node; node-specific values win. strict: a section that names no node of
-    this package is refused (with the closest name), as are unknown and bad values."""
+    this package is refused (with the closest name), as are unknown and bad values (of the core's
+    nodes, and of those whose schema is in extra: {node name: schema})."""
     sections = read_params_sections(path)
     common = sections.pop("**", {})
     if strict:
@@ -355,7 +347,7 @@ def read_params_file(path, strict=True):
             if name not in NODES:
                 raise ConfigError(f"params file {path}: section {name!r} is no node of auv_fsmc{closest(name, NODES)}; "
                                   f"known: {list(NODES)}")
-        for name, schema in {**SCHEMAS, "mcap_recorder": RECORDER}.items():
+        for name, schema in {**SCHEMAS, **(extra or {})}.items():
             check_section(schema, {**common, **sections.get(name, {})}, name, f"params file {path}")
     return {name: {**common, **sections.get(name, {})} for name in set(sections) | set(SCHEMAS)}
 
@@ -379,10 +371,10 @@ def read_params_sections(path):
     return sections
 
 
-def markdown_tables():
-    """The README's parameter tables, generated from the schemas (a test keeps them in sync)."""
+def markdown_tables(extra=None):
+    """The README's parameter tables, generated from the schemas (and those in extra: {node: schema})."""
     out = []
-    for node, schema in {**SCHEMAS, "mcap_recorder": RECORDER}.items():
+    for node, schema in {**SCHEMAS, **(extra or {})}.items():
         out.append(f"#### `{node}`\n")
         out.append("| parameter | default | allowed | run-time | meaning |")
         out.append("|---|---|---|---|---|")
@@ -399,7 +391,3 @@ def markdown_tables():
             out.append(f"| `{s.name}` | `{d}` | {s.allowed()} | {'no' if s.read_only else 'yes'} | {s.description} |")
         out.append("")
     return "\n".join(out)
-
-
-if __name__ == "__main__":
-    print(markdown_tables())

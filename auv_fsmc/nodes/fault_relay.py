@@ -14,7 +14,7 @@ from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 
-from . import qos
+from ..wire import qos
 from .runtime import main_for
 
 

@@ -37,11 +37,18 @@ from ..core.paths import resolve_config
 from ..core.scenario import controller_config
 from ..core.stamps import Stamp, StampGate
 from ..core.vehicle import load_vehicle
-from . import qos
+from ..wire import cdr, qos
+from ..wire.messages import (
+    BadMessage,
+    accel_bytes_to_ff,
+    controller_state_names,
+    controller_state_values,
+    nav_from_odometry_fields,
+    reference_bytes_to_ref,
+    with_feedforward,
+    wrench_bytes,
+)
 from .health import ERROR, OK, WARN, Health
-from . import cdr
-from .messages import (BadMessage, accel_bytes_to_ff, controller_state_names, controller_state_values,
-                       nav_from_odometry_fields, reference_bytes_to_ref, with_feedforward, wrench_bytes)
 from .ros_params import check_update, declare_schema
 from .runtime import main_for, publish
 

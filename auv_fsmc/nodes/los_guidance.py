@@ -10,8 +10,8 @@ odometry outlier and circling are reported on diagnostics (WARN, ERROR for circl
 import math
 from collections import Counter
 
-from nav_msgs.msg import Odometry, Path
 from geometry_msgs.msg import AccelStamped, PoseStamped
+from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -19,13 +19,12 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from ..core import frames as F
 from ..core.params import GUIDANCE
+from ..core.runlog import STATUS_FIELDS
 from ..core.scenario import make_guidance
 from ..core.stamps import Stamp, StampGate
-from . import qos
+from ..wire import cdr, qos
+from ..wire.messages import BadMessage, accel_bytes, nav_from_odometry_fields, reference_bytes, status_values
 from .health import ERROR, OK, WARN, Health
-from . import cdr
-from .messages import (STATUS_FIELDS, BadMessage, accel_bytes, nav_from_odometry_fields, reference_bytes,
-                       status_values)
 from .ros_params import check_update, declare_schema
 from .runtime import main_for, publish
 

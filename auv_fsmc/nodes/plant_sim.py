@@ -22,10 +22,9 @@ from rosgraph_msgs.msg import Clock
 from ..core.params import PLANT
 from ..core.plant import PlantDiverged
 from ..core.scenario import make_plant
-from . import qos
+from ..wire import cdr, qos
+from ..wire.messages import BadMessage, fill_odometry, odometry_bytes, wrench_bytes_to_tau
 from .health import ERROR, OK, WARN, Health
-from . import cdr
-from .messages import BadMessage, fill_odometry, odometry_bytes, wrench_bytes_to_tau
 from .ros_params import declare_schema
 from .runtime import main_for, publish
 from .tf import TfBroadcaster

@@ -24,7 +24,7 @@ class TfBroadcaster:
         self.enabled = TFMessage is not None
         if not self.enabled:
             return
-        from . import qos  # pragma: no cover
+        from ..wire import qos  # pragma: no cover
         self.pub = node.create_publisher(TFMessage, "/tf", qos.DATA)
         static = node.create_publisher(TFMessage, "/tf_static", qos.LATCHED)
         msg = TFMessage()

@@ -20,12 +20,12 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ..core.errors import ConfigError
-from ..core.params import RECORDER
-from ..nodes.ros_params import declare_schema
 from ..nodes.isolation import new_run_dir
-from ..nodes.topics import known
+from ..nodes.ros_params import declare_schema
+from ..wire.topics import known
 from . import msgdefs
 from .bag_writer import BagError, BagWriter
+from .recorder_params import RECORDER
 
 DEPTH = 1000
 

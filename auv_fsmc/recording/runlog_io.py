@@ -1,24 +1,13 @@
 """A recorded run (MCAP) -> the core's RunLog, through the same message translation the
 nodes use, streamed: a bag of any length is read in bounded memory."""
-from geometry_msgs.msg import AccelStamped, WrenchStamped
-from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
-from sensor_msgs.msg import JointState
 
 from ..core.runlog import RunLog
-from ..nodes.messages import (BadMessage, feedforward_used, odometry_to_nav, reference_from_msg, stamp_to_ns,
-                              wrench_to_tau)
+from ..wire.messages import BadMessage, stamp_to_ns
+from ..wire.topics import RUNLOG as ROLES
+from ..wire.topics import RUNLOG_OPTIONAL as OPTIONAL
 from .reader import BagReadError, BagStream, topic_is
 
-ROLES = {  # topic suffix -> (message class, how it enters the RunLog)
-    "odom": (Odometry, lambda L, k, m: L.add_nav(k, odometry_to_nav(m))),
-    "guidance/reference": (Odometry, lambda L, k, m: L.add_ref(k, reference_from_msg(m))),
-    "guidance/status": (JointState, lambda L, k, m: L.add_status(k, m.position)),
-    "cmd_wrench": (WrenchStamped, lambda L, k, m: L.add_tau(k, wrench_to_tau(m))),
-    "controller/state": (JointState, lambda L, k, m: L.add_state(k, m.position)),
-    "guidance/accel": (AccelStamped, lambda L, k, m: L.add_accel(k, feedforward_used(m))),
-}
-OPTIONAL = ("guidance/accel",)      # a guidance that hands no feed-forward publishes none
 LATE_TOLERANCE_NS = 1_000_000_000   # the answers to one odometry agree in stamp; 1 s of slack
 FIRST_TARGET = 2                    # the first leg's target waypoint (1-based), what a run starts with
 

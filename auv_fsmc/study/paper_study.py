@@ -18,7 +18,7 @@ import rclpy
 from ..core.control import MODES
 from ..core.paths import config_dir
 from ..nodes.isolation import DomainLease, claim_out_dir, new_run_dir
-from ..nodes.mission_runner import Mission
+from ..apps.mission_runner import Mission
 from ..recording.report import figures, load_runs
 from . import campaign as C
 from . import page

@@ -10,8 +10,8 @@ from builtin_interfaces.msg import Time
 from ..core import frames as F
 from ..core.guidance import Reference
 from ..core.nav import NavState
+from ..core.runlog import STATE_FIELDS
 from . import cdr
-from ..core.runlog import STATE_FIELDS, STATUS_FIELDS  # noqa: F401  (re-exported)
 
 NS = 1_000_000_000
 

@@ -23,13 +23,18 @@ from ..core.failures import failure_reasons
 from ..core.metrics import format_table
 from ..core.params import read_params_file
 from ..core.paths import default_params_file
-from .isolation import DomainLease, NoFreeDomain, claim_out_dir, new_run_dir
-from .topics import TOPICS
-from .fsmc_controller import FsmcControllerNode
-from .los_guidance import LosGuidanceNode
-from .plant_sim import PlantSim
+from ..nodes.fsmc_controller import FsmcControllerNode
+from ..nodes.isolation import DomainLease, NoFreeDomain, claim_out_dir, new_run_dir
+from ..nodes.los_guidance import LosGuidanceNode
+from ..nodes.plant_sim import PlantSim
+from ..nodes.runtime import build_node, init_or_explain, make_executor
+from ..recording.reader import BagStream
+from ..recording.recorder_node import McapRecorder
+from ..recording.recorder_params import EXTRA
+from ..recording.report import Run, write_report
+from ..recording.runlog_io import runlog_from_bag
+from ..wire.topics import TOPICS
 from .run_recorder import RunRecorder
-from .runtime import build_node, init_or_explain, make_executor
 
 
 def _overrides(pairs):
@@ -57,7 +62,7 @@ class Mission:
         """max_points: keep at most this many steps in the result (bounded memory for long runs);
         settle: seconds of discovery before the start, to find foreign publishers on a shared domain."""
         params_file = Path(params_file or default_params_file())
-        read_params_file(params_file)  # a clear error for a missing or malformed file
+        read_params_file(params_file, extra=EXTRA)  # a clear error for a missing or malformed file
         overrides = overrides or {}
         self.context = context
         if context is None or not context.ok():
@@ -70,7 +75,6 @@ class Mission:
         self.max_points, self.settle = max_points, settle
         try:
             if record is not None:
-                from ..recording.recorder_node import McapRecorder
                 # first, so that it is subscribed before anything is published; log time: the
                 # receive time on the sim clock (the last /clock it received)
                 self.recorder = self._add(McapRecorder(
@@ -175,9 +179,6 @@ class Mission:
             self.executor.spin_once(timeout_sec=0.02)
         self.loop_wall = time.monotonic() - t_start   # the mission itself, without reading the log back
         if self.recording:
-            from ..recording.reader import BagStream
-            from ..recording.report import Run
-            from ..recording.runlog_io import runlog_from_bag
             self.recorder.close()
             stream = BagStream(self.recorder.path)
             self.log = runlog_from_bag(stream, max_points=self.max_points)
@@ -288,7 +289,6 @@ def _run(args, ov, out, context, settle):
           f"({metrics['duration'] / max(wall, 1e-9):.0f}x real time)")
     try:
         if mission.bag is not None:
-            from ..recording.report import write_report
             files = write_report([mission.bag], out / "report", quiet=args.quiet)
             print(format_table(metrics))
             print(f"\nrecorded: {mission.bag.path} ({sum(mission.bag.counts.values())} messages)")

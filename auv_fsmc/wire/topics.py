@@ -1,8 +1,13 @@
-"""The package's topics: name (relative to the vehicle's namespace unless it starts with '/'),
-ROS type and the QoS their publishers offer. What mission_runner records, what the standalone
-recorder can subscribe to before the first message, and the README's topic table."""
+"""The package's topics, each once: name (relative to the vehicle's namespace unless it starts
+with '/'), ROS type and the QoS their publishers offer (what mission_runner records, what the
+standalone recorder can subscribe to before the first message, the README's topic table), and
+RUNLOG: the topics a core RunLog is fed from and how (the live run recorder and the bag reader)."""
+from geometry_msgs.msg import AccelStamped, WrenchStamped
+from nav_msgs.msg import Odometry
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
 
+from . import messages as M
 from . import qos
 
 # /rosout as rclpy offers it: reliable, transient-local, depth 1000 (rcl's default rosout QoS)
@@ -37,3 +42,16 @@ def known(name):
         if t.lstrip("/") == key or key.endswith("/" + t.lstrip("/")):
             return spec
     return None
+
+
+# topic -> (message class, how a message enters a RunLog L under its stamp k); the translation is
+# the nodes' own (wire/messages.py), so a run's log means the same live and from a bag
+RUNLOG = {
+    "odom": (Odometry, lambda L, k, m: L.add_nav(k, M.odometry_to_nav(m))),
+    "guidance/reference": (Odometry, lambda L, k, m: L.add_ref(k, M.reference_from_msg(m))),
+    "guidance/status": (JointState, lambda L, k, m: L.add_status(k, m.position)),
+    "cmd_wrench": (WrenchStamped, lambda L, k, m: L.add_tau(k, M.wrench_to_tau(m))),
+    "controller/state": (JointState, lambda L, k, m: L.add_state(k, m.position)),
+    "guidance/accel": (AccelStamped, lambda L, k, m: L.add_accel(k, M.feedforward_used(m))),
+}
+RUNLOG_OPTIONAL = ("guidance/accel",)      # a guidance that hands no feed-forward publishes none

@@ -2,7 +2,7 @@
 
 Such autopilots take a compass heading (NED: from north, clockwise), a depth (down) and a
 speed, rather than a wrench. `autopilot_setpoints` turns a core Reference into them; the
-node-side helper `auv_fsmc.nodes.messages.reference_from_msg` gets the Reference from the
+wire helper `auv_fsmc.wire.messages.reference_from_msg` gets the Reference from the
 guidance/reference message.
 """
 import math
@@ -25,5 +25,5 @@ def autopilot_setpoints(ref):
 
 def setpoints_from_reference_msg(msg):
     """guidance/reference (nav_msgs/Odometry) -> AutopilotSetpoints. Needs the ROS message classes."""
-    from ..nodes.messages import reference_from_msg
+    from .messages import reference_from_msg
     return autopilot_setpoints(reference_from_msg(msg))

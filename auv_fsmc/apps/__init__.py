@@ -1,0 +1,1 @@
+"""Applications that compose the nodes, recording and reports: mission_runner, the in-memory run recorder."""

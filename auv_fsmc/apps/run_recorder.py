@@ -1,0 +1,29 @@
+"""A node that follows a run's topics and feeds them, translated, into a core RunLog (the
+topics and their translation: wire/topics.py RUNLOG)."""
+from rclpy.node import Node
+
+from ..core.runlog import RunLog
+from ..wire import qos
+from ..wire.messages import BadMessage, stamp_to_ns
+from ..wire.topics import RUNLOG
+
+DEPTH = 1000
+
+
+def _keep(log, add):
+    def cb(msg):
+        try:
+            add(log, stamp_to_ns(msg.header.stamp), msg)
+        except BadMessage:
+            pass
+    return cb
+
+
+class RunRecorder(Node):
+    def __init__(self, max_points=None, **kwargs):
+        super().__init__("run_recorder", **kwargs)
+        self.log = RunLog(max_points=max_points, accelerations=True)   # the package's guidance hands them
+        q = qos.DATA
+        q = type(q)(history=q.history, depth=DEPTH, reliability=q.reliability, durability=q.durability)
+        for topic, (cls, add) in RUNLOG.items():
+            self.create_subscription(cls, topic, _keep(self.log, add), q)
