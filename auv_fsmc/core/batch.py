@@ -19,7 +19,7 @@ from .metrics import T_SETTLE, T_TRANSIENT, run_metrics
 from .ops import ArrayOps, stack
 from .plant import Plant
 from .scenario import make_guidance
-from .simulator import NAV_FIELDS, REF_FIELDS, SimResult
+from .simulator import NAV_FIELDS, REF_FIELDS, SimResult, closed_loop
 
 _SHARED_PLANT = ("model", "vehicle_file", "dt", "t_max", "disturbance")
 
@@ -125,11 +125,8 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None):
                 "B": np.zeros((n, 3, len(controller.cfg.centres), N))}
     steps = np.full(N, n)
     done = np.zeros(N, dtype=bool)
-    K = 0
-    for k in range(n):
-        nav = plant.measure()
-        ref = guidance.update(nav)
-        out = controller.step(nav, ref)
+
+    def record(k, nav, ref, out):
         t[k] = nav.t
         for i, (d, c) in enumerate(zip(DOFS, (0, 2, 5))):      # the body wrench's X, Z, N (eq. 3)
             st = out.dofs[d]
@@ -137,14 +134,11 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None):
         cross[k], target[k] = ref.cross_track, ref.target
         if full:
             _log_full(logs, k, nav, plant.true_nav() if plant.noise.active else nav, ref, out)
-        K = k + 1
         newly = ref.complete & ~done
-        steps[newly] = K
-        done |= newly
-        if done.all():
-            break
-        if K < n:
-            plant.step(out.tau)
+        steps[newly] = k + 1
+        done[:] = done | newly
+        return bool(done.all())
+    K = closed_loop(plant, guidance, controller, n, record)
     steps = np.minimum(steps, K)
     return BatchResult(t=t[:K], steps=steps, error=error[:K], tau=tau[:K], saturated=sat[:K], cross_track=cross[:K],
                        target=target[:K],

@@ -2,7 +2,8 @@
 
 Per step k, in the order the ROS nodes follow in lock-step: the plant reports odometry at
 t_k, guidance answers with the reference for t_k, the controller with the wrench for t_k,
-and the plant integrates that wrench to t_{k+1}. Logs are preallocated.
+and the plant integrates that wrench to t_{k+1} (`closed_loop`, the one loop of every run).
+Logs are preallocated.
 """
 import math
 import operator
@@ -49,6 +50,21 @@ class SimResult:
                            self.nav[:, [4, 5, 3]], self.ref[:, 9], t_settle, self.arrival_distances)
 
 
+def closed_loop(plant, guidance, controller, n, record):
+    """The loop of every run (simulate, simulate_hold, simulate_batch), in the order the ROS nodes
+    follow in lock-step: per step k the plant reports odometry, the guidance answers with the
+    reference, the controller with the wrench, `record(k, nav, ref, out)` logs them and returns
+    True when the run is over, and the plant integrates the wrench to t_{k+1}. Returns the steps taken."""
+    for k in range(n):
+        nav = plant.measure()
+        ref = guidance.update(nav)
+        out = controller.step(nav, ref)
+        if record(k, nav, ref, out) or k + 1 == n:
+            return k + 1
+        plant.step(out.tau)
+    return n
+
+
 def simulate(scenario: Scenario | None = None, t_max=None, objects=None):
     """Run a scenario until the mission completes or t_max [s] (default: the plant's t_max)."""
     scenario = scenario or Scenario.from_params_file()
@@ -58,18 +74,12 @@ def simulate(scenario: Scenario | None = None, t_max=None, objects=None):
     # preallocated row logs (plain lists: a row store is ~50 ns, a numpy row assignment ~1 us)
     navs, trues, refs, outs = [None] * n, [None] * n, [None] * n, [None] * n
     noisy = plant.noise.active
-    K = 0
-    for k in range(n):
-        nav = plant.measure()
-        ref = guidance.update(nav)
-        out = controller.step(nav, ref)
+
+    def record(k, nav, ref, out):
         navs[k], refs[k], outs[k] = nav, ref, out
         trues[k] = plant.true_nav() if noisy else nav
-        K = k + 1
-        if ref.complete:
-            break
-        if K < n:
-            plant.step(out.tau)
+        return ref.complete
+    K = closed_loop(plant, guidance, controller, n, record)
     return _result(navs[:K], trues[:K], refs[:K], outs[:K], guidance)
 
 
@@ -100,12 +110,16 @@ def simulate_hold(scenario: Scenario, reference, t_end, objects=None):
     plant, _, controller = objects or scenario.build()
     n = int(math.floor(t_end / plant.dt + 1e-9)) + 1
     navs, outs = [None] * n, [None] * n
-    for k in range(n):
-        nav = plant.measure()
-        out = controller.step(nav, reference)
+
+    class _Hold:
+        @staticmethod
+        def update(nav):
+            return reference
+
+    def record(k, nav, ref, out):
         navs[k], outs[k] = nav, out
-        if k + 1 < n:
-            plant.step(out.tau)
+        return False
+    closed_loop(plant, _Hold, controller, n, record)
 
     class _Still:    # the hold is complete when its time is up (its last sample, like a route's, ends it)
         arrivals, complete, misses, outliers, circling, arrival_distances = [], True, [], 0, False, []
