@@ -188,7 +188,7 @@ def batch(n_vehicles, kind, repeats):
     return int(res["r"].steps.sum()) / t, steps_one / (time.perf_counter() - t0)
 
 
-def ros_lockstep(repeats, executor):
+def ros_lockstep(repeats, executor, record=True):
     import tempfile
 
     import rclpy
@@ -199,7 +199,8 @@ def ros_lockstep(repeats, executor):
         ctx = rclpy.Context()
         rclpy.init(context=ctx, domain_id=bench_domain())
         with tempfile.TemporaryDirectory() as tmp:
-            m = Mission(None, context=ctx, executor=executor, record=Path(tmp) / "b" / "b_0.mcap")
+            m = Mission(None, context=ctx, executor=executor,
+                        record=Path(tmp) / "b" / "b_0.mcap" if record else None)
             try:
                 r = m.run(wall_limit=300)
                 wall = m.loop_wall
@@ -438,7 +439,10 @@ def main(argv=None):
         ev = ros_lockstep(3, "events")
         st = ros_lockstep(1 if a.quick else 2, "single")
         record("three ROS nodes in one process, lock-step, MCAP recording (EventsExecutor)", ev, "x real time",
-               ">= 250", ev >= 250, note=f"SingleThreadedExecutor: {st:.0f}x, ratio {ev / st:.1f}")
+               ">= 1,000", ev >= 1000, note=f"SingleThreadedExecutor: {st:.0f}x, ratio {ev / st:.1f}")
+        nr = ros_lockstep(3, "events", record=False)
+        record("the same with --no-record (the in-memory run recorder, raw subscriptions)", nr, "x real time",
+               ">= the recording figure", nr >= ev, note=f"ratio to recording {nr / ev:.2f}")
         p50, p99 = controller_latency(500 if a.quick else 2000)
         record("controller latency odom -> cmd_wrench, p50", p50, "ms", "<= 0.3", p50 <= 0.3)
         record("controller latency odom -> cmd_wrench, p99", p99, "ms", "<= 1", p99 <= 1.0)

@@ -66,6 +66,19 @@ def test_clock_and_bad_input():
 unicode = st.text(st.characters(min_codepoint=1, blacklist_categories=("Cs",)), max_size=12)
 
 
+@given(stamp, unicode, st.lists(unicode, max_size=8), st.data())
+def test_joint_state_unpacked_from_rclpys_bytes(ns, frame, names, data):
+    """What rclpy serializes (velocity and effort too) unpacks to the stamp, frame, names and positions."""
+    vals = data.draw(st.lists(f, min_size=len(names), max_size=len(names)))
+    m = JointState(name=names, position=vals, velocity=vals, effort=vals[::-1])
+    m.header.frame_id, m.header.stamp.sec, m.header.stamp.nanosec = frame, ns // 10**9, ns % 10**9
+    assert cdr.unpack_joint_state(serialize_message(m)) == (ns, frame, tuple(names), tuple(vals))
+    assert cdr.unpack_joint_state(cdr.pack_joint_state(ns, cdr.joint_state_prefix(frame, names), vals)) == \
+        (ns, frame, tuple(names), tuple(vals))
+    with pytest.raises(cdr.CdrError):
+        cdr.unpack_joint_state(serialize_message(m)[:12 + len(frame.encode())])
+
+
 @given(stamp, unicode, unicode, st.lists(unicode, max_size=4))
 @settings(max_examples=200)
 def test_non_ascii_strings_both_ways(ns, frame, child, names):

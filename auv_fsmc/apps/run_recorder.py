@@ -1,19 +1,20 @@
 """A node that follows a run's topics and feeds them, translated, into a core RunLog (the
-topics and their translation: wire/topics.py RUNLOG)."""
+topics and their translation from the serialized bytes: wire/topics.py RUNLOG; raw
+subscriptions, so no message objects are built)."""
 from rclpy.node import Node
 
 from ..core.runlog import RunLog
 from ..wire import qos
-from ..wire.messages import BadMessage, stamp_to_ns
+from ..wire.messages import BadMessage
 from ..wire.topics import RUNLOG
 
 DEPTH = 1000
 
 
-def _keep(log, add):
-    def cb(msg):
+def _keep(enter, decode):
+    def cb(data):
         try:
-            add(log, stamp_to_ns(msg.header.stamp), msg)
+            enter(*decode(data))
         except BadMessage:
             pass
     return cb
@@ -25,5 +26,5 @@ class RunRecorder(Node):
         self.log = RunLog(max_points=max_points, accelerations=True)   # the package's guidance hands them
         q = qos.DATA
         q = type(q)(history=q.history, depth=DEPTH, reliability=q.reliability, durability=q.durability)
-        for topic, (cls, add) in RUNLOG.items():
-            self.create_subscription(cls, topic, _keep(self.log, add), q)
+        for topic, (cls, method, decode) in RUNLOG.items():
+            self.create_subscription(cls, topic, _keep(getattr(self.log, method), decode), q, raw=True)

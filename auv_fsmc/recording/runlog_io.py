@@ -1,9 +1,10 @@
-"""A recorded run (MCAP) -> the core's RunLog, through the same message translation the
-nodes use, streamed: a bag of any length is read in bounded memory."""
+"""A recorded run (MCAP) -> the core's RunLog, through the same translation of the serialized
+messages that the nodes and the live run recorder use (wire/topics.py RUNLOG), streamed: a bag
+of any length is read in bounded memory."""
 from rclpy.serialization import deserialize_message
 
 from ..core.runlog import RunLog
-from ..wire.messages import BadMessage, stamp_to_ns
+from ..wire.messages import BadMessage
 from ..wire.topics import RUNLOG as ROLES
 from ..wire.topics import RUNLOG_OPTIONAL as OPTIONAL
 from .reader import BagReadError, BagStream, topic_is
@@ -41,20 +42,21 @@ def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_l
             continue
         if first_log is None:
             first_log = m.log_time
-        cls, add = ROLES[role]
+        cls, method, decode = ROLES[role]
         try:
-            msg = deserialize_message(m.data, cls)
-        except Exception as exc:  # the rmw raises a generic error on bad CDR
-            raise BagReadError(f"{bag.path}: a {m.topic} message does not decode as {cls.__name__} ({exc})") from None
-        try:
-            k = stamp_to_ns(msg.header.stamp)
-            add(log, k, msg)
+            k, value = decode(m.data)
         except BadMessage:
-            continue  # rejected by the nodes as well
+            try:       # rejected by the nodes as well, or not a message of this type at all?
+                deserialize_message(m.data, cls)
+            except Exception as exc:  # the rmw raises a generic error on bad CDR
+                raise BagReadError(f"{bag.path}: a {m.topic} message does not decode as {cls.__name__} "
+                                   f"({exc})") from None
+            continue
+        getattr(log, method)(k, value)
         if role not in firsts:
             firsts[role] = k
-            if role == "guidance/status" and len(msg.position):
-                first_target = int(round(msg.position[0]))
+            if role == "guidance/status" and len(value):
+                first_target = int(round(value[0]))
     missing = [r for r in ROLES if r not in firsts and r not in OPTIONAL]
     if missing:
         raise BagReadError(f"{bag.path}: no {missing[0]} messages: not a run of the three nodes")

@@ -1,6 +1,6 @@
 """Hand-written CDR (little-endian XCDR1, as rmw_fastrtps uses) for the messages of the
-per-step loop: nav_msgs/Odometry, geometry_msgs/WrenchStamped, sensor_msgs/JointState and
-rosgraph_msgs/Clock.
+per-step loop: nav_msgs/Odometry, geometry_msgs/WrenchStamped (and AccelStamped, laid out
+alike), sensor_msgs/JointState and rosgraph_msgs/Clock.
 
 Why: with rclpy every received message becomes a tree of Python objects (an Odometry is
 15 of them, about 40 us) and every published one is converted field by field; the loop
@@ -166,6 +166,24 @@ def pack_joint_state(stamp_ns, prefix, positions):
     n += len(vals)
     tail = b"\x00" * ((-n) % 4) + b"\x00\x00\x00\x00" * 2   # empty velocity and effort
     return HEADER + _Q_TIME.pack(sec, nsec) + body + count + pad + vals + tail
+
+
+def unpack_joint_state(data):
+    """-> (stamp_ns, frame, names, positions) of a sensor_msgs/JointState (velocity and effort,
+    which the package's JointStates leave empty, are not read)."""
+    try:
+        r = _R(data)
+        stamp, frame = r.header()
+        r.align(4)
+        (n,) = struct.unpack_from("<I", r.b, r.o)
+        r.o += 4
+        names = tuple(r.string() for _ in range(n))
+        r.align(4)
+        (m,) = struct.unpack_from("<I", r.b, r.o)
+        r.o += 4
+        return stamp, frame, names, r.doubles(m) if m else ()
+    except (struct.error, UnicodeDecodeError) as exc:
+        raise CdrError(f"truncated or malformed JointState: {exc}") from None
 
 
 def pack_clock(ns):

@@ -7,8 +7,8 @@ from nav_msgs.msg import Odometry
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
+from . import cdr, qos
 from . import messages as M
-from . import qos
 
 # /rosout as rclpy offers it: reliable, transient-local, depth 1000 (rcl's default rosout QoS)
 ROSOUT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
@@ -44,14 +44,38 @@ def known(name):
     return None
 
 
-# topic -> (message class, how a message enters a RunLog L under its stamp k); the translation is
-# the nodes' own (wire/messages.py), so a run's log means the same live and from a bag
+def _accel(data):
+    try:
+        return M.accel_bytes_to_ff(data)
+    except M.BadMessage as exc:   # unusable values: the step the controller took had zero feed-forward
+        if getattr(exc, "stamp_ns", None) is None:
+            raise
+        return exc.stamp_ns, (0.0, 0.0, 0.0)
+
+
+def _joint_state(data):
+    try:
+        ns, _, _, pos = cdr.unpack_joint_state(data)
+    except cdr.CdrError as exc:
+        raise M.BadMessage(str(exc)) from None
+    return ns, pos
+
+
+def _wrench(data):
+    ns, _, tau = M.wrench_bytes_to_tau(data)
+    return ns, tau
+
+
+# topic -> (message class, the RunLog method it enters by, decode: serialized CDR -> (stamp ns,
+# value)): the nodes' own translation (wire/messages.py) on the bytes, no message objects built,
+# so a run's log means the same live (apps/run_recorder.py, raw subscriptions) and from a bag
+# (recording/runlog_io.py); a message the nodes would reject raises BadMessage
 RUNLOG = {
-    "odom": (Odometry, lambda L, k, m: L.add_nav(k, M.odometry_to_nav(m))),
-    "guidance/reference": (Odometry, lambda L, k, m: L.add_ref(k, M.reference_from_msg(m))),
-    "guidance/status": (JointState, lambda L, k, m: L.add_status(k, m.position)),
-    "cmd_wrench": (WrenchStamped, lambda L, k, m: L.add_tau(k, M.wrench_to_tau(m))),
-    "controller/state": (JointState, lambda L, k, m: L.add_state(k, m.position)),
-    "guidance/accel": (AccelStamped, lambda L, k, m: L.add_accel(k, M.feedforward_used(m))),
+    "odom": (Odometry, "add_nav", M.odometry_bytes_to_nav),
+    "guidance/reference": (Odometry, "add_ref", M.reference_bytes_to_ref),
+    "guidance/status": (JointState, "add_status", _joint_state),
+    "cmd_wrench": (WrenchStamped, "add_tau", _wrench),
+    "controller/state": (JointState, "add_state", _joint_state),
+    "guidance/accel": (AccelStamped, "add_accel", _accel),
 }
 RUNLOG_OPTIONAL = ("guidance/accel",)      # a guidance that hands no feed-forward publishes none
