@@ -39,6 +39,7 @@ setup(
             "simulate = auv_fsmc.core.cli:main",
             "plant_sim = auv_fsmc.nodes.plant_sim:main",
             "los_guidance = auv_fsmc.nodes.los_guidance:main",
+            "thruster_allocator = auv_fsmc.nodes.thruster_allocator:main",
             "fsmc_controller = auv_fsmc.nodes.fsmc_controller:main",
             "mission_runner = auv_fsmc.apps.mission_runner:main",
             "contract_check = auv_fsmc.contracts.checks:main",

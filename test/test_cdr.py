@@ -73,6 +73,7 @@ def test_joint_state_unpacked_from_rclpys_bytes(ns, frame, names, data):
     m = JointState(name=names, position=vals, velocity=vals, effort=vals[::-1])
     m.header.frame_id, m.header.stamp.sec, m.header.stamp.nanosec = frame, ns // 10**9, ns % 10**9
     assert cdr.unpack_joint_state(serialize_message(m)) == (ns, frame, tuple(names), tuple(vals))
+    assert cdr.unpack_joint_state(serialize_message(m), effort=True) == (ns, frame, tuple(names), tuple(vals[::-1]))
     assert cdr.unpack_joint_state(cdr.pack_joint_state(ns, cdr.joint_state_prefix(frame, names), vals)) == \
         (ns, frame, tuple(names), tuple(vals))
     with pytest.raises(cdr.CdrError):

@@ -42,6 +42,11 @@ CASES = [
     ("fsmc_controller", ["-p", "safe_action:=surface"], "parameter safe_action = 'surface' is not allowed"),
     ("plant_sim", ["-p", "model:=fossen6dof", "-p", "vehicle_file:=vehicles/paper.yaml", "-p", "dt:=-0.1"],
      "parameter dt = -0.1 is not allowed"),
+    ("plant_sim", ["-p", "actuation:=fins"], "parameter actuation = 'fins' is not allowed"),
+    ("plant_sim", ["-p", "actuation:=thrusters", "-p", "vehicle_file:=vehicles/remus100.yaml"],
+     "it has no thrusters section"),
+    ("thruster_allocator", ["-p", "vehicle_file:=vehicles/remus100.yaml"], "the file has no thrusters section"),
+    ("thruster_allocator", ["-p", "vehicle_file:=/no/such.yaml"], "vehicle file /no/such.yaml: cannot be read"),
 ]
 
 
@@ -51,6 +56,13 @@ def test_bad_parameter_stops_the_node_with_a_clear_error(exe, args, message):
     assert p.returncode == 2, p.stderr
     assert message in p.stderr
     assert "Traceback" not in p.stderr
+
+
+def test_a_stray_argument_to_mission_runner_is_an_error_not_ignored():
+    """`-p name:=value` without --ros-args would be dropped by rcl without a word."""
+    p = subprocess.run([str(BIN / "mission_runner"), "-p", "plant_sim:actuation:=thrusters"], capture_output=True,
+                       text=True, timeout=30)
+    assert p.returncode == 2 and "unrecognized arguments: -p plant_sim:actuation:=thrusters" in p.stderr
 
 
 def test_missing_and_malformed_params_files(tmp_path):

@@ -28,6 +28,7 @@ from ..nodes.isolation import DomainLease, NoFreeDomain, claim_out_dir, new_run_
 from ..nodes.los_guidance import LosGuidanceNode
 from ..nodes.plant_sim import PlantSim
 from ..nodes.runtime import build_node, init_or_explain, make_executor
+from ..nodes.thruster_allocator import ThrusterAllocatorNode
 from ..recording.reader import BagStream
 from ..recording.recorder_node import McapRecorder
 from ..recording.recorder_params import EXTRA
@@ -88,6 +89,10 @@ class Mission:
                 overrides.get("los_guidance", {})), **common))
             self.controller = self._add(build_node(FsmcControllerNode, parameter_overrides=_overrides(
                 overrides.get("fsmc_controller", {})), **common))
+            self.allocator = None
+            if self.plant.thrust:     # actuation: thrusters: cmd_wrench -> thruster_cmd in between
+                self.allocator = self._add(build_node(ThrusterAllocatorNode, parameter_overrides=_overrides(
+                    overrides.get("thruster_allocator", {})), **common))
             if record is None:
                 self.recorder = self._add(RunRecorder(max_points=max_points, context=context, namespace=namespace))
             else:
@@ -113,6 +118,8 @@ class Mission:
         need = {self.plant.pub_odom: 3, self.guidance.pub_ref: 2, self.guidance.pub_accel: 2,
                 self.guidance.pub_status: 1,
                 self.controller.pub_cmd: 2, self.controller.pub_state: 1}
+        if self.allocator is not None:
+            need.update({self.allocator.pub_thrust: 1 + self.recording, self.allocator.pub_achieved: self.recording})
         if self.recording:
             need.update({self.plant.pub_clock: 1, self.guidance.pub_path: 1, self.guidance.pub_markers: 1})
         return all(p.get_subscription_count() >= n for p, n in need.items())
@@ -165,7 +172,7 @@ class Mission:
                 self._check_alone()
             if wall_limit is not None and now - t0 > wall_limit:
                 break
-        for n in (self.plant, self.guidance, self.controller):
+        for n in (self.plant, self.guidance, self.controller) + ((self.allocator,) if self.allocator else ()):
             n.health.publish()          # each node's final health and counters, into the record
         # let the last step's messages (up to the controller's answer) reach the recorder
         end = time.monotonic() + 1.0
@@ -188,9 +195,9 @@ class Mission:
         return self.log.to_result()
 
     def _published(self):
-        """Messages published so far per fully qualified topic, by the three nodes."""
+        """Messages published so far per fully qualified topic, by the run's nodes."""
         out = {}
-        for n in (self.plant, self.guidance, self.controller):
+        for n in (self.plant, self.guidance, self.controller) + ((self.allocator,) if self.allocator else ()):
             for t, c in n.published.items():
                 out[t] = out.get(t, 0) + c
         return out
@@ -215,6 +222,8 @@ def main(argv=None):
     ap.add_argument("--mode", choices=MODES, help="controller mode override")
     ap.add_argument("--disturbance", choices=("none", "paper"), help="plant disturbance override")
     ap.add_argument("--model", choices=("paper", "fossen6dof"), help="plant model override")
+    ap.add_argument("--actuation", choices=("wrench", "thrusters"),
+                    help="plant actuation override (thrusters: thruster_allocator runs between controller and plant)")
     ap.add_argument("--executor", choices=("auto", "events", "single"), default="auto")
     ap.add_argument("--wall-limit", type=float, default=600.0, help="give up after this many wall seconds")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -225,6 +234,8 @@ def main(argv=None):
     dom.add_argument("--shared-domain", action="store_true",
                      help="run on the environment's ROS_DOMAIN_ID, beside whatever else runs there")
     args, ros_args = ap.parse_known_args(argv)
+    if ros_args and ros_args[0] != "--ros-args":     # rcl would ignore them silently
+        ap.error(f"unrecognized arguments: {' '.join(ros_args)} (ROS arguments go after --ros-args)")
     ov = {"plant_sim": {}, "fsmc_controller": {}}
     if args.mode:
         ov["fsmc_controller"]["mode"] = args.mode
@@ -232,6 +243,8 @@ def main(argv=None):
         ov["plant_sim"]["disturbance"] = args.disturbance
     if args.model:
         ov["plant_sim"]["model"] = args.model
+    if args.actuation:
+        ov["plant_sim"]["actuation"] = args.actuation
     try:
         if args.domain_id is not None and not 0 <= args.domain_id <= 232:
             raise ValueError(f"--domain-id {args.domain_id}: must be 0-232")

@@ -21,7 +21,7 @@ from .plant import Plant
 from .scenario import make_guidance
 from .simulator import NAV_FIELDS, REF_FIELDS, SimResult, closed_loop
 
-_SHARED_PLANT = ("model", "vehicle_file", "dt", "t_max", "disturbance")
+_SHARED_PLANT = ("model", "vehicle_file", "dt", "t_max", "disturbance", "actuation")
 
 
 _NODE = {"plant": "plant_sim", "guidance": "los_guidance", "controller": "fsmc_controller"}
@@ -52,6 +52,9 @@ def build_batch(scenarios):
     """(plant, guidance, controller) stepping all `scenarios` at once."""
     _same(scenarios, "guidance")
     _same(scenarios, "plant", _SHARED_PLANT)
+    if scenarios[0].plant["actuation"] != "wrench":
+        raise ConfigError("plant_sim.actuation = 'thrusters' is not allowed in a batch: the batch engine applies "
+                          "the wrench (simulate() flies thrusters one vehicle at a time)")
     if scenarios[0].plant["model"] != "paper":
         raise ConfigError(f"plant_sim.model = {scenarios[0].plant['model']!r} is not allowed in a batch: "
                           "the batch engine steps the paper model")

@@ -16,6 +16,7 @@ def main(argv=None):
     ap.add_argument("--params-file", default=None, help="ROS 2 params file (default: the paper's scenario)")
     ap.add_argument("--mode", choices=MODES, help="override the controller mode")
     ap.add_argument("--disturbance", choices=("none", "paper"), help="override the plant disturbance")
+    ap.add_argument("--actuation", choices=("wrench", "thrusters"), help="override the plant actuation")
     ap.add_argument("--json", action="store_true", help="print the metrics as JSON")
     a = ap.parse_args(argv)
     ov = {"fsmc_controller": {}, "plant_sim": {}}
@@ -23,6 +24,8 @@ def main(argv=None):
         ov["fsmc_controller"]["mode"] = a.mode
     if a.disturbance:
         ov["plant_sim"]["disturbance"] = a.disturbance
+    if a.actuation:
+        ov["plant_sim"]["actuation"] = a.actuation
     try:
         sc = Scenario.from_params_file(a.params_file, ov)
         t0 = time.perf_counter()

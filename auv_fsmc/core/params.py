@@ -127,6 +127,9 @@ PLANT = (
     Spec("model", "paper", "vehicle model: the paper's semi-decoupled model (eq. 8) or the 6-DOF vectorial model (eq. 1-2)",
          choices=("paper", "fossen6dof")),
     Spec("vehicle_file", "vehicles/paper.yaml", "vehicle parameter YAML; relative paths are under the package's config/"),
+    Spec("actuation", "wrench", "wrench: apply cmd_wrench as commanded (clipped to the vehicle's actuator_limits); "
+         "thrusters: the vehicle file's thrusters follow thruster_cmd (first-order lag, rate and thrust limits; "
+         "thruster_allocator turns cmd_wrench into it)", choices=("wrench", "thrusters")),
     _pos("dt", 0.1, "integration step and odometry period [s] (RK4, wrench held); at most 1 s: guidance and "
          "control act once per step, and beyond 1 s neither the sampled sliding mode (k dt / (m phi) < 2) nor the "
          "LOS can hold a vehicle", hi=1.0),
@@ -274,7 +277,13 @@ CONTROLLER = (
     Spec("body_frame", "base_link", "frame_id of cmd_wrench and expected child_frame_id of odometry (FLU)"),
 )
 
-SCHEMAS = {"plant_sim": PLANT, "los_guidance": GUIDANCE, "fsmc_controller": CONTROLLER}
+ALLOCATOR = (
+    Spec("vehicle_file", "vehicles/paper.yaml", "vehicle file whose `thrusters` are allocated to"),
+    Spec("body_frame", "base_link", "frame_id of cmd_wrench, thruster_cmd and cmd_wrench_achieved (FLU)"),
+)
+
+SCHEMAS = {"plant_sim": PLANT, "los_guidance": GUIDANCE, "fsmc_controller": CONTROLLER,
+           "thruster_allocator": ALLOCATOR}
 
 
 def flatten(d, prefix=""):

@@ -15,6 +15,7 @@ import numpy as np
 from .disturbances import NO_DISTURBANCE, ConstantDisturbance, Current, OdometryNoise, stack_disturbances
 from .integrators import rk4_step
 from .ops import ArrayOps, ScalarOps
+from .thrusters import ThrusterBank
 
 
 class PlantDiverged(ArithmeticError):
@@ -32,8 +33,10 @@ class Plant:
     MAX_SUBSTEPS = 10_000
 
     def __init__(self, model, dt=0.1, x0=None, disturbance=NO_DISTURBANCE, current=None, noise=None, t0=0.0,
-                 tau_max=None):
+                 tau_max=None, thrusters=None):
+        """thrusters: the vehicle's Thruster list for `step_thrust` (actuation: thrusters), else None."""
         self.model, self.dt = model, float(dt)
+        self.bank = ThrusterBank(thrusters) if thrusters else None
         self.tau_max = tuple(tau_max) if tau_max is not None else (math.inf,) * 6
         self.clipped = 0        # steps whose command was clipped to the actuator limits
         self.substeps = 0       # extra RK4 sub-steps taken for stability
@@ -60,15 +63,32 @@ class Plant:
         b._deriv = functools.partial(p0.model.deriv, xp=ArrayOps)
         return b
 
-    def step(self, tau):
-        """Integrate from t to t + dt with tau held (clipped to the actuator limits); returns the
-        new true NavState. Raises PlantDiverged, leaving the state as it was, if the result is not
-        finite (which clipping and sub-steps prevent short of the Euler angles' singularity)."""
+    def step_thrust(self, f_cmd):
+        """One step driven by thrust commands [N] (one per thruster, the vehicle file's order): the
+        thrusters follow them (core/thrusters.py) and the vehicle integrates their mean wrench,
+        which the thrusters' own limits bound. Returns the new true NavState."""
+        f_cmd = tuple(float(a) for a in f_cmd)
+        if self.bank is None or len(f_cmd) != len(self.bank.thrusters) or not ScalarOps.all_finite(f_cmd):
+            raise ValueError(f"thrust commands must be {len(self.bank.thrusters) if self.bank else 0} finite numbers, "
+                             f"got {f_cmd!r}")
+        saved = self.bank.f.copy()
+        tau = tuple(float(a) for a in self.bank.step(f_cmd, self.dt))
+        try:
+            return self.step(tau, clip=False)
+        except PlantDiverged:
+            self.bank.f = saved
+            raise
+
+    def step(self, tau, clip=True):
+        """Integrate from t to t + dt with tau held (clipped to the actuator limits unless clip is
+        False); returns the new true NavState. Raises PlantDiverged, leaving the state as it was,
+        if the result is not finite (which clipping and sub-steps prevent short of the Euler
+        angles' singularity)."""
         tau = tuple(tau)
         xp = self.xp
         if len(tau) != 6 or not xp.all_finite(tau):
             raise ValueError(f"tau must be 6 finite numbers, got {tau!r}")
-        lim = self.tau_max
+        lim = self.tau_max if clip else (math.inf,) * 6
         clipped = tuple([xp.clip(a, -m, m) for a, m in zip(tau, lim)])
         if xp is ScalarOps:
             beyond = clipped != tau

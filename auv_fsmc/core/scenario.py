@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import params as P
+from .errors import ConfigError
 from .control import ATTITUDE_DOFS, DOFS, ControllerConfig, DofGains, DofModel, SlidingModeController
 from .disturbances import NO_DISTURBANCE, Current, OdometryNoise, SinusoidDisturbance
 from .guidance import LOSGuidance
@@ -16,6 +17,7 @@ from .paths import default_params_file, resolve_config
 from .plant import Plant
 from .refmodel import DofLimits, ReferenceModelConfig
 from .speed_profile import SpeedProfile
+from .thrusters import Allocator
 from .vehicle import load_vehicle
 
 
@@ -33,7 +35,21 @@ def make_plant(p):
     noise = OdometryNoise(p["noise_position"], p["noise_angle"], p["noise_velocity"], p["noise_rate"], noise_rng)
     eta = list(p["initial_position_ned"]) + list(p["initial_euler"])
     x0 = model.initial_state(eta, p["initial_velocity"])
-    return Plant(model, p["dt"], x0, disturbance, current, noise, tau_max=vehicle.tau_max)
+    thrusters = None
+    if p["actuation"] == "thrusters":
+        if not vehicle.thrusters:
+            raise ConfigError(f"plant_sim.actuation = 'thrusters' is not allowed with vehicle file "
+                              f"{p['vehicle_file']}: it has no thrusters section")
+        thrusters = vehicle.thrusters
+    return Plant(model, p["dt"], x0, disturbance, current, noise, tau_max=vehicle.tau_max, thrusters=thrusters)
+
+
+def make_allocator(p):
+    """The Allocator of validated thruster_allocator parameters."""
+    vehicle = load_vehicle(resolve_config(p["vehicle_file"]))
+    if not vehicle.thrusters:
+        raise ConfigError(f"thruster_allocator.vehicle_file = {p['vehicle_file']!r}: the file has no thrusters section")
+    return Allocator(vehicle.thrusters)
 
 
 def reference_model_config(p):
@@ -95,6 +111,7 @@ class Scenario:
     plant: dict
     guidance: dict
     controller: dict
+    allocator: dict = None
 
     @classmethod
     def from_params_file(cls, path=None, overrides=None):
@@ -106,11 +123,12 @@ class Scenario:
         for node, schema in P.SCHEMAS.items():
             merged = {**sections.get(node, {}), **overrides.get(node, {})}
             vals[node] = P.validate(schema, merged, node)
-        return cls(vals["plant_sim"], vals["los_guidance"], vals["fsmc_controller"])
+        return cls(vals["plant_sim"], vals["los_guidance"], vals["fsmc_controller"], vals["thruster_allocator"])
 
     @classmethod
     def defaults(cls):
-        return cls(*(P.validate(P.SCHEMAS[n], {}, n) for n in ("plant_sim", "los_guidance", "fsmc_controller")))
+        return cls(*(P.validate(P.SCHEMAS[n], {}, n) for n in ("plant_sim", "los_guidance", "fsmc_controller",
+                                                               "thruster_allocator")))
 
     def build(self):
         return make_plant(self.plant), make_guidance(self.guidance), make_controller(self.controller)

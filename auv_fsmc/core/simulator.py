@@ -14,7 +14,7 @@ import numpy as np
 from .control import DOFS
 from .guidance import outcome_of
 from .metrics import T_SETTLE, T_TRANSIENT, run_metrics
-from .scenario import Scenario
+from .scenario import Scenario, make_allocator
 
 NAV_FIELDS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
 REF_FIELDS = ("psi_d", "r_d", "z_d", "z_dot_d", "u_d", "x_aim", "y_aim", "cross_track", "along_track", "target",
@@ -39,6 +39,8 @@ class SimResult:
     outliers: int = 0
     circling: bool = False
     arrival_distances: list = field(default_factory=list)   # [(waypoint index, distance as reached [m])]
+    thrust_cmd: np.ndarray | None = None      # (K, m) thrust commands [N] (actuation: thrusters)
+    tau_achieved: np.ndarray | None = None    # (K, 6) the wrench B f the allocation makes (FRD)
 
     @property
     def outcome(self):
@@ -50,18 +52,20 @@ class SimResult:
                            self.nav[:, [4, 5, 3]], self.ref[:, 9], t_settle, self.arrival_distances)
 
 
-def closed_loop(plant, guidance, controller, n, record):
+def closed_loop(plant, guidance, controller, n, record, drive=None):
     """The loop of every run (simulate, simulate_hold, simulate_batch), in the order the ROS nodes
     follow in lock-step: per step k the plant reports odometry, the guidance answers with the
     reference, the controller with the wrench, `record(k, nav, ref, out)` logs them and returns
-    True when the run is over, and the plant integrates the wrench to t_{k+1}. Returns the steps taken."""
+    True when the run is over, and the plant integrates the wrench to t_{k+1} (`drive(tau)`,
+    default plant.step: with thrusters, the allocated thrust). Returns the steps taken."""
+    drive = drive or plant.step
     for k in range(n):
         nav = plant.measure()
         ref = guidance.update(nav)
         out = controller.step(nav, ref)
         if record(k, nav, ref, out) or k + 1 == n:
             return k + 1
-        plant.step(out.tau)
+        drive(out.tau)
     return n
 
 
@@ -74,13 +78,24 @@ def simulate(scenario: Scenario | None = None, t_max=None, objects=None):
     # preallocated row logs (plain lists: a row store is ~50 ns, a numpy row assignment ~1 us)
     navs, trues, refs, outs = [None] * n, [None] * n, [None] * n, [None] * n
     noisy = plant.noise.active
+    alloc = make_allocator(scenario.allocator) if plant.bank is not None else None
+    allocs = [None] * n
 
     def record(k, nav, ref, out):
         navs[k], refs[k], outs[k] = nav, ref, out
         trues[k] = plant.true_nav() if noisy else nav
+        if alloc is not None:           # what thruster_allocator answers to this step's cmd_wrench
+            allocs[k] = alloc.allocate(out.tau)
+            last[0] = allocs[k][0]
         return ref.complete
-    K = closed_loop(plant, guidance, controller, n, record)
-    return _result(navs[:K], trues[:K], refs[:K], outs[:K], guidance)
+    last = [None]
+    drive = None if alloc is None else (lambda tau: plant.step_thrust(last[0]))
+    K = closed_loop(plant, guidance, controller, n, record, drive)
+    res = _result(navs[:K], trues[:K], refs[:K], outs[:K], guidance)
+    if alloc is not None:
+        res.thrust_cmd = np.array([a[0] for a in allocs[:K]])
+        res.tau_achieved = np.array([a[1] for a in allocs[:K]])
+    return res
 
 
 def _result(navs, trues, refs, outs, guidance):

@@ -13,6 +13,7 @@ import numpy as np
 import yaml
 
 from .errors import ConfigError, closest
+from .thrusters import parse_thrusters
 
 
 @dataclass(frozen=True)
@@ -55,6 +56,7 @@ class Vehicle:
     semi: SemiDecoupled
     six: Fossen6DOF | None
     tau_max: tuple = (DEFAULT_TAU_MAX,) * 6   # actuator limits |tau_i| <= tau_max_i, FRD (X, Y, Z, K, M, N)
+    thrusters: tuple = ()     # core/thrusters.py Thruster, for plant_sim's actuation: thrusters
 
 
 # Every key a vehicle file may hold (a dict: its sub-keys; None: a value). Some are data kept
@@ -77,6 +79,7 @@ SCHEMA = {
     "speed": {"nominal": None, "max": None},
     "semi_decoupled": dict.fromkeys(("m_u", "m_v", "m_w", "m_r", "c_u", "c_v", "c_r", "d_u", "d_v", "d_w", "d_r")),
     "actuator_limits": dict.fromkeys(_SIX),
+    "thrusters": None,       # a list, checked by core/thrusters.parse_thrusters
 }
 
 
@@ -190,8 +193,9 @@ def parse_vehicle(doc, source="<dict>"):
         raise ConfigError(f"{where} has neither a semi_decoupled nor a rigid_body section")
     lim = doc.get("actuator_limits", {})
     tau_max = tuple(_num(lim, k, f"{where}.actuator_limits", nonneg=True, default=DEFAULT_TAU_MAX) for k in _SIX)
+    thrusters = parse_thrusters(doc["thrusters"], f"{where}: thrusters") if "thrusters" in doc else ()
     return Vehicle(name=str(doc.get("vehicle", Path(source).stem)), source=str(source), semi=semi, six=six,
-                   tau_max=tau_max)
+                   tau_max=tau_max, thrusters=thrusters)
 
 
 def load_vehicle(path):

@@ -7,7 +7,11 @@ their cached answer) so a late-joining or lossy peer cannot stall the run; after
 command_timeout the step is taken with zero wrench and counted.
 Real-time: a wall timer steps at dt / real_time_factor with the latest command, or zero wrench
 when it is older than command_timeout.
+With `actuation: thrusters` the command is `thruster_cmd` (sensor_msgs/JointState, effort = thrust
+[N] per thruster of the vehicle file, by name; thruster_allocator publishes it), in place of
+cmd_wrench; its zero is zero thrust.
 """
+import math
 import sys
 import time
 from collections import Counter
@@ -18,6 +22,7 @@ from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 
 from ..core.params import PLANT
 from ..core.plant import PlantDiverged
@@ -41,7 +46,14 @@ class PlantSim(Node):
         self.lockstep = self.p["time_mode"] == "lockstep"
         self.pub_odom = self.create_publisher(Odometry, "odom", qos.DATA)
         self.pub_clock = self.create_publisher(Clock, "/clock", qos.CLOCK)
-        self.create_subscription(WrenchStamped, "cmd_wrench", self._on_cmd, qos.DATA, raw=True)
+        self.thrust = self.p["actuation"] == "thrusters"
+        if self.thrust:
+            self.names = [t.name for t in self.plant.bank.thrusters]
+            self._zero = (0.0,) * len(self.names)
+            self.create_subscription(JointState, "thruster_cmd", self._on_thrust, qos.DATA)
+        else:
+            self._zero = ZERO
+            self.create_subscription(WrenchStamped, "cmd_wrench", self._on_cmd, qos.DATA, raw=True)
         self.tf = TfBroadcaster(self, self.p["world_frame"], self.p["body_frame"])
         self._odom = self._clock_bytes = b""    # the current step's serialized odom and /clock (not _clock: Node's)
         self.stats = {"steps": 0, "timeouts": 0, "resends": 0, "rejected": 0, "stale_commands": 0, "missed": 0,
@@ -93,12 +105,13 @@ class PlantSim(Node):
         self.published[self.pub_odom.topic_name] += 1
 
     def _advance(self, tau):
+        """One step with the command tau: a wrench, or the thrusts (actuation: thrusters)."""
         if self.plant.t + 1e-9 >= self.p["t_max"]:
             self._waiting, self.finished = False, True
             return
         clipped = self.plant.clipped
         try:
-            self.plant.step(tau)
+            (self.plant.step_thrust if self.thrust else self.plant.step)(tau)
         except PlantDiverged as exc:   # never dies, never publishes NaN: it stops stepping and says why
             self._waiting, self.finished = False, True
             self.get_logger().error(f"{exc}: the plant stops")
@@ -119,6 +132,28 @@ class PlantSim(Node):
         except BadMessage as exc:
             self.health.reject("rejected", "cmd_wrench", exc)
             return
+        self._command(ns, tau)
+
+    def _on_thrust(self, msg):
+        """thruster_cmd: the thrust of every thruster, by name, finite."""
+        try:
+            names, effort = list(msg.name), list(msg.effort)
+            if sorted(names) != sorted(self.names) or len(effort) != len(names):
+                raise BadMessage(f"thruster_cmd names {names} with {len(effort)} efforts; expected one effort each "
+                                 f"for {self.names}")
+            if not all(map(math.isfinite, effort)):
+                raise BadMessage("thruster_cmd has a NaN or infinite thrust")
+            if msg.header.frame_id not in (self.p["body_frame"], ""):
+                raise BadMessage(f"thruster_cmd frame_id {msg.header.frame_id!r}, expected {self.p['body_frame']!r}")
+        except BadMessage as exc:
+            self.health.reject("rejected", "thruster_cmd", exc)
+            return
+        by = dict(zip(names, effort))
+        self._command(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec,
+                      tuple(by[n] for n in self.names))
+
+    def _command(self, ns, tau):
+        """A command stamped ns (a wrench or the thrusts): applied in lock-step to its step."""
         if not self.lockstep:
             now = time.monotonic()
             self._latest = (tau, now, ns)
@@ -152,7 +187,7 @@ class PlantSim(Node):
                                    "zero wrench applied", throttle_duration_sec=2.0)
             self.health.set(WARN, "commands time out: zero wrench")
             self._waiting = False
-            self._advance(ZERO)
+            self._advance(self._zero)
         elif now - self._last_send > self._resend:
             self.stats["resends"] += 1
             self._send()
@@ -160,7 +195,7 @@ class PlantSim(Node):
     def _realtime_step(self):
         if self.finished:
             return
-        tau = ZERO
+        tau = self._zero
         if self._latest is not None and time.monotonic() - self._latest[1] <= self.timeout:
             tau = self._latest[0]
             if self._latest[2] < self.t_ns:

@@ -6,6 +6,7 @@ Figures (PNG, several runs overlaid so SMC and FSMC compare in one picture):
   attitude.png              roll, pitch and depth against time (only for a vehicle that rolls or pitches)
   tracking_<dof>.png        per DOF: actual and desired, error, control effort (figs. 4-10, 12-14)
   fuzzy_weights.png         the five weights B of each DOF over time (fig. 16)
+  thrusters.png             thrust commands and the allocation error (actuation: thrusters)
 Tables: report.md (markdown) and metrics.json.
 """
 import argparse
@@ -39,6 +40,7 @@ class Run:
     result: object               # SimResult of the kept steps (every `stride`-th)
     metrics: dict                # over every step
     stride: int = 1
+    actuators: object = None     # runlog_io.ActuatorLog with thruster_cmd and cmd_wrench_achieved, or None
 
     @classmethod
     def read(cls, path, namespace=None, progress=None, allow_late_start=False, max_points=MAX_POINTS):
@@ -56,8 +58,9 @@ class Run:
             params = stream.params() or {}
         except BagReadError as exc:   # the metrics do not need them: report without labels from them
             params, problem = {}, "; ".join(p for p in (problem, str(exc)) if p)
+        act = getattr(log, "actuators", None)
         return cls(stream.path, params, dict(stream.counts), stream.damaged or bool(problem), problem,
-                   res, log.metrics(), log.stride)
+                   res, log.metrics(), log.stride, act if act else None)
 
 
 def label_of(run):
@@ -197,7 +200,40 @@ def figures(runs, labels, out):
         files["fuzzy_weights"] = out / "fuzzy_weights.png"
         fig.savefig(files["fuzzy_weights"], dpi=110)
         plt.close(fig)
+    act = [(r, lab) for r, lab in zip(runs, labels) if r.actuators is not None and r.actuators.thrust is not None]
+    if act:
+        files["thrusters"] = _thruster_figure(plt, act, out / "thrusters.png")
     return files
+
+
+def _thruster_figure(plt, runs, path):
+    """Thrust commands per thruster, and the allocation error cmd_wrench - cmd_wrench_achieved
+    (FRD X, Z [N], M, N [N m]) at the stamps both were kept."""
+    fig, axs = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for run, lab in runs:
+        a = run.actuators
+        th = a.thrust.rows()
+        for j, name in enumerate(a.names):
+            axs[0].plot(th[:, 0], th[:, 1 + j], lw=1, label=f"{name} ({lab})" if len(runs) > 1 else name)
+        if a.achieved is not None:
+            ach = a.achieved.rows()
+            t_cmd = run.result.t
+            common, i_c, i_a = np.intersect1d(np.round(t_cmd, 6), np.round(ach[:, 0], 6), return_indices=True)
+            err = run.result.tau[i_c] - ach[i_a, 1:]
+            for k, name in ((0, "X"), (2, "Z"), (4, "M"), (5, "N")):
+                axs[1].plot(common, err[:, k], lw=1, label=f"{name} ({lab})" if len(runs) > 1 else name)
+    axs[0].set_ylabel("thrust command [N]")
+    axs[0].set_title("thruster_cmd")
+    axs[1].set_ylabel("commanded - achieved")
+    axs[1].set_xlabel("t [s]")
+    axs[1].set_title("allocation error (cmd_wrench - cmd_wrench_achieved), N and N m")
+    for ax in axs:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def comparison_table(metrics, labels):

@@ -3,8 +3,9 @@ messages that the nodes and the live run recorder use (wire/topics.py RUNLOG), s
 of any length is read in bounded memory."""
 from rclpy.serialization import deserialize_message
 
-from ..core.runlog import RunLog
-from ..wire.messages import BadMessage
+from ..core.runlog import RowStore, RunLog
+from ..wire import cdr
+from ..wire.messages import BadMessage, wrench_bytes_to_tau
 from ..wire.topics import RUNLOG as ROLES
 from ..wire.topics import RUNLOG_OPTIONAL as OPTIONAL
 from .reader import BagReadError, BagStream, topic_is
@@ -17,8 +18,38 @@ class LateStart(BagReadError):
     """The recording lacks the start of the run: metrics of it would be silently wrong."""
 
 
+ACTUATOR_TOPICS = ("thruster_cmd", "cmd_wrench_achieved")
+
+
 def _role_of(topic, namespace):
-    return next((suffix for suffix in ROLES if topic_is(topic, suffix, namespace)), None)
+    return next((suffix for suffix in (*ROLES, *ACTUATOR_TOPICS) if topic_is(topic, suffix, namespace)), None)
+
+
+class ActuatorLog:
+    """thruster_cmd and cmd_wrench_achieved of a run (actuation: thrusters), at most max_points
+    rows of each kept (evenly spaced), keyed by stamp: what the report plots beside cmd_wrench."""
+
+    def __init__(self, max_points=None):
+        self.max_points = max_points
+        self.names = None
+        self.thrust = self.achieved = None      # RowStores: (stamp s, values...)
+
+    def add(self, role, data):
+        if role == "thruster_cmd":
+            ns, _, names, effort = cdr.unpack_joint_state(data, effort=True)
+            if self.names is None:
+                self.names = names
+                self.thrust = RowStore(1 + len(names), self.max_points)
+            if names == self.names and len(effort) == len(names):
+                self.thrust.add([(ns * 1e-9, *effort)])
+        else:
+            ns, _, tau = wrench_bytes_to_tau(data)
+            if self.achieved is None:
+                self.achieved = RowStore(7, self.max_points)
+            self.achieved.add([(ns * 1e-9, *tau)])
+
+    def __bool__(self):
+        return self.thrust is not None or self.achieved is not None
 
 
 def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_late_start=False):
@@ -28,6 +59,7 @@ def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_l
     if not hasattr(bag, "messages") and not isinstance(bag, BagStream):
         bag = BagStream(bag)
     log = RunLog(max_points=max_points)
+    log.actuators = ActuatorLog(max_points)
     topics, firsts, first_target, first_log = {}, {}, None, None
     msgs = bag.messages if hasattr(bag, "messages") else bag
     it = progress(msgs) if progress else msgs
@@ -39,6 +71,12 @@ def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_l
                 others = [t for t, r in topics.items() if r == role]
                 raise BagReadError(f"{bag.path}: several topics end in /{role} ({others}): give a namespace")
         if role is None:
+            continue
+        if role in ACTUATOR_TOPICS:
+            try:
+                log.actuators.add(role, m.data)
+            except (BadMessage, cdr.CdrError):
+                pass                 # a rejected command is the run's, its figure does without it
             continue
         if first_log is None:
             first_log = m.log_time

@@ -168,9 +168,16 @@ def pack_joint_state(stamp_ns, prefix, positions):
     return HEADER + _Q_TIME.pack(sec, nsec) + body + count + pad + vals + tail
 
 
-def unpack_joint_state(data):
-    """-> (stamp_ns, frame, names, positions) of a sensor_msgs/JointState (velocity and effort,
-    which the package's JointStates leave empty, are not read)."""
+def _seq(r):
+    r.align(4)
+    (m,) = struct.unpack_from("<I", r.b, r.o)
+    r.o += 4
+    return r.doubles(m) if m else ()
+
+
+def unpack_joint_state(data, effort=False):
+    """-> (stamp_ns, frame, names, positions) of a sensor_msgs/JointState, or with effort=True
+    (stamp_ns, frame, names, efforts) (thruster_cmd carries its thrusts there)."""
     try:
         r = _R(data)
         stamp, frame = r.header()
@@ -178,10 +185,11 @@ def unpack_joint_state(data):
         (n,) = struct.unpack_from("<I", r.b, r.o)
         r.o += 4
         names = tuple(r.string() for _ in range(n))
-        r.align(4)
-        (m,) = struct.unpack_from("<I", r.b, r.o)
-        r.o += 4
-        return stamp, frame, names, r.doubles(m) if m else ()
+        pos = _seq(r)
+        if not effort:
+            return stamp, frame, names, pos
+        _seq(r)                                   # velocity
+        return stamp, frame, names, _seq(r)
     except (struct.error, UnicodeDecodeError) as exc:
         raise CdrError(f"truncated or malformed JointState: {exc}") from None
 

@@ -27,6 +27,8 @@ TOPICS = {
     "guidance/path": ("nav_msgs/msg/Path", qos.LATCHED),
     "guidance/waypoints": ("visualization_msgs/msg/MarkerArray", qos.LATCHED),
     "cmd_wrench": ("geometry_msgs/msg/WrenchStamped", qos.DATA),
+    "thruster_cmd": ("sensor_msgs/msg/JointState", qos.DATA),
+    "cmd_wrench_achieved": ("geometry_msgs/msg/WrenchStamped", qos.DATA),
     "controller/state": ("sensor_msgs/msg/JointState", qos.DATA),
     "diagnostics": ("diagnostic_msgs/msg/DiagnosticArray", DIAGNOSTICS),
     "/clock": ("rosgraph_msgs/msg/Clock", qos.CLOCK),

@@ -65,3 +65,16 @@ damping_quadratic:
 # in config/paper.yaml (tau_max); sway, roll and pitch are given the surge/yaw values for
 # 6-DOF studies (a fully actuated vehicle).
 actuator_limits: {X: 300.0, Y: 300.0, Z: 500.0, K: 100.0, M: 100.0, N: 100.0}
+
+# Thrusters for plant_sim's `actuation: thrusters` (core/thrusters.py; the paper does not give
+# any, so this layout is an assumption of this file): two stern thrusters along the hull axis,
+# 0.35 m to either side of it, for surge and yaw, and two vertical thrusters 0.5 m fore and aft
+# of the CB for heave and pitch. Sway and roll are not actuated. Limits: +-150 N each stern
+# thruster (X up to 300 N, N up to 105 N m), +-250 N each vertical one (Z up to 500 N, M up to
+# 250 N m); a first-order lag of 0.1 s and at most 2,000 N/s, typical of small electric thrusters.
+# FRD: x forward, y starboard, z down; positions from the CB [m], directions unit vectors.
+thrusters:
+  - {name: stern_port,      position: [-0.8, -0.35, 0.0], direction: [1.0, 0.0, 0.0], f_min: -150.0, f_max: 150.0, rate_max: 2000.0, time_constant: 0.1}
+  - {name: stern_starboard, position: [-0.8,  0.35, 0.0], direction: [1.0, 0.0, 0.0], f_min: -150.0, f_max: 150.0, rate_max: 2000.0, time_constant: 0.1}
+  - {name: vertical_fore,   position: [ 0.5,  0.0,  0.0], direction: [0.0, 0.0, 1.0], f_min: -250.0, f_max: 250.0, rate_max: 2000.0, time_constant: 0.1}
+  - {name: vertical_aft,    position: [-0.5,  0.0,  0.0], direction: [0.0, 0.0, 1.0], f_min: -250.0, f_max: 250.0, rate_max: 2000.0, time_constant: 0.1}
