@@ -31,9 +31,15 @@ FINDINGS = """## Findings behind the figures
 - The single-vehicle step is spread thinly: plant RK4 about 9-10 us, guidance 5, the SMC law 6,
   and FSMC's fuzzy estimate (five sets per DOF: the basis of eq. 16-17, the update of eq. 18
   with its projection, B^T eps) 15-18 us for the three DOFs (the FSMC row less the SMC-tanh
-  row), the largest part. In CPython
-  the FSMC step does not reach 20 us while each equation has one implementation; compiled code
-  (numba is on the registry) would be a second implementation of the step.
+  row), the largest part. In CPython the FSMC step does not reach its target while each
+  equation has one implementation; the way to compiled speed (#16) is a numba binding of the
+  same source, written as module-level functions on state tuples, not yet done.
+- The ROS lock-step (#16): per step the rclpy/DDS hops, the node adapters and the core share
+  the time; at dt 0.1 s the 1,000x target leaves 100 us a step, about what the CPython core
+  alone takes on this machine now. The in-memory run recorder subscribes raw and decodes with
+  the nodes' own translation (paired runs: --no-record 157x -> 202-214x); in this benchmark's
+  run it stayed below the MCAP recording (its RunLog assembles every step as it comes, the
+  recorder only writes bytes).
 - A batch of 1,000 vehicles costs several hundred numpy calls per step, each about 0.5-1.5 us
   whatever it computes: the call count, not the arithmetic, sets the rate. Per-vehicle random streams add about 0.2 us
   per vehicle-step in the campaign (14 normals, drawn in blocks of 32 rows and transposed so
@@ -410,7 +416,7 @@ def main(argv=None):
     R = 3 if a.quick else 7
     us, n = core_step("paper", R)
     naive = naive_step("paper", max(3, R // 2))
-    record("core step, paper model + guidance + FSMC, one vehicle", us, "us per step", "<= 20", us <= 20, naive,
+    record("core step, paper model + guidance + FSMC, one vehicle", us, "us per step", "<= 15 (#16)", us <= 15, naive,
            f"{1e5 / us:.0f}x real time at dt 0.1 s")
     us_t, _ = core_step("paper", R, mode="smc_tanh")
     record("core step, paper model + guidance + SMC tanh (no fuzzy estimate), one vehicle", us_t, "us per step",
@@ -418,13 +424,13 @@ def main(argv=None):
            "FSMC step")
     us6, _ = core_step("fossen6dof", R)
     naive6 = naive_step("fossen6dof", max(3, R // 2))
-    record("core step, 6-DOF model + guidance + FSMC", us6, "us per step", "<= 60", us6 <= 60, naive6)
+    record("core step, 6-DOF model + guidance + FSMC", us6, "us per step", "<= 30 (#16)", us6 <= 30, naive6)
     sc = Scenario.from_params_file()
     mission = median_time(lambda: simulate(sc), R) * 1e3
     record("core paper mission end to end (build + 161 s simulated)", mission, "ms", "<= 50", mission <= 50)
     vps, one = batch(1000, "paper", max(3, R // 2))
     record("batch core, 1,000 vehicles stepped together: the paper's disturbed mission, full loop", vps,
-           "vehicle-steps per s", ">= 1,000,000", vps >= 1e6, one,
+           "vehicle-steps per s", ">= 1,200,000 (#16)", vps >= 1.2e6, one,
            note="naive: the same missions one by one (20 of them)")
     vps_c, one_c = batch(1000, "campaign", max(3, R // 2))
     record("batch core, 1,000 vehicles: the campaign's draws (adds current and odometry noise)", vps_c,
@@ -433,19 +439,20 @@ def main(argv=None):
     t0 = time.perf_counter()
     rows = campaign.run_local(campaign.tasks(334))
     wall = time.perf_counter() - t0
-    record("campaign of 1,002 paper missions (334 per mode), 2 processes", wall, "s", "well under 60", wall <= 20,
+    record(f"campaign of {len(rows):,} paper missions (334 per mode, {len(rows) // 334} modes), 2 processes", wall, "s",
+           "<= 1 with numba (#16)", wall <= 1,
            note=f"{len(rows)} missions, from scenario draw to metrics")
     try:
         ev = ros_lockstep(3, "events")
         st = ros_lockstep(1 if a.quick else 2, "single")
         record("three ROS nodes in one process, lock-step, MCAP recording (EventsExecutor)", ev, "x real time",
-               ">= 1,000", ev >= 1000, note=f"SingleThreadedExecutor: {st:.0f}x, ratio {ev / st:.1f}")
+               ">= 1,000 (#16)", ev >= 1000, note=f"SingleThreadedExecutor: {st:.0f}x, ratio {ev / st:.1f}")
         nr = ros_lockstep(3, "events", record=False)
         record("the same with --no-record (the in-memory run recorder, raw subscriptions)", nr, "x real time",
                ">= the recording figure", nr >= ev, note=f"ratio to recording {nr / ev:.2f}")
         p50, p99 = controller_latency(500 if a.quick else 2000)
-        record("controller latency odom -> cmd_wrench, p50", p50, "ms", "<= 0.3", p50 <= 0.3)
-        record("controller latency odom -> cmd_wrench, p99", p99, "ms", "<= 1", p99 <= 1.0)
+        record("controller latency odom -> cmd_wrench, p50", p50, "ms", "<= 0.06 (#16)", p50 <= 0.06)
+        record("controller latency odom -> cmd_wrench, p99", p99, "ms", "<= 0.2 (#16)", p99 <= 0.2)
         t_long = 2000.0 if a.quick else 20000.0
         rss, wall_l, steps_l, done_l, tail = long_mission_memory(t_long)
         record(f"mission_runner: a {t_long:.0f} s simulated mission recorded and reported, peak RSS", rss, "MiB",
