@@ -47,6 +47,8 @@ CASES = [
      "it has no thrusters section"),
     ("thruster_allocator", ["-p", "vehicle_file:=vehicles/remus100.yaml"], "the file has no thrusters section"),
     ("thruster_allocator", ["-p", "vehicle_file:=/no/such.yaml"], "vehicle file /no/such.yaml: cannot be read"),
+    ("thruster_allocator", ["-p", "wrench_weight:=[1.0, 1.0]"], "parameter wrench_weight = [1.0, 1.0] is not allowed"),
+    ("thruster_allocator", ["-p", "wrench_weight:=[1.0, 1.0, 1.0, 1.0, 1.0, 0.0]"], "is not allowed"),
 ]
 
 

@@ -80,6 +80,23 @@ def test_with_saturation_the_achieved_wrench_is_the_best_bounded_one(tau):
     assert r_ours <= r_ref + 1e-6 * max(1.0, np.linalg.norm(tau))
 
 
+def test_the_wrench_weight_says_what_is_given_up_last():
+    """400 N of surge and 100 N m of yaw asked of two stern thrusters of 150 N at +-0.35 m. With
+    the port one at +150 N and the starboard one at t, X = 150 + t and N = 0.35 (150 - t); the
+    weighted error (X - 400)^2 + w_N (N - 100)^2 is least at t = (250 - 16.625 w_N) / (1 + 0.1225 w_N)
+    (by hand). Equal weights: t = 208 -> 150, X = 300 N, N = 0; w_N = 100: t = -106.6 N,
+    X = 43.4 N, N = 89.8 N m."""
+    v = load_vehicle(config_dir() / "vehicles" / "paper.yaml")
+    tau = [400.0, 0.0, 0.0, 0.0, 0.0, 100.0]
+    _, even = Allocator(v.thrusters).allocate(tau)
+    assert even[0] == pytest.approx(300.0, abs=1e-3) and abs(even[5]) < 1e-3
+    w_n = 100.0
+    _, yaw_first = Allocator(v.thrusters, (1.0, 1.0, 1.0, 1.0, 1.0, w_n)).allocate(tau)
+    t = (250.0 - 16.625 * w_n) / (1.0 + 0.1225 * w_n)
+    assert yaw_first[0] == pytest.approx(150.0 + t, abs=1e-3)
+    assert yaw_first[5] == pytest.approx(0.35 * (150.0 - t), abs=1e-3)
+
+
 def test_what_no_thruster_can_make_is_left_out_and_said():
     """The paper vehicle's layout has no sway or roll thruster: those components are not made,
     and the achieved wrench says so; the rest is made exactly."""

@@ -280,6 +280,9 @@ CONTROLLER = (
 ALLOCATOR = (
     Spec("vehicle_file", "vehicles/paper.yaml", "vehicle file whose `thrusters` are allocated to"),
     Spec("body_frame", "base_link", "frame_id of cmd_wrench, thruster_cmd and cmd_wrench_achieved (FLU)"),
+    Spec("wrench_weight", [1.0] * 6, "when the thrusters cannot make the whole wrench: the weight of each FRD "
+         "component's error X, Y, Z [1/N^2], K, M, N [1/(N m)^2] in the least squares (a larger one is given up "
+         "last); 0.001-1000 each", length=6, lo=1e-3, hi=1e3),
 )
 
 SCHEMAS = {"plant_sim": PLANT, "los_guidance": GUIDANCE, "fsmc_controller": CONTROLLER,

@@ -49,7 +49,7 @@ def make_allocator(p):
     vehicle = load_vehicle(resolve_config(p["vehicle_file"]))
     if not vehicle.thrusters:
         raise ConfigError(f"thruster_allocator.vehicle_file = {p['vehicle_file']!r}: the file has no thrusters section")
-    return Allocator(vehicle.thrusters)
+    return Allocator(vehicle.thrusters, p["wrench_weight"])
 
 
 def reference_model_config(p):

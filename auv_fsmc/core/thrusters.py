@@ -13,9 +13,9 @@ as the plant holds every command).
 
 Allocation (`allocate`): the weighted pseudo-inverse f = W^-1 B^T (B W^-1 B^T)^+ tau, the least
 thrust (in the W-norm) that makes tau when it can be made; if it breaks a thruster's bounds, the
-bounded least-squares problem min |B f - tau|^2 + eps |W^(1/2) f|^2, f_min <= f <= f_max, is
-solved (scipy's BVLS), whose eps (1e-9 of B's scale) only picks the least thrust among the best
-wrenches. Components of tau that no thruster can make (the range of B) are left out either way;
+bounded least-squares problem min |Q^(1/2) (B f - tau)|^2 + eps |W^(1/2) f|^2, f_min <= f <= f_max,
+is solved (scipy's BVLS): Q (`wrench_weight`, diagonal) says which wrench components are given up
+last, and eps (1e-9 of the problem's scale) only picks the least thrust among the best wrenches. Components of tau that no thruster can make (the range of B) are left out either way;
 the achieved wrench B f says what was made.
 """
 import math
@@ -91,16 +91,19 @@ def configuration_matrix(thrusters):
 class Allocator:
     """tau (6, FRD) -> thrust commands f (m,) within bounds, and the wrench they make."""
 
-    def __init__(self, thrusters):
+    def __init__(self, thrusters, wrench_weight=(1.0,) * 6):
         self.thrusters = tuple(thrusters)
         self.B = configuration_matrix(self.thrusters)
+        q = np.sqrt(np.asarray(wrench_weight, dtype=float).reshape(6))
         self.f_min = np.array([t.f_min for t in self.thrusters])
         self.f_max = np.array([t.f_max for t in self.thrusters])
         w = np.array([t.weight for t in self.thrusters])
         Wi = np.diag(1.0 / w)
         self.pinv = Wi @ self.B.T @ np.linalg.pinv(self.B @ Wi @ self.B.T)      # weighted pseudo-inverse
-        scale = max(float(np.abs(self.B).max()), 1.0)
-        self._A = np.vstack((self.B, math.sqrt(1e-9) * scale * np.diag(np.sqrt(w))))
+        self._q = q
+        QB = q[:, None] * self.B
+        scale = max(float(np.abs(QB).max()), 1e-12)
+        self._A = np.vstack((QB, math.sqrt(1e-9) * scale * np.diag(np.sqrt(w))))
         self.saturated = 0          # allocations that needed the bounded solver
 
     def allocate(self, tau):
@@ -111,7 +114,7 @@ class Allocator:
             return f, self.B @ f
         from scipy.optimize import lsq_linear
         self.saturated += 1
-        b = np.concatenate((tau, np.zeros(len(self.thrusters))))
+        b = np.concatenate((self._q * tau, np.zeros(len(self.thrusters))))
         res = lsq_linear(self._A, b, bounds=(self.f_min, self.f_max), method="bvls")
         f = np.clip(res.x, self.f_min, self.f_max)
         return f, self.B @ f
