@@ -82,3 +82,52 @@ def test_a_hostile_thrust_command_is_rejected_and_the_step_times_out_to_zero_thr
         ex.shutdown()
         plant.destroy_node()
         probe.destroy_node()
+
+
+def test_the_allocator_rejects_a_hostile_wrench_and_answers_a_good_one_with_its_stamp(ros):
+    """A NaN wrench and one in another frame are rejected and counted, and no thrust command goes
+    out for them; a good one is answered with the same stamp, the vehicle's names, and the
+    achieved wrench it makes."""
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from sensor_msgs.msg import JointState
+
+    from auv_fsmc.nodes.runtime import build_node, make_executor
+    from auv_fsmc.nodes.thruster_allocator import ThrusterAllocatorNode
+    from auv_fsmc.wire import qos
+    from auv_fsmc.wire.messages import fill_wrench, wrench_to_tau
+    node = build_node(ThrusterAllocatorNode, context=ros.context)
+    probe = rclpy.create_node("probe", context=ros.context)
+    got, made = [], []
+    probe.create_subscription(JointState, "thruster_cmd", got.append, qos.DATA)
+    probe.create_subscription(WrenchStamped, "cmd_wrench_achieved", made.append, qos.DATA)
+    pub = probe.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
+    ex = make_executor(context=ros.context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    try:
+        end = time.monotonic() + 5.0
+        while (pub.get_subscription_count() < 1 or node.pub_thrust.get_subscription_count() < 1) and \
+                time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.02)
+        nan = fill_wrench(WrenchStamped(), (1.0, 0.0, 0.0, 0.0, 0.0, 0.0), 10**8, "base_link")
+        nan.wrench.force.x = math.nan
+        other = fill_wrench(WrenchStamped(), (1.0, 0.0, 0.0, 0.0, 0.0, 0.0), 2 * 10**8, "map")
+        good = fill_wrench(WrenchStamped(), (100.0, 0.0, 50.0, 0.0, 0.0, 20.0), 3 * 10**8, "base_link")
+        for msg in (nan, other, good):
+            pub.publish(msg)
+        end = time.monotonic() + 3.0
+        while not got and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.02)
+        for _ in range(10):
+            ex.spin_once(timeout_sec=0.01)
+        assert node.stats["rejected"] == 2 and len(got) == 1 and len(made) == 1
+        m = got[0]
+        assert (m.header.stamp.sec, m.header.stamp.nanosec) == (0, 3 * 10**8)
+        assert list(m.name) == ["stern_port", "stern_starboard", "vertical_fore", "vertical_aft"]
+        assert all(math.isfinite(v) for v in m.effort)
+        np.testing.assert_allclose(wrench_to_tau(made[0]), (100.0, 0.0, 50.0, 0.0, 0.0, 20.0), atol=1e-9)
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        probe.destroy_node()
