@@ -111,3 +111,17 @@ def test_joint_state_bytes_equal_rclpy_with_and_without_velocity_and_effort(fram
     full = deserialize_message(serialize_message(m), JointState)
     assert list(full.velocity) == [0.1, 0.2, 0.3] and list(full.effort) == [4.0, 5.0, 6.0]
     assert serialize_message(m) != ours
+
+
+def test_joint_states_of_alternating_publishers_and_near_prefixes_decode_each_as_its_own():
+    """The frame-and-names cache never hands one message another's names: two publishers in turn,
+    names that extend another's, a frame that is another's prefix, more publishers than the cache holds."""
+    layouts = [("world", ["a"]), ("world", ["a", "b"]), ("worl", ["a"]), ("world", ["ab"]), ("", [])]
+    layouts += [(f"f{i}", [f"n{i}"] * (i % 3)) for i in range(12)]
+    for rnd in range(3):
+        for k, (frame, names) in enumerate(layouts):
+            vals = [float(k + j + rnd) for j in range(len(names))]
+            data = cdr.pack_joint_state(10**9 * k + rnd, cdr.joint_state_prefix(frame, names), vals)
+            assert cdr.unpack_joint_state(data) == (10**9 * k + rnd, frame, tuple(names), tuple(vals))
+            m = deserialize_message(data, JointState)
+            assert list(m.position) == vals and list(m.name) == names

@@ -175,16 +175,36 @@ def _seq(r):
     return r.doubles(m) if m else ()
 
 
+_JS_PREFIXES = []     # (frame + names bytes, frame, names, payload offset after them): the last few seen
+_JS_KEEP = 8
+
+
 def unpack_joint_state(data, effort=False):
     """-> (stamp_ns, frame, names, positions) of a sensor_msgs/JointState, or with effort=True
-    (stamp_ns, frame, names, efforts) (thruster_cmd carries its thrusts there)."""
+    (stamp_ns, frame, names, efforts) (thruster_cmd carries its thrusts there). The frame and
+    names of a publisher do not change between its messages: a message whose bytes there equal
+    one of the last few seen is read from the positions on (what makes a 30-name
+    controller/state cost about 1 us, not 16)."""
     try:
         r = _R(data)
-        stamp, frame = r.header()
-        r.align(4)
-        (n,) = struct.unpack_from("<I", r.b, r.o)
-        r.o += 4
-        names = tuple(r.string() for _ in range(n))
+        b = r.b
+        sec, nsec = _Q_TIME.unpack_from(b, 0)
+        if nsec >= 1_000_000_000:   # builtin_interfaces/Time: nanosec in [0, 1e9)
+            raise CdrError(f"stamp nanosec {nsec} is not normalised (must be < 1e9)")
+        stamp = sec * 1_000_000_000 + nsec
+        for pre, frame, names, o in _JS_PREFIXES:
+            if len(b) >= o and b[8:o] == pre:
+                r.o = o
+                break
+        else:
+            r.o = 8
+            frame = r.string()
+            r.align(4)
+            (n,) = struct.unpack_from("<I", r.b, r.o)
+            r.o += 4
+            names = tuple(r.string() for _ in range(n))
+            _JS_PREFIXES.insert(0, (bytes(b[8:r.o]), frame, names, r.o))
+            del _JS_PREFIXES[_JS_KEEP:]
         pos = _seq(r)
         if not effort:
             return stamp, frame, names, pos
