@@ -37,9 +37,10 @@ FINDINGS = """## Findings behind the figures
 - The ROS lock-step (#16): per step the rclpy/DDS hops, the node adapters and the core share
   the time; at dt 0.1 s the 1,000x target leaves 100 us a step, about what the CPython core
   alone takes on this machine now. The in-memory run recorder subscribes raw and decodes with
-  the nodes' own translation (paired runs: --no-record 157x -> 202-214x); in this benchmark's
-  run it stayed below the MCAP recording (its RunLog assembles every step as it comes, the
-  recorder only writes bytes).
+  the nodes' own translation (paired runs: --no-record 157x -> 202-214x), and a JointState
+  whose frame and names repeat a recent one is read from its positions on (the 30-name
+  controller/state in 2 us instead of 16): --no-record now runs at or above the recording
+  (paired 226-230x against 221-222x).
 - A batch of 1,000 vehicles costs several hundred numpy calls per step, each about 0.5-1.5 us
   whatever it computes: the call count, not the arithmetic, sets the rate. Per-vehicle random streams add about 0.2 us
   per vehicle-step in the campaign (14 normals, drawn in blocks of 32 rows and transposed so
