@@ -166,3 +166,19 @@ def test_a_bad_thruster_entry_names_itself(bad, needle):
     with pytest.raises(ConfigError, match="non-empty list"):
         parse_vehicle({"semi_decoupled": {k: 1.0 for k in ("m_u", "m_v", "m_w", "m_r", "c_u", "c_v", "c_r", "d_u",
                                                            "d_v", "d_w", "d_r")}, "thrusters": []})
+
+
+def test_a_dead_band_gives_no_thrust_and_propeller_speeds_make_the_thrust():
+    t = Thruster("a", (0, 0, 0), (1.0, 0.0, 0.0), -100.0, 100.0, 1e6, 0.0, dead_band=2.0, k_n=0.01)
+    bank = ThrusterBank([t])
+    bank.step([1.9], 0.1)
+    assert bank.f[0] == 0.0
+    bank.step([-2.5], 0.1)
+    assert bank.f[0] == -2.5
+    for f in (-80.0, -2.5, 0.0, 3.0, 64.0):
+        n = t.propeller_speed(f)
+        assert t.k_n * n * abs(n) == pytest.approx(f) and (n >= 0) == (f >= 0)
+    assert Thruster("b", (0, 0, 0), (1.0, 0.0, 0.0), -1, 1, 1, 0).dead_band == 0.0
+    with pytest.raises(ConfigError, match="k_n"):
+        parse_thrusters([{"name": "a", "position": [0, 0, 0], "direction": [1, 0, 0], "f_min": -1.0, "f_max": 1.0,
+                          "rate_max": 1.0, "time_constant": 0.1, "k_n": -1.0}])

@@ -126,6 +126,8 @@ def test_the_allocator_rejects_a_hostile_wrench_and_answers_a_good_one_with_its_
         assert (m.header.stamp.sec, m.header.stamp.nanosec) == (0, 3 * 10**8)
         assert list(m.name) == ["stern_port", "stern_starboard", "vertical_fore", "vertical_aft"]
         assert all(math.isfinite(v) for v in m.effort)
+        k_n = [t.k_n for t in node.alloc.thrusters]          # the vehicle file gives every k_n
+        np.testing.assert_allclose([k * n * abs(n) for k, n in zip(k_n, m.velocity)], m.effort, rtol=1e-12)
         np.testing.assert_allclose(wrench_to_tau(made[0]), (100.0, 0.0, 50.0, 0.0, 0.0, 20.0), atol=1e-9)
     finally:
         ex.shutdown()

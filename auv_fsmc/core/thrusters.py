@@ -5,8 +5,8 @@ Body frame FRD, origin at the CB as the vehicle file's. Thruster j at r_j [m] pu
 unit vector d_j with thrust f_j [N] gives the wrench (d_j, r_j × d_j) f_j, so tau = B f with
 the thrust configuration matrix B (6 × m), column j = [d_j; r_j × d_j].
 
-Dynamics per thruster (`ThrusterBank.step`): the command is clipped to [f_min, f_max] and
-followed with time constant T, f' = (f_c - f) / T, with |f'| <= rate_max; over one step of dt
+Dynamics per thruster (`ThrusterBank.step`): the command is clipped to [f_min, f_max], a
+command below the dead-band gives no thrust, and it is followed with time constant T, f' = (f_c - f) / T, with |f'| <= rate_max; over one step of dt
 the exact first-order response f(t) = f_c + (f_k - f_c) e^{-t/T} is taken (its change limited to
 rate_max dt), and the vehicle sees the mean thrust over the step (the wrench is held over a step,
 as the plant holds every command).
@@ -36,6 +36,12 @@ class Thruster:
     rate_max: float      # N/s
     time_constant: float  # s (0: follows the command at once)
     weight: float = 1.0  # W_jj of the allocation: a larger weight spares this thruster
+    dead_band: float = 0.0  # N: a command of smaller magnitude gives no thrust
+    k_n: float = 0.0     # N/(rad/s)^2: thrust = k_n n |n| for propeller speed n (0: not given)
+
+    def propeller_speed(self, f):
+        """n [rad/s] with k_n n |n| = f (needs k_n > 0)."""
+        return math.copysign(math.sqrt(abs(f) / self.k_n), f)
 
 
 def parse_thrusters(items, where="thrusters"):
@@ -43,7 +49,8 @@ def parse_thrusters(items, where="thrusters"):
     if not isinstance(items, list) or not items:
         raise ConfigError(f"{where} must be a non-empty list of thrusters")
     out, names = [], set()
-    keys = {"name", "position", "direction", "f_min", "f_max", "rate_max", "time_constant", "weight"}
+    keys = {"name", "position", "direction", "f_min", "f_max", "rate_max", "time_constant", "weight", "dead_band",
+            "k_n"}
     for i, t in enumerate(items):
         w = f"{where}[{i}]"
         if not isinstance(t, dict):
@@ -66,8 +73,9 @@ def parse_thrusters(items, where="thrusters"):
         if abs(n - 1.0) > 1e-6:
             raise ConfigError(f"{w} ({name}): direction {list(vec['direction'])} must be a unit vector (|d| = {n:.6g})")
         num = {}
-        for k, lo in (("f_min", -1e5), ("f_max", -1e5), ("rate_max", 0.0), ("time_constant", 0.0), ("weight", 0.0)):
-            v = t.get(k, 1.0 if k == "weight" else None)
+        for k, lo in (("f_min", -1e5), ("f_max", -1e5), ("rate_max", 0.0), ("time_constant", 0.0), ("weight", 0.0),
+                      ("dead_band", 0.0), ("k_n", 0.0)):
+            v = t.get(k, {"weight": 1.0, "dead_band": 0.0, "k_n": 0.0}.get(k))
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < lo or v > 1e5:
                 raise ConfigError(f"{w} ({name}): {k} = {v!r} must be a finite number in [{lo:g}, 1e5]")
             num[k] = float(v)
@@ -131,10 +139,12 @@ class ThrusterBank:
         self.f_max = np.array([t.f_max for t in self.thrusters])
         self.rate = np.array([t.rate_max for t in self.thrusters])
         self.T = np.array([t.time_constant for t in self.thrusters])
+        self.dead_band = np.array([t.dead_band for t in self.thrusters])
 
     def step(self, f_cmd, dt):
         """Advance the thrust by dt towards the commands; returns the mean wrench over the step (6,)."""
         fc = np.clip(np.asarray(f_cmd, dtype=float), self.f_min, self.f_max)
+        fc = np.where(np.abs(fc) < self.dead_band, 0.0, fc)      # too small a command turns nothing
         f0 = self.f
         with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
             a = np.where(self.T > 0.0, np.exp(-dt / np.where(self.T > 0.0, self.T, 1.0)), 0.0)

@@ -4,7 +4,8 @@ Subscribes `cmd_wrench` (geometry_msgs/WrenchStamped, FLU); for each publishes, 
 wrench's stamp, `cmd_wrench_achieved` (WrenchStamped, FLU: the wrench B f the thrust commands
 make, so the controller's user and the report see the allocation error) and then
 `thruster_cmd` (sensor_msgs/JointState: `name` the vehicle file's thruster names, `effort` the
-thrust commands [N]; position and velocity empty). A wrench with a NaN, or in another frame, is
+thrust commands [N], `velocity` the propeller speeds n [rad/s] with k_n n|n| = thrust when every
+thruster has its k_n in the vehicle file, else empty; position empty). A wrench with a NaN, or in another frame, is
 rejected and counted; no command is sent for it (plant_sim's command timeout then applies).
 A real vehicle's thruster driver subscribes thruster_cmd in place of plant_sim.
 """
@@ -29,6 +30,7 @@ class ThrusterAllocatorNode(Node):
         self.p = declare_schema(self, ALLOCATOR, kwargs.get("cli_args"))
         self.alloc = make_allocator(self.p)
         self.names = [t.name for t in self.alloc.thrusters]
+        self.with_speed = all(t.k_n > 0.0 for t in self.alloc.thrusters)
         self.pub_achieved = self.create_publisher(WrenchStamped, "cmd_wrench_achieved", qos.DATA)
         self.pub_thrust = self.create_publisher(JointState, "thruster_cmd", qos.DATA)
         self.create_subscription(WrenchStamped, "cmd_wrench", self._on_cmd, qos.DATA, raw=True)
@@ -50,6 +52,8 @@ class ThrusterAllocatorNode(Node):
         self.stats["allocations"] += 1
         self.stats["saturated"] = self.alloc.saturated
         msg = JointState(name=self.names, effort=[float(v) for v in f])
+        if self.with_speed:
+            msg.velocity = [t.propeller_speed(float(v)) for t, v in zip(self.alloc.thrusters, f)]
         ns_to_stamp(ns, msg.header.stamp)
         msg.header.frame_id = body
         for pub, m in ((self.pub_achieved, wrench_bytes(tuple(float(v) for v in made), ns, body)),

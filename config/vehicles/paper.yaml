@@ -71,10 +71,13 @@ actuator_limits: {X: 300.0, Y: 300.0, Z: 500.0, K: 100.0, M: 100.0, N: 100.0}
 # 0.35 m to either side of it, for surge and yaw, and two vertical thrusters 0.5 m fore and aft
 # of the CB for heave and pitch. Sway and roll are not actuated. Limits: +-150 N each stern
 # thruster (X up to 300 N, N up to 105 N m), +-250 N each vertical one (Z up to 500 N, M up to
-# 250 N m); a first-order lag of 0.1 s and at most 2,000 N/s, typical of small electric thrusters.
+# 250 N m); a first-order lag of 0.1 s and at most 2,000 N/s, typical of small electric thrusters;
+# no thrust for a command under 0.5 N (dead-band); thrust = k_n n|n| with k_n chosen so that the
+# limit is reached at 3,000 rpm (314 rad/s): 150 / 314.16^2 = 1.52e-3 and 250 / 314.16^2 = 2.53e-3
+# N/(rad/s)^2, so thruster_cmd also carries propeller speeds.
 # FRD: x forward, y starboard, z down; positions from the CB [m], directions unit vectors.
 thrusters:
-  - {name: stern_port,      position: [-0.8, -0.35, 0.0], direction: [1.0, 0.0, 0.0], f_min: -150.0, f_max: 150.0, rate_max: 2000.0, time_constant: 0.1}
-  - {name: stern_starboard, position: [-0.8,  0.35, 0.0], direction: [1.0, 0.0, 0.0], f_min: -150.0, f_max: 150.0, rate_max: 2000.0, time_constant: 0.1}
-  - {name: vertical_fore,   position: [ 0.5,  0.0,  0.0], direction: [0.0, 0.0, 1.0], f_min: -250.0, f_max: 250.0, rate_max: 2000.0, time_constant: 0.1}
-  - {name: vertical_aft,    position: [-0.5,  0.0,  0.0], direction: [0.0, 0.0, 1.0], f_min: -250.0, f_max: 250.0, rate_max: 2000.0, time_constant: 0.1}
+  - {name: stern_port,      position: [-0.8, -0.35, 0.0], direction: [1.0, 0.0, 0.0], f_min: -150.0, f_max: 150.0, rate_max: 2000.0, time_constant: 0.1, dead_band: 0.5, k_n: 1.52e-3}
+  - {name: stern_starboard, position: [-0.8,  0.35, 0.0], direction: [1.0, 0.0, 0.0], f_min: -150.0, f_max: 150.0, rate_max: 2000.0, time_constant: 0.1, dead_band: 0.5, k_n: 1.52e-3}
+  - {name: vertical_fore,   position: [ 0.5,  0.0,  0.0], direction: [0.0, 0.0, 1.0], f_min: -250.0, f_max: 250.0, rate_max: 2000.0, time_constant: 0.1, dead_band: 0.5, k_n: 2.53e-3}
+  - {name: vertical_aft,    position: [-0.5,  0.0,  0.0], direction: [0.0, 0.0, 1.0], f_min: -250.0, f_max: 250.0, rate_max: 2000.0, time_constant: 0.1, dead_band: 0.5, k_n: 2.53e-3}
