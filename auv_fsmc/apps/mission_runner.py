@@ -17,7 +17,7 @@ import rclpy
 import yaml
 from rclpy.parameter import Parameter
 
-from ..core.control import MODES
+from ..core.cli import add_scenario_options, scenario_overrides
 from ..core.errors import ConfigError
 from ..core.failures import failure_reasons
 from ..core.metrics import format_table
@@ -219,11 +219,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="mission_runner", description=__doc__.split("\n\n")[0])
     ap.add_argument("--params-file", default=None, help="ROS 2 params file (default: the paper's scenario)")
     ap.add_argument("--out", default=None, help="output directory, new or empty (default: a new runs/<time stamp>)")
-    ap.add_argument("--mode", choices=MODES, help="controller mode override")
-    ap.add_argument("--disturbance", choices=("none", "paper"), help="plant disturbance override")
-    ap.add_argument("--model", choices=("paper", "fossen6dof"), help="plant model override")
-    ap.add_argument("--actuation", choices=("wrench", "thrusters"),
-                    help="plant actuation override (thrusters: thruster_allocator runs between controller and plant)")
+    add_scenario_options(ap)     # --mode, --disturbance, --model, --actuation (thrusters: with thruster_allocator)
     ap.add_argument("--executor", choices=("auto", "events", "single"), default="auto")
     ap.add_argument("--wall-limit", type=float, default=600.0, help="give up after this many wall seconds")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -236,15 +232,7 @@ def main(argv=None):
     args, ros_args = ap.parse_known_args(argv)
     if ros_args and ros_args[0] != "--ros-args":     # rcl would ignore them silently
         ap.error(f"unrecognized arguments: {' '.join(ros_args)} (ROS arguments go after --ros-args)")
-    ov = {"plant_sim": {}, "fsmc_controller": {}}
-    if args.mode:
-        ov["fsmc_controller"]["mode"] = args.mode
-    if args.disturbance:
-        ov["plant_sim"]["disturbance"] = args.disturbance
-    if args.model:
-        ov["plant_sim"]["model"] = args.model
-    if args.actuation:
-        ov["plant_sim"]["actuation"] = args.actuation
+    ov = scenario_overrides(args)
     try:
         if args.domain_id is not None and not 0 <= args.domain_id <= 232:
             raise ValueError(f"--domain-id {args.domain_id}: must be 0-232")

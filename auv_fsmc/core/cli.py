@@ -11,21 +11,36 @@ from .scenario import Scenario
 from .simulator import simulate
 
 
+# the scenario options both `simulate` and `mission_runner` take: option -> (node, parameter, choices)
+SCENARIO_OPTIONS = {
+    "mode": ("fsmc_controller", "mode", MODES),
+    "disturbance": ("plant_sim", "disturbance", ("none", "paper")),
+    "model": ("plant_sim", "model", ("paper", "fossen6dof")),
+    "actuation": ("plant_sim", "actuation", ("wrench", "thrusters")),
+}
+
+
+def add_scenario_options(ap):
+    for opt, (node, name, choices) in SCENARIO_OPTIONS.items():
+        ap.add_argument(f"--{opt}", choices=choices, help=f"override {node}.{name}")
+
+
+def scenario_overrides(args):
+    """{node: {parameter: value}} of the scenario options given."""
+    ov = {"fsmc_controller": {}, "plant_sim": {}}
+    for opt, (node, name, _) in SCENARIO_OPTIONS.items():
+        if getattr(args, opt) is not None:
+            ov[node][name] = getattr(args, opt)
+    return ov
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="simulate", description=__doc__)
     ap.add_argument("--params-file", default=None, help="ROS 2 params file (default: the paper's scenario)")
-    ap.add_argument("--mode", choices=MODES, help="override the controller mode")
-    ap.add_argument("--disturbance", choices=("none", "paper"), help="override the plant disturbance")
-    ap.add_argument("--actuation", choices=("wrench", "thrusters"), help="override the plant actuation")
+    add_scenario_options(ap)
     ap.add_argument("--json", action="store_true", help="print the metrics as JSON")
     a = ap.parse_args(argv)
-    ov = {"fsmc_controller": {}, "plant_sim": {}}
-    if a.mode:
-        ov["fsmc_controller"]["mode"] = a.mode
-    if a.disturbance:
-        ov["plant_sim"]["disturbance"] = a.disturbance
-    if a.actuation:
-        ov["plant_sim"]["actuation"] = a.actuation
+    ov = scenario_overrides(a)
     try:
         sc = Scenario.from_params_file(a.params_file, ov)
         t0 = time.perf_counter()
