@@ -49,6 +49,7 @@ CASES = [
     ("thruster_allocator", ["-p", "vehicle_file:=/no/such.yaml"], "vehicle file /no/such.yaml: cannot be read"),
     ("thruster_allocator", ["-p", "wrench_weight:=[1.0, 1.0]"], "parameter wrench_weight = [1.0, 1.0] is not allowed"),
     ("thruster_allocator", ["-p", "wrench_weight:=[1.0, 1.0, 1.0, 1.0, 1.0, 0.0]"], "is not allowed"),
+    ("thruster_allocator", ["-p", "wrench_wieght:=[1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"], "wrench_weight"),
 ]
 
 
@@ -60,11 +61,14 @@ def test_bad_parameter_stops_the_node_with_a_clear_error(exe, args, message):
     assert "Traceback" not in p.stderr
 
 
-def test_a_stray_argument_to_mission_runner_is_an_error_not_ignored():
+@pytest.mark.parametrize("exe,args", [("mission_runner", ["-p", "plant_sim:actuation:=thrusters"]),
+                                      ("plant_sim", ["-p", "dt:=0.0"]),
+                                      ("thruster_allocator", ["-p", "wrench_weight:=[1.0]", "--ros-args"]),
+                                      ("mcap_replay", ["bag.mcap", "-p", "x:=1"])])
+def test_a_stray_argument_is_an_error_not_ignored(exe, args):
     """`-p name:=value` without --ros-args would be dropped by rcl without a word."""
-    p = subprocess.run([str(BIN / "mission_runner"), "-p", "plant_sim:actuation:=thrusters"], capture_output=True,
-                       text=True, timeout=30)
-    assert p.returncode == 2 and "unrecognized arguments: -p plant_sim:actuation:=thrusters" in p.stderr
+    p = subprocess.run([str(BIN / exe), *args], capture_output=True, text=True, timeout=30)
+    assert p.returncode == 2 and "unrecognized arguments: -p" in p.stderr and "Traceback" not in p.stderr
 
 
 def test_missing_and_malformed_params_files(tmp_path):

@@ -27,7 +27,7 @@ from ..nodes.fsmc_controller import FsmcControllerNode
 from ..nodes.isolation import DomainLease, NoFreeDomain, claim_out_dir, new_run_dir
 from ..nodes.los_guidance import LosGuidanceNode
 from ..nodes.plant_sim import PlantSim
-from ..nodes.runtime import build_node, init_or_explain, make_executor
+from ..nodes.runtime import build_node, init_or_explain, make_executor, stray_arguments
 from ..nodes.thruster_allocator import ThrusterAllocatorNode
 from ..recording.reader import BagStream
 from ..recording.recorder_node import McapRecorder
@@ -230,8 +230,8 @@ def main(argv=None):
     dom.add_argument("--shared-domain", action="store_true",
                      help="run on the environment's ROS_DOMAIN_ID, beside whatever else runs there")
     args, ros_args = ap.parse_known_args(argv)
-    if ros_args and ros_args[0] != "--ros-args":     # rcl would ignore them silently
-        ap.error(f"unrecognized arguments: {' '.join(ros_args)} (ROS arguments go after --ros-args)")
+    if stray_arguments(ros_args):     # rcl would drop them silently
+        ap.error(f"unrecognized arguments: {' '.join(stray_arguments(ros_args))} (ROS arguments go after --ros-args)")
     ov = scenario_overrides(args)
     try:
         if args.domain_id is not None and not 0 <= args.domain_id <= 232:

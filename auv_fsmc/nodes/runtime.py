@@ -50,6 +50,14 @@ def make_executor(kind=None, context=None):
     return SingleThreadedExecutor(context=context)
 
 
+def stray_arguments(args):
+    """The arguments before `--ros-args`: rcl drops them without a word (`plant_sim -p dt:=0`
+    would run with dt 0.1), so the package's programs refuse them. args: what is left after the
+    program's own options (no program name)."""
+    args = list(args)
+    return args[:args.index("--ros-args")] if "--ros-args" in args else args
+
+
 def init_or_explain(prog, args=None, context=None, domain_id=None):
     """rclpy.init, turning rcl's start-up failures (an unreadable or malformed --params-file,
     bad --ros-args) into one line on stderr; returns False then."""
@@ -75,6 +83,12 @@ def build_node(node_cls, **kwargs):
 def main_for(node_cls, prog, args=None):
     """Console-script body: init, build the node (a ConfigError exits 2 with its message), spin
     until SIGINT/SIGTERM, shut down cleanly."""
+    argv = args if args is not None else sys.argv
+    stray = stray_arguments(argv[1:])
+    if stray:
+        print(f"{prog}: error: unrecognized arguments: {' '.join(stray)} (ROS arguments go after --ros-args)",
+              file=sys.stderr)
+        return 2
     if not init_or_explain(prog, args):
         return 2
     try:

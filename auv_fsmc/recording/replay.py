@@ -111,6 +111,9 @@ def main(argv=None):
                     help="seconds to let subscribers connect before playing")
     ap.add_argument("--quiet", action="store_true")
     a, ros_args = ap.parse_known_args(argv)
+    from ..nodes.runtime import init_or_explain, make_executor, stray_arguments
+    if stray_arguments(ros_args):     # rcl would drop them silently
+        ap.error(f"unrecognized arguments: {' '.join(stray_arguments(ros_args))} (ROS arguments go after --ros-args)")
     try:
         remap = parse_remaps(a.remap)
         stream = BagStream(a.bag)
@@ -122,7 +125,6 @@ def main(argv=None):
     if stream.damaged:
         print(f"mcap_replay: warning: {stream.path} is truncated or damaged ({stream.problem}); "
               "playing what is readable", file=sys.stderr)
-    from ..nodes.runtime import init_or_explain, make_executor
     ctx = rclpy.Context()
     if not init_or_explain("mcap_replay", ros_args, ctx):
         return 2
