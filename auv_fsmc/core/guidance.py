@@ -344,7 +344,7 @@ class LOSGuidance:
         f = xp.clip(s * L_inv, 0.0, 1.0)                 # depth interpolated by progress
         z_set = w(horizontal, z0 + f * (z1 - z0), z1)
         z_dot_set = w(horizontal & (0.0 < f) & (f < 1.0), (z1 - z0) * L_inv * s_dot, 0.0)
-        u_set, u_dot_set = self._speed(nav, horizontal, gx, gy, xd, yd, ca, sa, leg, psi_set)
+        u_set, u_dot_set = self._speed(nav, horizontal, gx, gy, g_h, xd, yd, ca, sa, leg, psi_set)
         if xp.any(c):   # finished: hold the last waypoint at zero speed
             ze = self.wps[-1][2]
             psi_set, chi_d_dot = w(c, xp.wrap_pi(a), psi_set), w(c, 0.0, chi_d_dot)
@@ -369,14 +369,13 @@ class LOSGuidance:
                          miss_distance=self.miss_distance, outliers=self.outliers, circling=self.circling,
                          arrival_distance=self.arrival_distance)
 
-    def _speed(self, nav, horizontal, gx, gy, xd, yd, ca, sa, leg, psi_set):
-        """The raw speed set-point and its rate (core/speed_profile.py)."""
+    def _speed(self, nav, horizontal, gx, gy, d, xd, yd, ca, sa, leg, psi_set):
+        """The raw speed set-point and its rate (core/speed_profile.py); d: horizontal distance to the waypoint."""
         xp, U, p = self.xp, self.U, self.profile
         if p is None:
             u, u_dot = U + 0.0 * gx, 0.0
             u_min, hold_gain = _HOLD.min_speed, _HOLD.hold_gain
         else:
-            d = xp.sqrt(gx * gx + gy * gy)
             d_dot = -(gx * xd + gy * yd) / xp.maximum(d, _EPS)
             u_brake, u_brake_dot = braking_speed(xp, leg.u_wp, d, d_dot, self.R, p)
             u_top = xp.minimum(U, leg.u_cap)

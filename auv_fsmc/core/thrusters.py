@@ -6,24 +6,26 @@ unit vector d_j with thrust f_j [N] gives the wrench (d_j, r_j × d_j) f_j, so t
 the thrust configuration matrix B (6 × m), column j = [d_j; r_j × d_j].
 
 Dynamics per thruster (`ThrusterBank.step`): the command is clipped to [f_min, f_max], a
-command below the dead-band gives no thrust, and it is followed with time constant T, f' = (f_c - f) / T, with |f'| <= rate_max; over one step of dt
-the exact first-order response f(t) = f_c + (f_k - f_c) e^{-t/T} is taken (its change limited to
-rate_max dt), and the vehicle sees the mean thrust over the step (the wrench is held over a step,
-as the plant holds every command).
+command below the dead-band gives no thrust, and it is followed with time constant T,
+f' = (f_c - f) / T, with |f'| <= rate_max; over one step of dt the exact first-order response
+f(t) = f_c + (f_k - f_c) e^{-t/T} is taken (its change limited to rate_max dt), and the vehicle
+sees the mean thrust over the step (the wrench is held over a step, as the plant holds every
+command).
 
 Allocation (`allocate`): the weighted pseudo-inverse f = W^-1 B^T (B W^-1 B^T)^+ tau, the least
 thrust (in the W-norm) that makes tau when it can be made; if it breaks a thruster's bounds, the
 bounded least-squares problem min |Q^(1/2) (B f - tau)|^2 + eps |W^(1/2) f|^2, f_min <= f <= f_max,
 is solved (scipy's BVLS): Q (`wrench_weight`, diagonal) says which wrench components are given up
-last, and eps (1e-9 of the problem's scale) only picks the least thrust among the best wrenches. Components of tau that no thruster can make (the range of B) are left out either way;
-the achieved wrench B f says what was made.
+last, and eps (1e-9 of the problem's scale) only picks the least thrust among the best wrenches.
+Components of tau that no thruster can make (outside the range of B) are left out either way; the
+achieved wrench B f says what was made.
 """
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError
+from .errors import ConfigError, closest
 
 
 @dataclass(frozen=True)
@@ -57,7 +59,8 @@ def parse_thrusters(items, where="thrusters"):
             raise ConfigError(f"{w} must be a mapping")
         unknown = set(t) - keys
         if unknown:
-            raise ConfigError(f"{w}: unknown key(s) {sorted(unknown)}; allowed: {sorted(keys)}")
+            k = sorted(unknown)[0]
+            raise ConfigError(f"{w}: unknown key {k!r}{closest(k, keys)}; allowed: {sorted(keys)}")
         name = t.get("name")
         if not isinstance(name, str) or not name or name in names:
             raise ConfigError(f"{w}: name must be a non-empty string, unique (got {name!r})")

@@ -195,11 +195,11 @@ def main(argv=None):
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     summary = summarise(rows)
-    text = markdown(summary) + "\n\n" + stats.failure_table(summary) + "\n\n" + stats.ratio_table(
-        stats.paired_ratios(rows, seed=a.seed))
+    ratios = stats.paired_ratios(rows, seed=a.seed)
+    text = markdown(summary) + "\n\n" + stats.failure_table(summary) + "\n\n" + stats.ratio_table(ratios)
     (out / "campaign.json").write_text(json.dumps({"rows": rows, "summary": summary, "wall_s": wall}, indent=2))
     (out / "campaign.md").write_text(text + "\n")
-    stats.plot(rows, out / "campaign.png", seed=a.seed)
+    stats.plot(rows, out / "campaign.png", seed=a.seed, ratios=ratios)
     print(text)
     print(f"\n{len(rows)} missions in {wall:.1f} s; {out / 'campaign.md'}, campaign.json, campaign.png")
     return 0

@@ -68,7 +68,7 @@ def run_scenario(s, seed, out, figdir, campaign_scale=1.0, log=print):
         res["summary"] = C.summarise(rows)
         res["ratios"] = S.paired_ratios(rows, seed=seed)
         path = figdir / f"campaign_{s.name}.png"
-        S.plot(rows, path, seed=seed, title=s.title)
+        S.plot(rows, path, seed=seed, title=s.title, ratios=res["ratios"])
         res["campaign_figure"] = path.relative_to(figdir.parent)
     return res
 

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import yaml
 
 from ..core.control import MODES
-from ..core.errors import ConfigError
+from ..core.errors import ConfigError, closest
 from ..core.guidance import Reference
 from ..core.params import flatten
 from ..core.paths import config_dir
@@ -64,7 +64,9 @@ def load(path=None):
             raise ConfigError(f"{where} is not a mapping")
         unknown = set(s) - _KEYS
         if unknown:
-            raise ConfigError(f"{where} ({s.get('name')}): unknown key(s) {sorted(unknown)}; allowed: {sorted(_KEYS)}")
+            k = sorted(unknown)[0]
+            raise ConfigError(f"{where} ({s.get('name')}): unknown key {k!r}{closest(k, _KEYS)}; allowed: "
+                              f"{sorted(_KEYS)}")
         for key in ("name", "title", "params", "runner"):
             if not isinstance(s.get(key), str) or not s[key]:
                 raise ConfigError(f"{where}: '{key}' must be a non-empty string")

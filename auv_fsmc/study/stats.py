@@ -99,13 +99,15 @@ def failure_table(summary):
     return "\n".join(rows)
 
 
-def plot(rows, path, reference=REFERENCE, seed=0, title=None):
+def plot(rows, path, reference=REFERENCE, seed=0, title=None, ratios=None):
     """Per mode against the reference: the per-scenario steady-RMS ratios per DOF (log scale, the
-    median's 95 % CI marked), and the failures by reason."""
+    median's 95 % CI marked; ratios: paired_ratios of these rows, if already computed), and the
+    failures by reason."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    ratios = paired_ratios(rows, reference, tuple(f"{d}.rms_steady" for d in DOF_NAMES), seed)
+    if ratios is None:
+        ratios = paired_ratios(rows, reference, tuple(f"{d}.rms_steady" for d in DOF_NAMES), seed)
     modes = [m for m in dict.fromkeys(r["mode"] for r in rows) if m != reference]
     fig, axs = plt.subplots(1, 2, figsize=(12, 4.2))
     ax = axs[0]
