@@ -38,15 +38,11 @@ class Claims:
 
     def __init__(self):
         self.rows = ["| claim | threshold | verdict | numbers |", "|---|---|---|---|"]
-        self.failed = []
 
     def add(self, text, threshold, ok, numbers):
         """ok: True, False, or None (not judged: the data cannot decide it)."""
         word = "not judged" if ok is None else ("holds" if ok else "**does not hold**")
         self.rows.append(f"| {text} | {threshold} | {word} | {numbers} |")
-        if ok is False:
-            self.failed.append(text)
-        return ok
 
 
 def verdict_cell(m):
