@@ -19,7 +19,7 @@ from rclpy.parameter import Parameter
 
 from ..core.cli import add_scenario_options, scenario_overrides
 from ..core.errors import ConfigError
-from ..core.failures import failure_reasons
+from ..core.failures import failure_reasons, verdict
 from ..core.metrics import format_table
 from ..core.params import read_params_file
 from ..core.paths import default_params_file
@@ -307,7 +307,7 @@ def _run(args, ov, out, context, settle):
               file=sys.stderr)
         return 2
     reasons = failure_reasons(metrics)
-    print("verdict: succeeded" if not reasons else "verdict: FAILED: " + ", ".join(reasons) + " (core/failures.py)")
+    print(f"verdict: {verdict(metrics)}" + (" (core/failures.py)" if reasons else ""))
     return 0 if not reasons else 1
 
 

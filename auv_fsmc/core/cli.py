@@ -6,7 +6,7 @@ import time
 
 from .control import MODES
 from .errors import ConfigError
-from .failures import failure_reasons
+from .failures import failure_reasons, verdict
 from .scenario import Scenario
 from .simulator import simulate
 
@@ -58,7 +58,7 @@ def main(argv=None):
         print(f"mode {sc.controller['mode']}, model {sc.plant['model']}, disturbance {sc.plant['disturbance']}: "
               f"{m['duration']:.1f} s simulated in {wall * 1e3:.0f} ms wall")
         print(format_table(m))
-        print("verdict: succeeded" if not reasons else "verdict: FAILED: " + ", ".join(reasons) + " (core/failures.py)")
+        print(f"verdict: {verdict(m)}" + (" (core/failures.py)" if reasons else ""))
     return 0 if not reasons else 1
 
 

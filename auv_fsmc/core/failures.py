@@ -69,3 +69,9 @@ def failure_reasons(m, criteria=DEFAULT):
 def succeeded(m, criteria=DEFAULT):
     """Every waypoint reached inside its sphere and none of the other reasons."""
     return not failure_reasons(m, criteria)
+
+
+def verdict(m, criteria=DEFAULT, failed="FAILED"):
+    """'succeeded', or '<failed>: reason, reason' (the report, the CLIs and the study say it so)."""
+    reasons = failure_reasons(m, criteria)
+    return "succeeded" if not reasons else f"{failed}: " + ", ".join(reasons)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.failures import DEFAULT, failure_reasons
+from ..core.failures import DEFAULT, verdict
 from ..core.metrics import DOF_NAMES, ERROR_UNITS, format_table
 from .reader import BagReadError, BagStream
 from .runlog_io import runlog_from_bag
@@ -247,14 +247,8 @@ def comparison_table(metrics, labels):
                         f"{d['effort_int_tau2']:.4g} ({d['effort_after_transient']:.4g}) | {d['total_variation']:.4g} "
                         f"({d['total_variation_after_transient']:.4g}) | {d['saturated_share']:.3g} |")
     rows += ["", "| run | verdict |", "|---|---|"]
-    rows += [f"| {lab} | {verdict_text(m)} |" for m, lab in zip(metrics, labels)]
+    rows += [f"| {lab} | {verdict(m)} |" for m, lab in zip(metrics, labels)]
     return "\n".join(rows)
-
-
-def verdict_text(m):
-    """'succeeded', or 'FAILED: reasons' by the one failure definition (core/failures.py)."""
-    reasons = failure_reasons(m)
-    return "succeeded" if not reasons else "FAILED: " + ", ".join(reasons)
 
 
 def _decimation_note(runs):
@@ -276,7 +270,7 @@ def write_report(paths, out, labels=None, namespace=None, quiet=True, allow_late
         doc = ["# Mission report", ""]
         for run, m, lab in zip(runs, metrics, labels):
             doc += [f"## {lab}", "", f"log: `{run.path}`" + (f" (damaged: {run.problem})" if run.truncated else ""),
-                    "", format_table(m), "", f"verdict: {verdict_text(m)} (failure definition: {DEFAULT.describe()})",
+                    "", format_table(m), "", f"verdict: {verdict(m)} (failure definition: {DEFAULT.describe()})",
                     ""]
         if len(runs) > 1:
             doc += ["## Comparison", "", comparison_table(metrics, labels), ""]

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..core import gains as G
 from ..core.control import MODES
-from ..core.failures import DEFAULT, failure_reasons
+from ..core.failures import DEFAULT, failure_reasons, verdict
 from ..core.metrics import DOF_NAMES, ERROR_UNITS, T_SETTLE, T_TRANSIENT
 from ..core.scenario import controller_config
 from . import stats as S
@@ -46,8 +46,7 @@ class Claims:
 
 
 def verdict_cell(m):
-    r = failure_reasons(m)
-    return "succeeded" if not r else "**failed**: " + ", ".join(r)
+    return verdict(m, failed="**failed**")
 
 
 def run_table(metrics, hold=False):
