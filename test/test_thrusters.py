@@ -97,6 +97,17 @@ def test_the_wrench_weight_says_what_is_given_up_last():
     assert yaw_first[5] == pytest.approx(0.35 * (150.0 - t), abs=1e-3)
 
 
+def test_the_allocator_node_parameters_reach_the_allocation():
+    """thruster_allocator.wrench_weight from a params override is the weighting the allocation uses."""
+    from auv_fsmc.core.scenario import make_allocator
+    sc = Scenario.from_params_file(None, {"thruster_allocator": {"wrench_weight": [1.0, 1.0, 1.0, 1.0, 1.0, 100.0]}})
+    _, made = make_allocator(sc.allocator).allocate([400.0, 0.0, 0.0, 0.0, 0.0, 100.0])
+    _, ref = Allocator(load_vehicle(config_dir() / "vehicles" / "paper.yaml").thrusters,
+                       (1.0, 1.0, 1.0, 1.0, 1.0, 100.0)).allocate([400.0, 0.0, 0.0, 0.0, 0.0, 100.0])
+    np.testing.assert_allclose(made, ref)
+    assert made[5] > 80.0          # yaw kept (equal weights would give it up: 0 N m)
+
+
 def test_what_no_thruster_can_make_is_left_out_and_said():
     """The paper vehicle's layout has no sway or roll thruster: those components are not made,
     and the achieved wrench says so; the rest is made exactly."""

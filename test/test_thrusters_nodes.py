@@ -78,6 +78,18 @@ def test_a_hostile_thrust_command_is_rejected_and_the_step_times_out_to_zero_thr
             ex.spin_once(timeout_sec=0.05)
         assert plant.stats["rejected"] == 3
         assert plant.stats["timeouts"] >= 1 and np.all(plant.plant.bank.f == 0.0)
+        # a good command, its names in another order than the vehicle file's: applied by name
+        by_name = dict(zip(names, (40.0, 30.0, 20.0, 10.0)))
+        good = JointState(name=names[::-1], effort=[by_name[n] for n in names[::-1]])
+        ns = plant.t_ns
+        good.header.stamp.sec, good.header.stamp.nanosec = ns // 10**9, ns % 10**9
+        steps = plant.stats["steps"]
+        pub.publish(good)
+        end = time.monotonic() + 3.0
+        while plant.stats["steps"] == steps and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.02)
+        lag = 1.0 - math.exp(-plant.p["dt"] / 0.1)            # one step of the 0.1 s first-order lag
+        np.testing.assert_allclose(plant.plant.bank.f, [lag * by_name[n] for n in names], rtol=1e-12)
     finally:
         ex.shutdown()
         plant.destroy_node()
