@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError, closest
+from .errors import ConfigError, check_keys
 
 
 @dataclass(frozen=True)
@@ -51,16 +51,13 @@ def parse_thrusters(items, where="thrusters"):
     if not isinstance(items, list) or not items:
         raise ConfigError(f"{where} must be a non-empty list of thrusters")
     out, names = [], set()
-    keys = {"name", "position", "direction", "f_min", "f_max", "rate_max", "time_constant", "weight", "dead_band",
-            "k_n"}
+    keys = dict.fromkeys(("name", "position", "direction", "f_min", "f_max", "rate_max", "time_constant", "weight",
+                          "dead_band", "k_n"))
     for i, t in enumerate(items):
         w = f"{where}[{i}]"
         if not isinstance(t, dict):
             raise ConfigError(f"{w} must be a mapping")
-        unknown = set(t) - keys
-        if unknown:
-            k = sorted(unknown)[0]
-            raise ConfigError(f"{w}: unknown key {k!r}{closest(k, keys)}; allowed: {sorted(keys)}")
+        check_keys(t, keys, w)
         name = t.get("name")
         if not isinstance(name, str) or not name or name in names:
             raise ConfigError(f"{w}: name must be a non-empty string, unique (got {name!r})")

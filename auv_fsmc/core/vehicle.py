@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .errors import ConfigError, closest
+from .errors import ConfigError, check_keys
 from .thrusters import parse_thrusters
 
 
@@ -81,18 +81,6 @@ SCHEMA = {
     "actuator_limits": dict.fromkeys(_SIX),
     "thrusters": None,       # a list, checked by core/thrusters.parse_thrusters
 }
-
-
-def check_keys(doc, schema, where):
-    """ConfigError naming the first unknown key (with the closest known one), recursively."""
-    for key, value in doc.items():
-        if key not in schema:
-            raise ConfigError(f"{where}: unknown key {key!r}{closest(key, schema)}; known: {sorted(schema)}")
-        sub = schema[key]
-        if sub is not None:
-            if not isinstance(value, dict):
-                raise ConfigError(f"{where}.{key} = {value!r} is not allowed: must be a mapping of {sorted(sub)}")
-            check_keys(value, sub, f"{where}.{key}")
 
 
 def _num(d, key, where, positive=False, nonneg=False, default=None):

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import yaml
 
 from ..core.control import MODES
-from ..core.errors import ConfigError, closest
+from ..core.errors import ConfigError, check_keys
 from ..core.guidance import Reference
 from ..core.params import flatten
 from ..core.paths import config_dir
@@ -62,11 +62,7 @@ def load(path=None):
         where = f"{path}: scenario {i + 1}"
         if not isinstance(s, dict):
             raise ConfigError(f"{where} is not a mapping")
-        unknown = set(s) - _KEYS
-        if unknown:
-            k = sorted(unknown)[0]
-            raise ConfigError(f"{where} ({s.get('name')}): unknown key {k!r}{closest(k, _KEYS)}; allowed: "
-                              f"{sorted(_KEYS)}")
+        check_keys(s, dict.fromkeys(_KEYS), f"{where} ({s.get('name')})")
         for key in ("name", "title", "params", "runner"):
             if not isinstance(s.get(key), str) or not s[key]:
                 raise ConfigError(f"{where}: '{key}' must be a non-empty string")
