@@ -11,6 +11,7 @@ pytest.importorskip("rclpy", exc_type=ImportError)
 from rosutil import fresh_domain_id  # noqa: E402
 
 BIN = Path(sys.executable).parent
+SEMI_ONLY = str(Path(__file__).parent / "vehicles" / "semi_only.yaml")   # no thrusters, no fins
 pytestmark = pytest.mark.ros
 
 
@@ -43,9 +44,14 @@ CASES = [
     ("plant_sim", ["-p", "model:=fossen6dof", "-p", "vehicle_file:=vehicles/paper.yaml", "-p", "dt:=-0.1"],
      "parameter dt = -0.1 is not allowed"),
     ("plant_sim", ["-p", "actuation:=fins"], "parameter actuation = 'fins' is not allowed"),
-    ("plant_sim", ["-p", "actuation:=thrusters", "-p", "vehicle_file:=vehicles/remus100.yaml"],
-     "it has no thrusters section"),
-    ("thruster_allocator", ["-p", "vehicle_file:=vehicles/remus100.yaml"], "the file has no thrusters section"),
+    ("plant_sim", ["-p", "actuation:=thrusters", "-p", f"vehicle_file:={SEMI_ONLY}"], "it has no thrusters section"),
+    ("plant_sim", ["-p", "actuation:=thrusters_and_fins"], "needs model 'fossen6dof' and a vehicle file with fins"),
+    ("thruster_allocator", ["-p", f"vehicle_file:={SEMI_ONLY}"], "the file has no thrusters section"),
+    ("thruster_allocator", ["-p", "actuation:=thrusters_and_fins"], "the file has no fins section"),
+    ("fsmc_controller", ["-p", "depth_control:=roll"], "parameter depth_control = 'roll' is not allowed"),
+    ("fsmc_controller", ["-p", "depth_control:=pitch", "-p", f"vehicle_file:={SEMI_ONLY}"],
+     "needs a vehicle file with a rigid_body section"),
+    ("fsmc_controller", ["-p", "pitch.max:=2.0"], "parameter pitch.max = 2.0 is not allowed"),
     ("thruster_allocator", ["-p", "vehicle_file:=/no/such.yaml"], "vehicle file /no/such.yaml: cannot be read"),
     ("thruster_allocator", ["-p", "wrench_weight:=[1.0, 1.0]"], "parameter wrench_weight = [1.0, 1.0] is not allowed"),
     ("thruster_allocator", ["-p", "wrench_weight:=[1.0, 1.0, 1.0, 1.0, 1.0, 0.0]"], "is not allowed"),

@@ -2,6 +2,7 @@
 the best bounded wrench where it cannot, against an independent solver), first-order dynamics,
 and the paper vehicle flying its route through allocated thrusters."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -155,7 +156,8 @@ def test_the_wrench_actuation_is_unchanged_and_thrusters_need_a_thrusters_sectio
     assert sc.plant["actuation"] == "wrench" and simulate(sc).thrust_cmd is None
     with pytest.raises(ConfigError, match="no thrusters section"):
         Scenario.from_params_file(config_dir() / "paper.yaml", {"plant_sim": {
-            "actuation": "thrusters", "vehicle_file": "vehicles/remus100.yaml"}}).build()
+            "actuation": "thrusters", "vehicle_file": str(Path(__file__).parent / "vehicles" / "semi_only.yaml")}}
+        ).build()
 
 
 @pytest.mark.parametrize("bad,needle", [

@@ -53,8 +53,11 @@ def build_batch(scenarios):
     _same(scenarios, "guidance")
     _same(scenarios, "plant", _SHARED_PLANT)
     if scenarios[0].plant["actuation"] != "wrench":
-        raise ConfigError("plant_sim.actuation = 'thrusters' is not allowed in a batch: the batch engine applies "
-                          "the wrench (simulate() flies thrusters one vehicle at a time)")
+        raise ConfigError(f"plant_sim.actuation = {scenarios[0].plant['actuation']!r} is not allowed in a batch: the "
+                          "batch engine applies the wrench (simulate() flies thrusters one vehicle at a time)")
+    if scenarios[0].controller["depth_control"] != "heave":
+        raise ConfigError("fsmc_controller.depth_control = 'pitch' is not allowed in a batch: the batch engine steps "
+                          "the paper model, which does not pitch (simulate() flies it one vehicle at a time)")
     if scenarios[0].plant["model"] != "paper":
         raise ConfigError(f"plant_sim.model = {scenarios[0].plant['model']!r} is not allowed in a batch: "
                           "the batch engine steps the paper model")

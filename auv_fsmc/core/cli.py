@@ -16,7 +16,7 @@ SCENARIO_OPTIONS = {
     "mode": ("fsmc_controller", "mode", MODES),
     "disturbance": ("plant_sim", "disturbance", ("none", "paper")),
     "model": ("plant_sim", "model", ("paper", "fossen6dof")),
-    "actuation": ("plant_sim", "actuation", ("wrench", "thrusters")),
+    "actuation": ("plant_sim", "actuation", ("wrench", "thrusters", "thrusters_and_fins")),
 }
 
 
@@ -27,10 +27,12 @@ def add_scenario_options(ap):
 
 def scenario_overrides(args):
     """{node: {parameter: value}} of the scenario options given."""
-    ov = {"fsmc_controller": {}, "plant_sim": {}}
+    ov = {"fsmc_controller": {}, "plant_sim": {}, "thruster_allocator": {}}
     for opt, (node, name, _) in SCENARIO_OPTIONS.items():
         if getattr(args, opt) is not None:
             ov[node][name] = getattr(args, opt)
+    if ov["plant_sim"].get("actuation", "wrench") != "wrench":    # the allocator allocates to what the plant has
+        ov["thruster_allocator"]["actuation"] = ov["plant_sim"]["actuation"]
     return ov
 
 

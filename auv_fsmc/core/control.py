@@ -20,11 +20,21 @@ frozen while saturated and bounded by |K_i int x~| <= d_max, and is reported as 
 With the exact model and a constant disturbance force d on the vehicle (d_p = -d),
 smc_tanh settles at s = phi atanh(d/k), i.e. x~ = phi atanh(d/k) / lam; fsmc drives
 d_hat -> -d and x~ -> 0.
+Depth through pitch (`depth_control: pitch`, a vehicle with stern planes and no heave
+actuator, such as the REMUS 100): heave gets no force; its depth error sets a pitch reference by
+a vertical line of sight, theta_d = atan(z~ / Delta_z) - asin(z_d' / U) clipped to +-theta_max
+(U = max(u, u_min); NED z down, so nose up, theta > 0, climbs), with theta_d' from z~' and z_d'';
+and pitch gets the same law (eq. 9-18) on theta~ = theta - theta_d, with the restoring moment
+(z_g W - z_b B) sin(theta) as its c_hat term. With `fin_moment` (moment_limits: fins) the pitch
+and yaw limits are the fins' at the measured speed, min(tau_max, c u^2): the law saturates, and
+freezes its adaptation, when the fins do (they lose authority as the vehicle slows). Roll is left
+to the hull's restoring moment (the fins make none). docs/control.md, "Depth through pitch",
+gives the cascade's stability argument.
 Commands are clipped to +-tau_max and the adaptation is frozen while a DOF is saturated
 (anti-windup); the adaptation law is eq. 18 with e-modification and projection onto the
 disturbance bound d_max of each DOF (core/fuzzy.py, docs/control.md).
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA, FuzzyEstimator
@@ -34,6 +44,14 @@ from .ops import ScalarOps
 
 MODES = ("pid", "smc_sign", "smc_tanh", "fsmc")
 DOFS = ("surge", "heave", "yaw")
+# the FRD wrench components that carry the surge, depth and heading laws, per depth_control: X, Z, N,
+# or X, M, N when depth is flown through pitch (the effort and total-variation figures of core/metrics.py)
+EFFORT_COLUMNS = {"heave": (0, 2, 5), "pitch": (0, 4, 5)}
+
+
+def effort_components(columns):
+    """The names (X, Z, N or X, M, N) of the wrench components `columns`."""
+    return tuple("XYZKMN"[c] for c in columns)
 ATTITUDE_DOFS = ("roll", "pitch")   # stabilised on a vehicle that rolls or pitches (attitude_control)
 
 
@@ -66,9 +84,17 @@ class ControllerConfig:
     max_adapt_dt: float = 1.0   # s, longest gap integrated by one adaptation step
     attitude: bool = False      # also roll and pitch (gains and model have entries for ATTITUDE_DOFS)
     attitude_setpoint: tuple = (0.0, 0.0)   # phi_d, theta_d [rad]
+    depth_control: str = "heave"   # heave: a force on z; pitch: z through theta (gains and model have "pitch")
+    depth_lookahead: float = 5.0   # Delta_z [m] of the vertical line of sight (depth_control: pitch)
+    pitch_max: float = 0.35        # theta_max [rad]
+    depth_min_speed: float = 0.5   # u_min [m/s] of the climb-rate feed-forward
+    fin_moment: tuple | None = None   # (pitch, yaw) [N m / (m/s)^2]: the fins' largest moments per u|u|, which
+    #                                   then bound pitch and yaw as min(tau_max, coefficient u^2) (None: fixed)
 
     @property
     def dofs(self):
+        if self.depth_control == "pitch":
+            return DOFS + ("pitch",)
         return DOFS + ATTITUDE_DOFS if self.attitude else DOFS
 
 
@@ -135,7 +161,9 @@ class SlidingModeController:
         errs = ((u - ref.u_d, None, u, ref.u_dot_d, -v * r),
                 (nav.z - ref.z_d, z_dot - ref.z_dot_d, z_dot, ref.z_ddot_d, 0.0),
                 (xp.wrap_pi(nav.psi - ref.psi_d), psi_dot - ref.r_d, psi_dot, ref.r_dot_d, u * v))
-        if cfg.attitude:       # roll and pitch towards their set-points, in eta (Euler rates)
+        if cfg.depth_control == "pitch":
+            errs += (self._pitch_reference(nav, ref),)
+        elif cfg.attitude:       # roll and pitch towards their set-points, in eta (Euler rates)
             if level(nav.phi, nav.theta) and cfg.attitude_setpoint == (0.0, 0.0):
                 errs += (None, None)     # nothing to stabilise: the laws would give exactly zero
             else:
@@ -144,23 +172,54 @@ class SlidingModeController:
                 errs += ((nav.phi - phi_d, phi_dot, phi_dot, 0.0, 0.0),
                          (nav.theta - theta_d, theta_dot, theta_dot, 0.0, 0.0))
         states, memo = [], []
+        via_pitch = cfg.depth_control == "pitch"
+        fin_lim = cfg.fin_moment if xp is ScalarOps else None
         for i, (e, (g, mdl, fz)) in enumerate(zip(errs, self._per_dof)):
+            if via_pitch and i == 1:     # heave: no force; its error is reported, its actuator is pitch's
+                states.append(None)
+                memo.append((0.0, None, False))
+                continue
             if e is None:
                 states.append(DofState(0.0, 0.0, 0.0, tuple(fz.B), 0.0, False))
                 memo.append((0.0, None, False))
                 continue
+            if fin_lim is not None and i >= 2:        # yaw (2) and pitch (3): what the fins can make at u
+                g = replace(g, tau_max=min(g.tau_max, fin_lim[3 - i] * nav.u * nav.u))
             st, mem = self._law(i, e, g, mdl, fz, prev, dt)
             states.append(st)
             memo.append(mem)
+        if via_pitch:
+            states[1] = DofState(errs[1][0], 0.0, 0.0, tuple(self.fuzzy["heave"].B), 0.0, states[3].saturated)
         if xp is ScalarOps and not xp.all_finite([v for st in states for v in (st.s, st.d_hat, st.tau, *st.B)]):
             for fz, B in zip(self.fuzzy.values(), saved):   # the step never happened: no NaN is learnt
                 fz.B = B
             self.integral = saved_integral
             raise NonFiniteLaw(f"non-finite control law output at t = {nav.t}")
+        if via_pitch:
+            att = (0.0, states[3].tau)
+        elif cfg.attitude:
+            att = (states[3].tau, states[4].tau)
+        else:
+            att = (0.0, 0.0)
         self._last = (nav.t, memo)
-        att = (states[3].tau, states[4].tau) if cfg.attitude else (0.0, 0.0)
         tau = body_wrench_from_eta(xp, nav.phi, nav.theta, states[0].tau, states[1].tau, states[2].tau, *att)  # eq. 3
         return ControlOutput(nav.t, tau, dict(zip(cfg.dofs, states)))
+
+    def _pitch_reference(self, nav, ref):
+        """The depth loop of `depth_control: pitch` (module docstring): the pitch DOF's error tuple."""
+        cfg, xp = self._cfg, self.xp
+        D, th_max = cfg.depth_lookahead, cfg.pitch_max
+        U = xp.maximum(nav.u, cfg.depth_min_speed)
+        z_err, z_err_dot = nav.z - ref.z_d, nav.z_dot - ref.z_dot_d
+        ratio = xp.clip(ref.z_dot_d / U, -0.9, 0.9)
+        theta_c = xp.atan(z_err / D) - xp.asin(ratio)                    # the vertical line of sight
+        theta_c_dot = (D * z_err_dot / (D * D + z_err * z_err)
+                       - xp.where(abs(ref.z_dot_d / U) < 0.9, ref.z_ddot_d / (U * xp.sqrt(1.0 - ratio * ratio)), 0.0))
+        inside = abs(theta_c) < th_max
+        theta_d = xp.clip(theta_c, -th_max, th_max)
+        theta_d_dot = xp.where(inside, theta_c_dot, 0.0)
+        theta_dot = nav.theta_dot
+        return (nav.theta - theta_d, theta_dot - theta_d_dot, theta_dot, 0.0, xp.sin(nav.theta))
 
     def _law(self, i, e, g, mdl, fz, prev, dt):
         """Eq. 9-18 for DOF i: e = (x~, x~' (None: first order), x', x_d'', the coupling input of c_hat)."""

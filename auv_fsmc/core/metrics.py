@@ -34,8 +34,11 @@ class MetricsAccumulator:
     t (the rectangle rule with the command held, as the plant applies it); the last step holds
     for the interval before it, unless it is the terminal sample."""
 
-    def __init__(self, t_transient=T_TRANSIENT, t_settle=T_SETTLE):
+    def __init__(self, t_transient=T_TRANSIENT, t_settle=T_SETTLE, components=("X", "Z", "N")):
+        """components: the names of the wrench components fed as tau (X, Z, N; X, M, N when depth is
+        flown through pitch), given in the result as effort_components."""
         self.t_transient, self.t_settle = float(t_transient), float(t_settle)
+        self.components = tuple(components)
         self.n, self.t0 = 0, None
         z = lambda: np.zeros(3)  # noqa: E731
         self.n_use, self.sum_e2, self.max_abs, self.iae = 0, z(), z(), z()
@@ -191,6 +194,7 @@ class MetricsAccumulator:
         out["outcome"] = outcome_of(complete, len(out["waypoint_misses"]))
         out["odom_outliers"] = int(outliers)
         out["circling"] = bool(circling)
+        out["effort_components"] = list(self.components)
         return out
 
 
@@ -204,7 +208,8 @@ def dof_metrics(t, e, tau, sat, t_transient, t_settle=T_SETTLE):
 
 
 def run_metrics(t, errors, taus, sats, cross_track, arrivals, complete, t_transient=T_TRANSIENT, misses=(),
-                outliers=0, circling=False, att=None, target=None, t_settle=T_SETTLE, arrival_distances=()):
+                outliers=0, circling=False, att=None, target=None, t_settle=T_SETTLE, arrival_distances=(),
+                components=("X", "Z", "N")):
     """Metrics of a run. errors, taus, sats: (K, 3) for surge, heave, yaw; arrivals: [(t, wp index)];
     misses: [(wp index, miss distance)]; att: (K, 3) roll, pitch, depth (optional); target: (K,)
     the waypoint approached at each step. A complete run's last step is its terminal sample."""
@@ -212,7 +217,7 @@ def run_metrics(t, errors, taus, sats, cross_track, arrivals, complete, t_transi
     done = np.zeros(t.size, bool)
     if complete and t.size:
         done[-1] = True
-    acc = MetricsAccumulator(t_transient, t_settle)
+    acc = MetricsAccumulator(t_transient, t_settle, components)
     acc.add(t, errors, taus, sats, cross_track, att, target, done)
     return acc.result(arrivals, complete, misses=misses, outliers=outliers, circling=circling,
                       arrival_distances=arrival_distances)

@@ -129,7 +129,9 @@ PLANT = (
     Spec("vehicle_file", "vehicles/paper.yaml", "vehicle parameter YAML; relative paths are under the package's config/"),
     Spec("actuation", "wrench", "wrench: apply cmd_wrench as commanded (clipped to the vehicle's actuator_limits); "
          "thrusters: the vehicle file's thrusters follow thruster_cmd (first-order lag, rate and thrust limits; "
-         "thruster_allocator turns cmd_wrench into it)", choices=("wrench", "thrusters")),
+         "thruster_allocator turns cmd_wrench into it); thrusters_and_fins: also the vehicle file's fins follow "
+         "fin_cmd (servo angle, rate and lag) and their lift acts through the 6-DOF model",
+         choices=("wrench", "thrusters", "thrusters_and_fins")),
     _pos("dt", 0.1, "integration step and odometry period [s] (RK4, wrench held); at most 1 s: guidance and "
          "control act once per step, and beyond 1 s neither the sampled sliding mode (k dt / (m phi) < 2) nor the "
          "LOS can hold a vehicle", hi=1.0),
@@ -253,6 +255,18 @@ CONTROLLER = (
     Spec("roll.setpoint", 0.0, "roll set-point phi_d [rad]", lo=-0.5, hi=0.5, read_only=False),
     *_dof_specs("pitch", 1.0, 60.0, 1.29, 64.8, 100.0, 100.0),
     Spec("pitch.setpoint", 0.0, "pitch set-point theta_d [rad]", lo=-0.5, hi=0.5, read_only=False),
+    Spec("depth_control", "heave", "heave: depth by a force along z (the paper); pitch: depth through pitch for a "
+         "vehicle with stern planes and no heave actuator (a vertical line of sight sets theta_d, the pitch gains "
+         "track it; roll is not controlled: docs/control.md, 'Depth through pitch')", choices=("heave", "pitch")),
+    _pos("depth.lookahead", 5.0, "depth_control pitch: look-ahead Delta_z of the vertical line of sight "
+         "theta_d = atan(z~ / Delta_z) [m]; 0.5-1000", lo=0.5, hi=1e3, read_only=False),
+    _pos("pitch.max", 0.35, "depth_control pitch: largest pitch reference |theta_d| [rad]; 0.01-1.2", lo=0.01,
+         hi=1.2, read_only=False),
+    Spec("moment_limits", "fixed", "fixed: pitch.tau_max and yaw.tau_max as given; fins: at most what the vehicle "
+         "file's fins make at the measured speed, sum L |x_fin| angle_max u^2 (fin authority falls with u^2, so the "
+         "law's saturation and anti-windup see it)", choices=("fixed", "fins")),
+    _pos("depth.min_speed", 0.5, "depth_control pitch: the speed below which the climb-rate feed-forward "
+         "asin(z_d' / U) takes U = this [m/s]; 0.05-10", lo=0.05, hi=10.0),
     Spec("vehicle_file", "vehicles/paper.yaml", "vehicle file the model estimates m_hat, X_hat, c_hat come from"),
     _pos("estimate_scale.inertia", 1.0, "factor on the estimated inertias m_hat (model mismatch)", hi=100.0),
     _pos("estimate_scale.damping", 1.0, "factor on the estimated drags X_hat (model mismatch)", hi=100.0),
@@ -279,6 +293,9 @@ CONTROLLER = (
 
 ALLOCATOR = (
     Spec("vehicle_file", "vehicles/paper.yaml", "vehicle file whose `thrusters` are allocated to"),
+    Spec("actuation", "thrusters", "thrusters: allocate to the thrusters; thrusters_and_fins: also to the fins, "
+         "whose effectiveness L u|u| needs odometry (the body speed u of `odom`), and publish fin_cmd",
+         choices=("thrusters", "thrusters_and_fins")),
     Spec("body_frame", "base_link", "frame_id of cmd_wrench, thruster_cmd and cmd_wrench_achieved (FLU)"),
     Spec("wrench_weight", [1.0] * 6, "when the thrusters cannot make the whole wrench: the weight of each FRD "
          "component's error X, Y, Z [1/N^2], K, M, N [1/(N m)^2] in the least squares (a larger one is given up "

@@ -15,6 +15,7 @@ import numpy as np
 from .disturbances import NO_DISTURBANCE, ConstantDisturbance, Current, OdometryNoise, stack_disturbances
 from .integrators import rk4_step
 from .ops import ArrayOps, ScalarOps
+from .fins import FinBank
 from .thrusters import ThrusterBank
 
 
@@ -33,10 +34,13 @@ class Plant:
     MAX_SUBSTEPS = 10_000
 
     def __init__(self, model, dt=0.1, x0=None, disturbance=NO_DISTURBANCE, current=None, noise=None, t0=0.0,
-                 tau_max=None, thrusters=None):
-        """thrusters: the vehicle's Thruster list for `step_thrust` (actuation: thrusters), else None."""
+                 tau_max=None, thrusters=None, fins=None):
+        """thrusters (and fins): the vehicle's Thruster (and Fin) lists for `step_thrust`
+        (actuation: thrusters, thrusters_and_fins), else None."""
         self.model, self.dt = model, float(dt)
         self.bank = ThrusterBank(thrusters) if thrusters else None
+        self.fin_bank = FinBank(fins) if fins else None
+        self._delta = None      # the fins' mean angles over this step (None: no fins, or all at 0)
         self.tau_max = tuple(tau_max) if tau_max is not None else (math.inf,) * 6
         self.clipped = 0        # steps whose command was clipped to the actuator limits
         self.substeps = 0       # extra RK4 sub-steps taken for stability
@@ -63,20 +67,33 @@ class Plant:
         b._deriv = functools.partial(p0.model.deriv, xp=ArrayOps)
         return b
 
-    def step_thrust(self, f_cmd):
-        """One step driven by thrust commands [N] (one per thruster, the vehicle file's order): the
-        thrusters follow them (core/thrusters.py) and the vehicle integrates their mean wrench,
-        which the thrusters' own limits bound. Returns the new true NavState."""
-        f_cmd = tuple(float(a) for a in f_cmd)
-        if self.bank is None or len(f_cmd) != len(self.bank.thrusters) or not ScalarOps.all_finite(f_cmd):
-            raise ValueError(f"thrust commands must be {len(self.bank.thrusters) if self.bank else 0} finite numbers, "
-                             f"got {f_cmd!r}")
-        saved = self.bank.f.copy()
-        tau = tuple(float(a) for a in self.bank.step(f_cmd, self.dt))
+    @property
+    def actuators(self):
+        """Names of the commands `step_thrust` takes: the thrusters, then the fins."""
+        return tuple(t.name for t in self.bank.thrusters) + (
+            tuple(f.name for f in self.fin_bank.fins) if self.fin_bank else ())
+
+    def step_thrust(self, cmd):
+        """One step driven by actuator commands: thrust [N] per thruster, then (with fins) the angle
+        [rad] per fin, in the vehicle file's order. The thrusters follow their commands
+        (core/thrusters.py) and the vehicle integrates their mean wrench, which their own limits
+        bound; the fins' servos follow theirs (core/fins.py) and their lift acts through the model
+        at the mean angle. Returns the new true NavState."""
+        cmd = tuple(float(a) for a in cmd)
+        n = len(self.actuators) if self.bank else 0
+        if self.bank is None or len(cmd) != n or not ScalarOps.all_finite(cmd):
+            raise ValueError(f"actuator commands must be {n} finite numbers, got {cmd!r}")
+        m = len(self.bank.thrusters)
+        saved = self.bank.f.copy(), self.fin_bank.delta.copy() if self.fin_bank else None
+        tau = tuple(float(a) for a in self.bank.step(cmd[:m], self.dt))
+        if self.fin_bank:
+            self._delta = tuple(float(a) for a in self.fin_bank.step(cmd[m:], self.dt))
         try:
             return self.step(tau, clip=False)
         except PlantDiverged:
-            self.bank.f = saved
+            self.bank.f = saved[0]
+            if self.fin_bank:
+                self.fin_bank.delta = saved[1]
             raise
 
     def step(self, tau, clip=True):
@@ -99,6 +116,8 @@ class Plant:
             tau = clipped
         self._tau = tau
         deriv, dist, vc = self._deriv, self.disturbance, self.current.velocity
+        if self._delta is not None:
+            deriv = functools.partial(deriv, delta=self._delta)
         constant = isinstance(dist, ConstantDisturbance)
         d0 = dist.value if constant else dist(self.t)
         n, n_each = self._substeps(tau, d0)
@@ -146,6 +165,11 @@ class Plant:
             lam = stiffness(self.x, self.current.velocity, force)
             if not lam * self.dt > 2.75:      # also when lam is NaN: the divergence check reports it
                 return 1, None
+            tight = getattr(self.model, "stiffness_tight", None)
+            if tight is not None:
+                lam = min(lam, tight(self.x, self.current.velocity, force))
+                if not lam * self.dt > 2.75:
+                    return 1, None
             return min(math.ceil(lam * self.dt / 2.5), self.MAX_SUBSTEPS), None
         lam = np.nan_to_num(stiffness(self.x, self.current.velocity, force, maxn=self.xp.maxn) * self.dt)
         n_each = np.where(lam > 2.75, np.minimum(np.ceil(lam / 2.5), self.MAX_SUBSTEPS), 1.0)

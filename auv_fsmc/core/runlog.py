@@ -14,7 +14,7 @@ import operator
 
 import numpy as np
 
-from .control import DOFS
+from .control import DOFS, EFFORT_COLUMNS, effort_components
 from .metrics import T_SETTLE, T_TRANSIENT, MetricsAccumulator
 from .simulator import REF_FIELDS, SimResult
 
@@ -63,22 +63,32 @@ class RowStore:
 
 
 class RunLog:
-    def __init__(self, max_points=None, t_transient=T_TRANSIENT, accelerations=None, t_settle=T_SETTLE):
+    def __init__(self, max_points=None, t_transient=T_TRANSIENT, accelerations=None, t_settle=T_SETTLE,
+                 effort_columns=EFFORT_COLUMNS["heave"]):
         """max_points: keep at most this many steps for result() (figures); the metrics always
         cover every step. accelerations: True, a step also waits for the reference's
         accelerations (guidance/accel); False, they are zero (a guidance that publishes none);
-        None, waits for them from the first one added on."""
+        None, waits for them from the first one added on. effort_columns: the cmd_wrench
+        components of the surge, depth and heading commands (core/control.py EFFORT_COLUMNS)."""
+        self.effort_columns = tuple(effort_columns)
         self._parts = {}
         self._acc_required = bool(accelerations)
         self._acc_auto = accelerations is None
         self.last_key = None          # stamp of the latest step taken
         self.complete = False
         self.dropped = 0              # steps that could not be completed or came out of order
-        self.acc = MetricsAccumulator(t_transient, t_settle)
+        self.acc = MetricsAccumulator(t_transient, t_settle, effort_components(self.effort_columns))
         self.store = RowStore(int(OFFS[-1]), max_points)
         self._block = []
         self.arrivals, self.misses, self.arrival_distances, self._prev = [], [], [], None
         self.outliers, self.circling = 0, False
+
+    def set_effort_columns(self, columns):
+        """Set effort_columns (a bag says which controller it recorded only as it is read); before any step."""
+        if self.acc.n or self._block:
+            raise RuntimeError("a RunLog's effort columns are fixed once it has steps")
+        self.effort_columns = tuple(columns)
+        self.acc.components = effort_components(self.effort_columns)
 
     # -- records -----------------------------------------------------------------------------
     def _put(self, key, part, value):
@@ -169,7 +179,7 @@ class RunLog:
         self._block = []
         st = a[:, OFFS[STATE]:OFFS[STATE + 1]].reshape(-1, len(DOFS), len(STATE_FIELDS))
         status = a[:, OFFS[STATUS]:OFFS[STATUS + 1]]
-        self.acc.add(a[:, 0], st[:, :, 0], a[:, OFFS[TAU]:OFFS[TAU + 1]][:, [0, 2, 5]], st[:, :, 8],
+        self.acc.add(a[:, 0], st[:, :, 0], a[:, OFFS[TAU]:OFFS[TAU + 1]][:, list(self.effort_columns)], st[:, :, 8],
                      status[:, _ST["cross_track"]], a[:, [4, 5, 3]],          # nav: roll, pitch, depth
                      status[:, _ST["target_waypoint"]] - 1.0, status[:, _ST["complete"]] > 0.5)   # 0-based, as the core
         self.store.add(a)
@@ -203,4 +213,5 @@ class RunLog:
                          error=st[:, :, 0].copy(), s=st[:, :, 1].copy(), d_hat=st[:, :, 2].copy(),
                          B=st[:, :, 3:8].copy(), saturated=st[:, :, 8] > 0.5, arrivals=list(self.arrivals),
                          complete=self.complete, misses=list(self.misses), outliers=self.outliers,
-                         circling=self.circling, arrival_distances=list(self.arrival_distances))
+                         circling=self.circling, arrival_distances=list(self.arrival_distances),
+                         effort_columns=self.effort_columns)

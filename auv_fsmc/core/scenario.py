@@ -35,13 +35,20 @@ def make_plant(p):
     noise = OdometryNoise(p["noise_position"], p["noise_angle"], p["noise_velocity"], p["noise_rate"], noise_rng)
     eta = list(p["initial_position_ned"]) + list(p["initial_euler"])
     x0 = model.initial_state(eta, p["initial_velocity"])
-    thrusters = None
-    if p["actuation"] == "thrusters":
+    thrusters = fins = None
+    if p["actuation"] != "wrench":
         if not vehicle.thrusters:
-            raise ConfigError(f"plant_sim.actuation = 'thrusters' is not allowed with vehicle file "
+            raise ConfigError(f"plant_sim.actuation = {p['actuation']!r} is not allowed with vehicle file "
                               f"{p['vehicle_file']}: it has no thrusters section")
         thrusters = vehicle.thrusters
-    return Plant(model, p["dt"], x0, disturbance, current, noise, tau_max=vehicle.tau_max, thrusters=thrusters)
+    if p["actuation"] == "thrusters_and_fins":
+        if not vehicle.fins or p["model"] != "fossen6dof":
+            raise ConfigError(f"plant_sim.actuation = 'thrusters_and_fins' needs model 'fossen6dof' and a vehicle "
+                              f"file with fins; got model {p['model']!r}, {p['vehicle_file']} with "
+                              f"{len(vehicle.fins)} fins")
+        fins = vehicle.fins
+    return Plant(model, p["dt"], x0, disturbance, current, noise, tau_max=vehicle.tau_max, thrusters=thrusters,
+                 fins=fins)
 
 
 def make_allocator(p):
@@ -49,7 +56,11 @@ def make_allocator(p):
     vehicle = load_vehicle(resolve_config(p["vehicle_file"]))
     if not vehicle.thrusters:
         raise ConfigError(f"thruster_allocator.vehicle_file = {p['vehicle_file']!r}: the file has no thrusters section")
-    return Allocator(vehicle.thrusters, p["wrench_weight"])
+    fins = vehicle.fins if p["actuation"] == "thrusters_and_fins" else ()
+    if p["actuation"] == "thrusters_and_fins" and not fins:
+        raise ConfigError(f"thruster_allocator.actuation = 'thrusters_and_fins' is not allowed with vehicle file "
+                          f"{p['vehicle_file']!r}: the file has no fins section")
+    return Allocator(vehicle.thrusters, p["wrench_weight"], fins)
 
 
 def reference_model_config(p):
@@ -89,16 +100,31 @@ def controller_config(p, vehicle=None):
         "yaw": DofModel(sd.m_r * si, sd.d_r * sx, sd.c_r * sc),
     }
     six = vehicle.six
-    attitude = p["attitude_control"] and six is not None     # roll and pitch need the 6-DOF data
-    if attitude:           # inertia with added mass, quadratic damping, from the vehicle's 6-DOF section
+    via_pitch = p["depth_control"] == "pitch"
+    if via_pitch and six is None:
+        raise ConfigError(f"fsmc_controller.depth_control = 'pitch' needs a vehicle file with a rigid_body section; "
+                          f"{p['vehicle_file']} has none")
+    attitude = p["attitude_control"] and six is not None and not via_pitch  # roll and pitch need the 6-DOF data
+    if attitude or via_pitch:   # inertia with added mass, quadratic damping, from the vehicle's 6-DOF section
         for j, d in ((3, "roll"), (4, "pitch")):
             model[d] = DofModel((six.inertia[j - 3, j - 3] + six.M_A[j, j]) * si, six.D_quad[j] * sx, 0.0)
-    dofs = DOFS + ATTITUDE_DOFS if attitude else DOFS
+    if via_pitch:              # c_hat sin(theta): the restoring moment (z_g W - z_b B) sin(theta)
+        model["pitch"] = DofModel(model["pitch"].m, model["pitch"].X, six.r_g[2] * six.W - six.r_b[2] * six.B)
+    dofs = DOFS + ATTITUDE_DOFS if attitude else DOFS + ("pitch",) if via_pitch else DOFS
+    fin_moment = None
+    if p["moment_limits"] == "fins":
+        if not vehicle.fins:
+            raise ConfigError(f"fsmc_controller.moment_limits = 'fins' is not allowed with vehicle file "
+                              f"{p['vehicle_file']}: it has no fins section")
+        arms = [np.cross(f.position, f.normal) * f.lift_slope * f.angle_max for f in vehicle.fins]
+        fin_moment = (float(sum(abs(a[1]) for a in arms)), float(sum(abs(a[2]) for a in arms)))
     gains = {d: DofGains(lam=p.get(f"{d}.lam", 1.0), k=p[f"{d}.k"], phi=p[f"{d}.phi"],
                          theta=p[f"{d}.theta"], tau_max=p[f"{d}.tau_max"], d_max=p[f"{d}.d_max"]) for d in dofs}
     return ControllerConfig(mode=p["mode"], gains=gains, model=model, centres=tuple(p["fuzzy.centres"]),
                             sigma=p["fuzzy.sigma"], leakage=p["fuzzy.leakage"], max_adapt_dt=p["max_adapt_dt"],
-                            attitude=attitude, attitude_setpoint=(p["roll.setpoint"], p["pitch.setpoint"]))
+                            attitude=attitude, attitude_setpoint=(p["roll.setpoint"], p["pitch.setpoint"]),
+                            depth_control=p["depth_control"], depth_lookahead=p["depth.lookahead"],
+                            pitch_max=p["pitch.max"], depth_min_speed=p["depth.min_speed"], fin_moment=fin_moment)
 
 
 def make_controller(p):
@@ -123,6 +149,10 @@ class Scenario:
         for node, schema in P.SCHEMAS.items():
             merged = {**sections.get(node, {}), **overrides.get(node, {})}
             vals[node] = P.validate(schema, merged, node)
+        act, alloc = vals["plant_sim"]["actuation"], vals["thruster_allocator"]["actuation"]
+        if act != "wrench" and act != alloc:
+            raise ConfigError(f"plant_sim.actuation = {act!r} and thruster_allocator.actuation = {alloc!r} must "
+                              "agree: the allocator commands the actuators the plant has")
         return cls(vals["plant_sim"], vals["los_guidance"], vals["fsmc_controller"], vals["thruster_allocator"])
 
     @classmethod

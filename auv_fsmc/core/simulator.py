@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .control import DOFS
+from .control import DOFS, EFFORT_COLUMNS, effort_components
 from .guidance import outcome_of
 from .metrics import T_SETTLE, T_TRANSIENT, run_metrics
 from .scenario import Scenario, make_allocator
@@ -40,16 +40,20 @@ class SimResult:
     circling: bool = False
     arrival_distances: list = field(default_factory=list)   # [(waypoint index, distance as reached [m])]
     thrust_cmd: np.ndarray | None = None      # (K, m) thrust commands [N] (actuation: thrusters)
+    fin_cmd: np.ndarray | None = None         # (K, k) fin angle commands [rad] (actuation: thrusters_and_fins)
+    fin_angle: np.ndarray | None = None       # (K, k) the fins' angles at each sample [rad]
     tau_achieved: np.ndarray | None = None    # (K, 6) the wrench B f the allocation makes (FRD)
+    effort_columns: tuple = EFFORT_COLUMNS["heave"]   # tau's columns of the surge, depth, heading commands
 
     @property
     def outcome(self):
         return outcome_of(self.complete, len(self.misses))
 
     def metrics(self, t_transient=T_TRANSIENT, t_settle=T_SETTLE):
-        return run_metrics(self.t, self.error, self.tau[:, [0, 2, 5]], self.saturated, self.ref[:, 7],
+        return run_metrics(self.t, self.error, self.tau[:, list(self.effort_columns)], self.saturated, self.ref[:, 7],
                            self.arrivals, self.complete, t_transient, self.misses, self.outliers, self.circling,
-                           self.nav[:, [4, 5, 3]], self.ref[:, 9], t_settle, self.arrival_distances)
+                           self.nav[:, [4, 5, 3]], self.ref[:, 9], t_settle, self.arrival_distances,
+                           effort_components(self.effort_columns))
 
 
 def closed_loop(plant, guidance, controller, n, record, drive=None):
@@ -85,16 +89,23 @@ def simulate(scenario: Scenario | None = None, t_max=None, objects=None):
         navs[k], refs[k], outs[k] = nav, ref, out
         trues[k] = plant.true_nav() if noisy else nav
         if alloc is not None:           # what thruster_allocator answers to this step's cmd_wrench
-            allocs[k] = alloc.allocate(out.tau)
+            allocs[k] = alloc.allocate(out.tau, nav.u)
             last[0] = allocs[k][0]
+            if plant.fin_bank is not None:
+                angles[k] = plant.fin_bank.delta.copy()
         return ref.complete
+    angles = [None] * n
     last = [None]
     drive = None if alloc is None else (lambda tau: plant.step_thrust(last[0]))
     K = closed_loop(plant, guidance, controller, n, record, drive)
     res = _result(navs[:K], trues[:K], refs[:K], outs[:K], guidance)
+    res.effort_columns = EFFORT_COLUMNS[controller.cfg.depth_control]
     if alloc is not None:
-        res.thrust_cmd = np.array([a[0] for a in allocs[:K]])
-        res.tau_achieved = np.array([a[1] for a in allocs[:K]])
+        m = len(alloc.thrusters)
+        cmds = np.array([a[0] for a in allocs[:K]])
+        res.thrust_cmd, res.tau_achieved = cmds[:, :m], np.array([a[1] for a in allocs[:K]])
+        if plant.fin_bank is not None:
+            res.fin_cmd, res.fin_angle = cmds[:, m:], np.array(angles[:K])
     return res
 
 
@@ -138,4 +149,6 @@ def simulate_hold(scenario: Scenario, reference, t_end, objects=None):
 
     class _Still:    # the hold is complete when its time is up (its last sample, like a route's, ends it)
         arrivals, complete, misses, outliers, circling, arrival_distances = [], True, [], 0, False, []
-    return _result(navs, navs, [reference] * n, outs, _Still)
+    res = _result(navs, navs, [reference] * n, outs, _Still)
+    res.effort_columns = EFFORT_COLUMNS[controller.cfg.depth_control]
+    return res

@@ -2,8 +2,11 @@
 of a body wrench to thrust commands (Fossen 2011, ch. 12.3).
 
 Body frame FRD, origin at the CB as the vehicle file's. Thruster j at r_j [m] pushing along the
-unit vector d_j with thrust f_j [N] gives the wrench (d_j, r_j × d_j) f_j, so tau = B f with
-the thrust configuration matrix B (6 × m), column j = [d_j; r_j × d_j].
+unit vector d_j with thrust f_j [N] gives the wrench (d_j, r_j × d_j + c_j d_j) f_j (c_j: the
+propeller's reaction torque per newton, `torque_per_thrust`), so tau = B f with the thrust
+configuration matrix B (6 × m), column j = [d_j; r_j × d_j + c_j d_j]. Fins (core/fins.py) add
+columns that depend on the speed through the water u, L |u| u [n; r × n] per radian, so a
+vehicle with fins is allocated afresh at each u; their bounds are the fins' angle limits.
 
 Dynamics per thruster (`ThrusterBank.step`): the command is clipped to [f_min, f_max], a
 command below the dead-band gives no thrust, and it is followed with time constant T,
@@ -12,8 +15,9 @@ f(t) = f_c + (f_k - f_c) e^{-t/T} is taken (its change limited to rate_max dt), 
 sees the mean thrust over the step (the wrench is held over a step, as the plant holds every
 command).
 
-Allocation (`allocate`): the weighted pseudo-inverse f = W^-1 B^T (B W^-1 B^T)^+ tau, the least
-thrust (in the W-norm) that makes tau when it can be made; if it breaks a thruster's bounds, the
+Allocation (`allocate`): the weighted pseudo-inverse f = W^-1/2 (Q^1/2 B W^-1/2)^+ Q^1/2 tau, the
+least thrust (in the W-norm) among the best wrenches in the Q-norm (for Q = I and tau in the range
+of B: W^-1 B^T (B W^-1 B^T)^+ tau, the least thrust that makes tau exactly); if it breaks a thruster's bounds, the
 bounded least-squares problem min |Q^(1/2) (B f - tau)|^2 + eps |W^(1/2) f|^2, f_min <= f <= f_max,
 is solved (scipy's BVLS): Q (`wrench_weight`, diagonal) says which wrench components are given up
 last, and eps (1e-9 of the problem's scale) only picks the least thrust among the best wrenches.
@@ -26,6 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ConfigError, check_keys
+from .fins import effectiveness
+from .integrators import first_order_step
 
 
 @dataclass(frozen=True)
@@ -40,6 +46,7 @@ class Thruster:
     weight: float = 1.0  # W_jj of the allocation: a larger weight spares this thruster
     dead_band: float = 0.0  # N: a command of smaller magnitude gives no thrust
     k_n: float = 0.0     # N/(rad/s)^2: thrust = k_n n |n| for propeller speed n (0: not given)
+    torque_per_thrust: float = 0.0  # m: the propeller's reaction moment about d per newton of thrust
 
     def propeller_speed(self, f):
         """n [rad/s] with k_n n |n| = f (needs k_n > 0)."""
@@ -52,7 +59,7 @@ def parse_thrusters(items, where="thrusters"):
         raise ConfigError(f"{where} must be a non-empty list of thrusters")
     out, names = [], set()
     keys = dict.fromkeys(("name", "position", "direction", "f_min", "f_max", "rate_max", "time_constant", "weight",
-                          "dead_band", "k_n"))
+                          "dead_band", "k_n", "torque_per_thrust"))
     for i, t in enumerate(items):
         w = f"{where}[{i}]"
         if not isinstance(t, dict):
@@ -74,8 +81,8 @@ def parse_thrusters(items, where="thrusters"):
             raise ConfigError(f"{w} ({name}): direction {list(vec['direction'])} must be a unit vector (|d| = {n:.6g})")
         num = {}
         for k, lo in (("f_min", -1e5), ("f_max", -1e5), ("rate_max", 0.0), ("time_constant", 0.0), ("weight", 0.0),
-                      ("dead_band", 0.0), ("k_n", 0.0)):
-            v = t.get(k, {"weight": 1.0, "dead_band": 0.0, "k_n": 0.0}.get(k))
+                      ("dead_band", 0.0), ("k_n", 0.0), ("torque_per_thrust", -1e5)):
+            v = t.get(k, {"weight": 1.0, "dead_band": 0.0, "k_n": 0.0, "torque_per_thrust": 0.0}.get(k))
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < lo or v > 1e5:
                 raise ConfigError(f"{w} ({name}): {k} = {v!r} must be a finite number in [{lo:g}, 1e5]")
             num[k] = float(v)
@@ -88,44 +95,55 @@ def parse_thrusters(items, where="thrusters"):
 
 
 def configuration_matrix(thrusters):
-    """B (6 × m): column j = [d_j; r_j × d_j] (FRD)."""
+    """B (6 × m): column j = [d_j; r_j × d_j + c_j d_j] (FRD; c_j the propeller torque per thrust)."""
     cols = []
     for t in thrusters:
         d, r = np.array(t.direction), np.array(t.position)
-        cols.append(np.concatenate((d, np.cross(r, d))))
+        cols.append(np.concatenate((d, np.cross(r, d) + t.torque_per_thrust * d)))
     return np.array(cols).T
 
 
 class Allocator:
-    """tau (6, FRD) -> thrust commands f (m,) within bounds, and the wrench they make."""
+    """tau (6, FRD) -> thrust commands f (m,) and fin angles (k,) within bounds, and the wrench they make."""
 
-    def __init__(self, thrusters, wrench_weight=(1.0,) * 6):
-        self.thrusters = tuple(thrusters)
+    def __init__(self, thrusters, wrench_weight=(1.0,) * 6, fins=()):
+        self.thrusters, self.fins = tuple(thrusters), tuple(fins)
         self.B = configuration_matrix(self.thrusters)
-        q = np.sqrt(np.asarray(wrench_weight, dtype=float).reshape(6))
-        self.f_min = np.array([t.f_min for t in self.thrusters])
-        self.f_max = np.array([t.f_max for t in self.thrusters])
-        w = np.array([t.weight for t in self.thrusters])
-        Wi = np.diag(1.0 / w)
-        self.pinv = Wi @ self.B.T @ np.linalg.pinv(self.B @ Wi @ self.B.T)      # weighted pseudo-inverse
-        self._q = q
-        QB = q[:, None] * self.B
-        scale = max(float(np.abs(QB).max()), 1e-12)
-        self._A = np.vstack((QB, math.sqrt(1e-9) * scale * np.diag(np.sqrt(w))))
+        self._q = np.sqrt(np.asarray(wrench_weight, dtype=float).reshape(6))
+        self.lo = np.array([t.f_min for t in self.thrusters] + [-f.angle_max for f in self.fins])
+        self.hi = np.array([t.f_max for t in self.thrusters] + [f.angle_max for f in self.fins])
+        self._w = np.array([t.weight for t in self.thrusters] + [1.0] * len(self.fins))
+        self._fixed = None if self.fins else self._solver(self.B)
         self.saturated = 0          # allocations that needed the bounded solver
 
-    def allocate(self, tau):
-        """(f, achieved wrench B f)."""
+    def _solver(self, B):
+        """(B, weighted pseudo-inverse, the bounded problem's matrix) of a configuration matrix B."""
+        q, w = self._q, self._w
+        QB = q[:, None] * B
+        wih = 1.0 / np.sqrt(w)
+        pinv = (wih[:, None] * np.linalg.pinv(QB * wih[None, :])) * q[None, :]
+        scale = max(float(np.abs(QB).max()), 1e-12)
+        return B, pinv, np.vstack((QB, math.sqrt(1e-9) * scale * np.diag(np.sqrt(w))))
+
+    def matrix(self, u=0.0):
+        """The configuration matrix at surge speed u through the water [m/s]: thrusters, then fins."""
+        if not self.fins:
+            return self.B
+        return np.hstack((self.B, np.array([effectiveness(f, u) for f in self.fins]).T))
+
+    def allocate(self, tau, u=0.0):
+        """(commands: thrusts [N] then fin angles [rad], achieved wrench B f); u [m/s] only matters with fins."""
         tau = np.asarray(tau, dtype=float).reshape(6)
-        f = self.pinv @ tau
-        if np.all(f >= self.f_min) and np.all(f <= self.f_max):
-            return f, self.B @ f
+        B, pinv, A = self._fixed or self._solver(self.matrix(u))
+        f = pinv @ tau
+        if np.all(f >= self.lo) and np.all(f <= self.hi):
+            return f, B @ f
         from scipy.optimize import lsq_linear
         self.saturated += 1
-        b = np.concatenate((self._q * tau, np.zeros(len(self.thrusters))))
-        res = lsq_linear(self._A, b, bounds=(self.f_min, self.f_max), method="bvls")
-        f = np.clip(res.x, self.f_min, self.f_max)
-        return f, self.B @ f
+        b = np.concatenate((self._q * tau, np.zeros(len(f))))
+        res = lsq_linear(A, b, bounds=(self.lo, self.hi), method="bvls")
+        f = np.clip(res.x, self.lo, self.hi)
+        return f, B @ f
 
 
 class ThrusterBank:
@@ -145,16 +163,5 @@ class ThrusterBank:
         """Advance the thrust by dt towards the commands; returns the mean wrench over the step (6,)."""
         fc = np.clip(np.asarray(f_cmd, dtype=float), self.f_min, self.f_max)
         fc = np.where(np.abs(fc) < self.dead_band, 0.0, fc)      # too small a command turns nothing
-        f0 = self.f
-        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-            a = np.where(self.T > 0.0, np.exp(-dt / np.where(self.T > 0.0, self.T, 1.0)), 0.0)
-            # mean of f_c + (f0 - f_c) e^{-t/T} over [0, dt]: f_c + (f0 - f_c) (T/dt)(1 - e^{-dt/T})
-            g = np.where(self.T > 0.0, self.T / dt * (1.0 - a), 0.0)
-        f1 = fc + (f0 - fc) * a
-        mean = fc + (f0 - fc) * g
-        lim = self.rate * dt                           # rate limit: a ramp at rate_max where the lag is faster
-        limited = np.abs(f1 - f0) > lim
-        f1 = np.where(limited, f0 + np.sign(f1 - f0) * lim, f1)
-        mean = np.where(limited, f0 + 0.5 * (f1 - f0), mean)
-        self.f = f1
+        self.f, mean = first_order_step(self.f, fc, self.T, self.rate, dt)
         return self.B @ mean

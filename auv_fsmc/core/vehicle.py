@@ -13,6 +13,7 @@ import numpy as np
 import yaml
 
 from .errors import ConfigError, check_keys
+from .fins import parse_fins, parse_hull_lift
 from .thrusters import parse_thrusters
 
 
@@ -57,6 +58,8 @@ class Vehicle:
     six: Fossen6DOF | None
     tau_max: tuple = (DEFAULT_TAU_MAX,) * 6   # actuator limits |tau_i| <= tau_max_i, FRD (X, Y, Z, K, M, N)
     thrusters: tuple = ()     # core/thrusters.py Thruster, for plant_sim's actuation: thrusters
+    fins: tuple = ()          # core/fins.py Fin (control surfaces), for actuation: thrusters_and_fins
+    hull_lift: tuple = ()     # core/fins.py Fin (undeflected): the hull's lift, part of the 6-DOF model
 
 
 # Every key a vehicle file may hold (a dict: its sub-keys; None: a value). Some are data kept
@@ -80,6 +83,8 @@ SCHEMA = {
     "semi_decoupled": dict.fromkeys(("m_u", "m_v", "m_w", "m_r", "c_u", "c_v", "c_r", "d_u", "d_v", "d_w", "d_r")),
     "actuator_limits": dict.fromkeys(_SIX),
     "thrusters": None,       # a list, checked by core/thrusters.parse_thrusters
+    "fins": None,            # a list, checked by core/fins.parse_fins
+    "hull_lift": {"lift_slope": None, "x_cp": None},
 }
 
 
@@ -182,8 +187,12 @@ def parse_vehicle(doc, source="<dict>"):
     lim = doc.get("actuator_limits", {})
     tau_max = tuple(_num(lim, k, f"{where}.actuator_limits", nonneg=True, default=DEFAULT_TAU_MAX) for k in _SIX)
     thrusters = parse_thrusters(doc["thrusters"], f"{where}: thrusters") if "thrusters" in doc else ()
+    fins = parse_fins(doc["fins"], f"{where}: fins") if "fins" in doc else ()
+    hull = parse_hull_lift(doc["hull_lift"], f"{where}: hull_lift") if "hull_lift" in doc else ()
+    if (fins or hull) and six is None:
+        raise ConfigError(f"{where}: fins and hull_lift need the 6-DOF model's rigid_body section")
     return Vehicle(name=str(doc.get("vehicle", Path(source).stem)), source=str(source), semi=semi, six=six,
-                   tau_max=tau_max, thrusters=thrusters)
+                   tau_max=tau_max, thrusters=thrusters, fins=fins, hull_lift=hull)
 
 
 def load_vehicle(path):

@@ -7,8 +7,11 @@
 M = M_RB + M_A; C_RB and C_A are built from M_RB and M_A with Fossen's skew-symmetric
 parametrisation (m2c, Thm 3.2), which for a diagonal M_A equals the seed's C_A up to its
 printed sign of the (3,4) entry (the seed's matrix is not skew there: a typo).
-D(nu_r) = diag(D_lin) + diag(D_quad)|nu_r|. g(eta) is Fossen's eq. 4.6 (the seed prints
-cos(theta)cos(phi) where the yaw row has cos(theta)sin(phi): a typo). nu_r = nu - nu_c
+D(nu_r) = diag(D_lin) + diag(D_quad)|nu_r|. Lifting surfaces (core/fins.py: the hull's lift and
+the control fins, if the vehicle file has them) add their wrench, computed from nu_r at each
+surface, with the fin deflections `delta` held over the step (0 without fins).
+g(eta) is Fossen's eq. 4.6 (the seed prints cos(theta)cos(phi) where the yaw row has
+cos(theta)sin(phi): a typo). nu_r = nu - nu_c
 with nu_c the water current in body axes; for a current constant in NED,
 nu_c' = -S(omega) nu_c (linear part).
 
@@ -23,6 +26,7 @@ import math
 import numpy as np
 
 from ..angles import wrap_pi
+from ..fins import lift_wrench, surface_table
 from ..kinematics import euler_rate_matrix, rotation_nb, skew
 from ..nav import NavState
 from .paper import reach
@@ -85,6 +89,21 @@ class Fossen6DOFModel:
         self._Mdiag = [float(self.M[i, i]) for i in range(6)]
         k_rp = abs(p.r_g[2] * p.W - p.r_b[2] * p.B)
         self._w_restoring = math.sqrt(k_rp / min(self._Mdiag[3], self._Mdiag[4]))
+        self.fins = tuple(vehicle.fins)
+        self.surfaces = tuple(vehicle.hull_lift) + self.fins     # the hull's first, then the fins
+        self._surf = surface_table(self.surfaces)
+        self._no_delta = (0.0,) * len(self.surfaces)
+        self._n_hull = len(vehicle.hull_lift)
+        # the surfaces' rate per m/s of flow: their Jacobian is -L |u| J J^T with J = [n; r x n], and the largest
+        # eigenvalue of M^-1 times a sum of such terms is at most its trace, sum L J^T M^-1 J
+        J = [np.concatenate((s.normal, np.cross(s.position, s.normal))) for s in self.surfaces]
+        self._lift_rate = float(sum(s.lift_slope * j @ self.M_inv @ j for s, j in zip(self.surfaces, J)))
+        self._lift_JJ = sum((s.lift_slope * np.outer(j, j) for s, j in zip(self.surfaces, J)), np.zeros((6, 6)))
+        # C(nu) nu is quadratic in nu, so its Jacobian is linear: sum_k nu_k G_k, G_k the Jacobian at e_k
+        eye = np.eye(6)
+        c_of = lambda n: np.add(_coriolis(self._MRB, n), _coriolis(self._MA, n))  # noqa: E731
+        self._G = np.array([[c_of(eye[k] + eye[j]) - c_of(eye[k] - eye[j]) for j in range(6)]
+                            for k in range(6)]).transpose(0, 2, 1) / 2.0        # G[k][:, j] = dc/dnu_j at e_k
 
     def restoring(self, eta):
         """g(eta), Fossen 2011 eq. 4.6."""
@@ -110,8 +129,15 @@ class Fossen6DOFModel:
         R = rotation_nb(eta[3], eta[4], eta[5])
         return -p.W * (eta[2] + R[2] @ p.r_g) + p.B * (eta[2] + R[2] @ p.r_b)
 
-    def deriv(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0)):
-        """Eq. 1-2 in plain floats. x: 12 components; tau, d: 6 generalized FRD forces."""
+    def surface_angles(self, delta):
+        """Deflections of every surface (hull 0) from the fins' angles [rad] (None: all 0)."""
+        if delta is None or not self.fins:
+            return self._no_delta
+        return (0.0,) * self._n_hull + tuple(float(a) for a in delta)
+
+    def deriv(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), delta=None):
+        """Eq. 1-2 in plain floats. x: 12 components; tau, d: 6 generalized FRD forces; delta: the
+        fins' angles [rad] (None: 0)."""
         X, Y, Z, phi, th, psi, u, v, w, p, q, r = x
         cf, sf, ct, st, cp, sp = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th), math.cos(psi), math.sin(psi)
         R = ((cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st),
@@ -146,9 +172,12 @@ class Fossen6DOFModel:
              -(xg * W - xb * B) * ct * sf - (yg * W - yb * B) * st)
         rhs = [tau[i] + d[i] + MA_ncd[i] - c_rb[i] - c_a[i] - (Dl[i] + Dq[i] * abs(nur[i])) * nur[i] - g[i]
                for i in range(6)]
+        if self._surf:
+            lift = lift_wrench(self._surf, nur, self.surface_angles(delta))
+            rhs = [a + b for a, b in zip(rhs, lift)]
         return eta_dot + _matvec(self._Minv, rhs)
 
-    def deriv_matrix(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0)):
+    def deriv_matrix(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), delta=None):
         """Eq. 1-2 in matrix form (numpy): the readable reference of `deriv`."""
         x = np.asarray(x, dtype=float)
         eta, nu = x[:6], x[6:]
@@ -164,6 +193,11 @@ class Fossen6DOFModel:
         damping = (self.p.D_lin + self.p.D_quad * np.abs(nu_r)) * nu_r
         rhs = (np.asarray(tau, dtype=float) + np.asarray(d, dtype=float) + self.M_A @ nu_c_dot
                - m2c(self.M_RB, nu) @ nu - m2c(self.M_A, nu_r) @ nu_r - damping - self.restoring(eta))
+        for s, dl in zip(self.surfaces, self.surface_angles(delta)):   # F = L |u_s| (u_s delta - n.v_s) n at r
+            r, n = np.array(s.position), np.array(s.normal)
+            v_s = nu_r[:3] + np.cross(nu_r[3:], r)
+            F = s.lift_slope * abs(v_s[0]) * (v_s[0] * dl - n @ v_s) * n
+            rhs += np.concatenate((F, np.cross(r, F)))
         return np.concatenate([eta_dot, self.M_inv @ rhs])
 
     def stiffness(self, x, vc_ned=(0.0, 0.0, 0.0), force=(0.0,) * 6):
@@ -171,14 +205,29 @@ class Fossen6DOFModel:
         damping's (D_lin + 2 D_quad |nu_r|)_i / M_ii at the larger of each speed now and the terminal
         speed the held force |tau| + |d| drives it to, plus the Coriolis couplings
         sum_k M_kk |nu_k| / M_ii at the speeds now, and the restoring frequency sqrt(k / M_ii) of roll and
-        pitch (k = |z_g W - z_b B|: an oscillation, where RK4's stability limit is about 2.8 too)."""
+        pitch (k = |z_g W - z_b B|: an oscillation, where RK4's stability limit is about 2.8 too), plus the
+        lifting surfaces' sum L J^T M^-1 J times the largest flow speed (a bound of their eigenvalues)."""
         c = abs(vc_ned[0]) + abs(vc_ned[1]) + abs(vc_ned[2])
         nu = [reach(n, f, dq, dl) for n, f, dq, dl in zip(x[6:], force, self._Dq, self._Dl)]
         Md = self._Mdiag
         S = sum(m * abs(n) for m, n in zip(Md, x[6:])) + c * (Md[0] + Md[1] + Md[2])
         rows = ((dl + 2.0 * dq * (n + (c if i < 3 else 0.0)) + S) / m
                 for i, (dl, dq, n, m) in enumerate(zip(self._Dl, self._Dq, nu, Md)))
-        return max(rows) + self._w_restoring
+        return max(rows) + self._w_restoring + self._lift_rate * (max(abs(a) for a in nu[:3]) + c)
+
+    def stiffness_tight(self, x, vc_ned=(0.0, 0.0, 0.0), force=(0.0,) * 6):
+        """A tighter bound than `stiffness`, for when that one asks for sub-steps (on a vehicle with a small
+        roll inertia its Coriolis term is pessimistic by 50x): |M^-1 (dC(nu)nu/dnu + D(nu) + lift)|_inf, the
+        Coriolis Jacobian sum_k nu_k G_k (exact: C(nu)nu is quadratic), at the speeds of `stiffness`
+        (now, or the terminal speeds the held force drives them to), plus the restoring frequency."""
+        c = abs(vc_ned[0]) + abs(vc_ned[1]) + abs(vc_ned[2])
+        nu = np.array([math.copysign(reach(n, f, dq, dl), n) for n, f, dq, dl in zip(x[6:], force, self._Dq,
+                                                                                      self._Dl)])
+        Jc = np.tensordot(nu, self._G, axes=1)
+        speeds = np.abs(nu) + np.array([c, c, c, 0.0, 0.0, 0.0])
+        Jd = np.diag(self.p.D_lin + 2.0 * self.p.D_quad * speeds) + float(speeds[:3].max()) * self._lift_JJ
+        A = self.M_inv @ (Jc + Jd)
+        return float(np.abs(A).sum(axis=1).max()) + self._w_restoring
 
     def initial_state(self, eta, nu):
         return tuple(float(v) for v in eta) + tuple(float(v) for v in nu)

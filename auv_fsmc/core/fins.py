@@ -1,0 +1,141 @@
+"""Lifting surfaces: control fins (rudder, stern planes) and the hull's own lift (Prestero 2001).
+
+Body frame FRD, origin at the CB. A surface at r [m] with unit normal n takes the water velocity
+there, v_s = nu_r[0:3] + omega x r (nu_r relative to the water), and makes the lift force
+
+    F = L |u_s| (u_s delta - v_n) n,   u_s = v_s[0] (the flow along the hull), v_n = n . v_s,
+
+with the moment r x F, where L = rho c_L_alpha S [kg/m] is its lift slope and delta [rad] its
+deflection (0 for the hull). Linearised about forward flight this is exactly Prestero's fin
+terms: for the rudder (n = +y, x_fin = -0.638 m, L = 9.64) Y_uudr = L, Y_uvf = -L,
+Y_urf = -L x_fin, N_uudr = x_fin L, N_uvf = -x_fin L, N_urf = -x_fin^2 L; for the stern planes
+(n = -z) Z_uuds = -L, M_uuds = x_fin L and so on. Without deflection the power F . v_s =
+-L |u_s| v_n^2 is never positive, so the surfaces only dissipate energy (tested), at any speed
+and direction; in reverse flow (u_s < 0) a deflection pushes the other way, as it does on a
+real fin. Linear in the angle of attack: no stall (small angles, |delta| <= angle_max).
+
+The hull's lift (`hull_lift` in the vehicle file: lift slope and centre of pressure x_cp) is
+the same form at (x_cp, 0, 0), in both planes: it reproduces Prestero's body-lift terms Y_uvl,
+Z_uwl, M_uwl, N_uvl and adds the r and q terms of a force at x_cp (docs/control.md, "REMUS").
+
+Servo dynamics (`FinBank.step`): the command is clipped to +-angle_max and followed with time
+constant T and |delta'| <= rate_max, exactly as a thruster (core/thrusters.py); the vehicle
+sees the mean angle over the step.
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError, check_keys
+from .integrators import first_order_step
+
+
+@dataclass(frozen=True)
+class Fin:
+    name: str
+    position: tuple       # r [m], body FRD, from the CB
+    normal: tuple         # n, unit vector: the lift of a positive deflection at forward speed acts along it
+    lift_slope: float     # L = rho c_L_alpha S [kg/m]
+    angle_max: float = 0.0    # rad (the hull: 0, no deflection)
+    rate_max: float = 1.0     # rad/s
+    time_constant: float = 0.0  # s
+
+
+def _vec(v, w, key):
+    if not (isinstance(v, list) and len(v) == 3 and all(isinstance(a, (int, float)) and not isinstance(a, bool)
+                                                       and math.isfinite(a) for a in v)):
+        raise ConfigError(f"{w}: {key} = {v!r} must be 3 finite numbers")
+    return tuple(float(a) for a in v)
+
+
+def _number(t, k, w, lo, hi, default=None):
+    v = t.get(k, default)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < lo or v > hi:
+        raise ConfigError(f"{w}: {k} = {v!r} must be a finite number in [{lo:g}, {hi:g}]")
+    return float(v)
+
+
+def parse_fins(items, where="fins"):
+    """A vehicle file's `fins` list -> tuple of Fin; ConfigError naming what is wrong."""
+    if not isinstance(items, list) or not items:
+        raise ConfigError(f"{where} must be a non-empty list of fins")
+    keys = dict.fromkeys(("name", "position", "normal", "lift_slope", "angle_max", "rate_max", "time_constant"))
+    out, names = [], set()
+    for i, t in enumerate(items):
+        w = f"{where}[{i}]"
+        if not isinstance(t, dict):
+            raise ConfigError(f"{w} must be a mapping")
+        check_keys(t, keys, w)
+        name = t.get("name")
+        if not isinstance(name, str) or not name or name in names:
+            raise ConfigError(f"{w}: name must be a non-empty string, unique (got {name!r})")
+        names.add(name)
+        w = f"{w} ({name})"
+        pos, nrm = _vec(t.get("position"), w, "position"), _vec(t.get("normal"), w, "normal")
+        n = math.sqrt(sum(a * a for a in nrm))
+        if abs(n - 1.0) > 1e-6:
+            raise ConfigError(f"{w}: normal {list(nrm)} must be a unit vector (|n| = {n:.6g})")
+        out.append(Fin(name, pos, nrm, _number(t, "lift_slope", w, 0.0, 1e5),
+                       _number(t, "angle_max", w, 1e-6, 1.0), _number(t, "rate_max", w, 1e-6, 100.0),
+                       _number(t, "time_constant", w, 0.0, 100.0, default=0.0)))
+    return tuple(out)
+
+
+def parse_hull_lift(doc, where="hull_lift"):
+    """`hull_lift: {lift_slope, x_cp}` -> two undeflected surfaces at (x_cp, 0, 0), normals y and z."""
+    if not isinstance(doc, dict):
+        raise ConfigError(f"{where} must be a mapping of lift_slope, x_cp")
+    check_keys(doc, {"lift_slope": None, "x_cp": None}, where)
+    L = _number(doc, "lift_slope", where, 0.0, 1e5)
+    x = _number(doc, "x_cp", where, -1e3, 1e3)
+    return tuple(Fin(f"hull_{a}", (x, 0.0, 0.0), nrm, L) for a, nrm in (("y", (0.0, 1.0, 0.0)),
+                                                                          ("z", (0.0, 0.0, 1.0))))
+
+
+def surface_table(surfaces):
+    """Plain-float rows (x, y, z, nx, ny, nz, L) for the model's fast path."""
+    return tuple((*s.position, *s.normal, float(s.lift_slope)) for s in surfaces)
+
+
+def lift_wrench(table, nu_r, delta):
+    """The generalized FRD wrench (6 floats) of the surfaces `table` (surface_table rows) at the
+    relative velocity nu_r (6) with deflections delta (one per row, 0.0 for the hull)."""
+    u, v, w, p, q, r = nu_r
+    X = Y = Z = K = M = N = 0.0
+    for (x, y, z, nx, ny, nz, L), d in zip(table, delta):
+        us = u + q * z - r * y                      # v_s = nu_r + omega x r
+        vs = v + r * x - p * z
+        ws = w + p * y - q * x
+        F = L * abs(us) * (us * d - (nx * us + ny * vs + nz * ws))
+        fx, fy, fz = F * nx, F * ny, F * nz
+        X += fx
+        Y += fy
+        Z += fz
+        K += y * fz - z * fy
+        M += z * fx - x * fz
+        N += x * fy - y * fx
+    return X, Y, Z, K, M, N
+
+
+def effectiveness(fin, u):
+    """d tau / d delta of a fin at surge speed u through the water (6,): L |u| u [n; r x n]."""
+    n, r = np.array(fin.normal), np.array(fin.position)
+    return fin.lift_slope * abs(u) * u * np.concatenate((n, np.cross(r, n)))
+
+
+class FinBank:
+    """The deflections of a vehicle's fins and their servo dynamics (clip, lag, rate limit)."""
+
+    def __init__(self, fins):
+        self.fins = tuple(fins)
+        self.delta = np.zeros(len(self.fins))      # rad, now
+        self.lim = np.array([f.angle_max for f in self.fins])
+        self.rate = np.array([f.rate_max for f in self.fins])
+        self.T = np.array([f.time_constant for f in self.fins])
+
+    def step(self, delta_cmd, dt):
+        """Advance the angles by dt towards the commands; returns the mean angle over the step."""
+        self.delta, mean = first_order_step(self.delta, np.clip(np.asarray(delta_cmd, dtype=float), -self.lim,
+                                                                self.lim), self.T, self.rate, dt)
+        return mean

@@ -1,0 +1,231 @@
+"""Fins and the hull's lift (core/fins.py), their allocation, and the REMUS 100's depth-through-pitch
+control: checked against Prestero's coefficients, energy, hand computations and closed-loop outcomes."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from auv_fsmc.core.control import ControllerConfig, DofGains, DofModel, SlidingModeController
+from auv_fsmc.core.errors import ConfigError
+from auv_fsmc.core.failures import failure_reasons
+from auv_fsmc.core.fins import Fin, FinBank, lift_wrench, parse_fins, surface_table
+from auv_fsmc.core.guidance import Reference
+from auv_fsmc.core.models import make_model
+from auv_fsmc.core.models.fossen6dof import _coriolis
+from auv_fsmc.core.nav import NavState
+from auv_fsmc.core.paths import config_dir
+from auv_fsmc.core.scenario import Scenario
+from auv_fsmc.core.simulator import simulate
+from auv_fsmc.core.thrusters import Allocator
+from auv_fsmc.core.vehicle import load_vehicle
+
+REMUS = load_vehicle(config_dir() / "vehicles/remus100.yaml")
+MODEL = make_model("fossen6dof", REMUS)
+
+
+def hydro(nu, delta=(0.0, 0.0)):
+    """The hydrodynamic generalized force, M nu' + C_RB(nu) nu at eta = 0 (level, neutral: g = 0), no thrust."""
+    x = (0.0,) * 6 + tuple(nu)
+    return (MODEL.M @ np.asarray(MODEL.deriv(0.0, x, (0.0,) * 6, (0.0,) * 6, delta=delta))[6:]
+            + np.asarray(_coriolis(MODEL._MRB, tuple(nu))))
+
+
+def d_dnu(j, i, u=1.0, h=1e-4):
+    """d(force i)/d(nu_j) at nu = (u, 0, ...), central (the quadratic drag |x|x cancels)."""
+    e = np.zeros(6)
+    e[0], e[j] = u, h
+    lo = e.copy()
+    lo[j] = -h
+    return (hydro(e)[i] - hydro(lo)[i]) / (2 * h)
+
+
+@pytest.mark.parametrize("name,j,i,value", [
+    ("Y_uv", 1, 1, -28.6), ("Z_uw", 2, 2, -28.6), ("M_uw", 2, 4, 24.0), ("N_uv", 1, 5, -24.0),
+    # a force at x_cp adds -L_b x_cp = 4.42 to Prestero's Y_ur = 5.22 (and mirrored to Z_uq)
+    ("Y_ur", 5, 1, 5.22 + 4.42), ("Z_uq", 4, 2, -5.22 - 4.42),
+])
+def test_linearised_hull_and_fin_lift_are_prestero_s_combined_coefficients(name, j, i, value):
+    """The 6-DOF model (C_A's Munk moment from the added mass, plus the hull's and the fins' lift)
+    linearised about 1 m/s has Prestero's (2001) combined lift terms to their printed precision."""
+    assert d_dnu(j, i) == pytest.approx(value, abs=0.02), name
+
+
+@pytest.mark.parametrize("fin,i,value", [(0, 1, 9.64), (0, 5, -6.15), (1, 2, -9.64), (1, 4, -6.15)],
+                         ids=["Y_uudr", "N_uudr", "Z_uuds", "M_uuds"])
+def test_fin_deflection_gives_prestero_s_control_derivatives(fin, i, value):
+    for u in (1.0, 1.5):
+        delta = [0.0, 0.0]
+        delta[fin] = 0.01
+        f = hydro((u, 0, 0, 0, 0, 0), delta)[i] - hydro((u, 0, 0, 0, 0, 0))[i]
+        assert f / (u * u * 0.01) == pytest.approx(value, abs=0.01)
+
+
+finite = st.floats(-3.0, 3.0, allow_nan=False)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(finite, min_size=6, max_size=6), st.lists(finite, min_size=3, max_size=3),
+       st.lists(finite, min_size=3, max_size=3).filter(lambda n: math.hypot(*n) > 0.1), st.floats(0.0, 50.0))
+def test_undeflected_surfaces_never_give_energy(nu, r, n, L):
+    """F . v_s = -L |u_s| v_n^2 <= 0: without deflection a surface only dissipates, at any flow."""
+    k = math.hypot(*n)
+    table = surface_table([Fin("s", tuple(r), tuple(a / k for a in n), L)])
+    wrench = lift_wrench(table, nu, (0.0,))
+    assert float(np.dot(wrench, nu)) <= 1e-9 * (1.0 + L)
+
+
+def test_fast_path_equals_matrix_form_with_deflected_fins():
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        x = np.concatenate([rng.normal(size=3), rng.uniform(-1.2, 1.2, 3), rng.normal(size=6)])
+        tau, d, vc = rng.normal(size=6) * 5, rng.normal(size=6), rng.normal(size=3) * 0.3
+        delta = rng.normal(size=2) * 0.2
+        np.testing.assert_allclose(MODEL.deriv(0.0, tuple(x), tuple(tau), tuple(d), tuple(vc), delta=tuple(delta)),
+                                   MODEL.deriv_matrix(0.0, x, tau, d, vc, delta=delta), rtol=1e-10, atol=1e-10)
+
+
+def test_fin_servo_clips_lags_and_rate_limits():
+    bank = FinBank(REMUS.fins)
+    mean = bank.step([1.0, -0.01], 0.1)
+    # rudder: clipped to 0.2374, lag 0.1 s would move 0.150 in 0.1 s, the rate limit 0.7 rad/s allows 0.07
+    assert bank.delta[0] == pytest.approx(0.07) and mean[0] == pytest.approx(0.035)
+    # stern plane: inside the rate limit, the exact first-order step and its mean over the step
+    a = math.exp(-1.0)
+    assert bank.delta[1] == pytest.approx(-0.01 * (1 - a)) and mean[1] == pytest.approx(-0.01 * (1 - (1 - a)))
+    for _ in range(50):
+        bank.step([1.0, 1.0], 0.1)
+    assert np.all(bank.delta == pytest.approx(0.2374))
+
+
+@pytest.mark.parametrize("bad,needle", [
+    ({"normal": [0.0, 1.0, 1.0]}, "unit vector"), ({"lift_slope": -1.0}, "lift_slope"),
+    ({"angle_max": 0.0}, "angle_max"), ({"rate_max": math.nan}, "rate_max"), ({"span": 0.1}, "unknown key 'span'"),
+    ({"position": [0.0, 0.0]}, "position"),
+])
+def test_a_bad_fin_entry_is_named(bad, needle):
+    fin = {"name": "rudder", "position": [-0.6, 0.0, 0.0], "normal": [0.0, 1.0, 0.0], "lift_slope": 9.6,
+           "angle_max": 0.2, "rate_max": 0.7}
+    with pytest.raises(ConfigError, match=needle):
+        parse_fins([{**fin, **bad}])
+
+
+WEIGHT = (1.0, 1e-3, 1e-3, 1e-3, 1.0, 1.0)
+
+
+def test_fin_allocation_is_the_weighted_least_squares_by_hand():
+    """Propeller for X, rudder for N, stern planes for M: per fin the weighted least squares of its moment
+    against its side force, delta = N N_d / (N_d^2 + q_Y Y_d^2), with N_d = N_uudr u^2, Y_d = Y_uudr u^2."""
+    alloc = Allocator(REMUS.thrusters, WEIGHT, REMUS.fins)
+    for u in (1.0, 1.5, 2.0):
+        cmd, made = alloc.allocate((3.0, 0.0, 0.0, 0.0, 0.4, -0.3), u)
+        Nd, Yd = -6.15 * u * u, 9.64 * u * u
+        k = 1e-3 * (-0.1407) ** 2    # the propeller's torque K is given up too, at weight 1e-3
+        assert cmd[0] == pytest.approx(3.0 / (1.0 + k), rel=1e-3)
+        assert cmd[1] == pytest.approx(-0.3 * Nd / (Nd * Nd + 1e-3 * Yd * Yd), rel=1e-3)
+        assert cmd[2] == pytest.approx(0.4 * Nd / (Nd * Nd + 1e-3 * Yd * Yd), rel=1e-3)
+        assert made[4] == pytest.approx(0.4, rel=1e-2) and made[5] == pytest.approx(-0.3, rel=1e-2)
+    cmd, made = alloc.allocate((3.0, 0.0, 0.0, 0.0, 0.4, -0.3), 0.0)      # no flow: the fins can do nothing
+    assert cmd[1] == 0.0 and cmd[2] == 0.0 and made[4] == 0.0
+
+
+def test_fin_allocation_saturates_at_the_angle_limit_and_reports_what_it_made():
+    alloc = Allocator(REMUS.thrusters, WEIGHT, REMUS.fins)
+    cmd, made = alloc.allocate((3.0, 0.0, 0.0, 0.0, 0.0, 5.0), 1.5)
+    assert cmd[1] == pytest.approx(-0.2374) and abs(cmd[2]) < 1e-6
+    assert made[5] == pytest.approx(6.15 * 2.25 * 0.2374, rel=1e-3)
+
+
+def pitch_controller(**kw):
+    g = DofGains(lam=1.0, k=1.5, phi=0.106, theta=13.1, tau_max=3.3, d_max=3.0)
+    model = {d: DofModel(10.0, 1.0) for d in ("surge", "heave", "yaw")}
+    model["pitch"] = DofModel(8.33, 9.4, 5.86)
+    cfg = ControllerConfig(mode="smc_tanh", gains={d: g for d in ("surge", "heave", "yaw", "pitch")}, model=model,
+                           depth_control="pitch", depth_lookahead=5.0, pitch_max=0.35, **kw)
+    return SlidingModeController(cfg)
+
+
+def nav_at(z, theta=0.0, u=1.5):
+    return NavState(0.0, 0.0, 0.0, z, 0.0, theta, 0.0, u, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def test_the_vertical_line_of_sight_by_hand():
+    """theta_d = atan(z~ / Delta) - asin(z_d' / U), clipped to theta_max; heave gets no force, reports z~."""
+    ref = Reference(t=0.0, psi_d=0.0, r_d=0.0, z_d=4.0, z_dot_d=0.2, u_d=1.5)
+    out = pitch_controller().step(nav_at(5.0, theta=0.01), ref)
+    theta_d = math.atan(1.0 / 5.0) - math.asin(0.2 / 1.5)
+    assert out.dofs["pitch"].error == pytest.approx(0.01 - theta_d, abs=1e-12)
+    assert out.dofs["heave"].error == pytest.approx(1.0) and out.dofs["heave"].tau == 0.0
+    assert out.tau[2] == pytest.approx(0.0, abs=1e-12)
+    # too deep by 10 m: theta_d clipped to +0.35 (nose up, climbing), its rate 0
+    out = pitch_controller().step(nav_at(14.0), Reference(t=0.0, psi_d=0.0, r_d=0.0, z_d=4.0, z_dot_d=0.0, u_d=1.5))
+    assert out.dofs["pitch"].error == pytest.approx(-0.35)
+    assert out.tau[4] > 0.0      # a nose-up moment
+
+
+def test_moment_limits_fins_follow_the_speed_squared():
+    c = pitch_controller(fin_moment=(1.46, 1.46))
+    ref = Reference(t=0.0, psi_d=1.0, r_d=0.0, z_d=4.0, z_dot_d=0.0, u_d=1.5)
+    free = pitch_controller().step(nav_at(14.0, u=2.0), ref)     # the law's own command: about 1.5 N m
+    for u in (0.3, 0.8):
+        out = c.step(nav_at(14.0, u=u), ref)
+        assert abs(out.dofs["pitch"].tau) == pytest.approx(1.46 * u * u) and out.dofs["pitch"].saturated
+        assert abs(out.dofs["yaw"].tau) == pytest.approx(1.46 * u * u) and out.dofs["yaw"].saturated
+    out = pitch_controller(fin_moment=(1.46, 1.46)).step(nav_at(14.0, u=2.0), ref)    # 5.8 N m allowed: not binding
+    assert out.dofs["pitch"].tau == free.dofs["pitch"].tau and not out.dofs["pitch"].saturated
+
+
+def run(name, **ov):
+    sc = Scenario.from_params_file(config_dir() / name, ov)
+    return sc, simulate(sc)
+
+
+def assert_good_remus_flight(sc, r):
+    """What flying the survey well means: every waypoint inside its sphere, |roll| <= 0.2 rad, pitch
+    within pitch.max, never above 2.5 m (the route is at 3-8 m), fin commands within their angle and the
+    servo within its rate, and no failure of core/failures.py (saturation, steady RMS, circling)."""
+    R = sc.guidance["acceptance_radius"]
+    assert r.complete and not r.misses and len(r.arrival_distances) == len(sc.guidance["waypoints"]) // 3 - 1
+    assert all(d <= R for _, d in r.arrival_distances)
+    assert np.abs(r.nav_true[:, 4]).max() <= 0.2
+    assert np.abs(r.nav_true[:, 5]).max() <= sc.controller["pitch.max"]
+    assert r.nav_true[:, 3].min() >= 2.5
+    lim = np.array([f.angle_max for f in REMUS.fins])
+    assert np.all(np.abs(r.fin_cmd) <= lim + 1e-12) and np.all(np.abs(r.fin_angle) <= lim + 1e-12)
+    rate = np.array([f.rate_max for f in REMUS.fins])
+    assert np.all(np.abs(np.diff(r.fin_angle, axis=0)) <= rate * sc.plant["dt"] + 1e-12)
+    assert np.all((r.thrust_cmd >= -2.0) & (r.thrust_cmd <= 10.0))
+    assert failure_reasons(r.metrics()) == []
+
+
+@pytest.mark.parametrize("name", ["remus_survey.yaml", "remus_survey_disturbed.yaml"])
+def test_remus_flies_the_survey_on_its_fins(name):
+    sc, r = run(name)
+    assert_good_remus_flight(sc, r)
+    m = r.metrics()         # the depth channel's effort is the pitch moment M, the body Z is no command
+    assert m["effort_components"] == ["X", "M", "N"]
+    assert m["heave"]["max_abs_tau"] == pytest.approx(np.abs(r.tau[:-1, 4]).max(), rel=1e-12)
+
+
+def test_fsmc_holds_depth_where_smc_tanh_does_not_under_the_disturbances():
+    """The paper's claim on the fin vehicle: the fuzzy estimate removes the depth error the heave
+    disturbance leaves to SMC-tanh (which fails the 0.25 m steady-RMS criterion)."""
+    m = {mode: run("remus_survey_disturbed.yaml", fsmc_controller={"mode": mode})[1].metrics()
+         for mode in ("fsmc", "smc_tanh")}
+    assert m["fsmc"]["heave"]["rms_steady"] < 0.5 * m["smc_tanh"]["heave"]["rms_steady"]
+    assert "tracking_heave" in failure_reasons(m["smc_tanh"])
+
+
+def test_a_flipped_stern_plane_is_caught():
+    """A plausible one-line bug (the stern planes' normal the wrong way) fails the closed-loop test."""
+    import dataclasses
+    sc = Scenario.from_params_file(config_dir() / "remus_survey.yaml")
+    plant, guidance, controller = sc.build()
+    flipped = dataclasses.replace(REMUS.fins[1], normal=(0.0, 0.0, 1.0))
+    v = dataclasses.replace(REMUS, fins=(REMUS.fins[0], flipped))
+    plant.model = make_model("fossen6dof", v)
+    plant._deriv = plant.model.deriv
+    r = simulate(sc, t_max=200.0, objects=(plant, guidance, controller))
+    with pytest.raises(AssertionError):
+        assert_good_remus_flight(sc, r)
