@@ -18,6 +18,7 @@ import yaml
 from rclpy.parameter import Parameter
 
 from ..core.cli import add_scenario_options, scenario_overrides
+from ..core.control import EFFORT_COLUMNS
 from ..core.errors import ConfigError
 from ..core.failures import failure_reasons, verdict
 from ..core.metrics import format_table
@@ -90,15 +91,18 @@ class Mission:
             self.controller = self._add(build_node(FsmcControllerNode, parameter_overrides=_overrides(
                 overrides.get("fsmc_controller", {})), **common))
             self.allocator = None
-            if self.plant.thrust:     # actuation: thrusters: cmd_wrench -> thruster_cmd in between
+            if self.plant.thrust:     # actuation: thrusters(_and_fins): cmd_wrench -> thruster_cmd (fin_cmd) in between
                 self.allocator = self._add(build_node(ThrusterAllocatorNode, parameter_overrides=_overrides(
                     overrides.get("thruster_allocator", {})), **common))
             if record is None:
-                self.recorder = self._add(RunRecorder(max_points=max_points, context=context, namespace=namespace))
+                self.recorder = self._add(RunRecorder(
+                    max_points=max_points, effort_columns=EFFORT_COLUMNS[self.controller.p["depth_control"]],
+                    context=context, namespace=namespace))
             else:
                 self.recorder.writer.add_metadata("auv_fsmc/params", {"yaml": yaml.safe_dump(
                     {"plant_sim": self.plant.p, "los_guidance": self.guidance.p,
-                     "fsmc_controller": self.controller.p}, sort_keys=False)})
+                     "fsmc_controller": self.controller.p,
+                     **({"thruster_allocator": self.allocator.p} if self.allocator else {})}, sort_keys=False)})
             self.executor = make_executor(executor, context=context)
             for n in self.nodes:
                 self.executor.add_node(n)
@@ -120,6 +124,8 @@ class Mission:
                 self.controller.pub_cmd: 2, self.controller.pub_state: 1}
         if self.allocator is not None:
             need.update({self.allocator.pub_thrust: 1 + self.recording, self.allocator.pub_achieved: self.recording})
+            if self.allocator.fin_names:    # the allocator reads odometry too
+                need.update({self.plant.pub_odom: 4, self.allocator.pub_fins: 1 + self.recording})
         if self.recording:
             need.update({self.plant.pub_clock: 1, self.guidance.pub_path: 1, self.guidance.pub_markers: 1})
         return all(p.get_subscription_count() >= n for p, n in need.items())

@@ -3,6 +3,7 @@ topics and their translation from the serialized bytes: wire/topics.py RUNLOG; r
 subscriptions, so no message objects are built)."""
 from rclpy.node import Node
 
+from ..core.control import EFFORT_COLUMNS
 from ..core.runlog import RunLog
 from ..wire import qos
 from ..wire.messages import BadMessage
@@ -21,9 +22,10 @@ def _keep(enter, decode):
 
 
 class RunRecorder(Node):
-    def __init__(self, max_points=None, **kwargs):
+    def __init__(self, max_points=None, effort_columns=EFFORT_COLUMNS["heave"], **kwargs):
         super().__init__("run_recorder", **kwargs)
-        self.log = RunLog(max_points=max_points, accelerations=True)   # the package's guidance hands them
+        self.log = RunLog(max_points=max_points, accelerations=True,   # the package's guidance hands them
+                          effort_columns=effort_columns)
         q = qos.DATA
         q = type(q)(history=q.history, depth=DEPTH, reliability=q.reliability, durability=q.durability)
         for topic, (cls, method, decode) in RUNLOG.items():

@@ -9,7 +9,11 @@ Real-time: a wall timer steps at dt / real_time_factor with the latest command, 
 when it is older than command_timeout.
 With `actuation: thrusters` the command is `thruster_cmd` (sensor_msgs/JointState, effort = thrust
 [N] per thruster of the vehicle file, by name; thruster_allocator publishes it), in place of
-cmd_wrench; its zero is zero thrust.
+cmd_wrench; its zero is zero thrust. With `actuation: thrusters_and_fins` a step also needs the
+`fin_cmd` with the same stamp (sensor_msgs/JointState, position = angle [rad] per fin, by name;
+thruster_allocator publishes it just before thruster_cmd), in either order; if only the thrust
+has come when the command times out it is applied with the fins held at their last commands
+(counted as missing_fin_cmd); the zero command is zero thrust with the fins centred.
 """
 import math
 import sys
@@ -46,11 +50,17 @@ class PlantSim(Node):
         self.lockstep = self.p["time_mode"] == "lockstep"
         self.pub_odom = self.create_publisher(Odometry, "odom", qos.DATA)
         self.pub_clock = self.create_publisher(Clock, "/clock", qos.CLOCK)
-        self.thrust = self.p["actuation"] == "thrusters"
+        self.thrust = self.p["actuation"] != "wrench"
+        self.fin_names = [f.name for f in self.plant.fin_bank.fins] if self.plant.fin_bank else []
         if self.thrust:
             self.names = [t.name for t in self.plant.bank.thrusters]
-            self._zero = (0.0,) * len(self.names)
+            self._zero = (0.0,) * (len(self.names) + len(self.fin_names))
             self.create_subscription(JointState, "thruster_cmd", self._on_thrust, qos.DATA)
+            if self.fin_names:
+                self._fins = {}        # stamp ns -> fin angle commands, the last few
+                self._thrusts = {}     # stamp ns -> thrusts waiting for their fin_cmd
+                self._fin_hold = (0.0,) * len(self.fin_names)    # the fins' last commands
+                self.create_subscription(JointState, "fin_cmd", self._on_fins, qos.DATA)
         else:
             self._zero = ZERO
             self.create_subscription(WrenchStamped, "cmd_wrench", self._on_cmd, qos.DATA, raw=True)
@@ -58,6 +68,8 @@ class PlantSim(Node):
         self._odom = self._clock_bytes = b""    # the current step's serialized odom and /clock (not _clock: Node's)
         self.stats = {"steps": 0, "timeouts": 0, "resends": 0, "rejected": 0, "stale_commands": 0, "missed": 0,
                       "clipped_commands": 0, "substeps": 0}
+        if self.fin_names:
+            self.stats["missing_fin_cmd"] = 0
         self.health = Health(self, self.stats, single_publisher="odom")
         self.finished = False
         self.hold = False    # set by an in-process runner to delay the first step until all are matched
@@ -149,8 +161,37 @@ class PlantSim(Node):
             self.health.reject("rejected", "thruster_cmd", exc)
             return
         by = dict(zip(names, effort))
-        self._command(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec,
-                      tuple(by[n] for n in self.names))
+        ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        thrusts = tuple(by[n] for n in self.names)
+        if not self.fin_names:
+            self._command(ns, thrusts)
+        elif ns in self._fins or not self.lockstep:
+            self._command(ns, thrusts + self._fins.get(ns, self._fin_hold))
+        else:
+            self._thrusts = {ns: thrusts}       # waits for its fin_cmd (or the command timeout)
+
+    def _on_fins(self, msg):
+        """fin_cmd: the angle of every fin, by name, finite."""
+        try:
+            names, pos = list(msg.name), list(msg.position)
+            if sorted(names) != sorted(self.fin_names) or len(pos) != len(names):
+                raise BadMessage(f"fin_cmd names {names} with {len(pos)} positions; expected one angle each for "
+                                 f"{self.fin_names}")
+            if not all(map(math.isfinite, pos)):
+                raise BadMessage("fin_cmd has a NaN or infinite angle")
+            if msg.header.frame_id not in (self.p["body_frame"], ""):
+                raise BadMessage(f"fin_cmd frame_id {msg.header.frame_id!r}, expected {self.p['body_frame']!r}")
+        except BadMessage as exc:
+            self.health.reject("rejected", "fin_cmd", exc)
+            return
+        by = dict(zip(names, pos))
+        ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        self._fins[ns] = self._fin_hold = tuple(by[n] for n in self.fin_names)
+        if len(self._fins) > 8:
+            del self._fins[min(self._fins)]
+        thrusts = self._thrusts.pop(ns, None)
+        if thrusts is not None:
+            self._command(ns, thrusts + self._fins[ns])
 
     def _command(self, ns, tau):
         """A command stamped ns (a wrench or the thrusts): applied in lock-step to its step."""
@@ -182,6 +223,10 @@ class PlantSim(Node):
             return
         now = time.monotonic()
         if now - self._wait_start > self.timeout:
+            if self.fin_names and self.t_ns in self._thrusts:     # the thrust came, its fin_cmd did not
+                self.stats["missing_fin_cmd"] += 1
+                self._command(self.t_ns, self._thrusts.pop(self.t_ns) + self._fin_hold)
+                return
             self.stats["timeouts"] += 1
             self.get_logger().warn(f"no cmd_wrench for t = {self.plant.t:.2f} s within {self.timeout} s: "
                                    "zero wrench applied", throttle_duration_sec=2.0)

@@ -207,11 +207,18 @@ def figures(runs, labels, out):
 
 
 def _thruster_figure(plt, runs, path):
-    """Thrust commands per thruster, and the allocation error cmd_wrench - cmd_wrench_achieved
-    (FRD X, Z [N], M, N [N m]) at the stamps both were kept."""
-    fig, axs = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    """Thrust commands per thruster, the fin angle commands (if any), and the allocation error
+    cmd_wrench - cmd_wrench_achieved (FRD X, Z [N], M, N [N m]) at the stamps both were kept."""
+    fins = any(run.actuators.fins is not None for run, _ in runs)
+    fig, axs = plt.subplots(3 if fins else 2, 1, figsize=(9, 8.5 if fins else 6), sharex=True)
+    if fins:
+        axs = [axs[0], axs[2], axs[1]]      # thrust, error, fins: the error panel stays last
     for run, lab in runs:
         a = run.actuators
+        if a.fins is not None:
+            fr = a.fins.rows()
+            for j, name in enumerate(a.fin_names):
+                axs[2].plot(fr[:, 0], fr[:, 1 + j], lw=1, label=f"{name} ({lab})" if len(runs) > 1 else name)
         th = a.thrust.rows()
         for j, name in enumerate(a.names):
             axs[0].plot(th[:, 0], th[:, 1 + j], lw=1, label=f"{name} ({lab})" if len(runs) > 1 else name)
@@ -227,6 +234,9 @@ def _thruster_figure(plt, runs, path):
     axs[1].set_ylabel("commanded - achieved")
     axs[1].set_xlabel("t [s]")
     axs[1].set_title("allocation error (cmd_wrench - cmd_wrench_achieved), N and N m")
+    if fins:
+        axs[2].set_ylabel("fin angle command [rad]")
+        axs[2].set_title("fin_cmd")
     for ax in axs:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=2)

@@ -3,6 +3,7 @@ messages that the nodes and the live run recorder use (wire/topics.py RUNLOG), s
 of any length is read in bounded memory."""
 from rclpy.serialization import deserialize_message
 
+from ..core.control import EFFORT_COLUMNS
 from ..core.runlog import RowStore, RunLog
 from ..wire import cdr
 from ..wire.messages import BadMessage, wrench_bytes_to_tau
@@ -18,7 +19,7 @@ class LateStart(BagReadError):
     """The recording lacks the start of the run: metrics of it would be silently wrong."""
 
 
-ACTUATOR_TOPICS = ("thruster_cmd", "cmd_wrench_achieved")
+ACTUATOR_TOPICS = ("thruster_cmd", "fin_cmd", "cmd_wrench_achieved")
 
 
 def _role_of(topic, namespace):
@@ -26,16 +27,24 @@ def _role_of(topic, namespace):
 
 
 class ActuatorLog:
-    """thruster_cmd and cmd_wrench_achieved of a run (actuation: thrusters), at most max_points
-    rows of each kept (evenly spaced), keyed by stamp: what the report plots beside cmd_wrench."""
+    """thruster_cmd, fin_cmd and cmd_wrench_achieved of a run (actuation: thrusters, thrusters_and_fins),
+    at most max_points rows of each kept (evenly spaced), keyed by stamp: what the report plots beside
+    cmd_wrench."""
 
     def __init__(self, max_points=None):
         self.max_points = max_points
-        self.names = None
-        self.thrust = self.achieved = None      # RowStores: (stamp s, values...)
+        self.names = self.fin_names = None
+        self.thrust = self.fins = self.achieved = None      # RowStores: (stamp s, values...)
 
     def add(self, role, data):
-        if role == "thruster_cmd":
+        if role == "fin_cmd":
+            ns, _, names, angle = cdr.unpack_joint_state(data)
+            if self.fin_names is None:
+                self.fin_names = names
+                self.fins = RowStore(1 + len(names), self.max_points)
+            if names == self.fin_names and len(angle) == len(names):
+                self.fins.add([(ns * 1e-9, *angle)])
+        elif role == "thruster_cmd":
             ns, _, names, effort = cdr.unpack_joint_state(data, effort=True)
             if self.names is None:
                 self.names = names
@@ -52,6 +61,14 @@ class ActuatorLog:
         return self.thrust is not None or self.achieved is not None
 
 
+def _effort_columns(bag):
+    """The surge, depth and heading commands' cmd_wrench columns of the recorded controller (its stored
+    depth_control; X, Z, N for a bag without stored parameters)."""
+    params = bag.params() if hasattr(bag, "params") else None
+    ctrl = (params or {}).get("fsmc_controller") or {}
+    return EFFORT_COLUMNS.get(ctrl.get("depth_control", "heave"), EFFORT_COLUMNS["heave"])
+
+
 def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_late_start=False):
     """RunLog of the vehicle under `namespace` (default: the only one in the bag). `bag`: a
     path, a BagStream or a read Bag. Raises LateStart when a role's topic starts late (a
@@ -60,7 +77,7 @@ def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_l
         bag = BagStream(bag)
     log = RunLog(max_points=max_points)
     log.actuators = ActuatorLog(max_points)
-    topics, firsts, first_target, first_log = {}, {}, None, None
+    topics, firsts, first_target, first_log, columns = {}, {}, None, None, None
     msgs = bag.messages if hasattr(bag, "messages") else bag
     it = progress(msgs) if progress else msgs
     for m in it:
@@ -72,6 +89,9 @@ def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_l
                 raise BagReadError(f"{bag.path}: several topics end in /{role} ({others}): give a namespace")
         if role is None:
             continue
+        if columns is None:      # the stored parameters come before the first message (a stream reads them then)
+            columns = _effort_columns(bag)
+            log.set_effort_columns(columns)
         if role in ACTUATOR_TOPICS:
             try:
                 log.actuators.add(role, m.data)

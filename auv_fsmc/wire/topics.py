@@ -28,6 +28,7 @@ TOPICS = {
     "guidance/waypoints": ("visualization_msgs/msg/MarkerArray", qos.LATCHED),
     "cmd_wrench": ("geometry_msgs/msg/WrenchStamped", qos.DATA),
     "thruster_cmd": ("sensor_msgs/msg/JointState", qos.DATA),
+    "fin_cmd": ("sensor_msgs/msg/JointState", qos.DATA),
     "cmd_wrench_achieved": ("geometry_msgs/msg/WrenchStamped", qos.DATA),
     "controller/state": ("sensor_msgs/msg/JointState", qos.DATA),
     "diagnostics": ("diagnostic_msgs/msg/DiagnosticArray", DIAGNOSTICS),
