@@ -229,3 +229,36 @@ def test_a_flipped_stern_plane_is_caught():
     r = simulate(sc, t_max=200.0, objects=(plant, guidance, controller))
     with pytest.raises(AssertionError):
         assert_good_remus_flight(sc, r)
+
+
+@pytest.mark.parametrize("doc,needle", [
+    ({"hull_lift": {"lift_slope": "big", "x_cp": -0.2}}, "lift_slope = 'big'"),
+    ({"hull_lift": {"lift_slope": 19.0, "x_cg": -0.2}}, "unknown key 'x_cg'"),
+    ({"hull_lift": {"lift_slope": 19.0}}, "x_cp"),
+    ({"thrusters": [{"name": "p", "position": [0, 0, 0], "direction": [1, 0, 0], "f_min": -1.0, "f_max": 1.0,
+                     "rate_max": 1.0, "time_constant": 0.1, "torque_per_thrust": math.inf}]}, "torque_per_thrust"),
+])
+def test_a_bad_lift_or_propeller_entry_in_a_vehicle_file_is_named(doc, needle):
+    from auv_fsmc.core.vehicle import parse_vehicle
+    import yaml
+    base = yaml.safe_load((config_dir() / "vehicles/remus100.yaml").read_text())
+    with pytest.raises(ConfigError, match=needle):
+        parse_vehicle({**base, **doc})
+
+
+def test_fins_need_a_6dof_vehicle():
+    from auv_fsmc.core.vehicle import parse_vehicle
+    semi = {"semi_decoupled": dict(m_u=82.5, m_v=226.0, m_w=226.0, m_r=10.84, c_u=226.0, c_v=82.5, c_r=133.5,
+                                   d_u=100.0, d_v=215.0, d_w=215.0, d_r=9.0)}
+    with pytest.raises(ConfigError, match="need the 6-DOF model"):
+        parse_vehicle({**semi, "hull_lift": {"lift_slope": 10.0, "x_cp": 0.0}})
+
+
+@pytest.mark.parametrize("ov,needle", [
+    ({"fsmc_controller": {"moment_limits": "fins"}}, "moment_limits = 'fins' is not allowed"),
+    ({"plant_sim": {"actuation": "thrusters_and_fins", "model": "fossen6dof", "vehicle_file": "vehicles/remus100.yaml"},
+      "thruster_allocator": {"actuation": "thrusters"}}, "must agree"),
+])
+def test_inconsistent_fin_settings_are_refused_with_a_clear_error(ov, needle):
+    with pytest.raises(ConfigError, match=needle):
+        Scenario.from_params_file(config_dir() / "paper.yaml", ov).build()

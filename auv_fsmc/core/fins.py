@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError, check_keys
+from .errors import ConfigError, check_keys, named_entries, vector3
 from .integrators import first_order_step
 
 
@@ -42,13 +42,6 @@ class Fin:
     time_constant: float = 0.0  # s
 
 
-def _vec(v, w, key):
-    if not (isinstance(v, list) and len(v) == 3 and all(isinstance(a, (int, float)) and not isinstance(a, bool)
-                                                       and math.isfinite(a) for a in v)):
-        raise ConfigError(f"{w}: {key} = {v!r} must be 3 finite numbers")
-    return tuple(float(a) for a in v)
-
-
 def _number(t, k, w, lo, hi, default=None):
     v = t.get(k, default)
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < lo or v > hi:
@@ -58,24 +51,10 @@ def _number(t, k, w, lo, hi, default=None):
 
 def parse_fins(items, where="fins"):
     """A vehicle file's `fins` list -> tuple of Fin; ConfigError naming what is wrong."""
-    if not isinstance(items, list) or not items:
-        raise ConfigError(f"{where} must be a non-empty list of fins")
     keys = dict.fromkeys(("name", "position", "normal", "lift_slope", "angle_max", "rate_max", "time_constant"))
-    out, names = [], set()
-    for i, t in enumerate(items):
-        w = f"{where}[{i}]"
-        if not isinstance(t, dict):
-            raise ConfigError(f"{w} must be a mapping")
-        check_keys(t, keys, w)
-        name = t.get("name")
-        if not isinstance(name, str) or not name or name in names:
-            raise ConfigError(f"{w}: name must be a non-empty string, unique (got {name!r})")
-        names.add(name)
-        w = f"{w} ({name})"
-        pos, nrm = _vec(t.get("position"), w, "position"), _vec(t.get("normal"), w, "normal")
-        n = math.sqrt(sum(a * a for a in nrm))
-        if abs(n - 1.0) > 1e-6:
-            raise ConfigError(f"{w}: normal {list(nrm)} must be a unit vector (|n| = {n:.6g})")
+    out = []
+    for w, t, name in named_entries(items, where, keys, "fins"):
+        pos, nrm = vector3(t.get("position"), w, "position"), vector3(t.get("normal"), w, "normal", unit=True)
         out.append(Fin(name, pos, nrm, _number(t, "lift_slope", w, 0.0, 1e5),
                        _number(t, "angle_max", w, 1e-6, 1.0), _number(t, "rate_max", w, 1e-6, 100.0),
                        _number(t, "time_constant", w, 0.0, 100.0, default=0.0)))

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError, check_keys
+from .errors import ConfigError, named_entries, vector3
 from .fins import effectiveness
 from .integrators import first_order_step
 
@@ -55,42 +55,24 @@ class Thruster:
 
 def parse_thrusters(items, where="thrusters"):
     """A vehicle file's `thrusters` list -> tuple of Thruster; ConfigError naming what is wrong."""
-    if not isinstance(items, list) or not items:
-        raise ConfigError(f"{where} must be a non-empty list of thrusters")
-    out, names = [], set()
     keys = dict.fromkeys(("name", "position", "direction", "f_min", "f_max", "rate_max", "time_constant", "weight",
                           "dead_band", "k_n", "torque_per_thrust"))
-    for i, t in enumerate(items):
-        w = f"{where}[{i}]"
-        if not isinstance(t, dict):
-            raise ConfigError(f"{w} must be a mapping")
-        check_keys(t, keys, w)
-        name = t.get("name")
-        if not isinstance(name, str) or not name or name in names:
-            raise ConfigError(f"{w}: name must be a non-empty string, unique (got {name!r})")
-        names.add(name)
-        vec = {}
-        for k in ("position", "direction"):
-            v = t.get(k)
-            if not (isinstance(v, list) and len(v) == 3 and all(isinstance(a, (int, float)) and not isinstance(a, bool)
-                                                               and math.isfinite(a) for a in v)):
-                raise ConfigError(f"{w} ({name}): {k} = {v!r} must be 3 finite numbers")
-            vec[k] = tuple(float(a) for a in v)
-        n = math.sqrt(sum(a * a for a in vec["direction"]))
-        if abs(n - 1.0) > 1e-6:
-            raise ConfigError(f"{w} ({name}): direction {list(vec['direction'])} must be a unit vector (|d| = {n:.6g})")
+    out = []
+    for w, t, name in named_entries(items, where, keys, "thrusters"):
+        position, direction = vector3(t.get("position"), w, "position"), vector3(t.get("direction"), w, "direction",
+                                                                                unit=True)
         num = {}
         for k, lo in (("f_min", -1e5), ("f_max", -1e5), ("rate_max", 0.0), ("time_constant", 0.0), ("weight", 0.0),
                       ("dead_band", 0.0), ("k_n", 0.0), ("torque_per_thrust", -1e5)):
             v = t.get(k, {"weight": 1.0, "dead_band": 0.0, "k_n": 0.0, "torque_per_thrust": 0.0}.get(k))
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < lo or v > 1e5:
-                raise ConfigError(f"{w} ({name}): {k} = {v!r} must be a finite number in [{lo:g}, 1e5]")
+                raise ConfigError(f"{w}: {k} = {v!r} must be a finite number in [{lo:g}, 1e5]")
             num[k] = float(v)
         if not num["f_min"] < num["f_max"]:
-            raise ConfigError(f"{w} ({name}): f_min = {num['f_min']} must be below f_max = {num['f_max']}")
+            raise ConfigError(f"{w}: f_min = {num['f_min']} must be below f_max = {num['f_max']}")
         if num["rate_max"] <= 0.0 or num["weight"] <= 0.0:
-            raise ConfigError(f"{w} ({name}): rate_max and weight must be positive")
-        out.append(Thruster(name, vec["position"], vec["direction"], **num))
+            raise ConfigError(f"{w}: rate_max and weight must be positive")
+        out.append(Thruster(name, position, direction, **num))
     return tuple(out)
 
 

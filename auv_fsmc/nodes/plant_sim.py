@@ -146,23 +146,30 @@ class PlantSim(Node):
             return
         self._command(ns, tau)
 
-    def _on_thrust(self, msg):
-        """thruster_cmd: the thrust of every thruster, by name, finite."""
+    def _named(self, msg, values, expected, topic, what):
+        """(stamp ns, the values in the vehicle file's order) of a JointState command that has one finite
+        value per expected name, in any order, in the body frame; None (rejected, counted) otherwise."""
         try:
-            names, effort = list(msg.name), list(msg.effort)
-            if sorted(names) != sorted(self.names) or len(effort) != len(names):
-                raise BadMessage(f"thruster_cmd names {names} with {len(effort)} efforts; expected one effort each "
-                                 f"for {self.names}")
-            if not all(map(math.isfinite, effort)):
-                raise BadMessage("thruster_cmd has a NaN or infinite thrust")
+            names, values = list(msg.name), list(values)
+            if sorted(names) != sorted(expected) or len(values) != len(names):
+                raise BadMessage(f"{topic} names {names} with {len(values)} values; expected one {what} each "
+                                 f"for {expected}")
+            if not all(map(math.isfinite, values)):
+                raise BadMessage(f"{topic} has a NaN or infinite {what}")
             if msg.header.frame_id not in (self.p["body_frame"], ""):
-                raise BadMessage(f"thruster_cmd frame_id {msg.header.frame_id!r}, expected {self.p['body_frame']!r}")
+                raise BadMessage(f"{topic} frame_id {msg.header.frame_id!r}, expected {self.p['body_frame']!r}")
         except BadMessage as exc:
-            self.health.reject("rejected", "thruster_cmd", exc)
+            self.health.reject("rejected", topic, exc)
+            return None
+        by = dict(zip(names, values))
+        return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, tuple(by[n] for n in expected)
+
+    def _on_thrust(self, msg):
+        """thruster_cmd: the thrust (effort) of every thruster, by name, finite."""
+        got = self._named(msg, msg.effort, self.names, "thruster_cmd", "thrust")
+        if got is None:
             return
-        by = dict(zip(names, effort))
-        ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        thrusts = tuple(by[n] for n in self.names)
+        ns, thrusts = got
         if not self.fin_names:
             self._command(ns, thrusts)
         elif ns in self._fins or not self.lockstep:
@@ -171,22 +178,12 @@ class PlantSim(Node):
             self._thrusts = {ns: thrusts}       # waits for its fin_cmd (or the command timeout)
 
     def _on_fins(self, msg):
-        """fin_cmd: the angle of every fin, by name, finite."""
-        try:
-            names, pos = list(msg.name), list(msg.position)
-            if sorted(names) != sorted(self.fin_names) or len(pos) != len(names):
-                raise BadMessage(f"fin_cmd names {names} with {len(pos)} positions; expected one angle each for "
-                                 f"{self.fin_names}")
-            if not all(map(math.isfinite, pos)):
-                raise BadMessage("fin_cmd has a NaN or infinite angle")
-            if msg.header.frame_id not in (self.p["body_frame"], ""):
-                raise BadMessage(f"fin_cmd frame_id {msg.header.frame_id!r}, expected {self.p['body_frame']!r}")
-        except BadMessage as exc:
-            self.health.reject("rejected", "fin_cmd", exc)
+        """fin_cmd: the angle (position) of every fin, by name, finite."""
+        got = self._named(msg, msg.position, self.fin_names, "fin_cmd", "angle")
+        if got is None:
             return
-        by = dict(zip(names, pos))
-        ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        self._fins[ns] = self._fin_hold = tuple(by[n] for n in self.fin_names)
+        ns, angles = got
+        self._fins[ns] = self._fin_hold = angles
         if len(self._fins) > 8:
             del self._fins[min(self._fins)]
         thrusts = self._thrusts.pop(ns, None)
