@@ -113,6 +113,28 @@ scenarios:
     overrides:
       plant_sim: {model: fossen6dof}
 
+  - name: remus_survey
+    title: "The REMUS 100 on its fins"
+    text: >-
+      A fin-controlled torpedo AUV (Prestero 2001: one propeller, rudder, stern planes, no heave
+      actuator) flying a survey with depth changes 3 → 6 → 4 → 8 m at 1.5 m/s from rest, depth through
+      pitch (docs/control.md, "Depth through pitch"), through the thruster and fin allocation.
+    params: remus_survey.yaml
+    runner: core
+    campaign: 0
+    overrides: {}
+
+  - name: remus_survey_disturbed
+    title: "The REMUS 100 under disturbances and a current"
+    text: >-
+      The same survey under the paper's disturbances scaled to the REMUS's inertia (1.1 N, 2.9 N,
+      0.15 N·m), 20 % estimate mismatch and a 0.2 m/s cross current with integral LOS, started in steady
+      flight.
+    params: remus_survey_disturbed.yaml
+    runner: core
+    campaign: 0
+    overrides: {}
+
   - name: station_keeping
     title: "Station keeping"
     text: >-

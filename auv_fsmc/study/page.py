@@ -50,8 +50,9 @@ def verdict_cell(m):
 
 
 def run_table(metrics, hold=False):
-    rows = ["| mode | verdict | steady RMS surge [m/s] / heave [m] / yaw [rad] | ∫τ²dt after transient X / Z / N "
-            "[N²s, N²m²s] | TV after transient X / Z / N | saturated (largest share) | waypoints reached / missed "
+    c = " / ".join(next(iter(metrics.values())).get("effort_components", ("X", "Z", "N")))   # M: depth via pitch
+    rows = [f"| mode | verdict | steady RMS surge [m/s] / heave [m] / yaw [rad] | ∫τ²dt after transient {c} "
+            f"[N²s, N²m²s] | TV after transient {c} | saturated (largest share) | waypoints reached / missed "
             "(worst miss) | duration [s] |", "|---|---|---|---|---|---|---|---|"]
     for mode, m in metrics.items():
         rms = " / ".join(_g(m[d]["rms_steady"]) for d in DOF_NAMES)
@@ -126,7 +127,8 @@ def scenario_section(res):
     s = res["scenario"]
     m = res["metrics"]
     where = {"ros": "through the three ROS nodes in lock-step, recorded to MCAP",
-             "core": "through the core simulator (the ROS nodes fly the same run to 1e-9, test_nodes_mission.py)",
+             "core": "through the core simulator (the ROS nodes fly the same runs to 1e-9: test_nodes_mission.py, "
+                     "test_fins_nodes.py)",
              "hold": "plant and controller of the core, no guidance"}[s.runner]
     ov = "; ".join(f"{node}: " + ", ".join(f"`{k}: {v}`" for k, v in p.items()) for node, p in s.overrides.items() if p)
     L = [f"## {s.title}", "", s.text, "",
