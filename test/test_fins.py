@@ -52,6 +52,22 @@ def test_linearised_hull_and_fin_lift_are_prestero_s_combined_coefficients(name,
     assert d_dnu(j, i) == pytest.approx(value, abs=0.02), name
 
 
+def test_the_fin_pairs_damp_roll():
+    """Each pair's halves at +-s meet a roll rate with opposite flows: K_p = -L s^2 |u| per pair more than
+    the same pairs lumped on the axis (their pitch and yaw terms are the lumped ones: the tests above)."""
+    import dataclasses
+    lumped = make_model("fossen6dof", dataclasses.replace(REMUS, fins=tuple(dataclasses.replace(f, span_offset=0.0)
+                                                                             for f in REMUS.fins)))
+    s = REMUS.fins[0].span_offset
+
+    def k_p(model, u, h=1e-4):
+        f = [model.M @ np.asarray(model.deriv(0.0, (0.0,) * 6 + (u, 0.0, 0.0, k * h, 0.0, 0.0), (0.0,) * 6,
+                                               (0.0,) * 6))[6:] for k in (1, -1)]
+        return (f[0][3] - f[1][3]) / (2 * h)
+    for u in (1.0, 2.0):
+        assert k_p(MODEL, u) - k_p(lumped, u) == pytest.approx(-(9.64 + 9.64) * s * s * u, rel=1e-6)
+
+
 @pytest.mark.parametrize("fin,i,value", [(0, 1, 9.64), (0, 5, -6.15), (1, 2, -9.64), (1, 4, -6.15)],
                          ids=["Y_uudr", "N_uudr", "Z_uuds", "M_uuds"])
 def test_fin_deflection_gives_prestero_s_control_derivatives(fin, i, value):
@@ -71,7 +87,7 @@ finite = st.floats(-3.0, 3.0, allow_nan=False)
 def test_undeflected_surfaces_never_give_energy(nu, r, n, L):
     """F . v_s = -L |u_s| v_n^2 <= 0: without deflection a surface only dissipates, at any flow."""
     k = math.hypot(*n)
-    table = surface_table([Fin("s", tuple(r), tuple(a / k for a in n), L)])
+    table, _ = surface_table([Fin("s", tuple(r), tuple(a / k for a in n), L)])
     wrench = lift_wrench(table, nu, (0.0,))
     assert float(np.dot(wrench, nu)) <= 1e-9 * (1.0 + L)
 

@@ -14,6 +14,11 @@ Y_urf = -L x_fin, N_uudr = x_fin L, N_uvf = -x_fin L, N_urf = -x_fin^2 L; for th
 and direction; in reverse flow (u_s < 0) a deflection pushes the other way, as it does on a
 real fin. Linear in the angle of attack: no stall (small angles, |delta| <= angle_max).
 
+A fin entry may be a pair moved as one (`span_offset` s): its halves, L/2 each, sit at +-s from
+its position along x x n (the stern planes port and starboard, the rudder above and below), so
+the pair's pitch and yaw terms are the lumped ones and a roll rate p meets the damping
+-L s^2 |u| p of the halves' opposite flows.
+
 The hull's lift (`hull_lift` in the vehicle file: lift slope and centre of pressure x_cp) is
 the same form at (x_cp, 0, 0), in both planes: it reproduces Prestero's body-lift terms Y_uvl,
 Z_uwl, M_uwl, N_uvl and adds the r and q terms of a force at x_cp (docs/control.md, "REMUS").
@@ -40,6 +45,16 @@ class Fin:
     angle_max: float = 0.0    # rad (the hull: 0, no deflection)
     rate_max: float = 1.0     # rad/s
     time_constant: float = 0.0  # s
+    span_offset: float = 0.0  # m: a pair, its halves (L/2 each) at +-this from `position` along x x n
+
+    def halves(self):
+        """((r, n, L) of each lifting half): the pair's two halves, or the surface itself."""
+        if not self.span_offset:
+            return ((self.position, self.normal, self.lift_slope),)
+        e = np.cross((1.0, 0.0, 0.0), self.normal)
+        e = e / np.linalg.norm(e)
+        return tuple((tuple(float(a) for a in np.add(self.position, k * self.span_offset * e)), self.normal,
+                      0.5 * self.lift_slope) for k in (1.0, -1.0))
 
 
 def _number(t, k, w, lo, hi, default=None):
@@ -51,13 +66,17 @@ def _number(t, k, w, lo, hi, default=None):
 
 def parse_fins(items, where="fins"):
     """A vehicle file's `fins` list -> tuple of Fin; ConfigError naming what is wrong."""
-    keys = dict.fromkeys(("name", "position", "normal", "lift_slope", "angle_max", "rate_max", "time_constant"))
+    keys = dict.fromkeys(("name", "position", "normal", "lift_slope", "angle_max", "rate_max", "time_constant",
+                          "span_offset"))
     out = []
     for w, t, name in named_entries(items, where, keys, "fins"):
         pos, nrm = vector3(t.get("position"), w, "position"), vector3(t.get("normal"), w, "normal", unit=True)
+        if abs(nrm[0]) > 1.0 - 1e-6 and t.get("span_offset"):
+            raise ConfigError(f"{w}: a pair (span_offset) needs a normal across the hull, not along x")
         out.append(Fin(name, pos, nrm, _number(t, "lift_slope", w, 0.0, 1e5),
                        _number(t, "angle_max", w, 1e-6, 1.0), _number(t, "rate_max", w, 1e-6, 100.0),
-                       _number(t, "time_constant", w, 0.0, 100.0, default=0.0)))
+                       _number(t, "time_constant", w, 0.0, 100.0, default=0.0),
+                       _number(t, "span_offset", w, 0.0, 100.0, default=0.0)))
     return tuple(out)
 
 
@@ -73,8 +92,10 @@ def parse_hull_lift(doc, where="hull_lift"):
 
 
 def surface_table(surfaces):
-    """Plain-float rows (x, y, z, nx, ny, nz, L) for the model's fast path."""
-    return tuple((*s.position, *s.normal, float(s.lift_slope)) for s in surfaces)
+    """Plain-float rows (x, y, z, nx, ny, nz, L), one per lifting half, for the model's fast path; and the
+    number of rows of each surface (a pair has two, deflected together)."""
+    rows = [[(*r, *n, float(L)) for r, n, L in s.halves()] for s in surfaces]
+    return tuple(r for rs in rows for r in rs), tuple(len(rs) for rs in rows)
 
 
 def lift_wrench(table, nu_r, delta):
@@ -98,9 +119,8 @@ def lift_wrench(table, nu_r, delta):
 
 
 def effectiveness(fin, u):
-    """d tau / d delta of a fin at surge speed u through the water (6,): L |u| u [n; r x n]."""
-    n, r = np.array(fin.normal), np.array(fin.position)
-    return fin.lift_slope * abs(u) * u * np.concatenate((n, np.cross(r, n)))
+    """d tau / d delta of a fin at surge speed u through the water (6,): L |u| u [n; r x n], summed over its halves."""
+    return sum(L * abs(u) * u * np.concatenate((n, np.cross(r, n))) for r, n, L in fin.halves())
 
 
 class FinBank:

@@ -91,14 +91,15 @@ class Fossen6DOFModel:
         self._w_restoring = math.sqrt(k_rp / min(self._Mdiag[3], self._Mdiag[4]))
         self.fins = tuple(vehicle.fins)
         self.surfaces = tuple(vehicle.hull_lift) + self.fins     # the hull's first, then the fins
-        self._surf = surface_table(self.surfaces)
-        self._no_delta = (0.0,) * len(self.surfaces)
-        self._n_hull = len(vehicle.hull_lift)
+        self._surf, self._rows = surface_table(self.surfaces)
+        self._no_delta = (0.0,) * len(self._surf)
+        self._n_hull = sum(self._rows[:len(vehicle.hull_lift)])
         # the surfaces' rate per m/s of flow: their Jacobian is -L |u| J J^T with J = [n; r x n], and the largest
         # eigenvalue of M^-1 times a sum of such terms is at most its trace, sum L J^T M^-1 J
-        J = [np.concatenate((s.normal, np.cross(s.position, s.normal))) for s in self.surfaces]
-        self._lift_rate = float(sum(s.lift_slope * j @ self.M_inv @ j for s, j in zip(self.surfaces, J)))
-        self._lift_JJ = sum((s.lift_slope * np.outer(j, j) for s, j in zip(self.surfaces, J)), np.zeros((6, 6)))
+        halves = [h for s in self.surfaces for h in s.halves()]
+        J = [(L, np.concatenate((n, np.cross(r, n)))) for r, n, L in halves]
+        self._lift_rate = float(sum(L * j @ self.M_inv @ j for L, j in J))
+        self._lift_JJ = sum((L * np.outer(j, j) for L, j in J), np.zeros((6, 6)))
         # C(nu) nu is quadratic in nu, so its Jacobian is linear: sum_k nu_k G_k, G_k the Jacobian at e_k
         eye = np.eye(6)
         c_of = lambda n: np.add(_coriolis(self._MRB, n), _coriolis(self._MA, n))  # noqa: E731
@@ -130,10 +131,11 @@ class Fossen6DOFModel:
         return -p.W * (eta[2] + R[2] @ p.r_g) + p.B * (eta[2] + R[2] @ p.r_b)
 
     def surface_angles(self, delta):
-        """Deflections of every surface (hull 0) from the fins' angles [rad] (None: all 0)."""
+        """Deflections of every lifting half (hull 0) from the fins' angles [rad] (None: all 0)."""
         if delta is None or not self.fins:
             return self._no_delta
-        return (0.0,) * self._n_hull + tuple(float(a) for a in delta)
+        return (0.0,) * self._n_hull + tuple(float(a) for a, k in zip(delta, self._rows[-len(self.fins):])
+                                             for _ in range(k))
 
     def deriv(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), delta=None):
         """Eq. 1-2 in plain floats. x: 12 components; tau, d: 6 generalized FRD forces; delta: the
@@ -193,10 +195,11 @@ class Fossen6DOFModel:
         damping = (self.p.D_lin + self.p.D_quad * np.abs(nu_r)) * nu_r
         rhs = (np.asarray(tau, dtype=float) + np.asarray(d, dtype=float) + self.M_A @ nu_c_dot
                - m2c(self.M_RB, nu) @ nu - m2c(self.M_A, nu_r) @ nu_r - damping - self.restoring(eta))
-        for s, dl in zip(self.surfaces, self.surface_angles(delta)):   # F = L |u_s| (u_s delta - n.v_s) n at r
-            r, n = np.array(s.position), np.array(s.normal)
+        halves = [h for s in self.surfaces for h in s.halves()]
+        for (r, n, L), dl in zip(halves, self.surface_angles(delta)):   # F = L |u_s| (u_s delta - n.v_s) n at r
+            r, n = np.array(r), np.array(n)
             v_s = nu_r[:3] + np.cross(nu_r[3:], r)
-            F = s.lift_slope * abs(v_s[0]) * (v_s[0] * dl - n @ v_s) * n
+            F = L * abs(v_s[0]) * (v_s[0] * dl - n @ v_s) * n
             rhs += np.concatenate((F, np.cross(r, F)))
         return np.concatenate([eta_dot, self.M_inv @ rhs])
 
