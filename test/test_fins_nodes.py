@@ -18,16 +18,18 @@ pytestmark = pytest.mark.ros
 REMUS = config_dir() / "remus_survey_disturbed.yaml"
 
 
-def test_remus_through_the_nodes_flies_the_cores_run_and_every_fin_command_is_recorded(ros, tmp_path):
+@pytest.mark.parametrize("name", ["remus_survey.yaml", "remus_survey_disturbed.yaml"])
+def test_remus_through_the_nodes_flies_the_cores_run_and_every_fin_command_is_recorded(ros, tmp_path, name):
     from auv_fsmc.recording.reader import read_bag
     from auv_fsmc.recording.report import load_runs, write_report
-    m = Mission(REMUS, context=ros.context, record=tmp_path / "b" / "b_0.mcap")
+    params = config_dir() / name
+    m = Mission(params, context=ros.context, record=tmp_path / "b" / "b_0.mcap")
     try:
         res = m.run(wall_limit=300.0)
         stats, alloc = dict(m.plant.stats), dict(m.allocator.stats)
     finally:
         m.destroy()
-    core = simulate(Scenario.from_params_file(REMUS))
+    core = simulate(Scenario.from_params_file(params))
     assert res.complete and res.nav.shape == core.nav.shape
     np.testing.assert_allclose(res.nav, core.nav, rtol=0, atol=1e-9)
     mr, mc = res.metrics(), core.metrics()
