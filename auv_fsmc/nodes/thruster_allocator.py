@@ -11,9 +11,9 @@ With `actuation: thrusters_and_fins` it also allocates to the vehicle file's fin
 radian L u|u| needs the speed through the water: it subscribes `odom` and uses the body speed u
 of the odometry with the wrench's stamp (a wrench that comes before its odometry waits for it;
 one whose odometry is gone, newer ones having come, takes the newest, counted as older_odom);
-and it publishes, before
-thruster_cmd, `fin_cmd` (sensor_msgs/JointState: `name` the fin names, `position` the angle
-commands [rad], positive as in the vehicle file's fin normals; velocity and effort empty).
+and it publishes, before thruster_cmd, `fin_cmd` (sensor_msgs/JointState: `name` the fin names,
+`position` the angle commands [rad], positive as in the vehicle file's fin normals; velocity and
+effort empty).
 A real vehicle's thruster and fin drivers subscribe thruster_cmd and fin_cmd in place of plant_sim.
 """
 from collections import Counter
