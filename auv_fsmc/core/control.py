@@ -34,7 +34,7 @@ Commands are clipped to +-tau_max and the adaptation is frozen while a DOF is sa
 (anti-windup); the adaptation law is eq. 18 with e-modification and projection onto the
 disturbance bound d_max of each DOF (core/fuzzy.py, docs/control.md).
 """
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA, FuzzyEstimator
@@ -183,9 +183,10 @@ class SlidingModeController:
                 states.append(DofState(0.0, 0.0, 0.0, tuple(fz.B), 0.0, False))
                 memo.append((0.0, None, False))
                 continue
+            limit = g.tau_max
             if fin_lim is not None and i >= 2:        # yaw (2) and pitch (3): what the fins can make at u
-                g = replace(g, tau_max=min(g.tau_max, fin_lim[3 - i] * nav.u * nav.u))
-            st, mem = self._law(i, e, g, mdl, fz, prev, dt)
+                limit = min(limit, fin_lim[3 - i] * nav.u * nav.u)
+            st, mem = self._law(i, e, g, mdl, fz, prev, dt, limit)
             states.append(st)
             memo.append(mem)
         if via_pitch:
@@ -221,12 +222,13 @@ class SlidingModeController:
         theta_dot = nav.theta_dot
         return (nav.theta - theta_d, theta_dot - theta_d_dot, theta_dot, 0.0, xp.sin(nav.theta))
 
-    def _law(self, i, e, g, mdl, fz, prev, dt):
-        """Eq. 9-18 for DOF i: e = (x~, x~' (None: first order), x', x_d'', the coupling input of c_hat)."""
+    def _law(self, i, e, g, mdl, fz, prev, dt, limit):
+        """Eq. 9-18 for DOF i: e = (x~, x~' (None: first order), x', x_d'', the coupling input of c_hat);
+        limit: this step's actuator limit (tau_max, or less: what the fins make at the speed now)."""
         xp, cfg = self.xp, self._cfg
         err, err_dot, xd, acc_d, coupling = e
         if self._pid:
-            return self._pid_law(i, e, g, mdl, fz, prev, dt)
+            return self._pid_law(i, e, g, mdl, fz, prev, dt, limit)
         if err_dot is None:       # surge: first order, s = u - u_d
             s = err
             ff = mdl.m * acc_d
@@ -244,11 +246,11 @@ class SlidingModeController:
             eps, d_hat = None, 0.0
         sw = xp.sign(s) if self._sign else xp.tanh(s / g.phi)                  # eq. 12 / eq. 14
         tau = mdl.c * coupling + mdl.X * abs(xd) * xd + d_hat + ff - g.k * sw  # eq. 13
-        sat = abs(tau) > g.tau_max
-        tau = xp.clip(tau, -g.tau_max, g.tau_max)
+        sat = abs(tau) > limit
+        tau = xp.clip(tau, -limit, limit)
         return DofState(err, s, d_hat, tuple(fz.B), tau, sat), (s, eps, sat)
 
-    def _pid_law(self, i, e, g, mdl, fz, prev, dt):
+    def _pid_law(self, i, e, g, mdl, fz, prev, dt, limit):
         """The PID baseline for DOF i (module docstring): tau = c_hat + X_hat |x'| x' + m_hat x_d''
         - (k/phi) s_I, s_I = x~' + 2 lam x~ + lam^2 I (surge: x~ + lam I), I = int x~ dt."""
         xp = self.xp
@@ -268,6 +270,6 @@ class SlidingModeController:
         d_hat = -k_i * I
         s = s + (g.lam if err_dot is None else g.lam * g.lam) * I
         tau = mdl.c * coupling + mdl.X * abs(xd) * xd + mdl.m * acc_d - gain * s
-        sat = abs(tau) > g.tau_max
-        tau = xp.clip(tau, -g.tau_max, g.tau_max)
+        sat = abs(tau) > limit
+        tau = xp.clip(tau, -limit, limit)
         return DofState(err, s, d_hat, tuple(fz.B), tau, sat), (s, err, sat)

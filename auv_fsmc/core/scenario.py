@@ -9,6 +9,7 @@ import numpy as np
 
 from . import params as P
 from .errors import ConfigError
+from .fins import effectiveness
 from .control import ATTITUDE_DOFS, DOFS, ControllerConfig, DofGains, DofModel, SlidingModeController
 from .disturbances import NO_DISTURBANCE, Current, OdometryNoise, SinusoidDisturbance
 from .guidance import LOSGuidance
@@ -116,8 +117,8 @@ def controller_config(p, vehicle=None):
         if not vehicle.fins:
             raise ConfigError(f"fsmc_controller.moment_limits = 'fins' is not allowed with vehicle file "
                               f"{p['vehicle_file']}: it has no fins section")
-        arms = [np.cross(f.position, f.normal) * f.lift_slope * f.angle_max for f in vehicle.fins]
-        fin_moment = (float(sum(abs(a[1]) for a in arms)), float(sum(abs(a[2]) for a in arms)))
+        arms = [effectiveness(f, 1.0) * f.angle_max for f in vehicle.fins]      # per (m/s)^2, at the limit
+        fin_moment = (float(sum(abs(a[4]) for a in arms)), float(sum(abs(a[5]) for a in arms)))
     gains = {d: DofGains(lam=p.get(f"{d}.lam", 1.0), k=p[f"{d}.k"], phi=p[f"{d}.phi"],
                          theta=p[f"{d}.theta"], tau_max=p[f"{d}.tau_max"], d_max=p[f"{d}.d_max"]) for d in dofs}
     return ControllerConfig(mode=p["mode"], gains=gains, model=model, centres=tuple(p["fuzzy.centres"]),

@@ -94,6 +94,7 @@ class Fossen6DOFModel:
         self._surf, self._rows = surface_table(self.surfaces)
         self._no_delta = (0.0,) * len(self._surf)
         self._n_hull = sum(self._rows[:len(vehicle.hull_lift)])
+        self._angles = (None, self._no_delta)       # (fins' angles, every half's) of the last call
         # the surfaces' rate per m/s of flow: their Jacobian is -L |u| J J^T with J = [n; r x n], and the largest
         # eigenvalue of M^-1 times a sum of such terms is at most its trace, sum L J^T M^-1 J
         halves = [h for s in self.surfaces for h in s.halves()]
@@ -131,11 +132,17 @@ class Fossen6DOFModel:
         return -p.W * (eta[2] + R[2] @ p.r_g) + p.B * (eta[2] + R[2] @ p.r_b)
 
     def surface_angles(self, delta):
-        """Deflections of every lifting half (hull 0) from the fins' angles [rad] (None: all 0)."""
+        """Deflections of every lifting half (hull 0) from the fins' angles [rad] (None: all 0); the
+        last tuple's are kept, as RK4 asks four times a step for the same angles."""
         if delta is None or not self.fins:
             return self._no_delta
-        return (0.0,) * self._n_hull + tuple(float(a) for a, k in zip(delta, self._rows[-len(self.fins):])
-                                             for _ in range(k))
+        if delta is self._angles[0]:     # the same tuple (immutable) as last time
+            return self._angles[1]
+        out = (0.0,) * self._n_hull + tuple(float(a) for a, k in zip(delta, self._rows[-len(self.fins):])
+                                            for _ in range(k))
+        if type(delta) is tuple:
+            self._angles = (delta, out)
+        return out
 
     def deriv(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), delta=None):
         """Eq. 1-2 in plain floats. x: 12 components; tau, d: 6 generalized FRD forces; delta: the
