@@ -118,7 +118,9 @@ def test_fin_servo_clips_lags_and_rate_limits():
 @pytest.mark.parametrize("bad,needle", [
     ({"normal": [0.0, 1.0, 1.0]}, "unit vector"), ({"lift_slope": -1.0}, "lift_slope"),
     ({"angle_max": 0.0}, "angle_max"), ({"rate_max": math.nan}, "rate_max"), ({"span": 0.1}, "unknown key 'span'"),
-    ({"position": [0.0, 0.0]}, "position"),
+    ({"position": [0.0, 0.0]}, "position"), ({"span_offset": -0.1}, "span_offset"),
+    ({"span_offset": math.nan}, "span_offset"), ({"span_ofset": 0.1}, "did you mean 'span_offset'"),
+    ({"normal": [1.0, 0.0, 0.0], "span_offset": 0.1}, "normal across the hull"),
 ])
 def test_a_bad_fin_entry_is_named(bad, needle):
     fin = {"name": "rudder", "position": [-0.6, 0.0, 0.0], "normal": [0.0, 1.0, 0.0], "lift_slope": 9.6,
@@ -178,6 +180,17 @@ def test_the_vertical_line_of_sight_by_hand():
     out = pitch_controller().step(nav_at(14.0), Reference(t=0.0, psi_d=0.0, r_d=0.0, z_d=4.0, z_dot_d=0.0, u_d=1.5))
     assert out.dofs["pitch"].error == pytest.approx(-0.35)
     assert out.tau[4] > 0.0      # a nose-up moment
+
+
+def test_moment_limits_fins_bound_pitch_and_yaw_each_by_its_own_fins():
+    """Pitch takes the stern planes' coefficient, yaw the rudder's (a swapped index fails this)."""
+    ref = Reference(t=0.0, psi_d=1.0, r_d=0.0, z_d=4.0, z_dot_d=0.0, u_d=1.5)
+    out = pitch_controller(fin_moment=(0.5, 2.0)).step(nav_at(14.0, u=0.5), ref)
+    assert abs(out.dofs["pitch"].tau) == pytest.approx(0.5 * 0.25)
+    assert abs(out.dofs["yaw"].tau) == pytest.approx(2.0 * 0.25)
+    # the shipped vehicle file: 1.46 N m per (m/s)^2 for each pair, as docs/control.md derives
+    cfg = Scenario.from_params_file(config_dir() / "remus_survey.yaml").build()[2].cfg
+    assert cfg.fin_moment == pytest.approx((9.64 * 0.638 * 0.2374,) * 2, rel=1e-9)
 
 
 def test_moment_limits_fins_follow_the_speed_squared():
@@ -272,6 +285,12 @@ def test_fins_need_a_6dof_vehicle():
 
 @pytest.mark.parametrize("ov,needle", [
     ({"fsmc_controller": {"moment_limits": "fins"}}, "moment_limits = 'fins' is not allowed"),
+    ({"fsmc_controller": {"moment_limits": "fin"}}, "moment_limits = 'fin' is not allowed"),
+    ({"fsmc_controller": {"depth.lookahead": 0.0}}, "depth.lookahead = 0.0 is not allowed"),
+    ({"fsmc_controller": {"depth.lookahead": math.nan}}, "depth.lookahead = nan is not allowed"),
+    ({"fsmc_controller": {"depth.min_speed": 1e9}}, "depth.min_speed = 1000000000.0 is not allowed"),
+    ({"fsmc_controller": {"depth.lookahed": 5.0}}, "did you mean 'depth.lookahead'"),
+    ({"thruster_allocator": {"actuation": "fins"}}, "actuation = 'fins' is not allowed"),
     ({"plant_sim": {"actuation": "thrusters_and_fins", "model": "fossen6dof", "vehicle_file": "vehicles/remus100.yaml"},
       "thruster_allocator": {"actuation": "thrusters"}}, "must agree"),
 ])

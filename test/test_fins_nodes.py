@@ -134,6 +134,10 @@ def test_the_fin_allocator_answers_a_wrench_with_the_speed_of_its_own_odometry(r
     try:
         _spin_until(ex, lambda: pub_w.get_subscription_count() >= 1 and pub_o.get_subscription_count() >= 1
                     and node.pub_fins.get_subscription_count() >= 1, 5.0)
+        bad = NavState(0.05, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0, math.nan, 0.0, 0.0, 0.0, 0.0, 0.0)
+        pub_o.publish(fill_odometry(Odometry(), bad, 5 * 10**7, "world", "base_link"))     # NaN speed: refused
+        _spin_until(ex, lambda: node.stats["rejected_odom"] == 1)
+        assert node.stats["rejected_odom"] == 1 and not fins
         for u, ns in ((1.0, 10**8), (2.0, 2 * 10**8)):
             pub_w.publish(fill_wrench(WrenchStamped(), (3.0, 0.0, 0.0, 0.0, 0.4, 0.0), ns, "base_link"))
             for _ in range(5):
