@@ -2,9 +2,7 @@
 import gc
 import io
 import os
-import signal
 import sys
-import threading
 import time
 
 import rclpy
@@ -127,17 +125,10 @@ def main_for(node_cls, prog, args=None):
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
-            # a second SIGINT (or the first one's KeyboardInterrupt delivered late, as seen under load)
-            # must not break the clean-up half way: the node is stopping anyway
-            if threading.current_thread() is threading.main_thread():
-                signal.signal(signal.SIGINT, signal.SIG_IGN)
-            try:
-                if hasattr(node, "on_exit"):
-                    node.on_exit()
-                executor.shutdown()
-                node.destroy_node()
-            except KeyboardInterrupt:
-                node.destroy_node()
+            if hasattr(node, "on_exit"):
+                node.on_exit()
+            executor.shutdown()
+            node.destroy_node()
         return 0
     finally:
         rclpy.try_shutdown()
