@@ -37,6 +37,7 @@ disturbance bound d_max of each DOF (core/fuzzy.py, docs/control.md).
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
+from . import kernels
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA, FuzzyEstimator
 from .kinematics import body_wrench_from_eta
 from .nav import level
@@ -120,11 +121,15 @@ class NonFiniteLaw(ArithmeticError):
 class SlidingModeController:
     """The law of eq. 13 for one vehicle (floats), or for a batch of vehicles stepped together:
     pass NavState and Reference fields as arrays (N,) and `xp=ArrayOps`; model estimates and
-    gains may then be arrays too (one value per vehicle)."""
+    gains may then be arrays too (one value per vehicle). The law itself is kernels/law.py's, in
+    the binding `binding` (default: kernels.scalar_name() for one vehicle, numpy for a batch)."""
 
-    def __init__(self, config: ControllerConfig, xp=ScalarOps):
+    def __init__(self, config: ControllerConfig, xp=ScalarOps, binding=None):
         self.xp = xp
-        self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, xp=xp) for d in config.dofs}
+        self.binding = binding or (kernels.scalar_name() if xp is ScalarOps else "numpy")
+        self._k = kernels.load(self.binding)
+        self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, xp=xp, binding=self.binding)
+                      for d in config.dofs}
         self.integral = [0.0] * len(config.dofs)   # pid: int x~ dt per DOF
         self.cfg = config
         self._last = None  # (t, [(s, eps or x~, saturated) per DOF]) of the previous step
@@ -140,7 +145,12 @@ class SlidingModeController:
         self._sign = config.mode == "smc_sign"
         self._fsmc = config.mode == "fsmc"
         self._pid = config.mode == "pid"
-        self._per_dof = [(config.gains[d], config.model[d], self.fuzzy[d]) for d in config.dofs]
+        self._mode = MODES.index(config.mode)      # kernels/law.py's mode numbers
+        scalar = self.xp is ScalarOps     # one vehicle: plain floats (numba compiles one signature)
+        num = float if scalar else (lambda v: v)
+        self._per_dof = [(config.gains[d], config.model[d], self.fuzzy[d],
+                          tuple(num(getattr(config.gains[d], f)) for f in ("lam", "k", "phi", "theta", "d_max")),
+                          tuple(num(getattr(config.model[d], f)) for f in ("m", "X", "c"))) for d in config.dofs]
 
     @property
     def dofs(self):
@@ -174,7 +184,7 @@ class SlidingModeController:
         states, memo = [], []
         via_pitch = cfg.depth_control == "pitch"
         fin_lim = cfg.fin_moment if xp is ScalarOps else None
-        for i, (e, (g, mdl, fz)) in enumerate(zip(errs, self._per_dof)):
+        for i, (e, (g, mdl, fz, gk, mk)) in enumerate(zip(errs, self._per_dof)):
             if via_pitch and i == 1:     # heave: no force; its error is reported, its actuator is pitch's
                 states.append(None)
                 memo.append((0.0, None, False))
@@ -186,7 +196,7 @@ class SlidingModeController:
             limit = g.tau_max
             if fin_lim is not None and i >= 2:        # yaw (2) and pitch (3): what the fins can make at u
                 limit = min(limit, fin_lim[3 - i] * nav.u * nav.u)
-            st, mem = self._law(i, e, g, mdl, fz, prev, dt, limit)
+            st, mem = self._law(i, e, gk, mk, fz, prev, dt, limit)
             states.append(st)
             memo.append(mem)
         if via_pitch:
@@ -222,54 +232,29 @@ class SlidingModeController:
         theta_dot = nav.theta_dot
         return (nav.theta - theta_d, theta_dot - theta_d_dot, theta_dot, 0.0, xp.sin(nav.theta))
 
-    def _law(self, i, e, g, mdl, fz, prev, dt, limit):
-        """Eq. 9-18 for DOF i: e = (x~, x~' (None: first order), x', x_d'', the coupling input of c_hat);
+    def _law(self, i, e, gk, mk, fz, prev, dt, limit):
+        """Eq. 9-18 for DOF i (kernels/law.py): e = (x~, x~' (None: first order), x', x_d'', the
+        coupling input of c_hat); gk = (lam, k, phi, theta, d_max), mk = (m_hat, X_hat, c_hat);
         limit: this step's actuator limit (tau_max, or less: what the fins make at the speed now)."""
-        xp, cfg = self.xp, self._cfg
+        K = self._k
         err, err_dot, xd, acc_d, coupling = e
+        first = err_dot is None
+        if first:
+            err_dot = 0.0
+        lam, k, phi, theta, d_max = gk
+        m, X, c = mk
+        p = None if prev is None else prev[1][i]      # (s, eps or x~, saturated) of the last step
+        has = p is not None and p[1] is not None
         if self._pid:
-            return self._pid_law(i, e, g, mdl, fz, prev, dt, limit)
-        if err_dot is None:       # surge: first order, s = u - u_d
-            s = err
-            ff = mdl.m * acc_d
-        else:                     # eq. 9 and the m_hat term of eq. 13
-            s = err_dot + g.lam * err
-            ff = mdl.m * (acc_d - g.lam * err_dot)
-        if self._fsmc:
-            # eq. 18 (robust: core/fuzzy.py) over the last period, frozen where saturated
-            adapt_from, active = None, False
-            if prev is not None and prev[1][i][1] is not None:
-                s_p, eps_p, sat_p = prev[1][i]
-                adapt_from, active = (s_p, eps_p), xp.not_(sat_p)
-            d_hat, eps = fz.update(s, adapt_from, g.theta, dt, g.d_max, cfg.leakage, active)   # eq. 16-18
-        else:
-            eps, d_hat = None, 0.0
-        sw = xp.sign(s) if self._sign else xp.tanh(s / g.phi)                  # eq. 12 / eq. 14
-        tau = mdl.c * coupling + mdl.X * abs(xd) * xd + d_hat + ff - g.k * sw  # eq. 13
-        sat = abs(tau) > limit
-        tau = xp.clip(tau, -limit, limit)
-        return DofState(err, s, d_hat, tuple(fz.B), tau, sat), (s, eps, sat)
-
-    def _pid_law(self, i, e, g, mdl, fz, prev, dt, limit):
-        """The PID baseline for DOF i (module docstring): tau = c_hat + X_hat |x'| x' + m_hat x_d''
-        - (k/phi) s_I, s_I = x~' + 2 lam x~ + lam^2 I (surge: x~ + lam I), I = int x~ dt."""
-        xp = self.xp
-        err, err_dot, xd, acc_d, coupling = e
-        gain = g.k / g.phi                      # smc_tanh's slope in its boundary layer
-        I = self.integral[i]
-        if prev is not None and prev[1][i][1] is not None:
-            _, e_p, sat_p = prev[1][i]
-            I = xp.where(sat_p, I, I + dt * e_p)      # the last period's error, held; frozen while saturated
-        if err_dot is None:
-            k_i, s = gain * g.lam, err
-        else:
-            k_i, s = gain * g.lam * g.lam, err_dot + 2.0 * g.lam * err
-        I_max = g.d_max / k_i                   # the integral action never beyond the disturbance bound
-        I = xp.minimum(xp.maximum(I, -I_max), I_max)
-        self.integral[i] = I
-        d_hat = -k_i * I
-        s = s + (g.lam if err_dot is None else g.lam * g.lam) * I
-        tau = mdl.c * coupling + mdl.X * abs(xd) * xd + mdl.m * acc_d - gain * s
-        sat = abs(tau) > limit
-        tau = xp.clip(tau, -limit, limit)
-        return DofState(err, s, d_hat, tuple(fz.B), tau, sat), (s, err, sat)
+            s, d_hat, tau, sat, I = K.pid_dof(first, err, err_dot, xd, acc_d, coupling, limit, lam, k, phi, d_max,
+                                              m, X, c, dt, has, p[1] if has else 0.0, p[2] if has else False,
+                                              self.integral[i])
+            self.integral[i] = I
+            return DofState(err, s, d_hat, tuple(fz.B), tau, sat), (s, err, sat)
+        has = has and self._fsmc
+        s, d_hat, tau, sat, eps, B = K.smc_dof(self._mode, first, err, err_dot, xd, acc_d, coupling, limit, lam, k,
+                                               phi, theta, d_max, m, X, c, self._cfg.leakage, dt, has,
+                                               p[0] if has else 0.0, p[1] if has else fz.B, p[2] if has else False,
+                                               fz.B, fz.q, fz.l, fz.band)
+        fz.B = B
+        return DofState(err, s, d_hat, tuple(B), tau, sat), (s, eps if self._fsmc else None, sat)

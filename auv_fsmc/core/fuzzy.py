@@ -7,13 +7,14 @@ outside [-1, 1] (where every w_r underflows to 0 and the plain quotient is 0/0) 
 a valid basis: the outermost set takes the weight 1.
 """
 import math
-from operator import mul
 
+from . import kernels
+from .kernels import law
 from .ops import ScalarOps
 
 PAPER_CENTRES = (-1.0, -0.52, 0.0, 0.52, 1.0)
 PAPER_SIGMA = math.pi / 12.0
-_S_CLIP = 1e6  # beyond this the basis is one-hot anyway; keeps (s - c)^2 finite
+_S_CLIP = law.S_CLIP
 
 
 def exponent_lines(centres=PAPER_CENTRES, sigma=PAPER_SIGMA):
@@ -31,18 +32,12 @@ def shift_free_band(lines):
 
 def basis(s, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, xp=ScalarOps, lines=None, band=None):
     """eps(s), eq. 16-17: normalised Gaussian memberships (they sum to 1), one component per set.
-    s: a float, or an array of many vehicles (then xp = ArrayOps and each component is an array)."""
+    s: a float, or an array of many vehicles (then xp = ArrayOps and each component is an array).
+    The equation is kernels/law.py's basis_into."""
     lines = lines or exponent_lines(centres, sigma)
     band = shift_free_band(lines) if band is None else band
-    s = xp.clip(s, -_S_CLIP, _S_CLIP)
-    a = [q + l * s for q, l in lines]
-    if xp.all(abs(s) < band):
-        w = list(map(xp.exp, a))
-    else:   # shift by the largest exponent (the softmax is shift-invariant)
-        amax = xp.maxn(a)
-        w = [xp.exp(ai - amax) for ai in a]
-    inv = 1.0 / sum(w)
-    return [wi * inv for wi in w]
+    K = kernels.load("python" if xp is ScalarOps else "numpy")
+    return list(K.basis_into(s, [q for q, _ in lines], [l for _, l in lines], band, K.rows(len(lines), s)))
 
 
 class FuzzyEstimator:
@@ -62,22 +57,25 @@ class FuzzyEstimator:
     B holds one component per set: floats for one vehicle, arrays (N,) for a batch.
     """
 
-    def __init__(self, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, B0=None, xp=ScalarOps):
+    def __init__(self, centres=PAPER_CENTRES, sigma=PAPER_SIGMA, B0=None, xp=ScalarOps, binding=None):
+        """binding: the kernels' binding (core/kernels): python for one vehicle unless given, numpy for a batch."""
         self.centres, self.sigma, self.xp = tuple(centres), float(sigma), xp
-        self.B = list(B0) if B0 is not None else [0.0] * len(self.centres)
-        self._lines = exponent_lines(self.centres, self.sigma)
-        self._band = shift_free_band(self._lines)
+        self.kernels = kernels.load(binding or ("python" if xp is ScalarOps else "numpy"))
+        lines = exponent_lines(self.centres, self.sigma)
+        self.q, self.l = tuple(q for q, _ in lines), tuple(l for _, l in lines)
+        self.band = shift_free_band(lines)
+        self.B = kernels.container(self.kernels, B0 if B0 is not None else [0.0] * len(self.centres))
 
     def basis(self, s):
-        return basis(s, self.centres, self.sigma, self.xp, self._lines, self._band)
+        K = self.kernels
+        return K.basis_into(s, self.q, self.l, self.band, K.rows(len(self.q), s))
 
     def estimate(self, eps):
-        return sum(map(mul, self.B, eps))     # B^T eps (map: half the time of a comprehension)
+        return self.kernels.estimate(self.B, eps)
 
     def update(self, s, prev, theta, dt, d_max, leakage, active=True):
-        """One controller step in one call (the per-step hot path): first adapt B over the last
-        period from `prev` = (s_prev, eps_prev) where `active` (unless prev is None), then return
-        (d_hat, eps) at the new s (eq. 16-17)."""
+        """First adapt B over the last period from `prev` = (s_prev, eps_prev) where `active`
+        (unless prev is None), then return (d_hat, eps) at the new s (eq. 16-17)."""
         if prev is not None:
             self.adapt(prev[0], prev[1], theta, dt, d_max, leakage, active)
         eps = self.basis(s)
@@ -86,10 +84,5 @@ class FuzzyEstimator:
     def adapt(self, s, eps, theta, dt, d_max, leakage=0.0, active=True):
         """One explicit-Euler step of the law above, with projection onto |B_r| <= d_max; frozen
         where `active` is false (a bool, or a mask over the batch)."""
-        xp = self.xp
-        g = xp.where(active, -theta * dt, 0.0)
-        lk = leakage * abs(s) / d_max
-        B = [b + g * (s * e + lk * b) for b, e in zip(self.B, eps)]
-        if xp.any(xp.maxn(B) > d_max) or xp.any(xp.minn(B) < -d_max):
-            B = [xp.clip(b, -d_max, d_max) for b in B]
-        self.B = B
+        K = self.kernels
+        self.B = K.adapt_into(self.B, s, eps, theta, dt, d_max, leakage, active, K.rows(len(self.B), s))

@@ -1,0 +1,56 @@
+"""Kernels: the equations of the closed loop's hot path written once as module-level functions on
+explicit state (floats, or containers of them), in mask style, and bound three ways from the same
+code objects (kernels/rebind.py):
+
+- ``python``: the source modules themselves, on plain floats (one vehicle, no dependencies);
+- ``numpy``: arrays (N,), a batch of vehicles (core/batch.py);
+- ``numba``: compiled by numba, one vehicle (the ``fast`` extra; cached on disk).
+
+`scalar()` is the binding for one vehicle: numba when it is installed, else python, unless the
+environment variable AUV_FSMC_KERNELS says ``python`` or ``numba``. The bindings agree to
+rounding (test/test_kernels.py states the bound per pair).
+"""
+import importlib
+import os
+
+BINDINGS = ("python", "numpy", "numba")
+_MODULES = {"python": "law", "numpy": "bound_numpy", "numba": "bound_numba"}
+ENV = "AUV_FSMC_KERNELS"
+
+
+def load(name):
+    """The binding `name` (one of BINDINGS) as a module of kernel functions."""
+    if name not in _MODULES:
+        raise ValueError(f"{ENV} = {name!r} is not a kernel binding: use one of 'auto', 'python', 'numba'")
+    return importlib.import_module(f"{__name__}.{_MODULES[name]}")
+
+
+def numba_available():
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def scalar_name():
+    """The binding one vehicle uses: AUV_FSMC_KERNELS (auto, python, numba), auto meaning numba if installed."""
+    want = os.environ.get(ENV, "auto").strip().lower() or "auto"
+    if want == "auto":
+        return "numba" if numba_available() else "python"
+    if want not in ("python", "numba"):
+        raise ValueError(f"{ENV} = {want!r} is not allowed: use 'auto', 'python' or 'numba'")
+    return want
+
+
+def scalar():
+    """The kernels for one vehicle (see scalar_name)."""
+    return load(scalar_name())
+
+
+def container(binding, values):
+    """Fuzzy components (B, eps) as `binding` holds them: an array under numba, else a list."""
+    if binding.__name__.endswith(".bound_numba"):
+        import numpy as np
+        return np.array(values, dtype=float)
+    return list(values)

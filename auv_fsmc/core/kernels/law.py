@@ -1,0 +1,115 @@
+"""The sliding mode law of one DOF with its adaptive fuzzy estimate (eq. 9-18), and the PID
+baseline, as module-level functions on explicit state: the one source of these equations.
+
+This module is also their CPython binding (floats, prims.py); kernels/bound_numpy.py binds the
+same code objects to numpy arrays (N,) for a batch, kernels/bound_numba.py compiles them with
+numba. core/control.py and core/fuzzy.py hold the state and call these; the docstrings there
+give the derivations.
+
+Containers of fuzzy components (B, eps) are lists of floats here, arrays (n_sets, N) for a
+batch and arrays (n_sets,) under numba; `rows` makes a fresh one.
+"""
+from .prims import clip, every, exp, maximum, not_, rows, sign, tanh, where
+
+S_CLIP = 1e6      # beyond this the basis is one-hot anyway; keeps (s - c)^2 finite
+
+# mode numbers (core/modes.py's MODES order)
+PID, SMC_SIGN, SMC_TANH, FSMC = 0, 1, 2, 3
+
+
+def basis_into(s, q, l, band, eps):
+    """eps(s) into `eps`, eq. 16-17: the normalised memberships exp(q_r + l_r s) / sum (a softmax,
+    shifted by its largest exponent only when some |s| is beyond `band`, core/fuzzy.py)."""
+    n = len(q)
+    s = clip(s, -S_CLIP, S_CLIP)
+    if every(abs(s) < band):
+        tot = 0.0
+        for r in range(n):
+            w = exp(q[r] + l[r] * s)
+            eps[r] = w
+            tot = tot + w
+    else:       # shift by the largest exponent (the softmax is shift-invariant)
+        amax = q[0] + l[0] * s
+        for r in range(1, n):
+            amax = maximum(amax, q[r] + l[r] * s)
+        tot = 0.0
+        for r in range(n):
+            w = exp(q[r] + l[r] * s - amax)
+            eps[r] = w
+            tot = tot + w
+    inv = 1.0 / tot
+    for r in range(n):
+        eps[r] = eps[r] * inv
+    return eps
+
+
+def adapt_into(B, s, eps, theta, dt, d_max, leakage, active, out):
+    """One explicit-Euler step of eq. 18 with e-modification, projected onto |B_r| <= d_max,
+    frozen where `active` is false: B_r + g (s eps_r + sigma_e |s| B_r / d_max), g = -theta dt."""
+    g = where(active, -theta * dt, 0.0)
+    lk = leakage * abs(s) / d_max
+    for r in range(len(B)):
+        b = B[r]
+        out[r] = clip(b + g * (s * eps[r] + lk * b), -d_max, d_max)
+    return out
+
+
+def estimate(B, eps):
+    """d_hat = B^T eps (eq. 17)."""
+    d = 0.0
+    for r in range(len(B)):
+        d = d + B[r] * eps[r]
+    return d
+
+
+def smc_dof(mode, first_order, err, err_dot, xd, acc_d, coupling, limit, lam, k, phi, theta, d_max,
+            m, X, c, leakage, dt, has_prev, s_p, eps_p, sat_p, B, q, l, band):
+    """Eq. 9-18 for one DOF (smc_sign, smc_tanh, fsmc). err, err_dot: x~, x~' (first_order: surge,
+    s = x~ and err_dot unused); xd: x'; acc_d: x_d''; coupling: the input of c_hat; limit: this
+    step's actuator limit; (s_p, eps_p, sat_p): the last step's, valid where has_prev; B: the fuzzy
+    weights. Returns (s, d_hat, tau, saturated, eps, B after adaptation): fresh containers."""
+    if first_order:                 # surge: first order, s = u - u_d
+        s = err
+        ff = m * acc_d
+    else:                           # eq. 9 and the m_hat term of eq. 13
+        s = err_dot + lam * err
+        ff = m * (acc_d - lam * err_dot)
+    if mode == FSMC:                # eq. 18 over the last period, frozen where saturated; eq. 16-17
+        B1 = adapt_into(B, s_p, eps_p, theta, dt, d_max, leakage, not_(sat_p), rows(len(B), s)) if has_prev else B
+        eps = basis_into(s, q, l, band, rows(len(q), s))
+        d_hat = estimate(B1, eps)
+    else:
+        B1, eps, d_hat = B, eps_p, 0.0
+    if mode == SMC_SIGN:
+        sw = sign(s)                # eq. 12
+    else:
+        sw = tanh(s / phi)          # eq. 14
+    tau = c * coupling + X * abs(xd) * xd + d_hat + ff - k * sw     # eq. 13
+    sat = abs(tau) > limit
+    return s, d_hat, clip(tau, -limit, limit), sat, eps, B1
+
+
+def pid_dof(first_order, err, err_dot, xd, acc_d, coupling, limit, lam, k, phi, d_max, m, X, c, dt,
+            has_prev, e_p, sat_p, I):
+    """The PID baseline for one DOF (core/control.py): tau = c_hat + X_hat |x'| x' + m_hat x_d''
+    - (k/phi) s_I, s_I = x~' + 2 lam x~ + lam^2 I (surge: x~ + lam I), I = int x~ dt, the last
+    period's error held, frozen while saturated, |K_i I| <= d_max. Returns (s_I, d_hat, tau,
+    saturated, I)."""
+    gain = k / phi                  # smc_tanh's slope in its boundary layer
+    if has_prev:
+        I = where(sat_p, I, I + dt * e_p)
+    if first_order:
+        k_i = gain * lam
+        s = err
+        s_rate = lam
+    else:
+        k_i = gain * lam * lam
+        s = err_dot + 2.0 * lam * err
+        s_rate = lam * lam
+    I_max = d_max / k_i             # the integral action never beyond the disturbance bound
+    I = clip(I, -I_max, I_max)
+    d_hat = -k_i * I
+    s = s + s_rate * I
+    tau = c * coupling + X * abs(xd) * xd + m * acc_d - gain * s
+    sat = abs(tau) > limit
+    return s, d_hat, clip(tau, -limit, limit), sat, I

@@ -1,0 +1,38 @@
+"""The primitives the kernels are written in, for one vehicle in plain Python floats (the
+source's own binding). prims_numpy.py and prims_numba.py give the same names for numpy arrays
+(N,) and for numba's nopython mode; kernels use only these and arithmetic, and branch only
+on configuration (a mode, a flag), never on a value, except through `every` (a branch that
+all vehicles of a batch take together)."""
+import math
+
+tanh, exp = math.tanh, math.exp
+
+
+def where(c, a, b):
+    return a if c else b
+
+
+def sign(x):
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+def clip(x, lo, hi):
+    return lo if x < lo else (hi if x > hi else x)
+
+
+def maximum(a, b):
+    return b if b > a else a    # as the builtin max, NaN included
+
+
+def not_(c):
+    return not c
+
+
+def every(c):
+    """c holds for every vehicle (one vehicle: c itself)."""
+    return c
+
+
+def rows(n, like):
+    """A fresh container of n components shaped like `like` (a float: a list of floats)."""
+    return [0.0] * n

@@ -1,0 +1,42 @@
+"""The kernels' primitives (prims.py) compiled by numba, for one vehicle in nopython mode."""
+import math
+
+import numba
+import numpy as np
+
+tanh, exp = math.tanh, math.exp
+
+
+@numba.njit(cache=True)
+def where(c, a, b):
+    return a if c else b
+
+
+@numba.njit(cache=True)
+def sign(x):
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+@numba.njit(cache=True)
+def clip(x, lo, hi):
+    return lo if x < lo else (hi if x > hi else x)
+
+
+@numba.njit(cache=True)
+def maximum(a, b):
+    return b if b > a else a
+
+
+@numba.njit(cache=True)
+def not_(c):
+    return not c
+
+
+@numba.njit(cache=True)
+def every(c):
+    return c
+
+
+@numba.njit(cache=True)
+def rows(n, like):
+    return np.zeros(n)

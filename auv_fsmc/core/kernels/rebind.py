@@ -1,0 +1,36 @@
+"""Bind the kernels' source to other primitives: the same code objects, with the primitive
+names (and each other) resolved in the binding module's own globals.
+
+A binding module calls `bind(globals(), prims_module, wrap)`: every public function of the
+source modules (SOURCES) is re-created on its code object with that module's globals, after
+the primitives of `prims_module` are put there, and passed through `wrap` (numba.njit for the
+compiled binding). So an equation exists once, in its source module; a kernel that calls
+another finds the bound one. The globals are a real module's (numba caches only those).
+"""
+import types
+
+from . import law
+
+SOURCES = (law,)
+
+
+def kernel_names(module):
+    """The functions defined in a source module (not the primitives it imports)."""
+    return [n for n, f in vars(module).items()
+            if isinstance(f, types.FunctionType) and f.__module__ == module.__name__ and not n.startswith("_")]
+
+
+def bind(target, prims, wrap=None):
+    """Fill the globals dict `target` with the primitives of `prims` and every kernel bound to them."""
+    for name in dir(prims):
+        if not name.startswith("_"):
+            target[name] = getattr(prims, name)
+    for module in SOURCES:
+        for name, value in vars(module).items():     # constants (S_CLIP, mode numbers)
+            if name.isupper():
+                target[name] = value
+        for name in kernel_names(module):
+            f = getattr(module, name)
+            g = types.FunctionType(f.__code__, target, name, f.__defaults__)
+            g.__doc__, g.__qualname__ = f.__doc__, f.__qualname__
+            target[name] = wrap(g) if wrap else g

@@ -1,0 +1,110 @@
+"""The kernels' three bindings (core/kernels): one source, the same numbers.
+
+python (floats) is the source itself; numpy binds the same code objects to arrays (N,), numba
+compiles them. Stated bounds: numpy vs python bit-identical for the law (numpy's exp and tanh
+agree with math's here; 1e-12 relative allowed for a libm that differs in the last bit); numba
+vs python <= 1e-12 relative (LLVM may contract a*b+c into one rounding)."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from auv_fsmc.core import kernels
+from auv_fsmc.core.control import MODES
+from auv_fsmc.core.fuzzy import exponent_lines, shift_free_band
+from auv_fsmc.core.kernels import law, rebind
+
+numba = pytest.importorskip("numba", reason="the fast extra (numba) is not installed: `make test` installs it")
+LINES = exponent_lines()
+Q, L = tuple(q for q, _ in LINES), tuple(li for _, li in LINES)
+BAND = shift_free_band(LINES)
+TOL = 1e-12
+
+
+def test_mode_numbers_are_the_controller_modes():
+    assert (law.PID, law.SMC_SIGN, law.SMC_TANH, law.FSMC) == tuple(MODES.index(m) for m in
+                                                                   ("pid", "smc_sign", "smc_tanh", "fsmc"))
+
+
+@pytest.mark.parametrize("name", ["numpy", "numba"])
+def test_every_binding_runs_the_source_code_objects(name):
+    """One implementation: a bound kernel is the source's code object, not a copy."""
+    K = kernels.load(name)
+    for module in rebind.SOURCES:
+        for fn in rebind.kernel_names(module):
+            bound = getattr(K, fn)
+            code = bound.py_func.__code__ if name == "numba" else bound.__code__
+            assert code is getattr(module, fn).__code__, fn
+
+
+def _close(a, b):
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    assert a.shape == b.shape
+    assert np.all((a == b) | (np.abs(a - b) <= TOL * np.maximum(1.0, np.abs(b)))), (a, b)
+
+
+finite = st.floats(-50.0, 50.0, allow_nan=False)
+small = st.floats(0.01, 20.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(mode=st.sampled_from(MODES), first=st.booleans(), e=st.tuples(finite, finite, finite, finite, finite),
+       gains=st.tuples(small, small, small, small, small), model=st.tuples(small, small, finite),
+       limit=st.floats(0.1, 1e3), has=st.booleans(), s_p=finite, sat_p=st.booleans(),
+       B=st.lists(st.floats(-5.0, 5.0), min_size=5, max_size=5), I=finite)
+def test_the_law_agrees_on_all_three_bindings(mode, first, e, gains, model, limit, has, s_p, sat_p, B, I):
+    """Random DOF inputs: python, numpy (N = 3, the same vehicle thrice) and numba give the same
+    s, d_hat, tau, saturation, basis and weights."""
+    err, err_dot, xd, acc_d, coupling = e
+    lam, k, phi, theta, d_max = gains
+    m, X, c = model
+    eps_p = law.basis_into(s_p, Q, L, BAND, [0.0] * 5)
+    results = {}
+    for name in kernels.BINDINGS:
+        K = kernels.load(name)
+        if name == "numpy":
+            vec = lambda v: np.full(3, v)    # noqa: E731
+            args = [vec(a) for a in (err, err_dot, xd, acc_d, coupling)]
+            Bc, ec, spc, satc, Ic = np.tile(B, (3, 1)).T, np.tile(eps_p, (3, 1)).T, vec(s_p), np.full(3, sat_p), vec(I)
+        else:
+            args = [err, err_dot, xd, acc_d, coupling]
+            Bc = kernels.container(K, B)
+            ec = kernels.container(K, eps_p)
+            spc, satc, Ic = s_p, sat_p, I
+        if mode == "pid":
+            out = K.pid_dof(first, *args, limit, lam, k, phi, d_max, m, X, c, 0.1, has, spc, satc, Ic)
+        else:
+            out = K.smc_dof(MODES.index(mode), first, *args, limit, lam, k, phi, theta, d_max, m, X, c, 0.1, 0.1,
+                            has, spc, ec, satc, Bc, Q, L, BAND)
+        if name == "numpy":      # vehicle 0 of the batch
+            out = tuple(np.asarray(o)[..., 0] if np.ndim(o) else o for o in out)
+        results[name] = out
+    for name in ("numpy", "numba"):
+        for a, b in zip(results[name], results["python"]):
+            _close(a, b)
+
+
+@given(st.floats(allow_nan=False, allow_infinity=True))
+def test_the_basis_agrees_far_out(s):
+    """Beyond the shift-free band (the shifted softmax) as well as inside it."""
+    ref = law.basis_into(s, Q, L, BAND, [0.0] * 5)
+    nb = kernels.load("numba")
+    _close(nb.basis_into(s, Q, L, BAND, np.zeros(5)), ref)
+    npb = kernels.load("numpy")
+    _close(npb.basis_into(np.array([s, 0.0]), Q, L, BAND, np.zeros((5, 2)))[:, 0], ref)
+
+
+def test_the_binding_is_chosen_by_the_environment(monkeypatch):
+    monkeypatch.setenv(kernels.ENV, "python")
+    assert kernels.scalar() is law
+    monkeypatch.setenv(kernels.ENV, "numba")
+    assert kernels.scalar_name() == "numba"
+    monkeypatch.setenv(kernels.ENV, "numbaa")
+    with pytest.raises(ValueError, match="AUV_FSMC_KERNELS = 'numbaa'"):
+        kernels.scalar()
+    monkeypatch.delenv(kernels.ENV)
+    assert kernels.scalar_name() == "numba"       # numba is installed (importorskip above)
+    assert math.isfinite(kernels.scalar().estimate(kernels.container(kernels.scalar(), [1.0] * 5),
+                                                   kernels.container(kernels.scalar(), [0.2] * 5)))
