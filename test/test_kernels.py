@@ -28,7 +28,7 @@ def test_mode_numbers_are_the_controller_modes():
                                                                    ("pid", "smc_sign", "smc_tanh", "fsmc"))
 
 
-@pytest.mark.parametrize("name", ["numpy", "numba"])
+@pytest.mark.parametrize("name", kernels.BINDINGS)
 def test_every_binding_runs_the_source_code_objects(name):
     """One implementation: a bound kernel is the source's code object, not a copy."""
     K = kernels.load(name)
@@ -98,7 +98,7 @@ def test_the_basis_agrees_far_out(s):
 
 def test_the_binding_is_chosen_by_the_environment(monkeypatch):
     monkeypatch.setenv(kernels.ENV, "python")
-    assert kernels.scalar() is law
+    assert kernels.scalar().__name__.endswith("bound_python")
     monkeypatch.setenv(kernels.ENV, "numba")
     assert kernels.scalar_name() == "numba"
     monkeypatch.setenv(kernels.ENV, "numbaa")
@@ -108,3 +108,30 @@ def test_the_binding_is_chosen_by_the_environment(monkeypatch):
     assert kernels.scalar_name() == "numba"       # numba is installed (importorskip above)
     assert math.isfinite(kernels.scalar().estimate(kernels.container(kernels.scalar(), [1.0] * 5),
                                                    kernels.container(kernels.scalar(), [0.2] * 5)))
+
+
+P_PAPER = (215.0, 265.0, 265.0, 80.0, 265.0, 215.0, 133.5, 21.0, 33.0, 33.0, 12.0)
+state = st.tuples(*[st.floats(-20.0, 20.0)] * 3, st.floats(-7.0, 7.0), *[st.floats(-3.0, 3.0)] * 4)
+wrench = st.tuples(*[st.floats(-500.0, 500.0)] * 6)
+
+
+@settings(max_examples=200, deadline=None)
+@given(x=state, tau=wrench, A=wrench, phase=st.floats(-4.0, 4.0), sinusoid=st.booleans(),
+       vc=st.tuples(*[st.floats(-1.0, 1.0)] * 3), still=st.booleans(), t=st.floats(0.0, 1e4))
+def test_the_paper_rk4_step_agrees_on_all_three_bindings(x, tau, A, phase, sinusoid, vc, still, t):
+    dist = (A, 0.1, phase, sinusoid)
+    vc = (0.0, 0.0, 0.0) if still else vc
+    ref = kernels.load("python").paper_rk4(t, x, 0.1, tau, dist, vc, still, P_PAPER)
+    _close(kernels.load("numba").paper_rk4(t, x, 0.1, tau, dist, vc, still, P_PAPER), ref)
+    vec = lambda c: tuple(np.full(2, v) for v in c)    # noqa: E731
+    out = kernels.load("numpy").paper_rk4(t, vec(x), 0.1, vec(tau), (vec(A), 0.1, phase, sinusoid), vec(vc), still,
+                                          P_PAPER)
+    _close([o[0] for o in out], ref)
+
+
+def test_still_water_is_the_zero_current_bit_for_bit():
+    """The still-water branch only skips terms that are exactly zero without a current."""
+    K = kernels.load("python")
+    x, tau, d = (1.0, 2.0, 3.0, 0.7, 1.1, -0.2, 0.1, 0.05), (10.0, 1.0, 5.0, 0.0, 0.0, 1.0), (3.0, 0.0, 1.0, 0, 0, .2)
+    assert K.paper_rates(x, tau, d, (0.0, 0.0, 0.0), True, P_PAPER) == K.paper_rates(x, tau, d, (0.0, 0.0, 0.0),
+                                                                                    False, P_PAPER)

@@ -4,35 +4,26 @@ step of a rate-limited first-order lag (thrusters, fin servos).
 The state is either a numpy array or a tuple of components (floats, or arrays of many
 vehicles); the same four stages serve both.
 """
+import types
+
 import numpy as np
 
+from .kernels import integrate, prims
 
-def _axpy(x, h, k):
-    return x + h * k
+
+def _apply(t, x, f):
+    return f(t, x)
+
+
+# kernels/integrate.py's rk4, bound to plain Python with the derivative passed in: one RK4 for every model
+_rk4 = types.FunctionType(integrate.rk4.__code__, {**vars(prims), "deriv": _apply}, "rk4")
 
 
 def rk4_step(f, t, x, h):
-    """One classical RK4 step of x' = f(t, x) from t to t + h."""
+    """One classical RK4 step of x' = f(t, x) from t to t + h (x: a tuple of components, or an array)."""
     if not isinstance(x, np.ndarray):
-        return _rk4_components(f, t, x, h)
-    F = lambda t, x: np.asarray(f(t, x))  # noqa: E731
-    k1 = F(t, x)
-    k2 = F(t + 0.5 * h, _axpy(x, 0.5 * h, k1))
-    k3 = F(t + 0.5 * h, _axpy(x, 0.5 * h, k2))
-    k4 = F(t + h, _axpy(x, h, k3))
-    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-
-
-def _rk4_components(f, t, x, h):
-    """The same four stages on a tuple of components, with comprehensions instead of array
-    operations (for one vehicle in floats this is several times faster than small arrays)."""
-    hh = 0.5 * h
-    k1 = f(t, x)
-    k2 = f(t + hh, tuple([a + hh * b for a, b in zip(x, k1)]))
-    k3 = f(t + hh, tuple([a + hh * b for a, b in zip(x, k2)]))
-    k4 = f(t + h, tuple([a + h * b for a, b in zip(x, k3)]))
-    h6 = h / 6.0
-    return tuple([a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)])
+        return _rk4(t, x, h, f)
+    return np.asarray(_rk4(t, x, h, lambda t, x: np.asarray(f(t, np.asarray(x)))))
 
 
 def first_order_step(x0, xc, T, rate, dt):

@@ -2,7 +2,7 @@
 explicit state (floats, or containers of them), in mask style, and bound three ways from the same
 code objects (kernels/rebind.py):
 
-- ``python``: the source modules themselves, on plain floats (one vehicle, no dependencies);
+- ``python``: plain floats (one vehicle, no dependencies);
 - ``numpy``: arrays (N,), a batch of vehicles (core/batch.py);
 - ``numba``: compiled by numba, one vehicle (the ``fast`` extra; cached on disk).
 
@@ -14,7 +14,7 @@ import importlib
 import os
 
 BINDINGS = ("python", "numpy", "numba")
-_MODULES = {"python": "law", "numpy": "bound_numpy", "numba": "bound_numba"}
+_MODULES = {"python": "bound_python", "numpy": "bound_numpy", "numba": "bound_numba"}
 ENV = "AUV_FSMC_KERNELS"
 
 

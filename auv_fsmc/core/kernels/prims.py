@@ -36,3 +36,16 @@ def every(c):
 def rows(n, like):
     """A fresh container of n components shaped like `like` (a float: a list of floats)."""
     return [0.0] * n
+
+
+cos, sin = math.cos, math.sin
+
+
+def axpy(x, a, k):
+    """x + a k, component by component (a state tuple)."""
+    return tuple([xi + a * ki for xi, ki in zip(x, k)])
+
+
+def rk4_sum(x, h6, k1, k2, k3, k4):
+    """x + h/6 (k1 + 2 (k2 + k3) + k4), component by component."""
+    return tuple([a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)])

@@ -40,3 +40,16 @@ def every(c):
 @numba.njit(cache=True)
 def rows(n, like):
     return np.zeros(n)
+
+
+cos, sin = math.cos, math.sin
+
+
+@numba.njit(cache=True)
+def axpy(x, a, k):
+    return np.asarray(x) + a * np.asarray(k)
+
+
+@numba.njit(cache=True)
+def rk4_sum(x, h6, k1, k2, k3, k4):
+    return np.asarray(x) + h6 * (np.asarray(k1) + 2.0 * (np.asarray(k2) + np.asarray(k3)) + np.asarray(k4))

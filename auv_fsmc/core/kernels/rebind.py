@@ -1,7 +1,8 @@
 """Bind the kernels' source to other primitives: the same code objects, with the primitive
 names (and each other) resolved in the binding module's own globals.
 
-A binding module calls `bind(globals(), prims_module, wrap)`: every public function of the
+The python binding (bound_python.py) is made the same way with prims.py, so the source
+modules are never called directly on a hot path. A binding module calls `bind(globals(), prims_module, wrap)`: every public function of the
 source modules (SOURCES) is re-created on its code object with that module's globals, after
 the primitives of `prims_module` are put there, and passed through `wrap` (numba.njit for the
 compiled binding). So an equation exists once, in its source module; a kernel that calls
@@ -9,9 +10,9 @@ another finds the bound one. The globals are a real module's (numba caches only 
 """
 import types
 
-from . import law
+from . import integrate, law, paper
 
-SOURCES = (law,)
+SOURCES = (law, integrate, paper)
 
 
 def kernel_names(module):
@@ -34,3 +35,4 @@ def bind(target, prims, wrap=None):
             g = types.FunctionType(f.__code__, target, name, f.__defaults__)
             g.__doc__, g.__qualname__ = f.__doc__, f.__qualname__
             target[name] = wrap(g) if wrap else g
+    target["deriv"] = target["paper_deriv"]      # what integrate.rk4 integrates: the paper model

@@ -36,10 +36,16 @@ The current's own rate of change in NED (a Gauss-Markov current) is neglected, a
 floats (fast, no small-array overhead) or many vehicles at once with numpy arrays.
 """
 import math
+from dataclasses import astuple
 
+from .. import kernels
 from ..angles import wrap_pi
 from ..disturbances import STILL_WATER
 from ..nav import NavState
+from ..ops import ScalarOps
+
+
+_PY, _NP = kernels.load("python"), kernels.load("numpy")
 
 
 def reach(speed, force, d_quad, d_lin=0.0):
@@ -63,40 +69,17 @@ class PaperModel:
 
     def __init__(self, vehicle):
         self.p = p = vehicle.semi
+        self.coefficients = tuple(float(c) for c in astuple(p))    # kernels/paper.py's p
         # the rate coefficients of `stiffness`: 2 d / m and c / m per row
         self._rates = (2.0 * p.d_u / p.m_u, p.c_u / p.m_u, 2.0 * p.d_v / p.m_v, p.c_v / p.m_v, 2.0 * p.d_w / p.m_w,
                        2.0 * p.d_r / p.m_r, p.c_r / p.m_r)
 
     def deriv(self, t, x, tau, d, vc_ned=STILL_WATER, xp=math):
         """State derivative. x: 8 components; tau, d: 6 generalized FRD forces (X,Y,Z,K,M,N);
-        vc_ned: water current velocity in NED [m/s]. xp = math for floats, numpy for arrays."""
-        p = self.p
-        _, _, _, psi, u, v, w, r = x
-        c, s = xp.cos(psi), xp.sin(psi)
-        if vc_ned is STILL_WATER:
-            return (
-                u * c - v * s,
-                u * s + v * c,
-                w,
-                r,
-                (tau[0] + d[0] + p.c_u * v * r - p.d_u * u * abs(u)) / p.m_u,
-                (tau[1] + d[1] - p.c_v * u * r - p.d_v * v * abs(v)) / p.m_v,
-                (tau[2] + d[2] - p.d_w * w * abs(w)) / p.m_w,
-                (tau[5] + d[5] - p.c_r * u * v - p.d_r * r * abs(r)) / p.m_r,
-            )
-        uc = vc_ned[0] * c + vc_ned[1] * s            # nu_c = R^T V_c
-        vc = -vc_ned[0] * s + vc_ned[1] * c
-        ur, vr, wr = u - uc, v - vc, w - vc_ned[2]
-        return (
-            u * c - v * s,
-            u * s + v * c,
-            w,
-            r,
-            (tau[0] + d[0] + p.c_u * vr * r - p.d_u * ur * abs(ur)) / p.m_u + r * vc,
-            (tau[1] + d[1] - p.c_v * ur * r - p.d_v * vr * abs(vr)) / p.m_v - r * uc,
-            (tau[2] + d[2] - p.d_w * wr * abs(wr)) / p.m_w,
-            (tau[5] + d[5] - p.c_r * ur * vr - p.d_r * r * abs(r)) / p.m_r,
-        )
+        vc_ned: water current velocity in NED [m/s]. xp = math for floats, numpy for arrays.
+        The equation is kernels/paper.py's paper_rates."""
+        K = _PY if xp is math or xp is ScalarOps else _NP
+        return K.paper_rates(x, tau, d, vc_ned, vc_ned is STILL_WATER, self.coefficients)
 
     def stiffness(self, x, vc_ned=STILL_WATER, force=(0.0,) * 6, maxn=max):
         """A bound of the largest rate of the velocity dynamics over a step [1/s] (Gershgorin: the
