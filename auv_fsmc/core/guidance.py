@@ -42,11 +42,12 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import kernels
 from .errors import ConfigError
 from .nav import NavState
 from .ops import ArrayOps, ScalarOps
 from .refmodel import ReferenceModel
-from .speed_profile import SpeedProfile, braking_speed, leg_speed_caps, waypoint_speeds
+from .speed_profile import SpeedProfile, leg_speed_caps, waypoint_speeds
 
 _EPS = 1e-9
 _HOLD = SpeedProfile()    # the vertical-leg position hold without a speed profile (the paper's cruise mode)
@@ -157,11 +158,10 @@ class LOSGuidance:
         self.n = n
         self.xp = ScalarOps if n is None else ArrayOps
         legs = leg_table(self.wps, profile)
-        if n is None:
-            self._leg = legs.__getitem__                  # leg k
-        else:
-            table = np.array(legs).T                      # (18, legs): one gather per lookup
-            self._leg = lambda k: Leg(*table[:, k])       # each vehicle's leg k[j]
+        self._k = kernels.load("python" if n is None else "numpy")      # the equations: kernels/los.py
+        self._legs = legs if n is None else np.array(legs).T     # (17, legs) for a batch: one gather per lookup
+        p = profile or _HOLD
+        self._profile = (profile is not None, p.decel, p.min_speed, p.hold_gain)
         self.reset()
 
     def reset(self):
@@ -244,151 +244,59 @@ class LOSGuidance:
     # -- one update ------------------------------------------------------------------------
     def _plausible(self, nav):
         """nav, or for an outlier (a jump beyond max_speed dt + margin) the last plausible sample
-        at nav.t; counts the outliers."""
-        xp, last = self.xp, self._last
+        at nav.t; counts the outliers (kernels/los.py)."""
+        last = self._last
         if last is None:
             self._last = (nav, nav.t)
             return nav
-        prev, t_prev = last
-        dx, dy, dz = nav.x - prev.x, nav.y - prev.y, nav.z - prev.z
-        jump = xp.sqrt(dx * dx + dy * dy + dz * dz)
-        bad = jump > self.max_speed * max(nav.t - t_prev, 0.0) + self.margin
-        if not xp.any(bad):
-            self._last = (nav, nav.t)
-            return nav
-        self.outliers = self.outliers + xp.where(bad & xp.not_(self.complete), 1, 0)
-        kept = NavState(nav.t, *(xp.where(bad, a, b) for a, b in zip(prev[1:], nav[1:])))
-        self._last = (kept, xp.where(bad, t_prev, nav.t))
+        kept, t_kept, self.outliers = self._k.los_plausible(nav, last[0], last[1], self.max_speed, self.margin,
+                                                            self.complete, self.outliers)
+        if kept is not nav:
+            kept = NavState(*kept)
+        self._last = (kept, t_kept)
         return kept
 
     def _advance(self, nav):
-        """Eq. 7 and the missed-waypoint rule (see the module docstring); may pass several
-        waypoints in one call."""
-        xp, n_wp, w = self.xp, len(self.wps), self.xp.where
-        for _ in range(n_wp):
-            k = self.k
-            leg = self._leg(k)
-            ex, ey, ez = leg.x1 - nav.x, leg.y1 - nav.y, leg.z1 - nav.z
-            dist = xp.sqrt(ex * ex + ey * ey + ez * ez)
-            p3 = (nav.x - leg.x0) * leg.ux + (nav.y - leg.y0) * leg.uy + (nav.z - leg.z0) * leg.uz
-            active = xp.not_(self.complete)
-            d_min = xp.minimum(self.d_min, dist)
-            inside = active & (dist <= self.R)                                           # eq. 7
-            passed = active & xp.not_(inside) & (self.p3_prev < leg.L3) & (p3 >= leg.L3)
-            self.d_min, self.p3_prev = w(active, d_min, self.d_min), w(active, p3, self.p3_prev)
-            hit = inside | passed
-            if not xp.any(hit):
-                return
-            for i in range(1, n_wp):
-                this = k + 1 == i
-                self.arrival_t[i] = w(inside & this, nav.t, self.arrival_t[i])
-                self.miss_d[i] = w(passed & this, d_min, self.miss_d[i])
-                self.arrival_d[i] = w(inside & this, dist, self.arrival_d[i])
-            self.miss_distance = w(passed, d_min, self.miss_distance)
-            self.arrival_distance = w(inside, dist, self.arrival_distance)
-            last = k + 2 >= n_wp
-            go = hit & xp.not_(last)
-            self.complete = self.complete | (hit & last)
-            self.k = w(go, k + 1, k)
-            self.e_int = w(go, 0.0, self.e_int)
-            # a fresh leg: no crossing is counted until its progress has been seen once
-            self.p3_prev, self.d_min = w(go, math.inf, self.p3_prev), w(go, math.inf, self.d_min)
-            self.turn = w(go, 0.0, self.turn)
-
-    def _count(self, values):
-        """Sum of booleans: an int for one vehicle, an int array for a batch."""
-        return sum(map(int, values)) if self.n is None else np.sum(values, axis=0)
+        """Eq. 7 and the missed-waypoint rule (see the module docstring; kernels/los.py); may pass
+        several waypoints in one call."""
+        (self.k, self.complete, self.d_min, self.p3_prev, self.e_int, self.turn, self.miss_distance,
+         self.arrival_distance) = self._k.los_advance(nav, self.k, self.complete, self.d_min, self.p3_prev, self.e_int,
+                                                      self.turn, self.miss_distance, self.arrival_distance,
+                                                      self.arrival_t, self.miss_d, self.arrival_d, self._legs, self.R,
+                                                      len(self.wps))
 
     def update(self, nav):
         """Reference for the odometry `nav` (a NavState)."""
-        xp, delta, w = self.xp, self.delta, self.xp.where
+        K = self._k
         dt = 0.0 if self._t_prev is None else max(nav.t - self._t_prev, 0.0)
         psi_prev = None if self._t_prev is None else self._last_psi
         self._t_prev = nav.t
         nav = self._plausible(nav)
         self._advance(nav)
         if psi_prev is not None:          # circling: the net heading change on this leg
-            self.turn = w(self.complete, self.turn, self.turn + xp.wrap_pi(nav.psi - psi_prev))
-            self.circling = self.circling | (xp.maximum(self.turn, -self.turn) > self.circling_angle)
+            self.turn, self.circling = K.los_turn(self.turn, self.circling, self.complete, nav.psi, psi_prev,
+                                                  self.circling_angle)
         self._last_psi = nav.psi
         k, c = self.k, self.complete
-        leg = self._leg(k)
-        x0, y0, z0, x1, y1, z1, a, ca, sa, L, L_inv = leg[:11]
-        dx, dy = nav.x - x0, nav.y - y0
-        s = dx * ca + dy * sa          # along track
-        e = -dx * sa + dy * ca         # cross track
-        # NED velocity over ground (eq. 1, horizontal part)
-        cp, sp = xp.cos(nav.psi), xp.sin(nav.psi)
-        xd, yd = nav.u * cp - nav.v * sp, nav.u * sp + nav.v * cp
-        e_dot = -xd * sa + yd * ca
-        s_dot = xd * ca + yd * sa
-        if self.sigma > 0.0:  # ILOS
-            e_eff = e + self.sigma * self.e_int
-            self.e_int = self.e_int + dt * delta * e / (e_eff * e_eff + delta * delta)
-            e_eff = e + self.sigma * self.e_int
-        else:
-            e_eff = e
-        horizontal = L >= _EPS
-        beyond = horizontal & (s >= L)              # the waypoint is behind: pursuit
-        gx, gy = x1 - nav.x, y1 - nav.y             # to the waypoint, horizontally
-        g2 = xp.maximum(gx * gx + gy * gy, _EPS)
-        chi_d = w(beyond, xp.atan2(gy, gx), w(horizontal, a + xp.atan(-e_eff / delta), a))    # eq. 5
-        chi_d_dot = w(beyond, (gy * xd - gx * yd) / g2,
-                      w(horizontal, -delta * e_dot / (delta * delta + e_eff * e_eff), 0.0))
-        U = xp.hypot(nav.u, nav.v)
-        beta = xp.where(U >= self.min_speed,                                          # eq. 6
-                        xp.asin(xp.clip(nav.v / xp.maximum(U, _EPS), -1.0, 1.0)), 0.0)
-        g_h = xp.sqrt(gx * gx + gy * gy)            # vertical leg: drifted off the waypoint? (R/2 in, R/5 out)
-        self.repos = xp.not_(horizontal) & w(self.repos, g_h > 0.2 * self.R, g_h > 0.5 * self.R)
-        psi_set = xp.wrap_pi(w(horizontal, chi_d - beta, w(self.repos, xp.atan2(gy, gx), a)))
-        f = xp.clip(s * L_inv, 0.0, 1.0)                 # depth interpolated by progress
-        z_set = w(horizontal, z0 + f * (z1 - z0), z1)
-        z_dot_set = w(horizontal & (0.0 < f) & (f < 1.0), (z1 - z0) * L_inv * s_dot, 0.0)
-        u_set, u_dot_set = self._speed(nav, horizontal, gx, gy, g_h, xd, yd, ca, sa, leg, psi_set)
-        if xp.any(c):   # finished: hold the last waypoint at zero speed
-            ze = self.wps[-1][2]
-            psi_set, chi_d_dot = w(c, xp.wrap_pi(a), psi_set), w(c, 0.0, chi_d_dot)
-            z_set, z_dot_set = w(c, ze, z_set), w(c, 0.0, z_dot_set)
-            u_set, u_dot_set = w(c, 0.0, u_set), w(c, 0.0, u_dot_set)
+        leg = K.leg_at(self._legs, k)
+        (psi_set, chi_d_dot, z_set, z_dot_set, u_set, u_dot_set, e, s, beyond, self.e_int,
+         self.repos) = K.los_setpoints(nav, leg, self.e_int, self.repos, c, dt, self.delta, self.sigma, self.min_speed,
+                                       self.R, self.U, self._profile, self.wps[-1][2])
         if self.reference_config is None:           # the paper's raw LOS
             ff = (psi_set, chi_d_dot, 0.0, z_set, z_dot_set, 0.0, u_set, 0.0)
         else:
             if self.filters is None:
-                self.filters = ReferenceModel(self.reference_config, nav, xp)
+                self.filters = ReferenceModel(self.reference_config, nav, self.xp)
             ff = self.filters.step(psi_set, z_set, u_set, dt, (chi_d_dot, z_dot_set, u_dot_set))
         psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d = ff
-        s_aim = s + delta
-        x_aim, y_aim = w(beyond, x1, x0 + s_aim * ca), w(beyond, y1, y0 + s_aim * sa)
         n_wp = len(self.wps)
-        return Reference(nav.t, psi_d, r_d, z_d, z_dot_d, u_d, w(c, self.wps[-1][0], x_aim),
-                         w(c, self.wps[-1][1], y_aim), r_dot_d, z_ddot_d, u_dot_d,
-                         target=w(c, n_wp - 1, k + 1), cross_track=w(c, 0.0, e),
-                         along_track=w(c, 0.0, xp.maximum(L - s, 0.0)), complete=c,
-                         reached=self._count([t == t for t in self.arrival_t]),
-                         missed=self._count([d == d for d in self.miss_d]),
+        x_aim, y_aim, target, cross, along = K.los_aim(leg, s, e, beyond, c, self.delta, k, n_wp,
+                                                       self.wps[-1][0], self.wps[-1][1])
+        return Reference(nav.t, psi_d, r_d, z_d, z_dot_d, u_d, x_aim, y_aim, r_dot_d, z_ddot_d, u_dot_d,
+                         target=target, cross_track=cross, along_track=along, complete=c,
+                         reached=K.recorded(self.arrival_t), missed=K.recorded(self.miss_d),
                          miss_distance=self.miss_distance, outliers=self.outliers, circling=self.circling,
                          arrival_distance=self.arrival_distance)
-
-    def _speed(self, nav, horizontal, gx, gy, d, xd, yd, ca, sa, leg, psi_set):
-        """The raw speed set-point and its rate (core/speed_profile.py); d: horizontal distance to the waypoint."""
-        xp, U, p = self.xp, self.U, self.profile
-        if p is None:
-            u, u_dot = U + 0.0 * gx, 0.0
-            u_min, hold_gain = _HOLD.min_speed, _HOLD.hold_gain
-        else:
-            d_dot = -(gx * xd + gy * yd) / xp.maximum(d, _EPS)
-            u_brake, u_brake_dot = braking_speed(xp, leg.u_wp, d, d_dot, self.R, p)
-            u_top = xp.minimum(U, leg.u_cap)
-            braking = u_brake < u_top
-            heading_ok = xp.maximum(xp.cos(psi_set - nav.psi), 0.0)    # slow while pointing elsewhere
-            u = xp.minimum(xp.maximum(p.min_speed, xp.minimum(u_top, u_brake) * heading_ok), U)
-            u_dot = xp.where(braking & (u > p.min_speed), u_brake_dot * heading_ok, 0.0)
-            u_min, hold_gain = p.min_speed, p.hold_gain
-        # vertical leg: hold the position along the course, or along the heading while steering back
-        s_go = xp.where(self.repos, gx * xp.cos(nav.psi) + gy * xp.sin(nav.psi), gx * ca + gy * sa)
-        return (xp.where(horizontal, u, xp.clip(hold_gain * s_go, -u_min, u_min)),
-                xp.where(horizontal, u_dot, 0.0))
-
 
 
 def outcome_of(complete, n_missed):

@@ -32,7 +32,12 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+from . import kernels
 from .ops import ScalarOps
+
+
+def _kernels(xp):
+    return kernels.load("python" if xp is ScalarOps else "numpy")
 
 
 class ThirdOrderReference:
@@ -46,19 +51,21 @@ class ThirdOrderReference:
         w = omega
         self._k0, self._k1, self._k2 = w ** 3, (2.0 * zeta + 1.0) * w * w, (2.0 * zeta + 1.0) * w
         self.x, self.v, self.a = x0, xp.clip(v0, -v_max, v_max), xp.clip(a0, -a_max, a_max)
+        self._kern = _kernels(xp)
+
+    @property
+    def gains(self):
+        """(k0, k1, k2, v_max, a_max): kernels/los.py's third_order_step parameters."""
+        return (self._k0, self._k1, self._k2, self.v_max, self.a_max)
 
     def reset(self, x, v=0.0, a=0.0):
         xp = self.xp
         self.x, self.v, self.a = x, xp.clip(v, -self.v_max, self.v_max), xp.clip(a, -self.a_max, self.a_max)
 
     def step(self, r, h, r_dot=0.0):
-        """Advance by h [s] towards the set-point r moving at r_dot; returns (x_d, v_d, a_d)."""
-        xp, x, v, a = self.xp, self.x, self.v, self.a
-        j = self._k0 * (r - x) + self._k1 * (r_dot - v) - self._k2 * a       # the third-order model
-        a1 = xp.clip(a + h * j, -self.a_max, self.a_max)
-        v1 = xp.clip(v + h * a1, -self.v_max, self.v_max)
-        a1 = (v1 - v) / h                                                       # consistent with v
-        self.x, self.v, self.a = x + h * v1, v1, a1
+        """Advance by h [s] towards the set-point r moving at r_dot; returns (x_d, v_d, a_d)
+        (kernels/los.py's third_order_step)."""
+        self.x, self.v, self.a = self._kern.third_order_step(self.x, self.v, self.a, r, h, r_dot, *self.gains)
         return self.x, self.v, self.a
 
 
@@ -74,14 +81,9 @@ class HeadingReference(ThirdOrderReference):
         self.turn = 0.0 * psi0     # +1 starboard, -1 port, 0 none: the sense of an ambiguous turn
 
     def target(self, psi_wrapped):
-        """The set-point unwrapped next to the filter's state."""
-        xp = self.xp
-        d = xp.wrap_pi(psi_wrapped - self.x)                  # the shortest turn, in [-pi, pi)
-        ambiguous = xp.maximum(d, -d) > math.pi - self.hysteresis
-        sense = xp.where(self.turn != 0.0, self.turn, 1.0)   # kept, or starboard for a fresh reversal
-        d = xp.where(ambiguous & (d * sense < 0.0), d + sense * 2.0 * math.pi, d)
-        self.turn = xp.where(ambiguous, sense, 0.0)
-        return self.x + d
+        """The set-point unwrapped next to the filter's state (kernels/los.py's heading_target)."""
+        t, self.turn = self._kern.heading_target(self.x, self.turn, psi_wrapped, self.hysteresis)
+        return t
 
     def step(self, psi_wrapped, h, r_dot=0.0):
         return super().step(self.target(psi_wrapped), h, r_dot)
@@ -131,19 +133,10 @@ class ReferenceModel:
         self.h_max = _SUBSTEP / max(h.omega, d.omega, s.omega)
 
     def step(self, psi_set, z_set, u_set, h, rates=(0.0, 0.0, 0.0)):
-        hf, df, sf, xp = self.heading, self.depth, self.speed, self.xp
-        r_psi, r_z, r_u = rates
-        psi_t = hf.target(psi_set)
-        if h > 0.0:
-            n = math.ceil(h / self.h_max - 1e-9)
-            if n > _MAX_SUBSTEPS:
-                hf.reset(psi_t)
-                df.reset(z_set)
-                sf.reset(u_set)
-            else:
-                hs = h / n
-                for _ in range(n):
-                    ThirdOrderReference.step(hf, psi_t, hs, r_psi)   # psi_t is unwrapped already
-                    df.step(z_set, hs, r_z)
-                    sf.step(u_set, hs, r_u)
-        return xp.wrap_pi(hf.x), hf.v, hf.a, df.x, df.v, df.a, sf.x, sf.v
+        """kernels/los.py's refmodel_step on the three filters' state."""
+        hf, df, sf = self.heading, self.depth, self.speed
+        state = (hf.x, hf.v, hf.a, hf.turn, df.x, df.v, df.a, sf.x, sf.v, sf.a)
+        state, out = hf._kern.refmodel_step(state, psi_set, z_set, u_set, h, *rates, hf.gains, df.gains, sf.gains,
+                                            hf.hysteresis, self.h_max, _MAX_SUBSTEPS)
+        hf.x, hf.v, hf.a, hf.turn, df.x, df.v, df.a, sf.x, sf.v, sf.a = state
+        return out

@@ -31,6 +31,7 @@ approached at that speed.
 
 The braking curve's own rate, du/dt = a d' / u (d' the closing rate), is handed to the
 reference model as feed-forward, so the filtered speed follows the curve instead of lagging it.
+The per-step equations are kernels/los.py's (braking, los_setpoints); this module plans the route.
 """
 import math
 from dataclasses import dataclass
@@ -72,10 +73,3 @@ def waypoint_speeds(legs, profile):
             c = 1.0 - math.cos(wrap_pi(nxt.alpha - leg.alpha))
             out.append(min(caps[i + 1], math.inf if c < 1e-9 else profile.turn_rate * profile.excursion / c))
     return out
-
-
-def braking_speed(xp, u_wp, d, d_dot, R, profile):
-    """The braking curve towards a waypoint d [m] away (closing at -d_dot) and its rate."""
-    d_brake = xp.maximum(d - 0.5 * R, 0.0)
-    u = xp.sqrt(u_wp * u_wp + 2.0 * profile.decel * d_brake)
-    return u, xp.where(d_brake > 0.0, profile.decel * d_dot / xp.maximum(u, 1e-9), 0.0)

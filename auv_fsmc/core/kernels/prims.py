@@ -49,3 +49,29 @@ def axpy(x, a, k):
 def rk4_sum(x, h6, k1, k2, k3, k4):
     """x + h/6 (k1 + 2 (k2 + k3) + k4), component by component."""
     return tuple([a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)])
+
+
+sqrt, atan, atan2, asin, hypot = math.sqrt, math.atan, math.atan2, math.asin, math.hypot
+PI, TWO_PI = math.pi, 2.0 * math.pi
+
+
+def minimum(a, b):
+    return b if b < a else a    # as the builtin min, NaN included
+
+
+def any_(c):
+    """c holds for some vehicle (one vehicle: c itself)."""
+    return c
+
+
+def wrap_pi(a):
+    """An angle wrapped to [-pi, pi)."""
+    return (a + PI) % TWO_PI - PI
+
+
+ceil = math.ceil
+
+
+def leg_at(legs, k):
+    """The leg k (a row of 17 numbers; legs: a list of guidance.Leg)."""
+    return legs[k]

@@ -53,3 +53,30 @@ def axpy(x, a, k):
 @numba.njit(cache=True)
 def rk4_sum(x, h6, k1, k2, k3, k4):
     return np.asarray(x) + h6 * (np.asarray(k1) + 2.0 * (np.asarray(k2) + np.asarray(k3)) + np.asarray(k4))
+
+
+sqrt, atan, atan2, asin, hypot = math.sqrt, math.atan, math.atan2, math.asin, math.hypot
+PI, TWO_PI = math.pi, 2.0 * math.pi
+
+
+@numba.njit(cache=True)
+def minimum(a, b):
+    return b if b < a else a
+
+
+@numba.njit(cache=True)
+def any_(c):
+    return c
+
+
+@numba.njit(cache=True)
+def wrap_pi(a):
+    return (a + PI) % TWO_PI - PI
+
+
+ceil = math.ceil
+
+
+@numba.njit(cache=True)
+def leg_at(legs, k):
+    return legs[k]

@@ -1,5 +1,9 @@
 """The kernels' primitives (prims.py) for a batch: every per-vehicle value an array (N,)."""
+import math
+
 import numpy as np
+
+ceil = math.ceil
 
 tanh, exp, where, sign, maximum, not_, cos, sin = (np.tanh, np.exp, np.where, np.sign, np.maximum, np.logical_not,
                                                   np.cos, np.sin)
@@ -8,6 +12,24 @@ from .prims import axpy, rk4_sum  # noqa: E402,F401  (tuples of arrays: the same
 
 def clip(x, lo, hi):
     return np.minimum(np.maximum(x, lo), hi)    # several times faster than np.clip on (N,)
+
+
+sqrt, atan, atan2, asin, hypot, minimum = np.sqrt, np.arctan, np.arctan2, np.arcsin, np.hypot, np.minimum
+PI, TWO_PI = np.pi, 2.0 * np.pi
+
+
+def any_(c):
+    return bool(np.any(c))
+
+
+def wrap_pi(a):
+    a = np.asarray(a)
+    return a - TWO_PI * np.floor((a + np.pi) * (1.0 / TWO_PI))   # as %, 2.5x faster on arrays
+
+
+def leg_at(legs, k):
+    """Each vehicle's leg k[j]: legs is the table (17, legs), the result (17, N)."""
+    return legs[:, k]
 
 
 def every(c):
