@@ -165,12 +165,8 @@ class SlidingModeController:
         dt = 0.0
         if prev is not None:
             dt = min(max(nav.t - prev[0], 0.0), cfg.max_adapt_dt)
-        u, v, r = nav.u, nav.v, nav.r
-        z_dot, psi_dot = nav.z_dot, nav.psi_dot
-        # per DOF: x~, x~' (None: first order), x', x_d'', the coupling input of c_hat
-        errs = ((u - ref.u_d, None, u, ref.u_dot_d, -v * r),
-                (nav.z - ref.z_d, z_dot - ref.z_dot_d, z_dot, ref.z_ddot_d, 0.0),
-                (xp.wrap_pi(nav.psi - ref.psi_d), psi_dot - ref.r_d, psi_dot, ref.r_dot_d, u * v))
+        errs = self._k.track_errors(nav, level(nav.phi, nav.theta), ref.psi_d, ref.r_d, ref.z_d, ref.z_dot_d, ref.u_d,
+                                    ref.r_dot_d, ref.z_ddot_d, ref.u_dot_d)     # kernels/law.py
         if cfg.depth_control == "pitch":
             errs += (self._pitch_reference(nav, ref),)
         elif cfg.attitude:       # roll and pitch towards their set-points, in eta (Euler rates)
@@ -233,14 +229,12 @@ class SlidingModeController:
         return (nav.theta - theta_d, theta_dot - theta_d_dot, theta_dot, 0.0, xp.sin(nav.theta))
 
     def _law(self, i, e, gk, mk, fz, prev, dt, limit):
-        """Eq. 9-18 for DOF i (kernels/law.py): e = (x~, x~' (None: first order), x', x_d'', the
-        coupling input of c_hat); gk = (lam, k, phi, theta, d_max), mk = (m_hat, X_hat, c_hat);
+        """Eq. 9-18 for DOF i (kernels/law.py): e = (x~, x~' (unused for surge, first order), x',
+        x_d'', the coupling input of c_hat); gk = (lam, k, phi, theta, d_max), mk = (m_hat, X_hat, c_hat);
         limit: this step's actuator limit (tau_max, or less: what the fins make at the speed now)."""
         K = self._k
         err, err_dot, xd, acc_d, coupling = e
-        first = err_dot is None
-        if first:
-            err_dot = 0.0
+        first = i == 0            # surge: first order, s = u - u_d
         lam, k, phi, theta, d_max = gk
         m, X, c = mk
         p = None if prev is None else prev[1][i]      # (s, eps or x~, saturated) of the last step

@@ -7,7 +7,11 @@ import math
 
 import numpy as np
 
+from . import kernels
 from .nav import level
+from .ops import ScalarOps
+
+_PY, _NP = kernels.load("python"), kernels.load("numpy")
 
 
 def skew(a):
@@ -50,9 +54,5 @@ def body_wrench_from_eta(xp, phi, theta, X, F_z, M_psi, M_phi=0.0, M_theta=0.0):
     c theta c phi); its moment rows are T^T: (M_phi, s phi t theta M_phi + c phi M_theta +
     s phi / c theta M_psi, c phi t theta M_phi - s phi M_theta + c phi / c theta M_psi). Level
     (phi = theta = 0 exactly, as the paper model reports) it is the identity, bit for bit."""
-    if level(phi, theta):
-        return (X, 0.0, F_z, M_phi, M_theta, M_psi)
-    cf, sf, ct, st = xp.cos(phi), xp.sin(phi), xp.cos(theta), xp.sin(theta)
-    tt = st / ct
-    return (X - st * F_z, ct * sf * F_z, ct * cf * F_z, M_phi + 0.0 * F_z,
-            sf * tt * M_phi + cf * M_theta + sf / ct * M_psi, cf * tt * M_phi - sf * M_theta + cf / ct * M_psi)
+    K = _PY if xp is ScalarOps else _NP         # kernels/kin.py
+    return K.body_wrench(level(phi, theta), phi, theta, X, F_z, M_psi, M_phi, M_theta)

@@ -1,7 +1,13 @@
 """The navigation state that the plant reports and guidance and control consume."""
 from typing import NamedTuple
 
-from .ops import ops_of
+from . import kernels
+
+_PY, _NP = kernels.load("python"), kernels.load("numpy")
+
+
+def _kin(phi):
+    return _PY if isinstance(phi, (float, int)) else _NP
 
 
 def level(phi, theta):
@@ -36,40 +42,26 @@ class NavState(NamedTuple):
     q: float
     r: float
 
+    # eq. 1's rates: kernels/kin.py, in the python binding for floats, numpy for a batch
     @property
     def z_dot(self):
         """Depth rate [m/s, down] from eq. 1 (third row of R_b^n nu)."""
-        if _level(self):
-            return self.w
-        xp = ops_of(self.phi)
-        cf, sf, ct, st = xp.cos(self.phi), xp.sin(self.phi), xp.cos(self.theta), xp.sin(self.theta)
-        return -st * self.u + ct * sf * self.v + ct * cf * self.w
+        return _kin(self.phi).z_rate(_level(self), self.phi, self.theta, self.u, self.v, self.w)
 
     @property
     def psi_dot(self):
         """Yaw rate [rad/s] from eq. 1 (third row of T(Theta) omega)."""
-        if _level(self):
-            return self.r
-        xp = ops_of(self.phi)
-        cf, sf, ct = xp.cos(self.phi), xp.sin(self.phi), xp.cos(self.theta)
-        return (sf * self.q + cf * self.r) / ct
+        return _kin(self.phi).psi_rate(_level(self), self.phi, self.theta, self.q, self.r)
 
     @property
     def phi_dot(self):
         """Roll rate [rad/s] from eq. 1 (first row of T(Theta) omega)."""
-        if _level(self):
-            return self.p
-        xp = ops_of(self.phi)
-        sf, cf, tt = xp.sin(self.phi), xp.cos(self.phi), xp.tan(self.theta)
-        return self.p + sf * tt * self.q + cf * tt * self.r
+        return _kin(self.phi).phi_rate(_level(self), self.phi, self.theta, self.p, self.q, self.r)
 
     @property
     def theta_dot(self):
         """Pitch rate [rad/s] from eq. 1 (second row of T(Theta) omega)."""
-        if _level(self):
-            return self.q
-        xp = ops_of(self.phi)
-        return xp.cos(self.phi) * self.q - xp.sin(self.phi) * self.r
+        return _kin(self.phi).theta_rate(_level(self), self.phi, self.q, self.r)
 
     def as_tuple(self):
         return tuple(self)

@@ -9,7 +9,8 @@ give the derivations.
 Containers of fuzzy components (B, eps) are lists of floats here, arrays (n_sets, N) for a
 batch and arrays (n_sets,) under numba; `rows` makes a fresh one.
 """
-from .prims import clip, every, exp, maximum, not_, rows, sign, tanh, where
+from .kin import psi_rate, z_rate
+from .prims import clip, every, exp, maximum, not_, rows, sign, tanh, where, wrap_pi
 
 S_CLIP = 1e6      # beyond this the basis is one-hot anyway; keeps (s - c)^2 finite
 
@@ -113,3 +114,15 @@ def pid_dof(first_order, err, err_dot, xd, acc_d, coupling, limit, lam, k, phi, 
     tau = c * coupling + X * abs(xd) * xd + m * acc_d - gain * s
     sat = abs(tau) > limit
     return s, d_hat, clip(tau, -limit, limit), sat, I
+
+
+def track_errors(nav, level, psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_ddot_d, u_dot_d):
+    """Per DOF (surge, heave, yaw) the law's inputs (x~, x~', x', x_d'', the coupling input of
+    c_hat), eq. 9: surge on u (first order: its x~' is unused, 0), heave on z, yaw on psi (x~
+    wrapped); the rates from eq. 1 (kernels/kin.py). nav: the odometry 13-tuple."""
+    u, v, r = nav[7], nav[8], nav[12]
+    z_dot = z_rate(level, nav[4], nav[5], u, v, nav[9])
+    psi_dot = psi_rate(level, nav[4], nav[5], nav[11], r)
+    return ((u - u_d, 0.0, u, u_dot_d, -v * r),
+            (nav[3] - z_d, z_dot - z_dot_d, z_dot, z_ddot_d, 0.0),
+            (wrap_pi(nav[6] - psi_d), psi_dot - r_d, psi_dot, r_dot_d, u * v))

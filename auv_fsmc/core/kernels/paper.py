@@ -7,7 +7,7 @@ p = (m_u, m_v, m_w, m_r, c_u, c_v, c_r, d_u, d_v, d_w, d_r) (vehicle.SemiDecoupl
 dist = (A, omega, phase, sinusoid): d(t) = A sin(omega t + phase) per DOF if sinusoid, else
 d = A (a constant).
 """
-from .prims import cos, sin
+from .prims import cos, maximum, sin
 
 
 def paper_rates(x, tau, d, vc, still, p):
@@ -55,3 +55,29 @@ def paper_deriv(t, x, args):
 def paper_rk4(t, x, h, tau, dist, vc, still, p):
     """One RK4 step of the model from t to t + h (kernels/integrate.py, with deriv = paper_deriv)."""
     return rk4(t, x, h, (tau, dist, vc, still, p))  # noqa: F821  (the binding's)
+
+
+def reach(speed, force, d_quad, d_lin):
+    """The larger of |speed| and the terminal speed that a held |force| drives a DOF to against its
+    drag: sqrt(|force| / d_quad), or |force| / d_lin without quadratic drag."""
+    a = abs(speed)
+    if d_quad > 0.0:
+        t = (abs(force) / d_quad) ** 0.5
+    elif d_lin > 0.0:
+        t = abs(force) / d_lin
+    else:
+        return a
+    return maximum(a, t)
+
+
+def paper_stiffness(x, vc, force, p):
+    """A bound of the largest rate of the velocity dynamics over a step [1/s] (Gershgorin; see
+    core/models/paper.py's stiffness): force = |tau| + |d| per DOF."""
+    m_u, m_v, m_w, m_r, c_u, c_v, c_r, d_u, d_v, d_w, d_r = p
+    u, v, w, r = x[4], x[5], x[6], x[7]
+    c = abs(vc[0]) + abs(vc[1]) + abs(vc[2])
+    au, av, ar = abs(u), abs(v), abs(r)
+    return maximum(maximum(2.0 * d_u / m_u * (reach(u, force[0], d_u, 0.0) + c) + c_u / m_u * (ar + av + c) + c,
+                           2.0 * d_v / m_v * (reach(v, force[1], d_v, 0.0) + c) + c_v / m_v * (ar + au + c) + c),
+                   maximum(2.0 * d_w / m_w * (reach(w, force[2], d_w, 0.0) + c),
+                           2.0 * d_r / m_r * reach(r, force[5], d_r, 0.0) + c_r / m_r * (au + av + 2.0 * c)))

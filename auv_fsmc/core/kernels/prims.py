@@ -38,7 +38,7 @@ def rows(n, like):
     return [0.0] * n
 
 
-cos, sin = math.cos, math.sin
+cos, sin, tan = math.cos, math.sin, math.tan
 
 
 def axpy(x, a, k):

@@ -42,7 +42,7 @@ def rows(n, like):
     return np.zeros(n)
 
 
-cos, sin = math.cos, math.sin
+cos, sin, tan = math.cos, math.sin, math.tan
 
 
 @numba.njit(cache=True)

@@ -7,6 +7,7 @@ ceil = math.ceil
 
 tanh, exp, where, sign, maximum, not_, cos, sin = (np.tanh, np.exp, np.where, np.sign, np.maximum, np.logical_not,
                                                   np.cos, np.sin)
+tan = np.tan
 from .prims import axpy, rk4_sum  # noqa: E402,F401  (tuples of arrays: the same comprehensions)
 
 

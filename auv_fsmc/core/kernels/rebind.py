@@ -10,9 +10,9 @@ another finds the bound one. The globals are a real module's (numba caches only 
 """
 import types
 
-from . import integrate, law, los, paper
+from . import integrate, kin, law, los, paper
 
-SOURCES = (law, integrate, paper, los)
+SOURCES = (law, integrate, paper, los, kin)
 
 
 def kernel_names(module):

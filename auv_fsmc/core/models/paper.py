@@ -50,17 +50,8 @@ _PY, _NP = kernels.load("python"), kernels.load("numpy")
 
 def reach(speed, force, d_quad, d_lin=0.0):
     """The larger of |speed| and the terminal speed that a held |force| drives a DOF to against
-    its drag (sqrt(|force| / d_quad), or |force| / d_lin without quadratic drag); floats or arrays."""
-    a = abs(speed)
-    if d_quad > 0.0:
-        t = (abs(force) / d_quad) ** 0.5
-    elif d_lin > 0.0:
-        t = abs(force) / d_lin
-    else:
-        return a
-    if type(a) is float:
-        return a if a > t else t
-    return 0.5 * (a + t + abs(a - t))     # max(a, t) for arrays, without a branch on values
+    its drag (kernels/paper.py's reach); floats or arrays."""
+    return (_PY if type(speed) is float else _NP).reach(speed, force, d_quad, d_lin)
 
 
 class PaperModel:
@@ -70,9 +61,6 @@ class PaperModel:
     def __init__(self, vehicle):
         self.p = p = vehicle.semi
         self.coefficients = tuple(float(c) for c in astuple(p))    # kernels/paper.py's p
-        # the rate coefficients of `stiffness`: 2 d / m and c / m per row
-        self._rates = (2.0 * p.d_u / p.m_u, p.c_u / p.m_u, 2.0 * p.d_v / p.m_v, p.c_v / p.m_v, 2.0 * p.d_w / p.m_w,
-                       2.0 * p.d_r / p.m_r, p.c_r / p.m_r)
 
     def deriv(self, t, x, tau, d, vc_ned=STILL_WATER, xp=math):
         """State derivative. x: 8 components; tau, d: 6 generalized FRD forces (X,Y,Z,K,M,N);
@@ -86,18 +74,11 @@ class PaperModel:
         largest row sum of |d nu'/d nu|): the quadratic drag's 2 d |nu_r| / m (the current adds to
         the relative speed) at the larger of the speed now and the terminal speed sqrt(|force| / d)
         that the held force `force` (|tau| + |d| per DOF) drives it towards, plus the Coriolis
-        couplings at the speeds now, e.g. (c_r |u| + c_r |v|) / m_r in yaw. For a batch (arrays,
-        with maxn = ArrayOps.maxn), one bound per vehicle."""
-        ku, cu, kv, cv, kw, kr, cr = self._rates
-        p = self.p
-        _, _, _, _, u, v, w, r = x
-        c = abs(vc_ned[0]) + abs(vc_ned[1]) + abs(vc_ned[2])
-        au, av, ar = abs(u), abs(v), abs(r)
-        rows = (ku * (reach(u, force[0], p.d_u) + c) + cu * (ar + av + c) + c,    # + c: d(r v_c)/dr
-                kv * (reach(v, force[1], p.d_v) + c) + cv * (ar + au + c) + c,
-                kw * (reach(w, force[2], p.d_w) + c),
-                kr * reach(r, force[5], p.d_r) + cr * (au + av + 2.0 * c))
-        return maxn(rows)
+        couplings at the speeds now, e.g. (c_r |u| + c_r |v|) / m_r in yaw. For a batch (arrays),
+        one bound per vehicle. The bound is kernels/paper.py's paper_stiffness (maxn: unused, kept
+        for the callers)."""
+        K = _PY if type(x[4]) is float else _NP
+        return K.paper_stiffness(x, vc_ned, force, self.coefficients)
 
     def initial_state(self, eta, nu):
         """State from eta = (x, y, z, phi, theta, psi) and nu = (u, v, w, p, q, r); roll/pitch dropped."""
