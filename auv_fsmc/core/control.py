@@ -122,11 +122,13 @@ class SlidingModeController:
     """The law of eq. 13 for one vehicle (floats), or for a batch of vehicles stepped together:
     pass NavState and Reference fields as arrays (N,) and `xp=ArrayOps`; model estimates and
     gains may then be arrays too (one value per vehicle). The law itself is kernels/law.py's, in
-    the binding `binding` (default: kernels.scalar_name() for one vehicle, numpy for a batch)."""
+    the binding `binding` (default: python for one vehicle, numpy for a batch; called once per DOF
+    and step, numba's binding is no faster: its call overhead is what the law costs, docs/benchmarks.md).
+    core/fastloop.py runs whole missions compiled."""
 
     def __init__(self, config: ControllerConfig, xp=ScalarOps, binding=None):
         self.xp = xp
-        self.binding = binding or (kernels.scalar_name() if xp is ScalarOps else "numpy")
+        self.binding = binding or ("python" if xp is ScalarOps else "numpy")
         self._k = kernels.load(self.binding)
         self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, xp=xp, binding=self.binding)
                       for d in config.dofs}
@@ -173,10 +175,7 @@ class SlidingModeController:
             if level(nav.phi, nav.theta) and cfg.attitude_setpoint == (0.0, 0.0):
                 errs += (None, None)     # nothing to stabilise: the laws would give exactly zero
             else:
-                phi_d, theta_d = cfg.attitude_setpoint
-                phi_dot, theta_dot = nav.phi_dot, nav.theta_dot
-                errs += ((nav.phi - phi_d, phi_dot, phi_dot, 0.0, 0.0),
-                         (nav.theta - theta_d, theta_dot, theta_dot, 0.0, 0.0))
+                errs += self._k.attitude_errors(nav, level(nav.phi, nav.theta), *cfg.attitude_setpoint)
         states, memo = [], []
         via_pitch = cfg.depth_control == "pitch"
         fin_lim = cfg.fin_moment if xp is ScalarOps else None

@@ -130,7 +130,7 @@ class ReferenceModel:
         self.heading.v = xp.clip(nav.psi_dot, -h.rate_max, h.rate_max)
         self.depth = ThirdOrderReference(d.omega, d.zeta, d.rate_max, d.accel_max, nav.z, nav.z_dot, xp=xp)
         self.speed = ThirdOrderReference(s.omega, s.zeta, s.rate_max, s.accel_max, nav.u, xp=xp)
-        self.h_max = _SUBSTEP / max(h.omega, d.omega, s.omega)
+        self.h_max = filter_parameters(config)[2]
 
     def step(self, psi_set, z_set, u_set, h, rates=(0.0, 0.0, 0.0)):
         """kernels/los.py's refmodel_step on the three filters' state."""
@@ -140,3 +140,12 @@ class ReferenceModel:
                                             hf.hysteresis, self.h_max, _MAX_SUBSTEPS)
         hf.x, hf.v, hf.a, hf.turn, df.x, df.v, df.a, sf.x, sf.v, sf.a = state
         return out
+
+
+def filter_parameters(config):
+    """(the heading, depth and speed filters' (k0, k1, k2, v_max, a_max), hysteresis, the longest
+    sub-step h_max, the most sub-steps): kernels/los.py's refmodel_step parameters."""
+    gains = tuple(ThirdOrderReference(d.omega, d.zeta, d.rate_max, d.accel_max).gains
+                  for d in (config.heading, config.depth, config.speed))
+    return (tuple(tuple(float(v) for v in g) for g in gains), float(config.hysteresis),
+            _SUBSTEP / max(config.heading.omega, config.depth.omega, config.speed.omega), _MAX_SUBSTEPS)

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import fastloop
 from .control import DOFS, EFFORT_COLUMNS, effort_components
 from .guidance import outcome_of
 from .metrics import T_SETTLE, T_TRANSIENT, run_metrics
@@ -73,12 +74,18 @@ def closed_loop(plant, guidance, controller, n, record, drive=None):
     return n
 
 
-def simulate(scenario: Scenario | None = None, t_max=None, objects=None):
-    """Run a scenario until the mission completes or t_max [s] (default: the plant's t_max)."""
+def simulate(scenario: Scenario | None = None, t_max=None, objects=None, fast=True):
+    """Run a scenario until the mission completes or t_max [s] (default: the plant's t_max).
+    fast: one kernel call (core/fastloop.py) where it applies, the same numbers as the objects'
+    loop (fast=False)."""
     scenario = scenario or Scenario.from_params_file()
     plant, guidance, controller = objects or scenario.build()
     t_max = scenario.plant["t_max"] if t_max is None else t_max
     n = int(math.floor(t_max / plant.dt + 1e-9)) + 1
+    if fast and plant.bank is None and fastloop.applies(plant, guidance, controller):
+        logs = fastloop.run(plant, guidance, controller, n)
+        if logs is not None:         # else a non-finite state or law: the objects run and raise
+            return _fast_result(logs, guidance)
     # preallocated row logs (plain lists: a row store is ~50 ns, a numpy row assignment ~1 us)
     navs, trues, refs, outs = [None] * n, [None] * n, [None] * n, [None] * n
     noisy = plant.noise.active
@@ -107,6 +114,16 @@ def simulate(scenario: Scenario | None = None, t_max=None, objects=None):
         if plant.fin_bank is not None:
             res.fin_cmd, res.fin_angle = cmds[:, m:], np.array(angles[:K])
     return res
+
+
+def _fast_result(logs, guidance):
+    """A SimResult from core/fastloop.py's logs."""
+    nav, nav_true, ref, tau, dof, B = logs
+    return SimResult(t=nav[:, 0].copy(), nav=nav, nav_true=nav_true, ref=ref, tau=tau, error=dof[:, 0::4].copy(),
+                     s=dof[:, 1::4].copy(), d_hat=dof[:, 2::4].copy(), B=B, saturated=dof[:, 3::4] > 0.5,
+                     arrivals=list(guidance.arrivals), complete=guidance.complete, misses=list(guidance.misses),
+                     outliers=int(guidance.outliers), circling=bool(guidance.circling),
+                     arrival_distances=list(guidance.arrival_distances))
 
 
 def _result(navs, trues, refs, outs, guidance):

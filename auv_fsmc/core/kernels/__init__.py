@@ -6,9 +6,11 @@ code objects (kernels/rebind.py):
 - ``numpy``: arrays (N,), a batch of vehicles (core/batch.py);
 - ``numba``: compiled by numba, one vehicle (the ``fast`` extra; cached on disk).
 
-`scalar()` is the binding for one vehicle: numba when it is installed, else python, unless the
-environment variable AUV_FSMC_KERNELS says ``python`` or ``numba``. The bindings agree to
-rounding (test/test_kernels.py states the bound per pair).
+`scalar()` is the binding that a whole run in one call uses (core/fastloop.py): numba when it is
+installed, else python, unless the environment variable AUV_FSMC_KERNELS says ``python`` or
+``numba``. Objects that step once per message (the nodes) use python: a numba call from Python
+costs about what the kernel does. The bindings agree bit for bit on this machine, bar numpy's
+transcendental functions (test/test_kernels.py states the bound per pair).
 """
 import importlib
 import os

@@ -9,7 +9,7 @@ give the derivations.
 Containers of fuzzy components (B, eps) are lists of floats here, arrays (n_sets, N) for a
 batch and arrays (n_sets,) under numba; `rows` makes a fresh one.
 """
-from .kin import psi_rate, z_rate
+from .kin import phi_rate, psi_rate, theta_rate, z_rate
 from .prims import clip, every, exp, maximum, not_, rows, sign, tanh, where, wrap_pi
 
 S_CLIP = 1e6      # beyond this the basis is one-hot anyway; keeps (s - c)^2 finite
@@ -126,3 +126,11 @@ def track_errors(nav, level, psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_ddot_d, u
     return ((u - u_d, 0.0, u, u_dot_d, -v * r),
             (nav[3] - z_d, z_dot - z_dot_d, z_dot, z_ddot_d, 0.0),
             (wrap_pi(nav[6] - psi_d), psi_dot - r_d, psi_dot, r_dot_d, u * v))
+
+
+def attitude_errors(nav, level, phi_d, theta_d):
+    """Roll and pitch towards their set-points in eta (the Euler rates of eq. 1): the law's
+    inputs as track_errors gives them, without feed-forward or coupling."""
+    phi_dot = phi_rate(level, nav[4], nav[5], nav[10], nav[11], nav[12])
+    theta_dot = theta_rate(level, nav[4], nav[11], nav[12])
+    return ((nav[4] - phi_d, phi_dot, phi_dot, 0.0, 0.0), (nav[5] - theta_d, theta_dot, theta_dot, 0.0, 0.0))

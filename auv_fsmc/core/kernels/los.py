@@ -6,7 +6,7 @@ A leg is a row of 17 numbers (guidance.Leg's fields, in its order); `leg_at(legs
 each vehicle's. Per-waypoint records (arrival times, miss and arrival distances) are
 containers that the kernels write in place.
 """
-from .prims import (PI, any_, asin, atan, atan2, ceil, clip, cos, hypot, leg_at, maximum, minimum, not_, sin, sqrt,
+from .prims import (PI, any_, asin, atan, atan2, ceil, clip, cos, leg_at, maximum, minimum, not_, sin, sqrt,
                     where, wrap_pi)
 
 EPS = 1e-9
@@ -109,7 +109,7 @@ def los_setpoints(nav, leg, e_int, repos, complete, dt, delta, sigma, min_speed,
     chi_d = where(beyond, atan2(gy, gx), where(horizontal, a + atan(-e_eff / delta), a))     # eq. 5
     chi_d_dot = where(beyond, (gy * xd - gx * yd) / g2,
                       where(horizontal, -delta * e_dot / (delta * delta + e_eff * e_eff), 0.0))
-    Uh = hypot(u, v)
+    Uh = sqrt(u * u + v * v)      # not hypot: numba's and CPython's differ in the last bit
     beta = where(Uh >= min_speed, asin(clip(v / maximum(Uh, EPS), -1.0, 1.0)), 0.0)    # eq. 6
     g_h = sqrt(gx * gx + gy * gy)               # vertical leg: drifted off the waypoint? (R/2 in, R/5 out)
     repos = not_(horizontal) & where(repos, g_h > 0.2 * R, g_h > 0.5 * R)

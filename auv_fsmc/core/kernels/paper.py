@@ -7,7 +7,7 @@ p = (m_u, m_v, m_w, m_r, c_u, c_v, c_r, d_u, d_v, d_w, d_r) (vehicle.SemiDecoupl
 dist = (A, omega, phase, sinusoid): d(t) = A sin(omega t + phase) per DOF if sinusoid, else
 d = A (a constant).
 """
-from .prims import cos, maximum, sin
+from .prims import cos, maximum, sin, sqrt
 
 
 def paper_rates(x, tau, d, vc, still, p):
@@ -62,7 +62,7 @@ def reach(speed, force, d_quad, d_lin):
     drag: sqrt(|force| / d_quad), or |force| / d_lin without quadratic drag."""
     a = abs(speed)
     if d_quad > 0.0:
-        t = (abs(force) / d_quad) ** 0.5
+        t = sqrt(abs(force) / d_quad)     # not ** 0.5: numba's pow and CPython's differ in the last bit
     elif d_lin > 0.0:
         t = abs(force) / d_lin
     else:

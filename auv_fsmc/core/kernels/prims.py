@@ -75,3 +75,16 @@ ceil = math.ceil
 def leg_at(legs, k):
     """The leg k (a row of 17 numbers; legs: a list of guidance.Leg)."""
     return legs[k]
+
+
+isfinite = math.isfinite
+
+
+def put(log, k, row):
+    """Row k of a log (a list of rows here; an array under numba)."""
+    log[k] = row
+
+
+def put_rows(log, k, rows_, n):
+    """The first n rows of a matrix as entry k of a log (a copy of the rows' list here)."""
+    log[k] = rows_[:n]

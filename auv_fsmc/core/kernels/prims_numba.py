@@ -80,3 +80,19 @@ ceil = math.ceil
 @numba.njit(cache=True)
 def leg_at(legs, k):
     return legs[k]
+
+
+isfinite = math.isfinite
+
+
+@numba.njit(cache=True)
+def put(log, k, row):
+    for j in range(len(row)):
+        log[k, j] = row[j]
+
+
+@numba.njit(cache=True)
+def put_rows(log, k, rows_, n):
+    for i in range(n):
+        for j in range(rows_.shape[1]):
+            log[k, i, j] = rows_[i, j]

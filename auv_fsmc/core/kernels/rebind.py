@@ -10,9 +10,9 @@ another finds the bound one. The globals are a real module's (numba caches only 
 """
 import types
 
-from . import integrate, kin, law, los, paper
+from . import integrate, kin, law, loop, los, paper
 
-SOURCES = (law, integrate, paper, los, kin)
+SOURCES = (law, integrate, paper, los, kin, loop)
 
 
 def kernel_names(module):

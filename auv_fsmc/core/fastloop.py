@@ -1,0 +1,126 @@
+"""The closed loop of one paper-model vehicle as one kernel call (kernels/loop.py): what
+`simulate` runs when it can, in the binding of kernels.scalar_name() (numba when installed:
+about 1 us a step; else the same kernels in CPython).
+
+It applies to a fresh Plant (the paper model, driven by the wrench, disturbance a sinusoid or a
+constant, noise and current streams not yet drawn from), a fresh one-vehicle LOSGuidance and a
+fresh SlidingModeController flying surge, heave and yaw (`applies`); anything else, or a run
+whose state or law goes non-finite, runs the objects (core/simulator.py's closed_loop), which
+give the same numbers (test/test_fastloop.py) and raise the errors. After a run the objects hold
+what the object loop would leave in them for the record: the plant's state, time and counters,
+the route's record, the fuzzy weights.
+"""
+import math
+
+import numpy as np
+
+from . import kernels
+from .control import SlidingModeController
+from .disturbances import STILL_WATER, ConstantDisturbance, SinusoidDisturbance
+from .guidance import LOSGuidance, _HOLD
+from .models.paper import PaperModel
+from .plant import Plant
+from .refmodel import filter_parameters
+
+
+def _fresh(stream):
+    return stream._i >= len(stream._rows) and not stream._rows
+
+
+def applies(plant, guidance, controller):
+    """Whether kernels/loop.py flies this triple exactly as the objects would."""
+    cfg = getattr(controller, "cfg", None)
+    return (type(plant) is Plant and type(guidance) is LOSGuidance and type(controller) is SlidingModeController
+            and not ({"measure", "step", "true_nav"} & set(vars(plant)))
+            and not ({"update"} & set(vars(guidance))) and not ({"step"} & set(vars(controller)))
+            and type(plant.model) is PaperModel and plant.bank is None and plant.fin_bank is None
+            and plant.k == 0 and plant._delta is None
+            and type(plant.disturbance) in (SinusoidDisturbance, ConstantDisturbance)
+            and guidance.n is None and guidance._t_prev is None and guidance.filters is None
+            and controller._last is None and cfg.depth_control == "heave"
+            and cfg.fin_moment is None and _fresh(plant.current._normals) and _fresh(plant.noise._normals)
+            and all(isinstance(v, float) for v in plant.x))
+
+
+def run(plant, guidance, controller, n, binding=None):
+    """Fly n steps at most (until the route completes); returns the logs as arrays
+    (nav, nav_true, ref, tau, dof, B) cut to the steps taken, or None when the objects must run."""
+    K = kernels.load(binding or kernels.scalar_name())
+    compiled = K.__name__.endswith("bound_numba")
+    rows = (lambda a: a) if compiled else (lambda a: a.tolist())
+    cont = (lambda v: np.array(v, dtype=float)) if compiled else list
+    f = float
+    # plant
+    d = plant.disturbance
+    if type(d) is SinusoidDisturbance:
+        dist = (tuple(map(f, d.amplitude)), f(d.omega), f(d.phase), True)
+    else:
+        dist = (tuple(map(f, d.value)), 0.0, 0.0, False)
+    cur, noise = plant.current, plant.noise
+    saved = [r.bit_generator.state for r in (cur.rng, noise.rng)]     # restored if the objects must run
+    gm_on = cur.sigma > 0.0 and cur.mu > 0.0
+    vc = tuple(map(f, cur.velocity))
+    normals_c = rows(cur.rng.standard_normal((n, 2)) if gm_on else np.zeros((1, 2)))
+    normals_n = rows(noise.rng.standard_normal((n, 12)) if noise.active else np.zeros((1, 12)))
+    plant_args = (np.array(plant.x) if compiled else tuple(plant.x), f(plant.t), f(plant.dt), plant.model.coefficients, tuple(map(f, plant.tau_max)),
+                  dist, cur.velocity is STILL_WATER)
+    current_args = (vc, gm_on, f(cur.mu), f(cur.sigma), tuple(map(f, cur.mean)), normals_c)
+    noise_args = (bool(noise.active), tuple(map(f, noise._sd)), normals_n)
+    # guidance
+    g = guidance
+    legs = np.array(g._legs, dtype=float) if compiled else g._legs
+    rc = g.reference_config
+    if rc is not None:
+        ref_gains, hyst, h_max, max_sub = filter_parameters(rc)
+    else:
+        ref_gains, hyst, h_max, max_sub = ((0.0,) * 5,) * 3, 0.0, 1.0, 1
+    nw = len(g.wps)
+    arrival_t, miss_d, arrival_d = cont([math.nan] * nw), cont([math.nan] * nw), cont([math.nan] * nw)
+    p = g.profile or _HOLD
+    guid_args = (legs, nw, f(g.R), f(g.delta), f(g.sigma), f(g.min_speed), f(g.U),
+                 (g.profile is not None, f(p.decel), f(p.min_speed), f(p.hold_gain)), f(g.wps[-1][2]),
+                 f(g.wps[-1][0]), f(g.wps[-1][1]), f(g.max_speed), f(g.margin), f(g.circling_angle), rc is not None,
+                 ref_gains, hyst, h_max, max_sub, arrival_t, miss_d, arrival_d)
+    # controller: surge, heave, yaw and (attitude_control) roll and pitch
+    c = controller
+    cfg = c.cfg
+    dofs = cfg.dofs
+    nd = len(dofs)
+    pad = 5 - nd
+    per = c._per_dof
+    fz = [c.fuzzy[dof] for dof in dofs]
+    nsets = len(fz[0].q)
+    weights = [list(map(f, z.B)) for z in fz] + [[0.0] * nsets] * pad
+    if compiled:
+        B, E = np.array(weights, dtype=float), np.zeros((5, nsets))
+        S, SAT, I, VALID = np.zeros(5), np.zeros(5, dtype=bool), np.zeros(5), np.zeros(5, dtype=bool)
+        I[:nd] = c.integral
+    else:
+        B, E = weights, [[0.0] * nsets for _ in range(5)]
+        S, SAT, I, VALID = [0.0] * 5, [False] * 5, list(map(f, c.integral)) + [0.0] * pad, [False] * 5
+    ctrl_args = (c._mode, nd, bool(cfg.attitude), tuple(map(f, cfg.attitude_setpoint)),
+                 tuple(gk for _, _, _, gk, _ in per) + ((1.0,) * 5,) * pad,
+                 tuple(mk for _, _, _, _, mk in per) + ((1.0, 0.0, 0.0),) * pad,
+                 tuple(f(cfg.gains[dof].tau_max) for dof in dofs) + (1.0,) * pad, f(cfg.leakage),
+                 f(cfg.max_adapt_dt), fz[0].q, fz[0].l, f(fz[0].band), B, E, S, SAT, I, VALID)
+    if compiled:
+        logs = (np.zeros((n, 13)), np.zeros((n, 13)), np.zeros((n, 13)), np.zeros((n, 6)), np.zeros((n, 12)),
+                np.zeros((n, 3, nsets)))
+    else:
+        logs = tuple([None] * n for _ in range(5)) + ([None] * n,)
+    steps, status, complete, outliers, circling, clipped, substeps, x = K.paper_loop(
+        n, plant_args, current_args, noise_args, guid_args, ctrl_args, logs)
+    if status != 0:
+        for r, st in zip((cur.rng, noise.rng), saved):
+            r.bit_generator.state = st
+        return None
+    # what the objects would hold now (the run's record)
+    plant.x, plant.k = tuple(map(f, x)), steps - 1
+    plant.t = plant.t0 + plant.k * plant.dt
+    plant.clipped, plant.substeps = int(clipped), int(substeps)
+    g.arrival_t, g.miss_d, g.arrival_d = (list(map(f, a)) for a in (arrival_t, miss_d, arrival_d))
+    g.complete, g.outliers, g.circling = bool(complete), int(outliers), bool(circling)
+    for z, b in zip(fz, B):
+        z.B = kernels.container(c._k, list(map(f, b)))
+    c.integral = list(map(f, I[:nd]))
+    return tuple(np.asarray(lg[:steps], dtype=float) for lg in logs)

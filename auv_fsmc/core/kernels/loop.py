@@ -1,0 +1,186 @@
+"""The closed loop of one vehicle on the paper model (core/simulator.py's closed_loop, with
+plant, guidance and controller as the kernels they call), for a compiled run: the same per-step
+order (odometry at t_k, reference, wrench, RK4 to t_{k+1}) and the same equations, held in
+explicit state instead of objects. core/fastloop.py builds its arguments from a Scenario's
+objects and turns its logs into a SimResult; it applies when the plant is the paper model
+driven by the wrench and the controller flies surge, heave and yaw (fastloop.applies).
+
+Random streams (odometry noise, a Gauss-Markov current) come in as the rows they would draw.
+Returns (steps, status, complete, outliers, circling, clipped, substeps, x); status 0, or 1 when
+the state or the law went non-finite (the caller then re-runs the objects, which raise).
+"""
+from .integrate import rk4
+from .kin import body_wrench, psi_rate, z_rate
+from .law import FSMC, PID, attitude_errors, pid_dof, smc_dof, track_errors
+from .los import los_advance, los_aim, los_plausible, los_setpoints, los_turn, refmodel_step
+from .paper import disturbance_at, paper_stiffness
+from .prims import ceil, clip, exp, isfinite, leg_at, maximum, minimum, put, put_rows, sqrt, wrap_pi
+
+MAX_SUBSTEPS = 10_000
+PINF = float("inf")
+
+
+def paper_loop(n, plant, current, noise, guid, ctrl, logs):
+    x, t0, dt, p, tau_max, dist, still0 = plant
+    vc, gm_on, mu, sigma_c, mean, normals_c = current
+    noise_on, sd, normals_n = noise
+    (legs, n_wp, R, delta, sigma, min_speed, U, profile, z_end, x_end, y_end, max_speed, margin, circling_angle,
+     ref_on, ref_gains, hysteresis, h_max, max_ref_sub, arrival_t, miss_d, arrival_d) = guid
+    mode, n_dof, attitude, setpoint, gains, model, limits, leakage, max_adapt_dt, q, l, band, B, E, S, SAT, I, VALID = ctrl
+    nav_log, true_log, ref_log, tau_log, dof_log, B_log = logs
+    # guidance state
+    k_leg, complete, d_min, p3_prev, e_int, turn = 0, False, PINF, PINF, 0.0, 0.0
+    outliers, circling, miss_distance, arrival_distance, repos = 0, False, 0.0, 0.0, False
+    last, t_last, psi_last, t_prev = (0.0,) * 13, 0.0, 0.0, 0.0
+    filt = (0.0,) * 10
+    clipped, substeps, t, t_c = 0, 0, t0, t0
+    still = still0
+    for k in range(n):
+        # -- plant_sim: the odometry at t_k (core/plant.py, core/disturbances.py's OdometryNoise)
+        true = (t, x[0], x[1], x[2], 0.0, 0.0, wrap_pi(x[3]), x[4], x[5], x[6], 0.0, 0.0, x[7])
+        nav = true
+        if noise_on:
+            g = normals_n[k]
+            nav = (t, true[1] + sd[0] * g[0], true[2] + sd[1] * g[1], true[3] + sd[2] * g[2],
+                   true[4] + sd[3] * g[3], true[5] + sd[4] * g[4], wrap_pi(true[6] + sd[5] * g[5]),
+                   true[7] + sd[6] * g[6], true[8] + sd[7] * g[7], true[9] + sd[8] * g[8],
+                   true[10] + sd[9] * g[9], true[11] + sd[10] * g[10], true[12] + sd[11] * g[11])
+        level = nav[4] == 0.0 and nav[5] == 0.0
+        # -- los_guidance (core/guidance.py's update)
+        dt_g = 0.0 if k == 0 else maximum(t - t_prev, 0.0)
+        if k == 0:
+            nav_g, t_last = nav, t
+        else:
+            nav_g, t_last, outliers = los_plausible(nav, last, t_last, max_speed, margin, complete, outliers)
+        last = nav_g
+        t_prev = t
+        k_leg, complete, d_min, p3_prev, e_int, turn, miss_distance, arrival_distance = los_advance(
+            nav_g, k_leg, complete, d_min, p3_prev, e_int, turn, miss_distance, arrival_distance, arrival_t, miss_d,
+            arrival_d, legs, R, n_wp)
+        if k > 0:
+            turn, circling = los_turn(turn, circling, complete, nav_g[6], psi_last, circling_angle)
+        psi_last = nav_g[6]
+        leg = leg_at(legs, k_leg)
+        psi_set, chi_d_dot, z_set, z_dot_set, u_set, u_dot_set, e, s_al, beyond, e_int, repos = los_setpoints(
+            nav_g, leg, e_int, repos, complete, dt_g, delta, sigma, min_speed, R, U, profile, z_end)
+        if ref_on:
+            if k == 0:      # started at the vehicle's own state (core/refmodel.py's ReferenceModel)
+                lg = nav_g[4] == 0.0 and nav_g[5] == 0.0
+                hg, dg = ref_gains[0], ref_gains[1]
+                filt = (nav_g[6], clip(psi_rate(lg, nav_g[4], nav_g[5], nav_g[11], nav_g[12]), -hg[3], hg[3]), 0.0,
+                        0.0, nav_g[3], clip(z_rate(lg, nav_g[4], nav_g[5], nav_g[7], nav_g[8], nav_g[9]), -dg[3],
+                                            dg[3]), 0.0, nav_g[7], 0.0, 0.0)
+            filt, ff = refmodel_step(filt, psi_set, z_set, u_set, dt_g, chi_d_dot, z_dot_set, u_dot_set,
+                                     ref_gains[0], ref_gains[1], ref_gains[2], hysteresis, h_max, max_ref_sub)
+            psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d = ff
+        else:               # the paper's raw LOS
+            psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d = (psi_set, chi_d_dot, 0.0, z_set, z_dot_set,
+                                                                         0.0, u_set, 0.0)
+        x_aim, y_aim, target, cross, along = los_aim(leg, s_al, e, beyond, complete, delta, k_leg, n_wp, x_end,
+                                                     y_end)
+        # -- fsmc_controller (core/control.py's step): surge, heave, yaw
+        dt_c = 0.0 if k == 0 else minimum(maximum(t - t_c, 0.0), max_adapt_dt)
+        t_c = t
+        errs = track_errors(nav, level, psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_ddot_d, u_dot_d)
+        att_on = attitude and not (level and setpoint[0] == 0.0 and setpoint[1] == 0.0)
+        att = attitude_errors(nav, level, setpoint[0], setpoint[1])
+        out = (0.0, 0.0, 0.0, 0.0, 0.0)
+        dof_row = (0.0,) * 12
+        finite = True
+        for i in range(n_dof):
+            if i < 3:
+                err, err_dot, xd, acc_d, coupling = errs[i]
+            elif att_on:
+                err, err_dot, xd, acc_d, coupling = att[i - 3]
+            else:                   # level, set-points zero: nothing to stabilise, the laws would give zero
+                VALID[i] = False
+                continue
+            lam, kk, phi, theta, d_max = gains[i]
+            m, X, c = model[i]
+            limit = limits[i]
+            if mode == PID:
+                s, d_hat, tau_i, sat, I_i = pid_dof(i == 0, err, err_dot, xd, acc_d, coupling, limit, lam, kk, phi,
+                                                    d_max, m, X, c, dt_c, VALID[i], E[i][0], SAT[i], I[i])
+                I[i] = I_i
+                E[i][0] = err
+            else:
+                s, d_hat, tau_i, sat, eps, B_i = smc_dof(mode, i == 0, err, err_dot, xd, acc_d, coupling, limit, lam,
+                                                         kk, phi, theta, d_max, m, X, c, leakage, dt_c,
+                                                         VALID[i] and mode == FSMC, S[i], E[i], SAT[i], B[i], q, l,
+                                                         band)
+                B[i] = B_i
+                E[i] = eps
+            S[i] = s
+            SAT[i] = sat
+            VALID[i] = True
+            finite = finite and isfinite(s) and isfinite(d_hat) and isfinite(tau_i)
+            out = set5(out, i, tau_i)
+            if i < 3:
+                dof_row = set4(dof_row, i, err, s, d_hat, sat)
+        for i in range(n_dof):
+            for r in range(len(q)):
+                finite = finite and isfinite(B[i][r])
+        tau = body_wrench(level, nav[4], nav[5], out[0], out[1], out[2], out[3], out[4])       # eq. 3
+        if not finite:
+            return k, 1, complete, outliers, circling, clipped, substeps, x
+        put(nav_log, k, nav)
+        put(true_log, k, true)
+        put(ref_log, k, (psi_d, r_d, z_d, z_dot_d, u_d, x_aim, y_aim, cross, along, target * 1.0, r_dot_d, z_ddot_d,
+                         u_dot_d))
+        put(tau_log, k, tau)
+        put(dof_log, k, dof_row)
+        put_rows(B_log, k, B, 3)
+        if complete or k + 1 == n:
+            return k + 1, 0, complete, outliers, circling, clipped, substeps, x
+        # -- plant_sim: RK4 to t_{k+1} with the wrench held (core/plant.py's step)
+        tc = (clip(tau[0], -tau_max[0], tau_max[0]), clip(tau[1], -tau_max[1], tau_max[1]),
+              clip(tau[2], -tau_max[2], tau_max[2]), clip(tau[3], -tau_max[3], tau_max[3]),
+              clip(tau[4], -tau_max[4], tau_max[4]), clip(tau[5], -tau_max[5], tau_max[5]))
+        if tc[0] != tau[0] or tc[1] != tau[1] or tc[2] != tau[2] or tc[3] != tau[3] or tc[4] != tau[4] \
+                or tc[5] != tau[5]:
+            clipped += 1
+        d0 = disturbance_at(dist, t)
+        force = (abs(tc[0]) + abs(d0[0]), abs(tc[1]) + abs(d0[1]), abs(tc[2]) + abs(d0[2]),
+                 abs(tc[3]) + abs(d0[3]), abs(tc[4]) + abs(d0[4]), abs(tc[5]) + abs(d0[5]))
+        lam_dt = paper_stiffness(x, vc, force, p) * dt
+        nsub = 1
+        if lam_dt > 2.75:
+            nsub = min(ceil(lam_dt / 2.5), MAX_SUBSTEPS)
+        h = dt / nsub
+        for j in range(nsub):
+            x = rk4(t + j * h, x, h, (tc, dist, vc, still, p))
+        substeps += nsub - 1
+        if not (isfinite(x[0]) and isfinite(x[1]) and isfinite(x[2]) and isfinite(x[3]) and isfinite(x[4])
+                and isfinite(x[5]) and isfinite(x[6]) and isfinite(x[7])):
+            return k + 1, 1, complete, outliers, circling, clipped, substeps, x
+        if gm_on:           # the current's Gauss-Markov step (core/disturbances.py's Current.advance)
+            a = exp(-mu * dt)
+            b = sigma_c * sqrt(1.0 - a * a)
+            gc = normals_c[k]
+            vc = (mean[0] + a * (vc[0] - mean[0]) + b * gc[0], mean[1] + a * (vc[1] - mean[1]) + b * gc[1], mean[2])
+            still = False
+        t = t0 + (k + 1) * dt
+    return n, 0, complete, outliers, circling, clipped, substeps, x
+
+
+def set5(v, i, a):
+    """v with component i replaced (a 5-tuple)."""
+    if i == 0:
+        return (a, v[1], v[2], v[3], v[4])
+    if i == 1:
+        return (v[0], a, v[2], v[3], v[4])
+    if i == 2:
+        return (v[0], v[1], a, v[3], v[4])
+    if i == 3:
+        return (v[0], v[1], v[2], a, v[4])
+    return (v[0], v[1], v[2], v[3], a)
+
+
+def set4(row, i, err, s, d_hat, sat):
+    """The 12-row of (x~, s, d_hat, saturated) per DOF with DOF i's replaced."""
+    f = 1.0 if sat else 0.0
+    if i == 0:
+        return (err, s, d_hat, f) + (row[4], row[5], row[6], row[7], row[8], row[9], row[10], row[11])
+    if i == 1:
+        return (row[0], row[1], row[2], row[3], err, s, d_hat, f, row[8], row[9], row[10], row[11])
+    return (row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7], err, s, d_hat, f)
