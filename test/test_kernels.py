@@ -77,7 +77,7 @@ def test_the_law_agrees_on_all_three_bindings(mode, first, e, gains, model, limi
             out = K.pid_dof(first, *args, limit, lam, k, phi, d_max, m, X, c, 0.1, has, spc, satc, Ic)
         else:
             out = K.smc_dof(MODES.index(mode), first, *args, limit, lam, k, phi, theta, d_max, m, X, c, 0.1, 0.1,
-                            has, spc, ec, satc, Bc, Q, L, BAND)
+                            has, spc, ec, satc, Bc, Q, L, BAND, K.rows(5, args[0]), K.rows(5, args[0]))
         if name == "numpy":      # vehicle 0 of the batch
             out = tuple(np.asarray(o)[..., 0] if np.ndim(o) else o for o in out)
         results[name] = out

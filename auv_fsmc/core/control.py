@@ -248,6 +248,6 @@ class SlidingModeController:
         s, d_hat, tau, sat, eps, B = K.smc_dof(self._mode, first, err, err_dot, xd, acc_d, coupling, limit, lam, k,
                                                phi, theta, d_max, m, X, c, self._cfg.leakage, dt, has,
                                                p[0] if has else 0.0, p[1] if has else fz.B, p[2] if has else False,
-                                               fz.B, fz.q, fz.l, fz.band)
+                                               fz.B, fz.q, fz.l, fz.band, K.rows(len(fz.B), err), K.rows(len(fz.q), err))
         fz.B = B
         return DofState(err, s, d_hat, tuple(B), tau, sat), (s, eps if self._fsmc else None, sat)

@@ -62,7 +62,7 @@ def run(plant, guidance, controller, n, binding=None):
     vc = tuple(map(f, cur.velocity))
     normals_c = rows(cur.rng.standard_normal((n, 2)) if gm_on else np.zeros((1, 2)))
     normals_n = rows(noise.rng.standard_normal((n, 12)) if noise.active else np.zeros((1, 12)))
-    plant_args = (np.array(plant.x) if compiled else tuple(plant.x), f(plant.t), f(plant.dt), plant.model.coefficients, tuple(map(f, plant.tau_max)),
+    plant_args = (tuple(plant.x), f(plant.t), f(plant.dt), plant.model.coefficients, tuple(map(f, plant.tau_max)),
                   dist, cur.velocity is STILL_WATER)
     current_args = (vc, gm_on, f(cur.mu), f(cur.sigma), tuple(map(f, cur.mean)), normals_c)
     noise_args = (bool(noise.active), tuple(map(f, noise._sd)), normals_n)

@@ -64,11 +64,13 @@ def estimate(B, eps):
 
 
 def smc_dof(mode, first_order, err, err_dot, xd, acc_d, coupling, limit, lam, k, phi, theta, d_max,
-            m, X, c, leakage, dt, has_prev, s_p, eps_p, sat_p, B, q, l, band):
+            m, X, c, leakage, dt, has_prev, s_p, eps_p, sat_p, B, q, l, band, B_out, eps_out):
     """Eq. 9-18 for one DOF (smc_sign, smc_tanh, fsmc). err, err_dot: x~, x~' (first_order: surge,
     s = x~ and err_dot unused); xd: x'; acc_d: x_d''; coupling: the input of c_hat; limit: this
     step's actuator limit; (s_p, eps_p, sat_p): the last step's, valid where has_prev; B: the fuzzy
-    weights. Returns (s, d_hat, tau, saturated, eps, B after adaptation): fresh containers."""
+    weights; B_out, eps_out: where the adapted weights and the basis go (fsmc; they may be B and
+    eps_p themselves: each component is read before it is written). Returns (s, d_hat, tau,
+    saturated, eps, B after adaptation)."""
     if first_order:                 # surge: first order, s = u - u_d
         s = err
         ff = m * acc_d
@@ -76,8 +78,8 @@ def smc_dof(mode, first_order, err, err_dot, xd, acc_d, coupling, limit, lam, k,
         s = err_dot + lam * err
         ff = m * (acc_d - lam * err_dot)
     if mode == FSMC:                # eq. 18 over the last period, frozen where saturated; eq. 16-17
-        B1 = adapt_into(B, s_p, eps_p, theta, dt, d_max, leakage, not_(sat_p), rows(len(B), s)) if has_prev else B
-        eps = basis_into(s, q, l, band, rows(len(q), s))
+        B1 = adapt_into(B, s_p, eps_p, theta, dt, d_max, leakage, not_(sat_p), B_out) if has_prev else B
+        eps = basis_into(s, q, l, band, eps_out)
         d_hat = estimate(B1, eps)
     else:
         B1, eps, d_hat = B, eps_p, 0.0

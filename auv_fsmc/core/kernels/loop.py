@@ -14,7 +14,7 @@ from .kin import body_wrench, psi_rate, z_rate
 from .law import FSMC, PID, attitude_errors, pid_dof, smc_dof, track_errors
 from .los import los_advance, los_aim, los_plausible, los_setpoints, los_turn, refmodel_step
 from .paper import disturbance_at, paper_stiffness
-from .prims import ceil, clip, exp, isfinite, leg_at, maximum, minimum, put, put_rows, sqrt, wrap_pi
+from .prims import ceil, clip, exp, fresh, isfinite, leg_at, maximum, minimum, put, put_rows, sqrt, wrap_pi
 
 MAX_SUBSTEPS = 10_000
 PINF = float("inf")
@@ -107,7 +107,7 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
                 s, d_hat, tau_i, sat, eps, B_i = smc_dof(mode, i == 0, err, err_dot, xd, acc_d, coupling, limit, lam,
                                                          kk, phi, theta, d_max, m, X, c, leakage, dt_c,
                                                          VALID[i] and mode == FSMC, S[i], E[i], SAT[i], B[i], q, l,
-                                                         band)
+                                                         band, fresh(B[i]), fresh(E[i]))
                 B[i] = B_i
                 E[i] = eps
             S[i] = s

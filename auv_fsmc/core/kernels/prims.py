@@ -88,3 +88,8 @@ def put(log, k, row):
 def put_rows(log, k, rows_, n):
     """The first n rows of a matrix as entry k of a log (a copy of the rows' list here)."""
     log[k] = rows_[:n]
+
+
+def fresh(buf):
+    """A new container like `buf` (a list: the logs keep references to the old one)."""
+    return [0.0] * len(buf)

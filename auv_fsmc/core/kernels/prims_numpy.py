@@ -33,6 +33,10 @@ def leg_at(legs, k):
     return legs[:, k]
 
 
+def fresh(buf):
+    return np.zeros(np.shape(buf))
+
+
 def every(c):
     return bool(np.all(c))
 
