@@ -25,21 +25,29 @@ def scenarios(mode, n=N, seed=3):
     return out
 
 
+numba = pytest.importorskip("numba", reason="the fast extra (numba) is not installed: `make test` installs it")
+ENGINES = [pytest.param(False, id="numpy-batch"), pytest.param(True, id="compiled-one-by-one")]
+
+
+@pytest.mark.parametrize("compiled", ENGINES)
 @pytest.mark.parametrize("mode", ["fsmc", "smc_tanh", "pid"])
-def test_each_vehicle_of_a_batch_flies_its_own_single_run(mode):
+def test_each_vehicle_of_a_batch_flies_its_own_single_run(mode, compiled):
+    """The numpy batch to rounding (1e-9), the compiled vehicles bit for bit."""
     scs = scenarios(mode)
-    batch = simulate_batch(scs, full=True)
+    batch = simulate_batch(scs, full=True, compiled=compiled)
+    tol = 0.0 if compiled else 1e-9
     assert len({int(k) for k in batch.steps}) > 1      # the missions end at different steps
     for j, sc in enumerate(scs):
         one, b = simulate(sc), batch.result(j)
         assert b.nav.shape == one.nav.shape
         for name in ("nav", "nav_true", "ref", "tau", "error", "s", "d_hat", "B"):
-            np.testing.assert_allclose(getattr(b, name), getattr(one, name), rtol=0, atol=1e-9, err_msg=name)
+            np.testing.assert_allclose(getattr(b, name), getattr(one, name), rtol=0, atol=tol, err_msg=name)
         assert b.arrivals == one.arrivals and b.complete == one.complete
         assert (b.saturated == one.saturated).all()
         m1, mb = one.metrics(), batch.metrics(j)
         for d in DOF_NAMES:
-            assert mb[d] == pytest.approx(m1[d], rel=1e-9, abs=1e-12)
+            # (the logs are equal; numpy sums a strided batch column in another order than a run's)
+            assert mb[d] == pytest.approx(m1[d], rel=1e-12 if compiled else 1e-9, abs=1e-12)
 
 
 def test_the_sign_law_amplifies_rounding_but_keeps_the_outcome():
@@ -49,7 +57,7 @@ def test_the_sign_law_amplifies_rounding_but_keeps_the_outcome():
     in order, each with the same verdict unless it was a near thing (a miss within 0.25 m of the
     sphere in one of the two runs)."""
     scs = scenarios("smc_sign", n=3)
-    batch = simulate_batch(scs, full=True)
+    batch = simulate_batch(scs, full=True, compiled=False)
     for j, sc in enumerate(scs):
         one, b = simulate(sc), batch.result(j)
         np.testing.assert_allclose(b.nav[:100], one.nav[:100], rtol=0, atol=1e-9)   # the first 10 s
@@ -61,11 +69,12 @@ def test_the_sign_law_amplifies_rounding_but_keeps_the_outcome():
         assert {k for k, _ in b.misses} ^ {k for k, _ in one.misses} <= near
 
 
-def test_vehicles_do_not_influence_each_other():
+@pytest.mark.parametrize("compiled", ENGINES)
+def test_vehicles_do_not_influence_each_other(compiled):
     """Vehicle 2 alone, or among others in another order: bit-identical."""
     scs = scenarios("fsmc")
-    full = simulate_batch(scs, full=True)
-    part = simulate_batch([scs[4], scs[2]], full=True)
+    full = simulate_batch(scs, full=True, compiled=compiled)
+    part = simulate_batch([scs[4], scs[2]], full=True, compiled=compiled)
     a, b = full.result(2), part.result(1)
     assert np.array_equal(a.nav, b.nav) and np.array_equal(a.tau, b.tau) and np.array_equal(a.B, b.B)
 
@@ -82,8 +91,9 @@ def test_a_batch_needs_one_route_vehicle_and_mode():
         build_batch([six, six])
 
 
-def test_result_needs_the_full_logs():
-    b = simulate_batch(scenarios("fsmc", n=2), t_max=5.0)
+@pytest.mark.parametrize("compiled", ENGINES)
+def test_result_needs_the_full_logs(compiled):
+    b = simulate_batch(scenarios("fsmc", n=2), t_max=5.0, compiled=compiled)
     assert len(b) == 2 and (b.steps == 51).all()
     with pytest.raises(ValueError, match="full=True"):
         b.result(0)

@@ -7,19 +7,23 @@ Each vehicle keeps its own random streams, so vehicle j of a batch flies the mis
 `simulate(scenarios[j])` flies (to rounding: numpy's and math's transcendental functions may
 differ in the last bit, and the discontinuous sgn law can amplify that). Each vehicle's log ends
 at the step where its mission completes, as in `simulate`; the batch runs until all are done.
+With numba installed (core/kernels) the vehicles run one by one through the compiled loop
+instead (core/fastloop.py, faster than the numpy batch), so vehicle j's run is exactly
+`simulate(scenarios[j])`; `compiled=False` steps the numpy batch.
 """
 import math
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .control import DOFS, DofGains, DofModel, SlidingModeController
+from . import fastloop, kernels
+from .control import DOFS, EFFORT_COLUMNS, DofGains, DofModel, SlidingModeController
 from .errors import ConfigError
 from .metrics import T_SETTLE, T_TRANSIENT, run_metrics
 from .ops import ArrayOps, stack
 from .plant import Plant
 from .scenario import make_guidance
-from .simulator import NAV_FIELDS, REF_FIELDS, SimResult, closed_loop
+from .simulator import NAV_FIELDS, REF_FIELDS, SimResult, closed_loop, simulate
 
 _SHARED_PLANT = ("model", "vehicle_file", "dt", "t_max", "disturbance", "actuation")
 
@@ -48,8 +52,8 @@ def stack_configs(cfgs):
     return replace(c0, gains=gains, model=model)
 
 
-def build_batch(scenarios):
-    """(plant, guidance, controller) stepping all `scenarios` at once."""
+def check_batch(scenarios):
+    """ConfigError unless `scenarios` can run as one batch (the module docstring)."""
     _same(scenarios, "guidance")
     _same(scenarios, "plant", _SHARED_PLANT)
     if scenarios[0].plant["actuation"] != "wrench":
@@ -63,6 +67,11 @@ def build_batch(scenarios):
                           "the batch engine steps the paper model")
     _same(scenarios, "controller", ("mode", "fuzzy.centres", "fuzzy.sigma", "fuzzy.leakage", "max_adapt_dt",
                                     "attitude_control", "roll.setpoint", "pitch.setpoint"))
+
+
+def build_batch(scenarios):
+    """(plant, guidance, controller) stepping all `scenarios` at once."""
+    check_batch(scenarios)
     singles = [sc.build() for sc in scenarios]
     plant = Plant.stacked([p for p, _, _ in singles])
     g = scenarios[0].guidance
@@ -114,8 +123,16 @@ class BatchResult:
                          circling=bool(self.circling[j]), arrival_distances=self.arrival_distances[j])
 
 
-def simulate_batch(scenarios, t_max=None, full=False, objects=None):
-    """Run `scenarios` (a list of Scenario) as one batch; see the module docstring."""
+def simulate_batch(scenarios, t_max=None, full=False, objects=None, compiled=None):
+    """Run `scenarios` (a list of Scenario) as one batch; see the module docstring. compiled
+    (default: when numba is the kernels' binding, core/kernels): each vehicle through the
+    compiled loop of core/fastloop.py instead, so vehicle j is exactly simulate(scenarios[j])."""
+    if compiled is None:
+        compiled = objects is None and kernels.scalar_name() == "numba"
+    if compiled:
+        res = _one_by_one(scenarios, t_max, full)
+        if res is not None:
+            return res
     plant, guidance, controller = objects or build_batch(scenarios)
     N = len(scenarios)
     t_max = scenarios[0].plant["t_max"] if t_max is None else t_max
@@ -153,6 +170,40 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None):
                        circling=np.array(guidance.circling),
                        arrival_distances=[guidance.arrival_distances_of(j) for j in range(N)],
                        full={key: v[:K] for key, v in logs.items()} if full else None)
+
+
+def _one_by_one(scenarios, t_max, full):
+    """The batch's logs from each vehicle's compiled run (None where a vehicle's objects do not
+    fit core/fastloop.py: then the numpy batch runs)."""
+    check_batch(scenarios)
+    runs = []
+    for sc in scenarios:
+        objs = sc.build()
+        if not fastloop.applies(*objs):
+            return None
+        runs.append(simulate(sc, t_max, objects=objs))
+    N, K = len(runs), max(len(r.t) for r in runs)
+    cols = list(EFFORT_COLUMNS["heave"])
+
+    def stackk(get, shape=(), dtype=float):
+        out = np.zeros((K,) + shape + (N,), dtype=dtype)
+        for j, r in enumerate(runs):
+            out[:len(r.t), ..., j] = get(r)
+        return out
+    longest = max(runs, key=lambda r: len(r.t))
+    fl = None
+    if full:
+        fl = {"nav": stackk(lambda r: r.nav, (13,)), "nav_true": stackk(lambda r: r.nav_true, (13,)),
+              "ref": stackk(lambda r: r.ref, (len(REF_FIELDS),)), "tau6": stackk(lambda r: r.tau, (6,)),
+              "s": stackk(lambda r: r.s, (3,)), "d_hat": stackk(lambda r: r.d_hat, (3,)),
+              "B": stackk(lambda r: r.B, runs[0].B.shape[1:])}
+    return BatchResult(t=longest.t.copy(), steps=np.array([len(r.t) for r in runs]),
+                       error=stackk(lambda r: r.error, (3,)), tau=stackk(lambda r: r.tau[:, cols], (3,)),
+                       saturated=stackk(lambda r: r.saturated, (3,), bool), cross_track=stackk(lambda r: r.ref[:, 7]),
+                       target=stackk(lambda r: r.ref[:, 9]), arrivals=[r.arrivals for r in runs],
+                       complete=np.array([r.complete for r in runs]), misses=[r.misses for r in runs],
+                       outliers=np.array([r.outliers for r in runs]), circling=np.array([r.circling for r in runs]),
+                       arrival_distances=[r.arrival_distances for r in runs], full=fl)
 
 
 def _log_full(logs, k, nav, nav_true, ref, out):

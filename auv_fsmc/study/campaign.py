@@ -86,10 +86,11 @@ def _overrides(base_overrides, mode):
     return ov
 
 
-def scenario(params_file, seed, index, mode, base_overrides=None):
-    """Scenario `index` of a campaign around params_file + base_overrides ({node: {name: value}})."""
-    base = Scenario.from_params_file(params_file, _overrides(base_overrides, mode))
+def scenario(params_file, seed, index, mode, base_overrides=None, base=None):
+    """Scenario `index` of a campaign around params_file + base_overrides ({node: {name: value}});
+    base: that Scenario, if already built."""
     ov = _overrides(base_overrides, mode)
+    base = base or Scenario.from_params_file(params_file, ov)
     for node, v in draw(seed, index, base).items():
         ov.setdefault(node, {}).update(v)
     return Scenario.from_params_file(params_file, ov)
@@ -101,7 +102,8 @@ def run_batch(task):
     or one after the other (any other model)."""
     params_file, ov_json, seed, indices, mode = task
     ov = json.loads(ov_json)
-    scs = [scenario(params_file, seed, i, mode, ov) for i in indices]
+    base = Scenario.from_params_file(params_file, _overrides(ov, mode))
+    scs = [scenario(params_file, seed, i, mode, ov, base) for i in indices]
     if scs[0].plant["model"] == "paper":
         res = simulate_batch(scs)
         return [_row(i, mode, res.metrics(j)) for j, i in enumerate(indices)]

@@ -10,7 +10,7 @@ Containers of fuzzy components (B, eps) are lists of floats here, arrays (n_sets
 batch and arrays (n_sets,) under numba; `rows` makes a fresh one.
 """
 from .kin import phi_rate, psi_rate, theta_rate, z_rate
-from .prims import clip, every, exp, maximum, not_, rows, sign, tanh, where, wrap_pi
+from .prims import clip, every, exp, maximum, not_, sign, tanh, where, wrap_pi
 
 S_CLIP = 1e6      # beyond this the basis is one-hot anyway; keeps (s - c)^2 finite
 
