@@ -108,8 +108,11 @@ def run(plant, guidance, controller, n, binding=None):
                 np.zeros((n, 3, nsets)))
     else:
         logs = tuple([None] * n for _ in range(5)) + ([None] * n,)
-    steps, status, complete, outliers, circling, clipped, substeps, x = K.paper_loop(
-        n, plant_args, current_args, noise_args, guid_args, ctrl_args, logs)
+    try:
+        steps, status, complete, outliers, circling, clipped, substeps, x = K.paper_loop(
+            n, plant_args, current_args, noise_args, guid_args, ctrl_args, logs)
+    except (ArithmeticError, ValueError):     # math.cos(inf) and the like, in the python binding
+        status = 1
     if status != 0:
         for r, st in zip((cur.rng, noise.rng), saved):
             r.bit_generator.state = st

@@ -145,7 +145,7 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
         lam_dt = paper_stiffness(x, vc, force, p) * dt
         nsub = 1
         if lam_dt > 2.75:
-            nsub = min(ceil(lam_dt / 2.5), MAX_SUBSTEPS)
+            nsub = ceil(minimum(lam_dt / 2.5, MAX_SUBSTEPS * 1.0))     # the min first: an int cannot hold 1e200
         h = dt / nsub
         for j in range(nsub):
             x = rk4(t + j * h, x, h, (tc, dist, vc, still, p))

@@ -1,0 +1,117 @@
+"""core/fastloop.py: a whole mission in one kernel call flies exactly what the objects' loop
+flies (core/simulator.py's closed_loop), on the python and the numba binding, wherever it
+applies, and gives way to the objects wherever it does not."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from auv_fsmc.core import fastloop, kernels
+from auv_fsmc.core.control import MODES
+from auv_fsmc.core.paths import config_dir
+from auv_fsmc.core.plant import PlantDiverged
+from auv_fsmc.core.scenario import Scenario
+from auv_fsmc.core.simulator import simulate
+from auv_fsmc.study import campaign, scenarios
+
+
+numba = pytest.importorskip("numba", reason="the fast extra (numba) is not installed: `make test` installs it")
+FIELDS = ("nav", "nav_true", "ref", "tau", "error", "s", "d_hat", "B", "saturated")
+RECORD = ("arrivals", "misses", "complete", "outliers", "circling", "arrival_distances")
+
+
+def same(a, b):
+    """Bit for bit: every log and every entry of the route's record."""
+    for f in FIELDS:
+        assert np.array_equal(getattr(a, f), getattr(b, f)), f
+    for f in RECORD:
+        assert getattr(a, f) == getattr(b, f), f
+
+
+@pytest.fixture(params=["python", "numba"])
+def binding(request, monkeypatch):
+    monkeypatch.setenv(kernels.ENV, request.param)
+    return request.param
+
+
+def paper_scenarios():
+    """Every scenario of the study on the paper model (the reference model and route profile,
+    raw LOS, ILOS in a current, the lawnmower, tripled disturbances, mismatch) and the route
+    checks (a leg behind the start, vertical legs, a reversal)."""
+    _, study = scenarios.load()
+    out = [(s.name, s) for s in study if s.runner == "core" and s.scenario("fsmc").plant["model"] == "paper"]
+    assert len(out) >= 6
+    return out
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_every_paper_study_scenario_flies_the_objects_mission(binding, mode):
+    for name, s in paper_scenarios():
+        sc = s.scenario(mode)
+        objs = sc.build()
+        assert fastloop.applies(*objs), name
+        fast = simulate(sc, objects=objs)
+        slow_objs = sc.build()
+        slow = simulate(sc, objects=slow_objs, fast=False)
+        same(fast, slow)
+        assert (objs[0].clipped, objs[0].substeps) == (slow_objs[0].clipped, slow_objs[0].substeps)
+        assert objs[0].x == slow_objs[0].x and objs[0].t == slow_objs[0].t
+        assert [list(f.B) for f in objs[2].fuzzy.values()] == [list(f.B) for f in slow_objs[2].fuzzy.values()]
+
+
+def test_the_route_checks_fly_the_objects_mission(binding):
+    sc = Scenario.from_params_file(config_dir() / "route_checks.yaml")
+    same(simulate(sc), simulate(sc, fast=False))
+
+
+@settings(max_examples=12, deadline=None)
+@given(index=st.integers(0, 10_000), mode=st.sampled_from(MODES))
+def test_campaign_draws_fly_the_objects_mission(index, mode):
+    """Odometry noise (so roll and pitch are stabilised), a Gauss-Markov current, mismatch and
+    offsets: each run of the compiled binding equals the objects' run."""
+    sc = campaign.scenario(None, 7, index, mode)
+    same(simulate(sc), simulate(sc, fast=False))
+
+
+def test_where_it_does_not_apply_the_objects_fly():
+    """The 6-DOF model, thrusters, a plant whose measure was replaced, a guidance already used."""
+    six = Scenario.from_params_file(None, {"plant_sim": {"model": "fossen6dof"}})
+    assert not fastloop.applies(*six.build())
+    remus = Scenario.from_params_file(config_dir() / "remus_survey.yaml")
+    assert not fastloop.applies(*remus.build())
+    sc = Scenario.from_params_file()
+    p, g, c = sc.build()
+    p.measure = p.measure
+    assert not fastloop.applies(p, g, c)
+    p, g, c = sc.build()
+    g.update(p.measure())
+    assert not fastloop.applies(p, g, c)
+    p, g, c = sc.build()
+    p.step((0.0,) * 6)
+    assert not fastloop.applies(p, g, c)
+
+
+def test_a_run_that_diverges_falls_back_to_the_objects_which_raise(binding):
+    """A state no step can integrate: the kernel reports it, the random streams are put back,
+    and the objects raise PlantDiverged as they always did."""
+    sc = campaign.scenario(None, 1, 0, "fsmc")
+    p, g, c = sc.build()
+    fresh_noise = p.noise.rng.bit_generator.state
+    p.x = p.x[:4] + (1e200,) + p.x[5:]
+    assert fastloop.run(p, g, c, 100) is None
+    assert p.noise.rng.bit_generator.state == fresh_noise and p.k == 0
+    with pytest.raises(PlantDiverged):
+        simulate(sc, objects=(p, g, c))
+
+
+def test_the_numba_loop_is_cached_on_disk():
+    """numba refuses to cache a kernel that takes a function as a value or uses dynamic globals,
+    and then compiles it for 5-10 s at every start: the compiled loop's cache entry exists."""
+    from pathlib import Path
+    K = kernels.load("numba")
+    simulate(Scenario.from_params_file())
+    assert K.paper_loop.signatures
+    cache = Path(K.paper_loop.stats.cache_path)
+    assert list(cache.glob("loop.paper_loop-*.nbi")) and list(cache.glob("loop.paper_loop-*.nbc"))
