@@ -1,7 +1,6 @@
 """core/fastloop.py: a whole mission in one kernel call flies exactly what the objects' loop
 flies (core/simulator.py's closed_loop), on the python and the numba binding, wherever it
 applies, and gives way to the objects wherever it does not."""
-import math
 
 import numpy as np
 import pytest
