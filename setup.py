@@ -26,6 +26,8 @@ setup(
         # The pip-only ROS 2 Jazzy wheels; a colcon build on a real Jazzy install does not need them.
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
         "dask": ["dask[distributed]"],
+        # The compiled binding of the kernels (core/kernels); without it they run in CPython, bit-identical.
+        "fast": ["numba>=0.68"],
         "test": ["pytest>=8.2", "hypothesis", "pytest-timeout", "colcon-common-extensions", "catkin_pkg",
                  "rosbags", "mcap-ros2-support"],
     },

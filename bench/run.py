@@ -15,6 +15,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from auv_fsmc.core import kernels  # noqa: E402
 from auv_fsmc.core.batch import build_batch, simulate_batch  # noqa: E402
 from auv_fsmc.core.scenario import Scenario  # noqa: E402
 from auv_fsmc.core.simulator import simulate  # noqa: E402
@@ -133,15 +134,57 @@ def record(name, value, unit, target, ok, naive=None, note=""):
           + (f"; naive {naive:.4g} {unit}" if naive else "") + (f"; {note}" if note else ""), flush=True)
 
 
-def core_step(model, repeats, mode="fsmc"):
+class binding:
+    """The kernels' binding for whole runs (core/kernels: AUV_FSMC_KERNELS) within a with-block."""
+
+    def __init__(self, name):
+        self.name = name
+
+    def __enter__(self):
+        self.old = os.environ.get(kernels.ENV)
+        os.environ[kernels.ENV] = self.name
+
+    def __exit__(self, *exc):
+        if self.old is None:
+            os.environ.pop(kernels.ENV, None)
+        else:
+            os.environ[kernels.ENV] = self.old
+
+
+def core_step(model, repeats, mode="fsmc", fast=True, kernel="python"):
+    """us per step of simulate(): the objects' loop (fast=False), or the mission as one kernel call
+    (core/fastloop.py) in the binding `kernel`; objects are built outside the timing."""
     sc = Scenario.from_params_file(None, {"plant_sim": {"model": model}, "fsmc_controller": {"mode": mode}})
-    objs = [sc.build() for _ in range(repeats)]
+    objs = [sc.build() for _ in range(repeats + 1)]
     res = {}
 
     def loop():
-        res["r"] = simulate(sc, objects=objs.pop())
-    t = median_time(loop, repeats)
+        res["r"] = simulate(sc, objects=objs.pop(), fast=fast)
+    with binding(kernel):
+        loop()                  # numba: the cache is loaded by the first call, not timed
+        t = median_time(loop, repeats)
     return t / len(res["r"].t) * 1e6, len(res["r"].t)
+
+
+def law_call(kernel, steps=2000):
+    """us per controller step (three DOFs of FSMC) with the law in the binding `kernel`, called
+    once per step from Python as the nodes call it; the odometry and references of a recorded run."""
+    from auv_fsmc.core.control import SlidingModeController
+    sc = Scenario.from_params_file()
+    _, _, c0 = sc.build()
+    r = simulate(sc, fast=False)
+    from auv_fsmc.core.guidance import Reference
+    from auv_fsmc.core.nav import NavState
+    from auv_fsmc.core.simulator import REF_FIELDS
+    navs = [NavState(*row) for row in r.nav.tolist()[:steps]]
+    refs = [Reference(row[0], **dict(zip(REF_FIELDS, ref))) for row, ref in zip(r.nav.tolist(), r.ref.tolist())][:steps]
+    refs = [x._replace(target=int(x.target)) for x in refs]
+    ctrl = SlidingModeController(c0.cfg, binding=kernel)
+    ctrl.step(navs[0], refs[0])
+    t0 = time.perf_counter()
+    for nav, ref in zip(navs, refs):
+        ctrl.step(nav, ref)
+    return (time.perf_counter() - t0) / len(navs) * 1e6
 
 
 def naive_step(model, repeats):
@@ -178,20 +221,24 @@ def batch_scenarios(n, kind):
                             "estimate_scale.damping": float(rng.uniform(0.7, 1.3))}}) for _ in range(n)]
 
 
-def batch(n_vehicles, kind, repeats):
+def batch(n_vehicles, kind, repeats, compiled=False):
     """The full closed loop (plant, guidance, FSMC, logs) of n vehicles stepped together by the
     batch engine, beside the same missions run one by one by the single-vehicle simulator:
     vehicle-steps per second, each vehicle counted until its mission completes."""
     scs = batch_scenarios(n_vehicles, kind)
-    objs = [build_batch(scs) for _ in range(repeats)]
+    objs = [build_batch(scs) for _ in range(repeats)] if not compiled else None
     res = {}
 
     def run():
-        res["r"] = simulate_batch(scs, objects=objs.pop())
+        if compiled:
+            with binding("numba"):
+                res["r"] = simulate_batch(scs, compiled=True)
+        else:
+            res["r"] = simulate_batch(scs, objects=objs.pop(), compiled=False)
     t = median_time(run, repeats)
     one = scs[:20]
     t0 = time.perf_counter()
-    steps_one = sum(len(simulate(sc).t) for sc in one)
+    steps_one = sum(len(simulate(sc, fast=False).t) for sc in one)
     return int(res["r"].steps.sum()) / t, steps_one / (time.perf_counter() - t0)
 
 
@@ -415,34 +462,66 @@ def main(argv=None):
     if a.render:
         return render(Path(a.out))
     R = 3 if a.quick else 7
-    us, n = core_step("paper", R)
+    us_obj, n = core_step("paper", R, fast=False)
     naive = naive_step("paper", max(3, R // 2))
-    record("core step, paper model + guidance + FSMC, one vehicle", us, "us per step", "<= 15 (#16)", us <= 15, naive,
-           f"{1e5 / us:.0f}x real time at dt 0.1 s")
-    us_t, _ = core_step("paper", R, mode="smc_tanh")
-    record("core step, paper model + guidance + SMC tanh (no fuzzy estimate), one vehicle", us_t, "us per step",
-           "for information", None, note=f"so the fuzzy estimate of the three DOFs costs {us - us_t:.0f} us of the "
-           "FSMC step")
+    record("core step, paper model + guidance + FSMC, one vehicle: the objects' loop (plant, guidance, controller "
+           "objects calling the kernels)", us_obj, "us per step", "for information", None, naive,
+           "naive: the plant on small numpy arrays; what nodes and non-paper models run")
+    us, _ = core_step("paper", R, kernel="python")
+    record("core step, paper model + guidance + FSMC, one vehicle: the mission as one kernel call, CPython binding",
+           us, "us per step", "<= 15 (#16)", us <= 15, us_obj, f"naive: the objects' loop; {1e5 / us:.0f}x real "
+           "time at dt 0.1 s")
+    have_numba = kernels.numba_available()
+    if have_numba:
+        us_nb, _ = core_step("paper", R, kernel="numba")
+        record("core step, paper model + guidance + FSMC, one vehicle: the same kernel call, numba binding", us_nb,
+               "us per step", "<= 1 (#16)", us_nb <= 1, us, "naive: the CPython binding; set-up of the call and "
+               "the SimResult included")
+    us_t, _ = core_step("paper", R, mode="smc_tanh", fast=False)
+    record("core step, paper model + guidance + SMC tanh (no fuzzy estimate), one vehicle: the objects' loop", us_t,
+           "us per step", "for information", None, note=f"so the fuzzy estimate of the three DOFs costs "
+           f"{us_obj - us_t:.0f} us of the objects' FSMC step")
+    if have_numba:
+        lp, lnb = law_call("python"), law_call("numba")
+        record("controller step (FSMC, three DOFs) called once per message as the nodes call it: the law in the numba "
+               "binding", lnb, "us per step", "for information", None, lp, "naive: the CPython binding; the nodes use "
+               "CPython: called from Python per DOF, numba costs about what the law does")
     us6, _ = core_step("fossen6dof", R)
     naive6 = naive_step("fossen6dof", max(3, R // 2))
-    record("core step, 6-DOF model + guidance + FSMC", us6, "us per step", "<= 30 (#16)", us6 <= 30, naive6)
+    record("core step, 6-DOF model + guidance + FSMC (objects; no 6-DOF kernel yet)", us6, "us per step",
+           "<= 30 / <= 3 numba (#16)", us6 <= 30, naive6)
     sc = Scenario.from_params_file()
     mission = median_time(lambda: simulate(sc), R) * 1e3
     record("core paper mission end to end (build + 161 s simulated)", mission, "ms", "<= 50", mission <= 50)
-    vps, one = batch(1000, "paper", max(3, R // 2))
-    record("batch core, 1,000 vehicles stepped together: the paper's disturbed mission, full loop", vps,
-           "vehicle-steps per s", ">= 1,200,000 (#16)", vps >= 1.2e6, one,
-           note="naive: the same missions one by one (20 of them)")
-    vps_c, one_c = batch(1000, "campaign", max(3, R // 2))
-    record("batch core, 1,000 vehicles: the campaign's draws (adds current and odometry noise)", vps_c,
-           "vehicle-steps per s", "for information", None, one_c,
+    vps, one = batch(1000, "paper", max(3, R // 2), compiled=False)
+    record("batch core, 1,000 vehicles stepped together by the numpy batch: the paper's disturbed mission, full loop",
+           vps, "vehicle-steps per s", ">= 1,200,000 (#16)", vps >= 1.2e6, one,
+           note="naive: the same missions one by one through the objects' loop (20 of them)")
+    if have_numba:
+        vps_nb, _ = batch(1000, "paper", max(3, R // 2), compiled=True)
+        record("batch core, the same 1,000 vehicles one by one through the compiled loop (numba)", vps_nb,
+               "vehicle-steps per s", ">= 5,000,000 (#16)", vps_nb >= 5e6, vps, note="naive: the numpy batch")
+    vps_c, one_c = batch(1000, "campaign", max(3, R // 2), compiled=False)
+    record("batch core, 1,000 vehicles by the numpy batch: the campaign's draws (adds current and odometry noise)",
+           vps_c, "vehicle-steps per s", "for information", None, one_c,
            note="each vehicle draws 14 normals per step from its own stream: ~0.2 us of the budget")
-    t0 = time.perf_counter()
-    rows = campaign.run_local(campaign.tasks(334))
-    wall = time.perf_counter() - t0
-    record(f"campaign of {len(rows):,} paper missions (334 per mode, {len(rows) // 334} modes), 2 processes", wall, "s",
-           "<= 1 with numba (#16)", wall <= 1,
-           note=f"{len(rows)} missions, from scenario draw to metrics")
+    if have_numba:
+        vps_cn, _ = batch(1000, "campaign", max(3, R // 2), compiled=True)
+        record("batch core, the campaign's 1,000 draws one by one through the compiled loop (numba)", vps_cn,
+               "vehicle-steps per s", "for information", None, vps_c,
+               note="naive: the numpy batch; noisy odometry turns the roll and pitch laws on (five DOFs)")
+    walls = {}
+    for kernel in ("python", "numba") if have_numba else ("python",):
+        with binding(kernel):
+            t0 = time.perf_counter()
+            rows = campaign.run_local(campaign.tasks(334))
+            walls[kernel] = time.perf_counter() - t0
+    wall = walls.get("numba", walls["python"])
+    record(f"campaign of {len(rows):,} paper missions (334 per mode, {len(rows) // 334} modes), 2 processes"
+           + (", numba" if have_numba else ""), wall, "s", "<= 1 with numba (#16)", wall <= 1 and have_numba,
+           walls["python"] if have_numba else None,
+           note=f"{len(rows)} missions, from scenario draw to metrics, worker start-up included; naive: the numpy "
+           "batch")
     try:
         ev = ros_lockstep(3, "events")
         st = ros_lockstep(1 if a.quick else 2, "single")
