@@ -173,37 +173,51 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None, compiled=Non
 
 
 def _one_by_one(scenarios, t_max, full):
-    """The batch's logs from each vehicle's compiled run (None where a vehicle's objects do not
-    fit core/fastloop.py: then the numpy batch runs)."""
+    """The batch's logs from each vehicle's compiled run (core/fastloop.py), written into the
+    batch's arrays through one reused set of log buffers (None where a vehicle's objects do not
+    fit the compiled loop: then the numpy batch runs)."""
     check_batch(scenarios)
-    runs = []
-    for sc in scenarios:
-        objs = sc.build()
-        if not fastloop.applies(*objs):
-            return None
-        runs.append(simulate(sc, t_max, objects=objs))
-    N, K = len(runs), max(len(r.t) for r in runs)
+    objs = [sc.build() for sc in scenarios]
+    if not all(fastloop.applies(*o) for o in objs):
+        return None
+    N = len(scenarios)
+    t_max = scenarios[0].plant["t_max"] if t_max is None else t_max
+    n = int(math.floor(t_max / objs[0][0].dt + 1e-9)) + 1
+    nsets = len(objs[0][2].cfg.centres)
+    buffers = fastloop.log_buffers(n, nsets)
+    t = np.zeros(n)
+    error, tau, sat = np.zeros((n, 3, N)), np.zeros((n, 3, N)), np.zeros((n, 3, N), dtype=bool)
+    cross, target = np.zeros((n, N)), np.zeros((n, N))
+    fl = ({"nav": np.zeros((n, 13, N)), "nav_true": np.zeros((n, 13, N)), "ref": np.zeros((n, len(REF_FIELDS), N)),
+           "tau6": np.zeros((n, 6, N)), "s": np.zeros((n, 3, N)), "d_hat": np.zeros((n, 3, N)),
+           "B": np.zeros((n, 3, nsets, N))} if full else None)
+    steps, records, longest = np.zeros(N, dtype=int), [], 0
     cols = list(EFFORT_COLUMNS["heave"])
-
-    def stackk(get, shape=(), dtype=float):
-        out = np.zeros((K,) + shape + (N,), dtype=dtype)
-        for j, r in enumerate(runs):
-            out[:len(r.t), ..., j] = get(r)
-        return out
-    longest = max(runs, key=lambda r: len(r.t))
-    fl = None
-    if full:
-        fl = {"nav": stackk(lambda r: r.nav, (13,)), "nav_true": stackk(lambda r: r.nav_true, (13,)),
-              "ref": stackk(lambda r: r.ref, (len(REF_FIELDS),)), "tau6": stackk(lambda r: r.tau, (6,)),
-              "s": stackk(lambda r: r.s, (3,)), "d_hat": stackk(lambda r: r.d_hat, (3,)),
-              "B": stackk(lambda r: r.B, runs[0].B.shape[1:])}
-    return BatchResult(t=longest.t.copy(), steps=np.array([len(r.t) for r in runs]),
-                       error=stackk(lambda r: r.error, (3,)), tau=stackk(lambda r: r.tau[:, cols], (3,)),
-                       saturated=stackk(lambda r: r.saturated, (3,), bool), cross_track=stackk(lambda r: r.ref[:, 7]),
-                       target=stackk(lambda r: r.ref[:, 9]), arrivals=[r.arrivals for r in runs],
-                       complete=np.array([r.complete for r in runs]), misses=[r.misses for r in runs],
-                       outliers=np.array([r.outliers for r in runs]), circling=np.array([r.circling for r in runs]),
-                       arrival_distances=[r.arrival_distances for r in runs], full=fl)
+    for j, (sc, (plant, guidance, controller)) in enumerate(zip(scenarios, objs)):
+        logs = fastloop.run(plant, guidance, controller, n, "numba", buffers)
+        if logs is None:            # non-finite: the objects' run raises what it always raised
+            simulate(sc, t_max, objects=sc.build(), fast=False)
+            raise ArithmeticError(f"scenario {j}: the compiled run went non-finite, the objects' did not")
+        nav, nav_true, ref, tau6, dof, B = logs
+        K = steps[j] = len(nav)
+        if K > longest:                 # every vehicle's clock is the same: the longest run's is the batch's
+            t[:K], longest = nav[:, 0], K
+        error[:K, :, j], tau[:K, :, j] = dof[:, 0::4], tau6[:, cols]
+        sat[:K, :, j] = dof[:, 3::4] > 0.5
+        cross[:K, j], target[:K, j] = ref[:, 7], ref[:, 9]
+        if full:
+            for key, v in (("nav", nav), ("nav_true", nav_true), ("ref", ref), ("tau6", tau6), ("B", B)):
+                fl[key][:K, ..., j] = v
+            fl["s"][:K, :, j], fl["d_hat"][:K, :, j] = dof[:, 1::4], dof[:, 2::4]
+        records.append((guidance.arrivals, guidance.misses, guidance.arrival_distances, guidance.complete,
+                        guidance.outliers, guidance.circling))
+    Kmax = longest
+    return BatchResult(t=t[:Kmax].copy(), steps=steps, error=error[:Kmax], tau=tau[:Kmax], saturated=sat[:Kmax],
+                       cross_track=cross[:Kmax], target=target[:Kmax], arrivals=[r[0] for r in records],
+                       complete=np.array([r[3] for r in records]), misses=[r[1] for r in records],
+                       outliers=np.array([r[4] for r in records]), circling=np.array([r[5] for r in records]),
+                       arrival_distances=[r[2] for r in records],
+                       full={key: v[:Kmax] for key, v in fl.items()} if full else None)
 
 
 def _log_full(logs, k, nav, nav_true, ref, out):

@@ -42,9 +42,18 @@ def applies(plant, guidance, controller):
             and all(isinstance(v, float) for v in plant.x))
 
 
-def run(plant, guidance, controller, n, binding=None):
+def log_buffers(n, nsets=5):
+    """Logs for `run` (numba binding) of up to n steps, to be reused run after run: on this VM
+    the first write to a fresh page costs microseconds, as much as a step (docs/benchmarks.md)."""
+    return (np.zeros((n, 13)), np.zeros((n, 13)), np.zeros((n, 13)), np.zeros((n, 6)), np.zeros((n, 12)),
+            np.zeros((n, 3, nsets)))
+
+
+def run(plant, guidance, controller, n, binding=None, buffers=None):
     """Fly n steps at most (until the route completes); returns the logs as arrays
-    (nav, nav_true, ref, tau, dof, B) cut to the steps taken, or None when the objects must run."""
+    (nav, nav_true, ref, tau, dof, B) cut to the steps taken, or None when the objects must run.
+    buffers (numba binding): log_buffers of at least n steps, reused; the logs returned are then
+    views into them, valid until the next run."""
     K = kernels.load(binding or kernels.scalar_name())
     compiled = K.__name__.endswith("bound_numba")
     rows = (lambda a: a) if compiled else (lambda a: a.tolist())
@@ -104,8 +113,8 @@ def run(plant, guidance, controller, n, binding=None):
                  tuple(f(cfg.gains[dof].tau_max) for dof in dofs) + (1.0,) * pad, f(cfg.leakage),
                  f(cfg.max_adapt_dt), fz[0].q, fz[0].l, f(fz[0].band), B, E, S, SAT, I, VALID)
     if compiled:
-        logs = (np.zeros((n, 13)), np.zeros((n, 13)), np.zeros((n, 13)), np.zeros((n, 6)), np.zeros((n, 12)),
-                np.zeros((n, 3, nsets)))
+        fits = buffers is not None and len(buffers[0]) >= n and buffers[5].shape[2] == nsets
+        logs = buffers if fits else log_buffers(n, nsets)
     else:
         logs = tuple([None] * n for _ in range(5)) + ([None] * n,)
     try:
@@ -126,4 +135,6 @@ def run(plant, guidance, controller, n, binding=None):
     for z, b in zip(fz, B):
         z.B = kernels.container(c._k, list(map(f, b)))
     c.integral = list(map(f, I[:nd]))
+    if compiled:
+        return tuple(lg[:steps] for lg in logs)
     return tuple(np.asarray(lg[:steps], dtype=float) for lg in logs)

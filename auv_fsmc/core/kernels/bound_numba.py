@@ -18,7 +18,8 @@ _HERE = Path(__file__).resolve().parent
 
 
 def _stamp_cache():
-    files = sorted({Path(m.__file__).resolve() for m in SOURCES} | {Path(prims_numba.__file__).resolve()})
+    files = sorted({Path(m.__file__).resolve() for m in SOURCES}      # and this file: the njit options
+                   | {Path(prims_numba.__file__).resolve(), Path(__file__).resolve()})
     digest = hashlib.sha256(b"".join(f.read_bytes() for f in files) + numba.__version__.encode()).hexdigest()
     cache = _HERE / "__pycache__"
     stamp = cache / "numba-sources.sha256"
