@@ -104,14 +104,16 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
         B, E = np.array(weights, dtype=float), np.zeros((5, nsets))
         S, SAT, I, VALID = np.zeros(5), np.zeros(5, dtype=bool), np.zeros(5), np.zeros(5, dtype=bool)
         I[:nd] = c.integral
+        OUT, ROW = np.zeros(5), np.zeros(12)
     else:
         B, E = weights, [[0.0] * nsets for _ in range(5)]
         S, SAT, I, VALID = [0.0] * 5, [False] * 5, list(map(f, c.integral)) + [0.0] * pad, [False] * 5
+        OUT, ROW = [0.0] * 5, [0.0] * 12
     ctrl_args = (c._mode, nd, bool(cfg.attitude), tuple(map(f, cfg.attitude_setpoint)),
                  tuple(gk for _, _, _, gk, _ in per) + ((1.0,) * 5,) * pad,
                  tuple(mk for _, _, _, _, mk in per) + ((1.0, 0.0, 0.0),) * pad,
                  tuple(f(cfg.gains[dof].tau_max) for dof in dofs) + (1.0,) * pad, f(cfg.leakage),
-                 f(cfg.max_adapt_dt), fz[0].q, fz[0].l, f(fz[0].band), B, E, S, SAT, I, VALID)
+                 f(cfg.max_adapt_dt), fz[0].q, fz[0].l, f(fz[0].band), B, E, S, SAT, I, VALID, OUT, ROW)
     if compiled:
         fits = buffers is not None and len(buffers[0]) >= n and buffers[5].shape[2] == nsets
         logs = buffers if fits else log_buffers(n, nsets)

@@ -26,7 +26,8 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
     noise_on, sd, normals_n = noise
     (legs, n_wp, R, delta, sigma, min_speed, U, profile, z_end, x_end, y_end, max_speed, margin, circling_angle,
      ref_on, ref_gains, hysteresis, h_max, max_ref_sub, arrival_t, miss_d, arrival_d) = guid
-    mode, n_dof, attitude, setpoint, gains, model, limits, leakage, max_adapt_dt, q, l, band, B, E, S, SAT, I, VALID = ctrl
+    (mode, n_dof, attitude, setpoint, gains, model, limits, leakage, max_adapt_dt, q, l, band, B, E, S, SAT, I, VALID,
+     OUT, ROW) = ctrl
     nav_log, true_log, ref_log, tau_log, dof_log, B_log = logs
     # guidance state
     k_leg, complete, d_min, p3_prev, e_int, turn = 0, False, PINF, PINF, 0.0, 0.0
@@ -84,8 +85,8 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
         errs = track_errors(nav, level, psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_ddot_d, u_dot_d)
         att_on = attitude and not (level and setpoint[0] == 0.0 and setpoint[1] == 0.0)
         att = attitude_errors(nav, level, setpoint[0], setpoint[1])
-        out = (0.0, 0.0, 0.0, 0.0, 0.0)
-        dof_row = (0.0,) * 12
+        for i in range(5):
+            OUT[i] = 0.0
         finite = True
         for i in range(n_dof):
             if i < 3:
@@ -114,13 +115,10 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
             SAT[i] = sat
             VALID[i] = True
             finite = finite and isfinite(s) and isfinite(d_hat) and isfinite(tau_i)
-            out = set5(out, i, tau_i)
-            if i < 3:
-                dof_row = set4(dof_row, i, err, s, d_hat, sat)
-        for i in range(n_dof):
-            for r in range(len(q)):
-                finite = finite and isfinite(B[i][r])
-        tau = body_wrench(level, nav[4], nav[5], out[0], out[1], out[2], out[3], out[4])       # eq. 3
+            OUT[i] = tau_i
+            if i < 3:                       # the logged DOFs: (x~, s, d_hat, saturated) each
+                ROW[4 * i], ROW[4 * i + 1], ROW[4 * i + 2], ROW[4 * i + 3] = err, s, d_hat, 1.0 if sat else 0.0
+        tau = body_wrench(level, nav[4], nav[5], OUT[0], OUT[1], OUT[2], OUT[3], OUT[4])       # eq. 3
         if not finite:
             return k, 1, complete, outliers, circling, clipped, substeps, x
         put(nav_log, k, nav)
@@ -128,7 +126,7 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
         put(ref_log, k, (psi_d, r_d, z_d, z_dot_d, u_d, x_aim, y_aim, cross, along, target * 1.0, r_dot_d, z_ddot_d,
                          u_dot_d))
         put(tau_log, k, tau)
-        put(dof_log, k, dof_row)
+        put(dof_log, k, ROW)
         put_rows(B_log, k, B, 3)
         if complete or k + 1 == n:
             return k + 1, 0, complete, outliers, circling, clipped, substeps, x
@@ -161,26 +159,3 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
             still = False
         t = t0 + (k + 1) * dt
     return n, 0, complete, outliers, circling, clipped, substeps, x
-
-
-def set5(v, i, a):
-    """v with component i replaced (a 5-tuple)."""
-    if i == 0:
-        return (a, v[1], v[2], v[3], v[4])
-    if i == 1:
-        return (v[0], a, v[2], v[3], v[4])
-    if i == 2:
-        return (v[0], v[1], a, v[3], v[4])
-    if i == 3:
-        return (v[0], v[1], v[2], a, v[4])
-    return (v[0], v[1], v[2], v[3], a)
-
-
-def set4(row, i, err, s, d_hat, sat):
-    """The 12-row of (x~, s, d_hat, saturated) per DOF with DOF i's replaced."""
-    f = 1.0 if sat else 0.0
-    if i == 0:
-        return (err, s, d_hat, f) + (row[4], row[5], row[6], row[7], row[8], row[9], row[10], row[11])
-    if i == 1:
-        return (row[0], row[1], row[2], row[3], err, s, d_hat, f, row[8], row[9], row[10], row[11])
-    return (row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7], err, s, d_hat, f)

@@ -81,8 +81,8 @@ isfinite = math.isfinite
 
 
 def put(log, k, row):
-    """Row k of a log (a list of rows here; an array under numba)."""
-    log[k] = row
+    """Row k of a log (a list of rows here, each a tuple: a list row is copied; an array under numba)."""
+    log[k] = tuple(row)
 
 
 def put_rows(log, k, rows_, n):
