@@ -25,40 +25,56 @@ RESULTS = []
 
 FINDINGS = """## Findings behind the figures
 
-- One vehicle is stepped in plain floats: guidance, control and the fuzzy system are written
-  once against `core/ops.py`, and the float namespace costs a few attribute look-ups, not numpy
-  calls (a numpy call costs about 0.5 us even on a 3-element array, a float multiplication
-  some 30 ns).
-- The single-vehicle step is spread thinly: plant RK4 about 9-10 us, guidance 5, the SMC law 6,
-  and FSMC's fuzzy estimate (five sets per DOF: the basis of eq. 16-17, the update of eq. 18
-  with its projection, B^T eps) 15-18 us for the three DOFs (the FSMC row less the SMC-tanh
-  row), the largest part. In CPython the FSMC step does not reach its target while each
-  equation has one implementation; the way to compiled speed (#16) is a numba binding of the
-  same source, written as module-level functions on state tuples, not yet done.
-- The ROS lock-step (#16): per step the rclpy/DDS hops, the node adapters and the core share
-  the time; at dt 0.1 s the 1,000x target leaves 100 us a step, about what the CPython core
-  alone takes on this machine now. The in-memory run recorder subscribes raw and decodes with
-  the nodes' own translation (paired runs: --no-record 157x -> 202-214x), and a JointState
-  whose frame and names repeat a recent one is read from its positions on (the 30-name
-  controller/state in 2 us instead of 16): --no-record now runs at or above the recording
-  (paired 226-230x against 221-222x).
-- A batch of 1,000 vehicles costs several hundred numpy calls per step, each about 0.5-1.5 us
-  whatever it computes: the call count, not the arithmetic, sets the rate. Per-vehicle random streams add about 0.2 us
-  per vehicle-step in the campaign (14 normals, drawn in blocks of 32 rows and transposed so
-  the vehicle index is fastest).
-- This machine is a VM where the first write to a fresh memory page costs 2-9 us (measured),
-  and numpy's huge-page advice for large `np.empty` arrays made it about 4x worse in one
-  measurement: batch logs are `np.zeros` (not advised), and the noise buffers are reused.
+- The equations of the paper-model loop are written once, as module-level functions on explicit
+  state in mask style (`core/kernels`), and bound three ways from the same code objects: plain
+  floats, numpy arrays (the batch) and numba. The plant, guidance and controller objects call
+  them; `core/fastloop.py` runs a whole mission as one kernel call (`kernels/loop.py`). The
+  CPython and numba bindings give the same numbers bit for bit here (tested on every paper study
+  scenario and random campaign draws), once `math.hypot` and `** 0.5` were replaced by `sqrt`
+  (numba's differ from CPython's in the last bit in 0.5 % and 0.1 % of random inputs); numpy's
+  own exp, tanh and atan2 differ from the C library's in the last bit, so the numpy batch agrees
+  to rounding.
+- A numba call from Python costs about what the law costs: the controller step with the law in
+  numba, called per DOF as a node calls it, is slower than in CPython (the row above). Compiled
+  speed comes from one call per mission, not per message; the nodes stay on CPython.
+- The compiled loop takes about 1.1 us a step on the paper's FSMC mission (the kernel alone; the
+  row includes the call's set-up and the SimResult). About 40 transcendental functions a step
+  (RK4's four cos/sin pairs, the disturbance, five exp and a tanh per DOF, the guidance's
+  angles) are most of it.
+- In CPython the same kernels as one call take about 45 us a step, against 70 for the objects
+  calling them: the rest is function calls (about 25 a step) and masks (about 100 `where` and
+  `clip` calls). 15 us would need the equations inlined by hand into one function.
+- numba's on-disk cache refuses a kernel that takes a function as a value (RK4's derivative is
+  therefore a global of the binding, not an argument), and it does not notice that a kernel
+  called from another file changed: a cached loop kept an edited guidance kernel's old code
+  (found as a 1-ulp difference). The cache is stamped with a hash of every kernel source and
+  cleared when it changes. A cold compile takes about 11 s, a start from the cache 0.4 s;
+  `make` warms it at install.
+- The compiled batch runs the vehicles one by one. Fresh log pages cost as much as the steps on
+  this VM (the first write to a page costs 2-9 us): with one set of log buffers reused from
+  vehicle to vehicle it went from 0.39 to 0.66 million vehicle-steps per second on 200 vehicles.
+  5 million would need about 0.2 us a vehicle-step; the loop's arithmetic alone is 1.1 us.
+- A campaign mission costs about 1 ms to build its Scenario (the parameter validation), 0.4 ms
+  to build the objects, 3.5 ms of compiled loop (odometry noise turns the roll and pitch laws
+  on: five DOFs) and 0.9 ms of metrics; 1,336 missions on two cores cannot take 1 s.
+- A batch of 1,000 vehicles in numpy costs several hundred numpy calls per step, each about
+  0.5-1.5 us whatever it computes: the call count, not the arithmetic, sets the rate. Per-vehicle
+  random streams add about 0.2 us per vehicle-step in the campaign (14 normals, drawn in blocks
+  of 32 rows and transposed so the vehicle index is fastest).
+- The ROS lock-step: per step the rclpy/DDS hops, the node adapters and the core share the time;
+  at dt 0.1 s the 1,000x target leaves 100 us a step, about what rclpy and DDS alone take for the
+  three hops here. The in-memory run recorder subscribes raw and decodes with the nodes' own
+  translation, and a JointState whose frame and names repeat a recent one is read from its
+  positions on (the 30-name controller/state in 2 us instead of 16).
 - `np.clip` on (N,) arrays is several times slower than `np.minimum(np.maximum(...))`; numpy's
   float64 sine and cosine cost about 5 ns per element here, 10 times a multiplication.
 - Real time: a step counts as missed when the reply to the previous odometry is late. Over
-  this session's 5-minute runs: 1-2 missed of 15,000 under normal scheduling; 0, 0, 2, 1, 0
-  and 0 with the nodes under SCHED_FIFO (`chrt -f 10`), which the benchmark therefore uses
-  where it may. In a run with one miss the slowest reply was 18.6 ms (inside the 20 ms period) while
-  the longest odometry gap was 43 ms: the miss followed a stall of the plant process itself,
-  not a slow chain. The host's steal time stayed near 0.1 s per run, so the stalls are not
-  plain CPU theft; the same machine's single-vehicle step also swung between 40 and 67 us
-  from one hour to the next. Ratios within one run hold; absolute figures move."""
+  earlier 5-minute runs: 1-2 missed of 15,000 under normal scheduling; 0, 0, 2, 1, 0 and 0 with
+  the nodes under SCHED_FIFO (`chrt -f 10`), which the benchmark therefore uses where it may. In
+  a run with one miss the slowest reply was 18.6 ms (inside the 20 ms period) while the longest
+  odometry gap was 43 ms: the miss followed a stall of the plant process itself, not a slow
+  chain. This machine's speed swings from one hour to the next: ratios within one run hold;
+  absolute figures move."""
 
 
 _LEASE = []
@@ -448,8 +464,13 @@ def machine():
         mem = subprocess.run(["free", "-g"], capture_output=True, text=True).stdout.split("\n")[1].split()[1] + " GiB"
     except (OSError, IndexError):
         mem = "?"
+    try:
+        import numba
+        nb = numba.__version__
+    except ImportError:
+        nb = "not installed"
     return {"cpu": cpu, "cores": os.cpu_count(), "memory": mem, "python": platform.python_version(),
-            "numpy": np.__version__, "load_average": os.getloadavg()}
+            "numpy": np.__version__, "numba": nb, "load_average": os.getloadavg()}
 
 
 def main(argv=None):
@@ -500,7 +521,8 @@ def main(argv=None):
     if have_numba:
         vps_nb, _ = batch(1000, "paper", max(3, R // 2), compiled=True)
         record("batch core, the same 1,000 vehicles one by one through the compiled loop (numba)", vps_nb,
-               "vehicle-steps per s", ">= 5,000,000 (#16)", vps_nb >= 5e6, vps, note="naive: the numpy batch")
+               "vehicle-steps per s", ">= 5,000,000 (#16)", vps_nb >= 5e6, vps, note="naive: the numpy batch; here "
+               "each vehicle's objects are built inside the timing (about 0.5 ms a vehicle), the numpy batch's outside")
     vps_c, one_c = batch(1000, "campaign", max(3, R // 2), compiled=False)
     record("batch core, 1,000 vehicles by the numpy batch: the campaign's draws (adds current and odometry noise)",
            vps_c, "vehicle-steps per s", "for information", None, one_c,
@@ -565,9 +587,9 @@ def render(out):
     info = doc["machine"]
     rows = ["# Benchmarks", "", f"Generated by `make bench` on {doc.get('date', '?')}: {info['cpu']}, "
             f"{info['cores']} cores, {info['memory']}, Python {info['python']}, numpy {info['numpy']}, "
-            f"load average {info['load_average'][0]:.2f}. Medians over repeats; the naive column is the same work "
-            "with the plant on small numpy arrays per step (paper) or in matrix form (6-DOF), and for the batch the same "
-            "missions run one by one by the single-vehicle simulator, in the same run.", "",
+            f"load average {info['load_average'][0]:.2f}, numba {info.get('numba', 'not installed')}. Medians over "
+            "repeats; the naive column is the previous or plain way of the same work in the same run, as each row's note "
+            "says.", "",
             "| benchmark | result | target | met | naive | speed-up | note |", "|---|---|---|---|---|---|---|"]
     for r in doc["results"]:
         sp = f"{r['speedup']:.1f}x" if r["speedup"] else ""
