@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .angles import wrap_pi
+from . import kernels
 from .nav import NavState
 from .ops import ArrayOps, ScalarOps, stack
 
@@ -15,7 +15,8 @@ from .ops import ArrayOps, ScalarOps, stack
 PAPER_AMPLITUDE = (3.0, 0.0, 10.0, 0.0, 0.0, 0.2)
 PAPER_OMEGA = 0.1
 PAPER_PHASE = -math.pi / 4.0
-STILL_WATER = (0.0, 0.0, 0.0)   # no current; the models skip the relative-velocity terms for it (by identity)
+STILL_WATER = (0.0, 0.0, 0.0)
+_PY, _NP = kernels.load("python"), kernels.load("numpy")   # no current; the models skip the relative-velocity terms for it (by identity)
 
 
 @dataclass(frozen=True)
@@ -123,15 +124,13 @@ class Current:
         return c
 
     def advance(self, dt):
-        xp = self.xp
+        """One step dt [s] (kernels/paper.py's current_step)."""
         on = (self.sigma > 0.0) & (self.mu > 0.0)
-        if not xp.any(on):
+        if not self.xp.any(on):
             return
-        a = xp.exp(-self.mu * dt)
-        b = xp.where(on, self.sigma * xp.sqrt(1.0 - a * a), 0.0)
         n0, n1 = self._normals.next()
-        (mn, me, md), (vn, ve, _) = self.mean, self.velocity
-        self.velocity = (mn + a * (vn - mn) + b * n0, me + a * (ve - me) + b * n1, md)
+        K = _PY if self.xp is ScalarOps else _NP
+        self.velocity = K.current_step(self.velocity, self.mean, self.mu, self.sigma, dt, on, n0, n1)
 
 
 @dataclass
@@ -159,8 +158,8 @@ class OdometryNoise:
         return n
 
     def apply(self, nav):
+        """nav with this step's noise (kernels/paper.py's noisy_odometry)."""
         if not self.active:
             return nav
-        vals = [v + sd * n for v, sd, n in zip(nav[1:], self._sd, self._normals.next())]
-        vals[5] = wrap_pi(vals[5])
-        return NavState(nav.t, *vals)
+        K = _PY if isinstance(nav.x, float) else _NP
+        return NavState(*K.noisy_odometry(nav, self._sd, self._normals.next()))

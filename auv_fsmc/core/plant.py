@@ -12,11 +12,15 @@ import math
 
 import numpy as np
 
+from . import kernels
 from .disturbances import NO_DISTURBANCE, ConstantDisturbance, Current, OdometryNoise, stack_disturbances
 from .integrators import rk4_step
 from .ops import ArrayOps, ScalarOps
 from .fins import FinBank
 from .thrusters import ThrusterBank
+
+
+_PY, _NP = kernels.load("python"), kernels.load("numpy")
 
 
 class PlantDiverged(ArithmeticError):
@@ -170,9 +174,9 @@ class Plant:
                 lam = min(lam, tight(self.x, self.current.velocity, force))
                 if not lam * self.dt > 2.75:
                     return 1, None
-            return min(math.ceil(lam * self.dt / 2.5), self.MAX_SUBSTEPS), None
+            return int(_PY.substeps_for(lam * self.dt, self.MAX_SUBSTEPS)), None
         lam = np.nan_to_num(stiffness(self.x, self.current.velocity, force, maxn=self.xp.maxn) * self.dt)
-        n_each = np.where(lam > 2.75, np.minimum(np.ceil(lam / 2.5), self.MAX_SUBSTEPS), 1.0)
+        n_each = _NP.substeps_for(lam, self.MAX_SUBSTEPS)
         n = int(n_each.max())
         return (n, None) if n == 1 else (n, n_each)
 

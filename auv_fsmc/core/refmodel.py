@@ -33,6 +33,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from . import kernels
+from .nav import level
 from .ops import ScalarOps
 
 
@@ -126,10 +127,12 @@ class ReferenceModel:
         c, self.xp = config, xp
         self.cfg = config
         h, d, s = c.heading, c.depth, c.speed
-        self.heading = HeadingReference(h.omega, h.zeta, h.rate_max, h.accel_max, nav.psi, c.hysteresis, xp)
-        self.heading.v = xp.clip(nav.psi_dot, -h.rate_max, h.rate_max)
-        self.depth = ThirdOrderReference(d.omega, d.zeta, d.rate_max, d.accel_max, nav.z, nav.z_dot, xp=xp)
-        self.speed = ThirdOrderReference(s.omega, s.zeta, s.rate_max, s.accel_max, nav.u, xp=xp)
+        self.heading = HeadingReference(h.omega, h.zeta, h.rate_max, h.accel_max, 0.0, c.hysteresis, xp)
+        self.depth = ThirdOrderReference(d.omega, d.zeta, d.rate_max, d.accel_max, xp=xp)
+        self.speed = ThirdOrderReference(s.omega, s.zeta, s.rate_max, s.accel_max, xp=xp)
+        hf, df, sf = self.heading, self.depth, self.speed        # at the vehicle's own state (kernels/los.py)
+        (hf.x, hf.v, hf.a, hf.turn, df.x, df.v, df.a, sf.x, sf.v, sf.a) = hf._kern.refmodel_start(
+            nav, level(nav.phi, nav.theta), h.rate_max, d.rate_max)
         self.h_max = filter_parameters(config)[2]
 
     def step(self, psi_set, z_set, u_set, h, rates=(0.0, 0.0, 0.0)):

@@ -10,11 +10,11 @@ Returns (steps, status, complete, outliers, circling, clipped, substeps, x); sta
 the state or the law went non-finite (the caller then re-runs the objects, which raise).
 """
 from .integrate import rk4
-from .kin import body_wrench, psi_rate, z_rate
+from .kin import body_wrench
 from .law import FSMC, PID, attitude_errors, pid_dof, smc_dof, track_errors
-from .los import los_advance, los_aim, los_plausible, los_setpoints, los_turn, refmodel_step
-from .paper import disturbance_at, paper_stiffness
-from .prims import ceil, clip, exp, fresh, isfinite, leg_at, maximum, minimum, put, put_rows, sqrt, wrap_pi
+from .los import los_advance, los_aim, los_plausible, los_setpoints, los_turn, refmodel_start, refmodel_step
+from .paper import current_step, disturbance_at, noisy_odometry, paper_odometry, paper_stiffness, substeps_for
+from .prims import clip, fresh, isfinite, leg_at, maximum, minimum, put, put_rows
 
 MAX_SUBSTEPS = 10_000
 PINF = float("inf")
@@ -38,14 +38,8 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
     still = still0
     for k in range(n):
         # -- plant_sim: the odometry at t_k (core/plant.py, core/disturbances.py's OdometryNoise)
-        true = (t, x[0], x[1], x[2], 0.0, 0.0, wrap_pi(x[3]), x[4], x[5], x[6], 0.0, 0.0, x[7])
-        nav = true
-        if noise_on:
-            g = normals_n[k]
-            nav = (t, true[1] + sd[0] * g[0], true[2] + sd[1] * g[1], true[3] + sd[2] * g[2],
-                   true[4] + sd[3] * g[3], true[5] + sd[4] * g[4], wrap_pi(true[6] + sd[5] * g[5]),
-                   true[7] + sd[6] * g[6], true[8] + sd[7] * g[7], true[9] + sd[8] * g[8],
-                   true[10] + sd[9] * g[9], true[11] + sd[10] * g[10], true[12] + sd[11] * g[11])
+        true = paper_odometry(t, x)
+        nav = noisy_odometry(true, sd, normals_n[k]) if noise_on else true
         level = nav[4] == 0.0 and nav[5] == 0.0
         # -- los_guidance (core/guidance.py's update)
         dt_g = 0.0 if k == 0 else maximum(t - t_prev, 0.0)
@@ -66,11 +60,7 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
             nav_g, leg, e_int, repos, complete, dt_g, delta, sigma, min_speed, R, U, profile, z_end)
         if ref_on:
             if k == 0:      # started at the vehicle's own state (core/refmodel.py's ReferenceModel)
-                lg = nav_g[4] == 0.0 and nav_g[5] == 0.0
-                hg, dg = ref_gains[0], ref_gains[1]
-                filt = (nav_g[6], clip(psi_rate(lg, nav_g[4], nav_g[5], nav_g[11], nav_g[12]), -hg[3], hg[3]), 0.0,
-                        0.0, nav_g[3], clip(z_rate(lg, nav_g[4], nav_g[5], nav_g[7], nav_g[8], nav_g[9]), -dg[3],
-                                            dg[3]), 0.0, nav_g[7], 0.0, 0.0)
+                filt = refmodel_start(nav_g, nav_g[4] == 0.0 and nav_g[5] == 0.0, ref_gains[0][3], ref_gains[1][3])
             filt, ff = refmodel_step(filt, psi_set, z_set, u_set, dt_g, chi_d_dot, z_dot_set, u_dot_set,
                                      ref_gains[0], ref_gains[1], ref_gains[2], hysteresis, h_max, max_ref_sub)
             psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d = ff
@@ -140,10 +130,7 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
         d0 = disturbance_at(dist, t)
         force = (abs(tc[0]) + abs(d0[0]), abs(tc[1]) + abs(d0[1]), abs(tc[2]) + abs(d0[2]),
                  abs(tc[3]) + abs(d0[3]), abs(tc[4]) + abs(d0[4]), abs(tc[5]) + abs(d0[5]))
-        lam_dt = paper_stiffness(x, vc, force, p) * dt
-        nsub = 1
-        if lam_dt > 2.75:
-            nsub = ceil(minimum(lam_dt / 2.5, MAX_SUBSTEPS * 1.0))     # the min first: an int cannot hold 1e200
+        nsub = int(substeps_for(paper_stiffness(x, vc, force, p) * dt, MAX_SUBSTEPS))
         h = dt / nsub
         for j in range(nsub):
             x = rk4(t + j * h, x, h, (tc, dist, vc, still, p))
@@ -152,10 +139,8 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
                 and isfinite(x[5]) and isfinite(x[6]) and isfinite(x[7])):
             return k + 1, 1, complete, outliers, circling, clipped, substeps, x
         if gm_on:           # the current's Gauss-Markov step (core/disturbances.py's Current.advance)
-            a = exp(-mu * dt)
-            b = sigma_c * sqrt(1.0 - a * a)
             gc = normals_c[k]
-            vc = (mean[0] + a * (vc[0] - mean[0]) + b * gc[0], mean[1] + a * (vc[1] - mean[1]) + b * gc[1], mean[2])
+            vc = current_step(vc, mean, mu, sigma_c, dt, True, gc[0], gc[1])
             still = False
         t = t0 + (k + 1) * dt
     return n, 0, complete, outliers, circling, clipped, substeps, x

@@ -6,6 +6,7 @@ A leg is a row of 17 numbers (guidance.Leg's fields, in its order); `leg_at(legs
 each vehicle's. Per-waypoint records (arrival times, miss and arrival distances) are
 containers that the kernels write in place.
 """
+from .kin import psi_rate, z_rate
 from .prims import (PI, any_, asin, atan, atan2, ceil, clip, cos, leg_at, maximum, minimum, not_, sin, sqrt,
                     where, wrap_pi)
 
@@ -156,6 +157,15 @@ def heading_target(x, turn, psi_wrapped, hysteresis):
     sense = where(turn != 0.0, turn, 1.0)               # kept, or starboard for a fresh reversal
     d = where(ambiguous & (d * sense < 0.0), d + sense * 2.0 * PI, d)
     return x + d, where(ambiguous, sense, 0.0)
+
+
+def refmodel_start(nav, level, heading_rate_max, depth_rate_max):
+    """The reference model's state started at the vehicle's own (core/refmodel.py): x_d = x,
+    v_d = x' within its limit, a_d = 0 (speed: v_d = 0), no turn sense yet."""
+    psi_dot = psi_rate(level, nav[4], nav[5], nav[11], nav[12])
+    z_dot = z_rate(level, nav[4], nav[5], nav[7], nav[8], nav[9])
+    return (nav[6], clip(psi_dot, -heading_rate_max, heading_rate_max), 0.0, 0.0,
+            nav[3], clip(z_dot, -depth_rate_max, depth_rate_max), 0.0, nav[7], 0.0, 0.0)
 
 
 def refmodel_step(state, psi_set, z_set, u_set, h, r_psi, r_z, r_u, heading, depth, speed, hysteresis, h_max,

@@ -7,7 +7,7 @@ p = (m_u, m_v, m_w, m_r, c_u, c_v, c_r, d_u, d_v, d_w, d_r) (vehicle.SemiDecoupl
 dist = (A, omega, phase, sinusoid): d(t) = A sin(omega t + phase) per DOF if sinusoid, else
 d = A (a constant).
 """
-from .prims import cos, maximum, sin, sqrt
+from .prims import ceil_each, cos, exp, maximum, minimum, sin, sqrt, where, wrap_pi
 
 
 def paper_rates(x, tau, d, vc, still, p):
@@ -81,3 +81,33 @@ def paper_stiffness(x, vc, force, p):
                            2.0 * d_v / m_v * (reach(v, force[1], d_v, 0.0) + c) + c_v / m_v * (ar + au + c) + c),
                    maximum(2.0 * d_w / m_w * (reach(w, force[2], d_w, 0.0) + c),
                            2.0 * d_r / m_r * reach(r, force[5], d_r, 0.0) + c_r / m_r * (au + av + 2.0 * c)))
+
+
+def substeps_for(lam_dt, max_substeps):
+    """RK4 sub-steps for a step whose stiffness bound times dt is lam_dt (core/plant.py): none
+    while lam_dt <= 2.75 (RK4 is stable to 2.78 on the real axis, 2.83 on the imaginary), else
+    equal sub-steps with h lam <= 2.5, at most max_substeps (a float count; NaN: 1)."""
+    return where(lam_dt > 2.75, ceil_each(minimum(lam_dt / 2.5, max_substeps * 1.0)), 1.0)
+
+
+def current_step(v, mean, mu, sigma, dt, on, n0, n1):
+    """The horizontal Gauss-Markov current, discretised exactly (core/disturbances.py's
+    Current): V_{k+1} - V_mean = e^{-mu dt} (V_k - V_mean) + sigma sqrt(1 - e^{-2 mu dt}) n_k,
+    where `on`; the vertical component is held."""
+    a = exp(-mu * dt)
+    b = where(on, sigma * sqrt(1.0 - a * a), 0.0)
+    return (mean[0] + a * (v[0] - mean[0]) + b * n0, mean[1] + a * (v[1] - mean[1]) + b * n1, mean[2])
+
+
+def noisy_odometry(nav, sd, g):
+    """The odometry 13-tuple with zero-mean Gaussian noise sd * g added to every field but t
+    (core/disturbances.py's OdometryNoise), the heading wrapped."""
+    return (nav[0], nav[1] + sd[0] * g[0], nav[2] + sd[1] * g[1], nav[3] + sd[2] * g[2],
+            nav[4] + sd[3] * g[3], nav[5] + sd[4] * g[4], wrap_pi(nav[6] + sd[5] * g[5]),
+            nav[7] + sd[6] * g[6], nav[8] + sd[7] * g[7], nav[9] + sd[8] * g[8],
+            nav[10] + sd[9] * g[9], nav[11] + sd[10] * g[10], nav[12] + sd[11] * g[11])
+
+
+def paper_odometry(t, x):
+    """The odometry 13-tuple of the paper model's state (roll and pitch zero, heading wrapped)."""
+    return (t, x[0], x[1], x[2], 0.0, 0.0, wrap_pi(x[3]), x[4], x[5], x[6], 0.0, 0.0, x[7])

@@ -37,6 +37,9 @@ def fresh(buf):
     return np.zeros(np.shape(buf))
 
 
+ceil_each = np.ceil
+
+
 def every(c):
     return bool(np.all(c))
 

@@ -39,7 +39,6 @@ import math
 from dataclasses import astuple
 
 from .. import kernels
-from ..angles import wrap_pi
 from ..disturbances import STILL_WATER
 from ..nav import NavState
 from ..ops import ScalarOps
@@ -86,8 +85,7 @@ class PaperModel:
                 float(nu[0]), float(nu[1]), float(nu[2]), float(nu[5]))
 
     def nav(self, t, x):
-        X, Y, Z, psi, u, v, w, r = x
-        return NavState(t, X, Y, Z, 0.0, 0.0, wrap_pi(psi), u, v, w, 0.0, 0.0, r)
+        return NavState(*(_PY if type(x[3]) is float else _NP).paper_odometry(t, x))
 
     def kinetic_energy(self, x, vc_ned=STILL_WATER):
         """Kinetic energy [J], relative to the water in a current vc_ned (NED, m/s)."""
