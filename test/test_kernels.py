@@ -135,3 +135,20 @@ def test_still_water_is_the_zero_current_bit_for_bit():
     x, tau, d = (1.0, 2.0, 3.0, 0.7, 1.1, -0.2, 0.1, 0.05), (10.0, 1.0, 5.0, 0.0, 0.0, 1.0), (3.0, 0.0, 1.0, 0, 0, .2)
     assert K.paper_rates(x, tau, d, (0.0, 0.0, 0.0), True, P_PAPER) == K.paper_rates(x, tau, d, (0.0, 0.0, 0.0),
                                                                                     False, P_PAPER)
+
+
+def test_without_numba_everything_runs_in_cpython(monkeypatch):
+    """A machine without the fast extra: auto picks python, simulate and the batch run (the numpy
+    batch), and the results are the compiled ones."""
+    from auv_fsmc.core.batch import simulate_batch
+    from auv_fsmc.core.scenario import Scenario
+    from auv_fsmc.core.simulator import simulate
+    monkeypatch.delenv(kernels.ENV, raising=False)
+    sc = Scenario.from_params_file(None, {"plant_sim": {"t_max": 30.0}})
+    compiled = simulate(sc)
+    monkeypatch.setattr(kernels, "numba_available", lambda: False)
+    assert kernels.scalar_name() == "python"
+    plain = simulate(sc)
+    assert np.array_equal(plain.nav, compiled.nav) and np.array_equal(plain.tau, compiled.tau)
+    b = simulate_batch([sc, sc], full=True)        # the numpy batch (compiled=None: numba "absent")
+    np.testing.assert_allclose(b.result(1).nav, compiled.nav, rtol=0, atol=1e-9)
