@@ -19,7 +19,7 @@ install-locked:
 	@if [ ! -x $(PY) ]; then $(PYTHON) -m venv $(VENV) && $(PY) -m pip install -q --upgrade pip; fi
 	@if [ ! -f $(STAMP) ] || [ -n "$$(find setup.py setup.cfg package.xml -newer $(STAMP))" ]; then \
 		echo "installing into $(VENV)"; \
-		$(PY) -m pip install -q -e '.[ros,test,dask,fast]' && $(PY) -m auv_fsmc.core.kernels.warm && touch $(STAMP); \
+		$(PY) -m pip install -q -e '.[ros,test,dask,fast]' && $(PY) -m auv_fsmc.core.kernel_cache && touch $(STAMP); \
 	fi
 
 ## run: the paper's mission through the three ROS nodes, recorded and reported

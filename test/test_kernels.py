@@ -152,3 +152,18 @@ def test_without_numba_everything_runs_in_cpython(monkeypatch):
     assert np.array_equal(plain.nav, compiled.nav) and np.array_equal(plain.tau, compiled.tau)
     b = simulate_batch([sc, sc], full=True)        # the numpy batch (compiled=None: numba "absent")
     np.testing.assert_allclose(b.result(1).nav, compiled.nav, rtol=0, atol=1e-9)
+
+
+def test_the_kernels_import_nothing_of_the_project_but_each_other():
+    """A leaf package: what a binding compiles can only be kernels and their primitives."""
+    import ast
+    from pathlib import Path
+    allowed = {"math", "types", "importlib", "os", "hashlib", "pathlib", "numpy", "numba"}
+    folder = Path(kernels.__file__).parent
+    for f in folder.glob("*.py"):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                assert (node.level == 1 and node.module is None) or (node.level == 1 and "." not in node.module) \
+                    or (node.level == 0 and node.module.split(".")[0] in allowed), (f.name, node.module, node.level)
+            elif isinstance(node, ast.Import):
+                assert all(a.name.split(".")[0] in allowed for a in node.names), (f.name, [a.name for a in node.names])

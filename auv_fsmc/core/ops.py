@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from .angles import wrap_pi
+from .kernels import prims, prims_numpy
 
 
 class ScalarOps:
@@ -19,22 +20,9 @@ class ScalarOps:
     sin, cos, tan, atan, atan2, asin = math.sin, math.cos, math.tan, math.atan, math.atan2, math.asin
     tanh, exp, sqrt, hypot = math.tanh, math.exp, math.sqrt, math.hypot
     maximum, minimum, maxn, minn = max, min, max, min
-
-    @staticmethod
-    def where(c, a, b):
-        return a if c else b
-
-    @staticmethod
-    def sign(x):
-        return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
-
-    @staticmethod
-    def clip(x, lo, hi):
-        return lo if x < lo else (hi if x > hi else x)
-
-    @staticmethod
-    def not_(c):
-        return not c
+    # the kernels' own primitives (core/kernels/prims.py)
+    where, sign, clip, not_ = (staticmethod(prims.where), staticmethod(prims.sign), staticmethod(prims.clip),
+                               staticmethod(prims.not_))
 
     @staticmethod
     def any(c):
@@ -58,9 +46,7 @@ class ArrayOps:
     maximum, minimum, where, sign, not_ = np.maximum, np.minimum, np.where, np.sign, np.logical_not
     any, all = np.any, np.all
 
-    @staticmethod
-    def clip(x, lo, hi):
-        return np.minimum(np.maximum(x, lo), hi)    # several times faster than np.clip on (N,)
+    clip = staticmethod(prims_numpy.clip)     # np.minimum(np.maximum(...)): several times faster than np.clip
 
     @staticmethod
     def maxn(seq):

@@ -1,7 +1,7 @@
 """Compile the numba kernels into their on-disk cache (`make` runs this after installing the
 `fast` extra), so that the first mission does not pay the cold compile:
 
-    python -m auv_fsmc.core.kernels.warm
+    python -m auv_fsmc.core.kernel_cache
 
 Prints how long it took: a cold compile takes several seconds, a start from the cache about
 half a second. Without numba it says so and does nothing."""
@@ -10,14 +10,14 @@ import time
 
 
 def main(argv=None):
-    from .. import kernels
+    from . import kernels
     if not kernels.numba_available():
         print("numba is not installed (the `fast` extra): the kernels run in CPython")
         return 0
     t0 = time.perf_counter()
-    from .. import fastloop
-    from ..scenario import Scenario
-    from . import bound_numba
+    from . import fastloop
+    from .kernels import bound_numba
+    from .scenario import Scenario
     fastloop.run(*Scenario.from_params_file().build(), 20, binding="numba")
     hits = sum(bound_numba.paper_loop.stats.cache_hits.values())
     print(f"numba kernels {'loaded from the cache' if hits else 'compiled and cached'} in "
