@@ -65,7 +65,11 @@ FINDINGS = """## Findings behind the figures
   at dt 0.1 s the 1,000x target leaves 100 us a step, about what rclpy and DDS alone take for the
   three hops here. The in-memory run recorder subscribes raw and decodes with the nodes' own
   translation, and a JointState whose frame and names repeat a recent one is read from its
-  positions on (the 30-name controller/state in 2 us instead of 16).
+  positions on (the 30-name controller/state in 2 us instead of 16). The `/clock` subscriptions
+  that `use_sim_time` gives each node cost about 16 %: three runs alternating, without recording,
+  median 197x with sim time and 228x with `use_sim_time: false` for the three nodes (their
+  diagnostics would then be stamped in wall time, so the runs keep sim time). In the profiled
+  loop each lock-step takes 14 `spin_once` calls of about 9 us inside rclpy.
 - `np.clip` on (N,) arrays is several times slower than `np.minimum(np.maximum(...))`; numpy's
   float64 sine and cosine cost about 5 ns per element here, 10 times a multiplication.
 - Real time: a step counts as missed when the reply to the previous odometry is late. Over
