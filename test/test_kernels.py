@@ -1,9 +1,9 @@
 """The kernels' three bindings (core/kernels): one source, the same numbers.
 
-python (floats) is the source itself; numpy binds the same code objects to arrays (N,), numba
-compiles them. Stated bounds: numpy vs python bit-identical for the law (numpy's exp and tanh
-agree with math's here; 1e-12 relative allowed for a libm that differs in the last bit); numba
-vs python <= 1e-12 relative (LLVM may contract a*b+c into one rounding)."""
+python binds the source's code objects to plain floats, numpy to arrays (N,), numba compiles
+them. Stated bounds: numba vs python bit for bit (no fused multiply-add, no hypot or ** 0.5 in
+the kernels: docs/kernels.md); numpy vs python 1e-12 relative (numpy's exp, tanh and atan2 differ
+from the C library's in the last bit)."""
 import math
 
 import numpy as np
@@ -39,10 +39,16 @@ def test_every_binding_runs_the_source_code_objects(name):
             assert code is getattr(module, fn).__code__, fn
 
 
-def _close(a, b):
+def _close(a, b, tol=TOL):
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     assert a.shape == b.shape
-    assert np.all((a == b) | (np.abs(a - b) <= TOL * np.maximum(1.0, np.abs(b)))), (a, b)
+    assert np.all((a == b) | (np.abs(a - b) <= tol * np.maximum(1.0, np.abs(b)))), (a, b)
+
+
+def _same(a, b):
+    """Bit for bit (NaN where NaN)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    assert a.shape == b.shape and np.array_equal(a, b, equal_nan=True), (a, b)
 
 
 finite = st.floats(-50.0, 50.0, allow_nan=False)
@@ -81,9 +87,10 @@ def test_the_law_agrees_on_all_three_bindings(mode, first, e, gains, model, limi
         if name == "numpy":      # vehicle 0 of the batch
             out = tuple(np.asarray(o)[..., 0] if np.ndim(o) else o for o in out)
         results[name] = out
-    for name in ("numpy", "numba"):
-        for a, b in zip(results[name], results["python"]):
-            _close(a, b)
+    for a, b in zip(results["numpy"], results["python"]):
+        _close(a, b)
+    for a, b in zip(results["numba"], results["python"]):
+        _same(a, b)
 
 
 @given(st.floats(allow_nan=False, allow_infinity=True))
@@ -91,7 +98,7 @@ def test_the_basis_agrees_far_out(s):
     """Beyond the shift-free band (the shifted softmax) as well as inside it."""
     ref = law.basis_into(s, Q, L, BAND, [0.0] * 5)
     nb = kernels.load("numba")
-    _close(nb.basis_into(s, Q, L, BAND, np.zeros(5)), ref)
+    _same(nb.basis_into(s, Q, L, BAND, np.zeros(5)), ref)
     npb = kernels.load("numpy")
     _close(npb.basis_into(np.array([s, 0.0]), Q, L, BAND, np.zeros((5, 2)))[:, 0], ref)
 
@@ -122,7 +129,7 @@ def test_the_paper_rk4_step_agrees_on_all_three_bindings(x, tau, A, phase, sinus
     dist = (A, 0.1, phase, sinusoid)
     vc = (0.0, 0.0, 0.0) if still else vc
     ref = kernels.load("python").paper_rk4(t, x, 0.1, tau, dist, vc, still, P_PAPER)
-    _close(kernels.load("numba").paper_rk4(t, x, 0.1, tau, dist, vc, still, P_PAPER), ref)
+    _same(kernels.load("numba").paper_rk4(t, x, 0.1, tau, dist, vc, still, P_PAPER), ref)
     vec = lambda c: tuple(np.full(2, v) for v in c)    # noqa: E731
     out = kernels.load("numpy").paper_rk4(t, vec(x), 0.1, vec(tau), (vec(A), 0.1, phase, sinusoid), vec(vc), still,
                                           P_PAPER)
@@ -167,3 +174,34 @@ def test_the_kernels_import_nothing_of_the_project_but_each_other():
                     or (node.level == 0 and node.module.split(".")[0] in allowed), (f.name, node.module, node.level)
             elif isinstance(node, ast.Import):
                 assert all(a.name.split(".")[0] in allowed for a in node.names), (f.name, [a.name for a in node.names])
+
+
+@settings(max_examples=200, deadline=None)
+@given(nav=st.tuples(*[st.floats(-30.0, 30.0)] * 3, st.floats(-0.2, 0.2), st.floats(-0.2, 0.2),
+                     st.floats(-3.2, 3.2), *[st.floats(-2.0, 2.0)] * 6),
+       end=st.tuples(st.floats(-30.0, 30.0), st.floats(-30.0, 30.0), st.floats(0.0, 10.0)),
+       vertical=st.booleans(), e_int=st.floats(-5.0, 5.0), repos=st.booleans(), complete=st.booleans(),
+       sigma=st.sampled_from([0.0, 0.5]), profile=st.booleans())
+def test_the_guidance_agrees_on_all_three_bindings(nav, end, vertical, e_int, repos, complete, sigma, profile):
+    """Eq. 4-6 with ILOS, pursuit, the vertical-leg hold, the speed profile and the finished hold."""
+    from auv_fsmc.core.guidance import leg_table
+    from auv_fsmc.core.speed_profile import SpeedProfile
+    nav = (10.0,) + nav
+    start = (0.0, 0.0, 2.0)
+    stop = (0.0, 0.0, end[2] + 3.0) if vertical else end
+    wps = [(-10.0, 0.0, 2.0), start, stop]
+    if math.dist(start, stop) < 1e-3:
+        return
+    leg = leg_table(wps, SpeedProfile() if profile else None)[1]
+    prof = (profile, 0.1, 0.2, 0.2)
+    args = (leg, e_int, repos, complete, 0.1, 4.0, sigma, 0.2, 1.0, 1.0, prof, stop[2])
+    ref = kernels.load("python").los_setpoints(nav, *args)
+    nb = kernels.load("numba").los_setpoints(nav, np.array(leg, dtype=float), *args[1:])
+    for a, b in zip(nb, ref):
+        _same(a, b)
+    vec = lambda v: np.full(2, v)    # noqa: E731
+    out = kernels.load("numpy").los_setpoints(tuple(vec(v) for v in nav), np.array(leg, dtype=float)[:, None]
+                                              * np.ones(2), vec(e_int), np.full(2, repos), np.full(2, complete),
+                                              *args[4:])
+    for a, b in zip(out, ref):
+        _close(np.asarray(a, dtype=float)[..., 0] if np.ndim(a) else a, b)
