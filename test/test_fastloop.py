@@ -36,12 +36,13 @@ def binding(request, monkeypatch):
 
 
 def paper_scenarios():
-    """Every scenario of the study on the paper model (the reference model and route profile,
-    raw LOS, ILOS in a current, the lawnmower, tripled disturbances, mismatch) and the route
-    checks (a leg behind the start, vertical legs, a reversal)."""
+    """Every scenario of the study that the compiled loop flies: the paper model (the reference
+    model and route profile, raw LOS, ILOS in a current, the lawnmower, tripled disturbances,
+    mismatch) and the 6-DOF model of the same hull; not the REMUS (fins and a propeller)."""
     _, study = scenarios.load()
-    out = [(s.name, s) for s in study if s.runner == "core" and s.scenario("fsmc").plant["model"] == "paper"]
-    assert len(out) >= 6
+    out = [(s.name, s) for s in study if s.runner == "core" and fastloop.applies(*s.scenario("fsmc").build())]
+    names = {n for n, _ in out}
+    assert len(out) >= 7 and "six_dof" in names and not any(n.startswith("remus") for n in names)
     return out
 
 
@@ -66,18 +67,20 @@ def test_the_route_checks_fly_the_objects_mission(binding):
 
 
 @settings(max_examples=12, deadline=None)
-@given(index=st.integers(0, 10_000), mode=st.sampled_from(MODES))
-def test_campaign_draws_fly_the_objects_mission(index, mode):
+@given(index=st.integers(0, 10_000), mode=st.sampled_from(MODES), model=st.sampled_from(["paper", "fossen6dof"]))
+def test_campaign_draws_fly_the_objects_mission(index, mode, model):
     """Odometry noise (so roll and pitch are stabilised), a Gauss-Markov current, mismatch and
-    offsets: each run of the compiled binding equals the objects' run."""
-    sc = campaign.scenario(None, 7, index, mode)
-    same(simulate(sc), simulate(sc, fast=False))
+    offsets, on both models (the 6-DOF's current makes the plant ask its tight stiffness bound):
+    each run of the compiled binding equals the objects' run."""
+    sc = campaign.scenario(None, 7, index, mode, {"plant_sim": {"model": model}})
+    p, g, c = objs = sc.build()
+    assert fastloop.applies(*objs)
+    same(simulate(sc, objects=objs), simulate(sc, fast=False))
 
 
 def test_where_it_does_not_apply_the_objects_fly():
-    """The 6-DOF model, thrusters, a plant whose measure was replaced, a guidance already used."""
-    six = Scenario.from_params_file(None, {"plant_sim": {"model": "fossen6dof"}})
-    assert not fastloop.applies(*six.build())
+    """A vehicle with lifting surfaces and thrusters (the REMUS), a plant whose measure was
+    replaced, a guidance already used, a plant already stepped."""
     remus = Scenario.from_params_file(config_dir() / "remus_survey.yaml")
     assert not fastloop.applies(*remus.build())
     sc = Scenario.from_params_file()
@@ -111,6 +114,6 @@ def test_the_numba_loop_is_cached_on_disk():
     from pathlib import Path
     K = kernels.load("numba")
     simulate(Scenario.from_params_file())
-    assert K.paper_loop.signatures
-    cache = Path(K.paper_loop.stats.cache_path)
-    assert list(cache.glob("loop.paper_loop-*.nbi")) and list(cache.glob("loop.paper_loop-*.nbc"))
+    assert K.mission_loop.signatures
+    cache = Path(K.mission_loop.stats.cache_path)
+    assert list(cache.glob("loop.mission_loop-*.nbi")) and list(cache.glob("loop.mission_loop-*.nbc"))

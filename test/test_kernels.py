@@ -205,3 +205,39 @@ def test_the_guidance_agrees_on_all_three_bindings(nav, end, vertical, e_int, re
                                               *args[4:])
     for a, b in zip(out, ref):
         _close(np.asarray(a, dtype=float)[..., 0] if np.ndim(a) else a, b)
+
+
+def _six_model():
+    from auv_fsmc.core.models.fossen6dof import Fossen6DOFModel
+    from auv_fsmc.core.paths import config_dir
+    from auv_fsmc.core.vehicle import load_vehicle
+    return Fossen6DOFModel(load_vehicle(config_dir() / "vehicles" / "paper.yaml"))
+
+
+SIX = _six_model()
+six_state = st.tuples(*[st.floats(-20.0, 20.0)] * 3, *[st.floats(-0.6, 0.6)] * 2, st.floats(-3.2, 3.2),
+                      *[st.floats(-2.5, 2.5)] * 3, *[st.floats(-1.0, 1.0)] * 3)
+
+
+@settings(max_examples=150, deadline=None)
+@given(x=six_state, tau=wrench, vc=st.tuples(*[st.floats(-0.5, 0.5)] * 3), force=wrench)
+def test_the_six_dof_kernels_agree_on_python_and_numba(x, tau, vc, force):
+    """Eq. 1-2 and both stiffness bounds, bit for bit; the tight bound also against its matrix
+    form |M^-1 (sum_k nu_k G_k + D + lift)|_inf with numpy (1e-12)."""
+    py, nb = kernels.load("python", "six"), kernels.load("numba", "six")
+    p = SIX.coefficients
+    arr = lambda c: np.array(c, dtype=float)    # noqa: E731
+    pn = tuple(arr(c) for c in p[:3]) + p[3:9] + (arr(p[9]), arr(p[10]))
+    d = (1.0, -2.0, 3.0, 0.1, -0.2, 0.3)
+    _same(nb.six_rates(x, tau, d, vc, pn), py.six_rates(x, tau, d, vc, p))
+    force = tuple(abs(f) for f in force)
+    _same(nb.six_stiffness(x, vc, force, pn), py.six_stiffness(x, vc, force, p))
+    tight = py.six_stiffness_tight(x, vc, force, p)
+    _same(nb.six_stiffness_tight(x, vc, force, pn), tight)
+    c = sum(map(abs, vc))
+    nu = np.array([math.copysign(py.reach(n, f, dq, dl), n) for n, f, dq, dl in zip(x[6:], force, p[4], p[3])])
+    speeds = np.abs(nu) + np.array([c, c, c, 0.0, 0.0, 0.0])
+    J = np.tensordot(nu, arr(p[9]), axes=1) + np.diag(arr(p[3]) + 2.0 * arr(p[4]) * speeds) \
+        + speeds[:3].max() * arr(p[10])
+    ref = np.abs(arr(p[2]) @ J).sum(axis=1).max() + p[7]
+    assert tight == pytest.approx(ref, rel=1e-12)

@@ -1,8 +1,9 @@
-"""The closed loop of one paper-model vehicle as one kernel call (kernels/loop.py): what
+"""The closed loop of one vehicle as one kernel call (kernels/loop.py): what
 `simulate` runs when it can, in the binding of kernels.scalar_name() (numba when installed:
 about 1 us a step; else the same kernels in CPython).
 
-It applies to a fresh Plant (the paper model, driven by the wrench, disturbance a sinusoid or a
+It applies to a fresh Plant (the paper model or the 6-DOF model without lifting surfaces, driven
+by the wrench, disturbance a sinusoid or a
 constant, noise and current streams not yet drawn from), a fresh one-vehicle LOSGuidance and a
 fresh SlidingModeController flying surge, heave and yaw (`applies`); anything else, or a run
 whose state or law goes non-finite, runs the objects (core/simulator.py's closed_loop), which
@@ -18,9 +19,20 @@ from . import kernels
 from .control import SlidingModeController
 from .disturbances import STILL_WATER, ConstantDisturbance, SinusoidDisturbance
 from .guidance import LOSGuidance, _HOLD
+from .models.fossen6dof import Fossen6DOFModel
 from .models.paper import PaperModel
 from .plant import Plant
 from .refmodel import filter_parameters
+
+
+def _model(model):
+    """The loop's model name for a plant model, or None: the paper model, or the 6-DOF model
+    without lifting surfaces (core/kernels/six.py has no surfaces)."""
+    if type(model) is PaperModel:
+        return "paper"
+    if type(model) is Fossen6DOFModel and not model.surfaces:
+        return "six"
+    return None
 
 
 def _fresh(stream):
@@ -33,7 +45,7 @@ def applies(plant, guidance, controller):
     return (type(plant) is Plant and type(guidance) is LOSGuidance and type(controller) is SlidingModeController
             and not ({"measure", "step", "true_nav"} & set(vars(plant)))
             and not ({"update"} & set(vars(guidance))) and not ({"step"} & set(vars(controller)))
-            and type(plant.model) is PaperModel and plant.bank is None and plant.fin_bank is None
+            and _model(plant.model) is not None and plant.bank is None and plant.fin_bank is None
             and plant.k == 0 and plant._delta is None
             and type(plant.disturbance) in (SinusoidDisturbance, ConstantDisturbance)
             and guidance.n is None and guidance._t_prev is None and guidance.filters is None
@@ -54,8 +66,8 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     (nav, nav_true, ref, tau, dof, B) cut to the steps taken, or None when the objects must run.
     buffers (numba binding): log_buffers of at least n steps, reused; the logs returned are then
     views into them, valid until the next run."""
-    K = kernels.load(binding or kernels.scalar_name())
-    compiled = K.__name__.endswith("bound_numba")
+    K = kernels.load(binding or kernels.scalar_name(), _model(plant.model))
+    compiled = ".bound_numba" in K.__name__
     rows = (lambda a: a) if compiled else (lambda a: a.tolist())
     cont = (lambda v: np.array(v, dtype=float)) if compiled else list
     f = float
@@ -71,7 +83,14 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     vc = tuple(map(f, cur.velocity))
     normals_c = rows(cur.rng.standard_normal((n, 2)) if gm_on else np.zeros((1, 2)))
     normals_n = rows(noise.rng.standard_normal((n, 12)) if noise.active else np.zeros((1, 12)))
-    plant_args = (tuple(plant.x), f(plant.t), f(plant.dt), plant.model.coefficients, tuple(map(f, plant.tau_max)),
+    coefficients = plant.model.coefficients
+    if _model(plant.model) == "six":     # + the step (its stiffness bound asks the tight one per step)
+        coefficients = coefficients + (f(plant.dt),)
+        if compiled:                     # the matrices as arrays under numba
+            arr = lambda c: np.array(c, dtype=float)    # noqa: E731
+            coefficients = (tuple(arr(c) for c in coefficients[:3]) + coefficients[3:9]
+                            + (arr(coefficients[9]), arr(coefficients[10]), coefficients[11]))
+    plant_args = (tuple(plant.x), f(plant.t), f(plant.dt), coefficients, tuple(map(f, plant.tau_max)),
                   dist, cur.velocity is STILL_WATER)
     current_args = (vc, gm_on, f(cur.mu), f(cur.sigma), tuple(map(f, cur.mean)), normals_c)
     noise_args = (bool(noise.active), tuple(map(f, noise._sd)), normals_n)
@@ -120,7 +139,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     else:
         logs = tuple([None] * n for _ in range(5)) + ([None] * n,)
     try:
-        steps, status, complete, outliers, circling, clipped, substeps, x = K.paper_loop(
+        steps, status, complete, outliers, circling, clipped, substeps, x = K.mission_loop(
             n, plant_args, current_args, noise_args, guid_args, ctrl_args, logs)
     except (ArithmeticError, ValueError):     # math.cos(inf) and the like, in the python binding
         status = 1

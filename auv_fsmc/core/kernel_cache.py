@@ -19,9 +19,9 @@ def main(argv=None):
     from .kernels import bound_numba
     from .scenario import Scenario
     fastloop.run(*Scenario.from_params_file().build(), 20, binding="numba")
-    hits = sum(bound_numba.paper_loop.stats.cache_hits.values())
+    hits = sum(bound_numba.mission_loop.stats.cache_hits.values())
     print(f"numba kernels {'loaded from the cache' if hits else 'compiled and cached'} in "
-          f"{time.perf_counter() - t0:.1f} s ({bound_numba.paper_loop.stats.cache_path})")
+          f"{time.perf_counter() - t0:.1f} s ({bound_numba.mission_loop.stats.cache_path})")
     return 0
 
 

@@ -16,15 +16,18 @@ import importlib
 import os
 
 BINDINGS = ("python", "numpy", "numba")
-_MODULES = {"python": "bound_python", "numpy": "bound_numpy", "numba": "bound_numba"}
+_MODULES = {("python", "paper"): "bound_python", ("numpy", "paper"): "bound_numpy", ("numba", "paper"): "bound_numba",
+            ("python", "six"): "bound_python_six", ("numba", "six"): "bound_numba_six"}
 ENV = "AUV_FSMC_KERNELS"
 
 
-def load(name):
-    """The binding `name` (one of BINDINGS) as a module of kernel functions."""
-    if name not in _MODULES:
-        raise ValueError(f"{ENV} = {name!r} is not a kernel binding: use one of 'auto', 'python', 'numba'")
-    return importlib.import_module(f"{__name__}.{_MODULES[name]}")
+def load(name, model="paper"):
+    """The binding `name` (one of BINDINGS) as a module of kernel functions, its loop on `model`
+    (paper, or six: the 6-DOF model; the per-step kernels are the same in both)."""
+    if (name, model) not in _MODULES:
+        raise ValueError(f"{ENV} = {name!r} is not a kernel binding for the {model} model: use one of 'auto', "
+                         "'python', 'numba'")
+    return importlib.import_module(f"{__name__}.{_MODULES[name, model]}")
 
 
 def numba_available():
@@ -52,7 +55,7 @@ def scalar():
 
 def container(binding, values):
     """Fuzzy components (B, eps) as `binding` holds them: an array under numba, else a list."""
-    if binding.__name__.endswith(".bound_numba"):
+    if ".bound_numba" in binding.__name__:
         import numpy as np
         return np.array(values, dtype=float)
     return list(values)

@@ -1,10 +1,11 @@
-"""The kernels compiled by numba (kernels/rebind.py), cached on disk (kernels/__pycache__): a
-cold compile takes several seconds, a start from the cache about half a second. Importing this
-module needs numba (the `fast` extra).
+"""The kernels compiled by numba (kernels/rebind.py), the loop on the paper model; cached on disk
+(kernels/__pycache__): a cold compile takes several seconds, a start from the cache about half a
+second. Importing this module needs numba (the `fast` extra).
 
 numba checks a cached kernel against its own source file only, not against the kernels it
-calls in other files, so a cached paper_loop would keep an edited los.py's old code. The cache
-is therefore stamped with a hash of every kernel source and cleared when that changes.
+calls in other files, so a cached mission_loop would keep an edited los.py's old code. The cache
+is therefore stamped with a hash of every file of this package (the sources, the primitives,
+the bindings' njit options) and cleared when that changes.
 """
 import hashlib
 from pathlib import Path
@@ -12,14 +13,14 @@ from pathlib import Path
 import numba
 
 from . import prims_numba
-from .rebind import SOURCES, bind
+from .rebind import bind
 
 _HERE = Path(__file__).resolve().parent
 
 
-def _stamp_cache():
-    files = sorted({Path(m.__file__).resolve() for m in SOURCES}      # and this file: the njit options
-                   | {Path(prims_numba.__file__).resolve(), Path(__file__).resolve()})
+def stamp_cache():
+    """Clear the compiled kernels' cache unless it was made from these very files."""
+    files = sorted(_HERE.glob("*.py"))
     digest = hashlib.sha256(b"".join(f.read_bytes() for f in files) + numba.__version__.encode()).hexdigest()
     cache = _HERE / "__pycache__"
     stamp = cache / "numba-sources.sha256"
@@ -37,5 +38,6 @@ def _stamp_cache():
         pass
 
 
-_stamp_cache()
-bind(globals(), prims_numba, numba.njit(cache=True))
+JIT = numba.njit(cache=True)
+stamp_cache()
+bind(globals(), prims_numba, JIT)

@@ -1,9 +1,11 @@
-"""The closed loop of one vehicle on the paper model (core/simulator.py's closed_loop, with
+"""The closed loop of one vehicle (core/simulator.py's closed_loop, with
 plant, guidance and controller as the kernels they call), for a compiled run: the same per-step
 order (odometry at t_k, reference, wrench, RK4 to t_{k+1}) and the same equations, held in
-explicit state instead of objects. core/fastloop.py builds its arguments from a Scenario's
-objects and turns its logs into a SimResult; it applies when the plant is the paper model
-driven by the wrench and the controller flies surge, heave and yaw (fastloop.applies).
+explicit state instead of objects. The model is the binding's (kernels/rebind.py: `deriv`,
+`odometry`, `stiffness_bound`, STIFFNESS_EXACT): the paper model, or the 6-DOF model without
+lifting surfaces, whose cheap stiffness bound asking for sub-steps hands the run back (the
+objects then ask their tighter bound). core/fastloop.py builds the arguments from a Scenario's
+objects and turns the logs into a SimResult (fastloop.applies says when).
 
 Random streams (odometry noise, a Gauss-Markov current) come in as the rows they would draw.
 Returns (steps, status, complete, outliers, circling, clipped, substeps, x); status 0, or 1 when
@@ -13,14 +15,14 @@ from .integrate import rk4
 from .kin import body_wrench
 from .law import FSMC, PID, attitude_errors, pid_dof, smc_dof, track_errors
 from .los import los_advance, los_aim, los_plausible, los_setpoints, los_turn, refmodel_start, refmodel_step
-from .paper import current_step, disturbance_at, noisy_odometry, paper_odometry, paper_stiffness, substeps_for
+from .paper import current_step, disturbance_at, noisy_odometry, substeps_for
 from .prims import clip, fresh, isfinite, leg_at, maximum, minimum, put, put_rows
 
 MAX_SUBSTEPS = 10_000
 PINF = float("inf")
 
 
-def paper_loop(n, plant, current, noise, guid, ctrl, logs):
+def mission_loop(n, plant, current, noise, guid, ctrl, logs):
     x, t0, dt, p, tau_max, dist, still0 = plant
     vc, gm_on, mu, sigma_c, mean, normals_c = current
     noise_on, sd, normals_n = noise
@@ -38,7 +40,7 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
     still = still0
     for k in range(n):
         # -- plant_sim: the odometry at t_k (core/plant.py, core/disturbances.py's OdometryNoise)
-        true = paper_odometry(t, x)
+        true = odometry(t, x)  # noqa: F821  (the binding's model)
         nav = noisy_odometry(true, sd, normals_n[k]) if noise_on else true
         level = nav[4] == 0.0 and nav[5] == 0.0
         # -- los_guidance (core/guidance.py's update)
@@ -130,7 +132,10 @@ def paper_loop(n, plant, current, noise, guid, ctrl, logs):
         d0 = disturbance_at(dist, t)
         force = (abs(tc[0]) + abs(d0[0]), abs(tc[1]) + abs(d0[1]), abs(tc[2]) + abs(d0[2]),
                  abs(tc[3]) + abs(d0[3]), abs(tc[4]) + abs(d0[4]), abs(tc[5]) + abs(d0[5]))
-        nsub = int(substeps_for(paper_stiffness(x, vc, force, p) * dt, MAX_SUBSTEPS))
+        lam_dt = stiffness_bound(x, vc, force, p) * dt  # noqa: F821  (the binding's model)
+        if lam_dt > 2.75 and not STIFFNESS_EXACT:  # noqa: F821  the objects would ask a tighter bound: they fly it
+            return k + 1, 1, complete, outliers, circling, clipped, substeps, x
+        nsub = int(substeps_for(lam_dt, MAX_SUBSTEPS))
         h = dt / nsub
         for j in range(nsub):
             x = rk4(t + j * h, x, h, (tc, dist, vc, still, p))

@@ -98,3 +98,11 @@ def fresh(buf):
 def ceil_each(x):
     """The ceiling as a float (an array's elementwise)."""
     return float(math.ceil(x))
+
+
+copysign = math.copysign
+
+
+def matrix6():
+    """A 6x6 container of zeros (rows of a list here)."""
+    return [[0.0] * 6 for _ in range(6)]

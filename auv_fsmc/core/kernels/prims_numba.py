@@ -3,6 +3,10 @@ import math
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import overload
+
+from . import prims
 
 tanh, exp = math.tanh, math.exp
 
@@ -45,24 +49,37 @@ def rows(n, like):
 cos, sin, tan = math.cos, math.sin, math.tan
 
 
-# the compiled kernels integrate the paper model: a state of 8 components, kept in a tuple (no allocation)
-@numba.njit(cache=True)
+# A state is a tuple (8 numbers for the paper model, 12 for the 6-DOF), kept on the stack: no
+# allocation per RK4 stage. numba cannot build a tuple component by component in a loop, so these
+# two are generated per tuple length (`overload`), each component the same expression as prims.py's.
 def axpy(x, a, k):
-    return (x[0] + a * k[0], x[1] + a * k[1], x[2] + a * k[2], x[3] + a * k[3], x[4] + a * k[4], x[5] + a * k[5],
-            x[6] + a * k[6], x[7] + a * k[7])
+    """x + a k, component by component."""
+    return prims.axpy(x, a, k)
 
 
-@numba.njit(cache=True)
-def _comb(a, h6, b1, b2, b3, b4):
-    return a + h6 * (b1 + 2.0 * (b2 + b3) + b4)
-
-
-@numba.njit(cache=True)
 def rk4_sum(x, h6, k1, k2, k3, k4):
-    return (_comb(x[0], h6, k1[0], k2[0], k3[0], k4[0]), _comb(x[1], h6, k1[1], k2[1], k3[1], k4[1]),
-            _comb(x[2], h6, k1[2], k2[2], k3[2], k4[2]), _comb(x[3], h6, k1[3], k2[3], k3[3], k4[3]),
-            _comb(x[4], h6, k1[4], k2[4], k3[4], k4[4]), _comb(x[5], h6, k1[5], k2[5], k3[5], k4[5]),
-            _comb(x[6], h6, k1[6], k2[6], k3[6], k4[6]), _comb(x[7], h6, k1[7], k2[7], k3[7], k4[7]))
+    """x + h/6 (k1 + 2 (k2 + k3) + k4), component by component."""
+    return prims.rk4_sum(x, h6, k1, k2, k3, k4)
+
+
+def _generated(name, params, component, n):
+    body = ", ".join(component.format(i=i) for i in range(n))
+    ns = {}
+    exec(f"def {name}({params}):\n    return ({body},)\n", ns)      # noqa: S102  (generated from the lines above)
+    return ns[name]
+
+
+@overload(axpy)
+def _axpy(x, a, k):
+    if isinstance(x, types.UniTuple):
+        return _generated("axpy_n", "x, a, k", "x[{i}] + a * k[{i}]", x.count)
+
+
+@overload(rk4_sum)
+def _rk4_sum(x, h6, k1, k2, k3, k4):
+    if isinstance(x, types.UniTuple):
+        return _generated("rk4_sum_n", "x, h6, k1, k2, k3, k4",
+                          "x[{i}] + h6 * (k1[{i}] + 2.0 * (k2[{i}] + k3[{i}]) + k4[{i}])", x.count)
 
 
 sqrt, atan, atan2, asin, hypot = math.sqrt, math.atan, math.atan2, math.asin, math.hypot
@@ -117,3 +134,11 @@ def fresh(buf):
 @numba.njit(cache=True)
 def ceil_each(x):
     return float(math.ceil(x))
+
+
+copysign = math.copysign
+
+
+@numba.njit(cache=True)
+def matrix6():
+    return np.zeros((6, 6))

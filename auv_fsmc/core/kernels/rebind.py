@@ -10,9 +10,12 @@ another finds the bound one. The globals are a real module's (numba caches only 
 """
 import types
 
-from . import integrate, kin, law, loop, los, paper
+from . import integrate, kin, law, loop, los, paper, six
 
-SOURCES = (law, integrate, paper, los, kin, loop)
+SOURCES = (law, integrate, paper, six, los, kin, loop)
+# what the loop integrates, per model: (deriv, odometry, stiffness bound, whether the objects use that bound alone)
+MODELS = {"paper": ("paper_deriv", "paper_odometry", "paper_stiffness", True),
+          "six": ("six_deriv", "six_odometry", "six_stiffness_bound", True)}
 
 
 def kernel_names(module):
@@ -21,8 +24,9 @@ def kernel_names(module):
             if isinstance(f, types.FunctionType) and f.__module__ == module.__name__ and not n.startswith("_")]
 
 
-def bind(target, prims, wrap=None):
-    """Fill the globals dict `target` with the primitives of `prims` and every kernel bound to them."""
+def bind(target, prims, wrap=None, model="paper"):
+    """Fill the globals dict `target` with the primitives of `prims` and every kernel bound to them,
+    the loop integrating `model` (MODELS)."""
     for name in dir(prims):
         if not name.startswith("_"):
             target[name] = getattr(prims, name)
@@ -35,4 +39,7 @@ def bind(target, prims, wrap=None):
             g = types.FunctionType(f.__code__, target, name, f.__defaults__)
             g.__doc__, g.__qualname__ = f.__doc__, f.__qualname__
             target[name] = wrap(g) if wrap else g
-    target["deriv"] = target["paper_deriv"]      # what integrate.rk4 integrates: the paper model
+    deriv, odometry, stiffness, exact = MODELS[model]
+    target["deriv"] = target[deriv]               # what integrate.rk4 integrates
+    target["odometry"], target["stiffness_bound"] = target[odometry], target[stiffness]
+    target["STIFFNESS_EXACT"], target["MODEL"] = exact, model

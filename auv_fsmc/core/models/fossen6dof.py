@@ -25,11 +25,10 @@ import math
 
 import numpy as np
 
-from ..angles import wrap_pi
+from .. import kernels
 from ..fins import lift_wrench, surface_table
 from ..kinematics import euler_rate_matrix, rotation_nb, skew
 from ..nav import NavState
-from .paper import reach
 from ..vehicle import rigid_body_mass
 
 
@@ -45,23 +44,8 @@ def m2c(M, nu):
     return C
 
 
-def _cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _matvec(M, x):
-    return tuple([row[0] * x[0] + row[1] * x[1] + row[2] * x[2] + row[3] * x[3] + row[4] * x[4] + row[5] * x[5]
-                  for row in M])
-
-
-def _coriolis(M, nu):
-    """C(nu) nu for the m2c parametrisation of M: [-a x nu2; -a x nu1 - b x nu2], [a; b] = M nu."""
-    ab = _matvec(M, nu)
-    a, b = ab[:3], ab[3:]
-    n1, n2 = nu[:3], nu[3:]
-    c1 = _cross(n2, a)                      # -a x nu2
-    c2a, c2b = _cross(n1, a), _cross(n2, b)  # -a x nu1, -b x nu2
-    return (c1[0], c1[1], c1[2], c2a[0] + c2b[0], c2a[1] + c2b[1], c2a[2] + c2b[2])
+_PY = kernels.load("python", "six")
+_coriolis = _PY.coriolis       # C(nu) nu (kernels/six.py)
 
 
 class Fossen6DOFModel:
@@ -106,6 +90,11 @@ class Fossen6DOFModel:
         c_of = lambda n: np.add(_coriolis(self._MRB, n), _coriolis(self._MA, n))  # noqa: E731
         self._G = np.array([[c_of(eye[k] + eye[j]) - c_of(eye[k] - eye[j]) for j in range(6)]
                             for k in range(6)]).transpose(0, 2, 1) / 2.0        # G[k][:, j] = dc/dnu_j at e_k
+        # kernels/six.py's p
+        self.coefficients = (tuple(map(tuple, self._MRB)), tuple(map(tuple, self._MA)), tuple(map(tuple, self._Minv)),
+                             tuple(self._Dl), tuple(self._Dq), self._gW, tuple(self._Mdiag), float(self._w_restoring),
+                             float(self._lift_rate), tuple(tuple(map(tuple, Gk)) for Gk in self._G.tolist()),
+                             tuple(map(tuple, self._lift_JJ.tolist())))
 
     def restoring(self, eta):
         """g(eta), Fossen 2011 eq. 4.6."""
@@ -145,46 +134,13 @@ class Fossen6DOFModel:
         return out
 
     def deriv(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), delta=None):
-        """Eq. 1-2 in plain floats. x: 12 components; tau, d: 6 generalized FRD forces; delta: the
-        fins' angles [rad] (None: 0)."""
-        X, Y, Z, phi, th, psi, u, v, w, p, q, r = x
-        cf, sf, ct, st, cp, sp = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th), math.cos(psi), math.sin(psi)
-        R = ((cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st),
-             (sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf),
-             (-st, ct * sf, ct * cf))
-        tt = st / ct
-        eta_dot = (R[0][0] * u + R[0][1] * v + R[0][2] * w,
-                   R[1][0] * u + R[1][1] * v + R[1][2] * w,
-                   R[2][0] * u + R[2][1] * v + R[2][2] * w,
-                   p + sf * tt * q + cf * tt * r,
-                   cf * q - sf * r,
-                   (sf * q + cf * r) / ct)
-        nu = (u, v, w, p, q, r)
-        vn, ve, vd = vc_ned
-        if vn or ve or vd:   # nu_c = R^T V_c; nu_c' = -omega x nu_c (current constant in NED)
-            uc = R[0][0] * vn + R[1][0] * ve + R[2][0] * vd
-            vcb = R[0][1] * vn + R[1][1] * ve + R[2][1] * vd
-            wc = R[0][2] * vn + R[1][2] * ve + R[2][2] * vd
-            nur = (u - uc, v - vcb, w - wc, p, q, r)
-            ncd = _cross((p, q, r), (uc, vcb, wc))
-            ncd = (-ncd[0], -ncd[1], -ncd[2], 0.0, 0.0, 0.0)
-            MA_ncd = _matvec(self._MA, ncd)
-        else:
-            nur, MA_ncd = nu, (0.0,) * 6
-        c_rb = _coriolis(self._MRB, nu)
-        c_a = _coriolis(self._MA, nur)
-        Dl, Dq = self._Dl, self._Dq
-        W, B, xg, yg, zg, xb, yb, zb = self._gW
-        g = ((W - B) * st, -(W - B) * ct * sf, -(W - B) * ct * cf,
-             -(yg * W - yb * B) * ct * cf + (zg * W - zb * B) * ct * sf,
-             (zg * W - zb * B) * st + (xg * W - xb * B) * ct * cf,
-             -(xg * W - xb * B) * ct * sf - (yg * W - yb * B) * st)
-        rhs = [tau[i] + d[i] + MA_ncd[i] - c_rb[i] - c_a[i] - (Dl[i] + Dq[i] * abs(nur[i])) * nur[i] - g[i]
-               for i in range(6)]
+        """Eq. 1-2 in plain floats (kernels/six.py, with the surfaces' wrench added here). x: 12
+        components; tau, d: 6 generalized FRD forces; delta: the fins' angles [rad] (None: 0)."""
+        eta_dot, rhs, nur = _PY.six_rhs(x, tau, d, vc_ned, self.coefficients)
         if self._surf:
             lift = lift_wrench(self._surf, nur, self.surface_angles(delta))
             rhs = [a + b for a, b in zip(rhs, lift)]
-        return eta_dot + _matvec(self._Minv, rhs)
+        return eta_dot + _PY.matvec6(self._Minv, rhs)
 
     def deriv_matrix(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), delta=None):
         """Eq. 1-2 in matrix form (numpy): the readable reference of `deriv`."""
@@ -216,36 +172,22 @@ class Fossen6DOFModel:
         speed the held force |tau| + |d| drives it to, plus the Coriolis couplings
         sum_k M_kk |nu_k| / M_ii at the speeds now, and the restoring frequency sqrt(k / M_ii) of roll and
         pitch (k = |z_g W - z_b B|: an oscillation, where RK4's stability limit is about 2.8 too), plus the
-        lifting surfaces' sum L J^T M^-1 J times the largest flow speed (a bound of their eigenvalues)."""
-        c = abs(vc_ned[0]) + abs(vc_ned[1]) + abs(vc_ned[2])
-        nu = [reach(n, f, dq, dl) for n, f, dq, dl in zip(x[6:], force, self._Dq, self._Dl)]
-        Md = self._Mdiag
-        S = sum(m * abs(n) for m, n in zip(Md, x[6:])) + c * (Md[0] + Md[1] + Md[2])
-        rows = ((dl + 2.0 * dq * (n + (c if i < 3 else 0.0)) + S) / m
-                for i, (dl, dq, n, m) in enumerate(zip(self._Dl, self._Dq, nu, Md)))
-        return max(rows) + self._w_restoring + self._lift_rate * (max(abs(a) for a in nu[:3]) + c)
+        lifting surfaces' sum L J^T M^-1 J times the largest flow speed (a bound of their eigenvalues).
+        kernels/six.py's six_stiffness."""
+        return _PY.six_stiffness(x, vc_ned, force, self.coefficients)
 
     def stiffness_tight(self, x, vc_ned=(0.0, 0.0, 0.0), force=(0.0,) * 6):
         """A tighter bound than `stiffness`, for when that one asks for sub-steps (on a vehicle with a small
         roll inertia its Coriolis term is pessimistic by 50x): |M^-1 (dC(nu)nu/dnu + D(nu) + lift)|_inf, the
         Coriolis Jacobian sum_k nu_k G_k (exact: C(nu)nu is quadratic), at the speeds of `stiffness`
         (now, or the terminal speeds the held force drives them to), plus the restoring frequency."""
-        c = abs(vc_ned[0]) + abs(vc_ned[1]) + abs(vc_ned[2])
-        nu = np.array([math.copysign(reach(n, f, dq, dl), n) for n, f, dq, dl in zip(x[6:], force, self._Dq,
-                                                                                      self._Dl)])
-        Jc = np.tensordot(nu, self._G, axes=1)
-        speeds = np.abs(nu) + np.array([c, c, c, 0.0, 0.0, 0.0])
-        Jd = np.diag(self.p.D_lin + 2.0 * self.p.D_quad * speeds) + float(speeds[:3].max()) * self._lift_JJ
-        A = self.M_inv @ (Jc + Jd)
-        return float(np.abs(A).sum(axis=1).max()) + self._w_restoring
+        return _PY.six_stiffness_tight(x, vc_ned, force, self.coefficients)      # kernels/six.py
 
     def initial_state(self, eta, nu):
         return tuple(float(v) for v in eta) + tuple(float(v) for v in nu)
 
     def nav(self, t, x):
-        v = [float(a) for a in x]
-        v[5] = wrap_pi(v[5])
-        return NavState(t, *v)
+        return NavState(*_PY.six_odometry(t, tuple(float(a) for a in x)))
 
     def kinetic_energy(self, x):
         nu = np.asarray(x[6:], dtype=float)
