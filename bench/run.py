@@ -511,10 +511,18 @@ def main(argv=None):
         record("controller step (FSMC, three DOFs) called once per message as the nodes call it: the law in the numba "
                "binding", lnb, "us per step", "for information", None, lp, "naive: the CPython binding; the nodes use "
                "CPython: called from Python per DOF, numba costs about what the law does")
-    us6, _ = core_step("fossen6dof", R)
+    us6_obj, _ = core_step("fossen6dof", R, fast=False)
     naive6 = naive_step("fossen6dof", max(3, R // 2))
-    record("core step, 6-DOF model + guidance + FSMC (objects; no 6-DOF kernel yet)", us6, "us per step",
-           "<= 30 / <= 3 numba (#16)", us6 <= 30, naive6)
+    record("core step, 6-DOF model + guidance + FSMC: the objects' loop", us6_obj, "us per step", "for information",
+           None, naive6, "naive: eq. 2 in matrix form (numpy)")
+    us6, _ = core_step("fossen6dof", R, kernel="python")
+    record("core step, 6-DOF model + guidance + FSMC: the mission as one kernel call, CPython binding", us6,
+           "us per step", "<= 30 (#16)", us6 <= 30, us6_obj, "naive: the objects' loop")
+    if have_numba:
+        us6_nb, _ = core_step("fossen6dof", R, kernel="numba")
+        record("core step, 6-DOF model + guidance + FSMC: the same kernel call, numba binding", us6_nb, "us per step",
+               "<= 3 (#16)", us6_nb <= 3, us6, "naive: the CPython binding; set-up of the call and the SimResult "
+               "included")
     sc = Scenario.from_params_file()
     mission = median_time(lambda: simulate(sc), R) * 1e3
     record("core paper mission end to end (build + 161 s simulated)", mission, "ms", "<= 50", mission <= 50)

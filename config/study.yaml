@@ -5,7 +5,7 @@
 #           core  the core simulator (the ROS run equals it to 1e-9: test_nodes_mission.py)
 #           hold  station keeping: plant and controller holding `hold` without guidance
 #   campaign: scenarios per mode drawn around this one (study/campaign.py); 0: none. Only the
-#           paper model runs as a batch; the 6-DOF vehicle's campaign steps one run at a time.
+#           paper model runs as a batch; the 6-DOF vehicle's campaign one run at a time (compiled with numba).
 # Every mode flies every scenario: pid, smc_sign, smc_tanh, fsmc.
 seed: 1
 scenarios:
@@ -109,7 +109,7 @@ scenarios:
       (model: fossen6dof), which rolls and pitches; roll and pitch held level by the attitude laws.
     params: paper_disturbed.yaml
     runner: core
-    campaign: 20
+    campaign: 200
     overrides:
       plant_sim: {model: fossen6dof}
 
