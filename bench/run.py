@@ -41,6 +41,13 @@ FINDINGS = """## Findings behind the figures
   row includes the call's set-up and the SimResult). About 40 transcendental functions a step
   (RK4's four cos/sin pairs, the disturbance, five exp and a tanh per DOF, the guidance's
   angles) are most of it.
+- The 6-DOF model (without lifting surfaces: the paper hull) has its kernels too
+  (`kernels/six.py`: eq. 1-2 and both stiffness bounds): its mission as one call takes about
+  3.3 us a step with numba (set-up included) against about 125 us for the objects, bit-identical.
+  Its tight stiffness bound, written out as loops, equals the numpy matrix form it replaced to
+  1e-12 and gave bit-identical REMUS runs; in CPython it costs some 30 us where the cheap bound
+  asks for it (every REMUS step). With the compiled loop the study's 6-DOF campaign grew from 20
+  to 200 runs per mode (800 missions in 4.8 s; 80 took 19.1 s).
 - In CPython the same kernels as one call take about 45 us a step, against 70 for the objects
   calling them: the rest is function calls (about 25 a step) and masks (about 100 `where` and
   `clip` calls). 15 us would need the equations inlined by hand into one function.
