@@ -18,7 +18,8 @@ def main(argv=None):
     from . import fastloop
     from .kernels import bound_numba
     from .scenario import Scenario
-    fastloop.run(*Scenario.from_params_file().build(), 20, binding="numba")
+    for model in ("paper", "fossen6dof"):          # the loop on each model it flies
+        fastloop.run(*Scenario.from_params_file(None, {"plant_sim": {"model": model}}).build(), 20, binding="numba")
     hits = sum(bound_numba.mission_loop.stats.cache_hits.values())
     print(f"numba kernels {'loaded from the cache' if hits else 'compiled and cached'} in "
           f"{time.perf_counter() - t0:.1f} s ({bound_numba.mission_loop.stats.cache_path})")

@@ -2,10 +2,10 @@
 plant, guidance and controller as the kernels they call), for a compiled run: the same per-step
 order (odometry at t_k, reference, wrench, RK4 to t_{k+1}) and the same equations, held in
 explicit state instead of objects. The model is the binding's (kernels/rebind.py: `deriv`,
-`odometry`, `stiffness_bound`, STIFFNESS_EXACT): the paper model, or the 6-DOF model without
-lifting surfaces, whose cheap stiffness bound asking for sub-steps hands the run back (the
-objects then ask their tighter bound). core/fastloop.py builds the arguments from a Scenario's
-objects and turns the logs into a SimResult (fastloop.applies says when).
+`odometry`, `stiffness_bound`): the paper model, or the 6-DOF model without lifting surfaces
+(its bound the cheap one, then the tight one where the cheap one asks for sub-steps, as the
+plant does). core/fastloop.py builds the arguments from a Scenario's objects and turns the logs
+into a SimResult (fastloop.applies says when).
 
 Random streams (odometry noise, a Gauss-Markov current) come in as the rows they would draw.
 Returns (steps, status, complete, outliers, circling, clipped, substeps, x); status 0, or 1 when
@@ -132,10 +132,7 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
         d0 = disturbance_at(dist, t)
         force = (abs(tc[0]) + abs(d0[0]), abs(tc[1]) + abs(d0[1]), abs(tc[2]) + abs(d0[2]),
                  abs(tc[3]) + abs(d0[3]), abs(tc[4]) + abs(d0[4]), abs(tc[5]) + abs(d0[5]))
-        lam_dt = stiffness_bound(x, vc, force, p) * dt  # noqa: F821  (the binding's model)
-        if lam_dt > 2.75 and not STIFFNESS_EXACT:  # noqa: F821  the objects would ask a tighter bound: they fly it
-            return k + 1, 1, complete, outliers, circling, clipped, substeps, x
-        nsub = int(substeps_for(lam_dt, MAX_SUBSTEPS))
+        nsub = int(substeps_for(stiffness_bound(x, vc, force, p) * dt, MAX_SUBSTEPS))  # noqa: F821  (the model's)
         h = dt / nsub
         for j in range(nsub):
             x = rk4(t + j * h, x, h, (tc, dist, vc, still, p))

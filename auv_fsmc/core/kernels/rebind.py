@@ -13,9 +13,9 @@ import types
 from . import integrate, kin, law, loop, los, paper, six
 
 SOURCES = (law, integrate, paper, six, los, kin, loop)
-# what the loop integrates, per model: (deriv, odometry, stiffness bound, whether the objects use that bound alone)
-MODELS = {"paper": ("paper_deriv", "paper_odometry", "paper_stiffness", True),
-          "six": ("six_deriv", "six_odometry", "six_stiffness_bound", True)}
+# what the loop integrates, per model: (deriv, odometry, the stiffness bound the plant splits steps by)
+MODELS = {"paper": ("paper_deriv", "paper_odometry", "paper_stiffness"),
+          "six": ("six_deriv", "six_odometry", "six_stiffness_bound")}
 
 
 def kernel_names(module):
@@ -39,7 +39,7 @@ def bind(target, prims, wrap=None, model="paper"):
             g = types.FunctionType(f.__code__, target, name, f.__defaults__)
             g.__doc__, g.__qualname__ = f.__doc__, f.__qualname__
             target[name] = wrap(g) if wrap else g
-    deriv, odometry, stiffness, exact = MODELS[model]
+    deriv, odometry, stiffness = MODELS[model]
     target["deriv"] = target[deriv]               # what integrate.rk4 integrates
     target["odometry"], target["stiffness_bound"] = target[odometry], target[stiffness]
-    target["STIFFNESS_EXACT"], target["MODEL"] = exact, model
+    target["MODEL"] = model
