@@ -1,10 +1,10 @@
 """Elementwise operations on one vehicle (plain floats) or on many at once (numpy arrays).
 
-Guidance, control and the fuzzy system are written once against one of these namespaces,
-with masks (`where`) instead of branches on values, so the same lines step one vehicle in
-the ROS nodes and a thousand vehicles in a batch. `ops_of(x)` picks the namespace from a
-value. The scalar versions are plain Python (for one vehicle, small numpy calls cost more
-than they give).
+The per-step equations live in core/kernels (bound to floats, arrays and numba); these
+namespaces serve what the objects compute around them (set-up, the pitch reference of
+`depth_control: pitch`, clipping in the plant) for one vehicle or a batch, with masks (`where`)
+instead of branches on values. `ops_of(x)` picks the namespace from a value. The scalar
+versions are plain Python (for one vehicle, small numpy calls cost more than they give).
 """
 import functools
 import math
