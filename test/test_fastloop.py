@@ -57,7 +57,8 @@ def test_every_paper_study_scenario_flies_the_objects_mission(binding, mode):
         slow = simulate(sc, objects=slow_objs, fast=False)
         same(fast, slow)
         assert (objs[0].clipped, objs[0].substeps) == (slow_objs[0].clipped, slow_objs[0].substeps)
-        assert objs[0].x == slow_objs[0].x and objs[0].t == slow_objs[0].t
+        assert objs[0].x == slow_objs[0].x and objs[0].t == slow_objs[0].t and objs[0].k == slow_objs[0].k
+        assert objs[2].integral == slow_objs[2].integral
         assert [list(f.B) for f in objs[2].fuzzy.values()] == [list(f.B) for f in slow_objs[2].fuzzy.values()]
 
 

@@ -150,7 +150,7 @@ class SlidingModeController:
         self._mode = MODES.index(config.mode)      # kernels/law.py's mode numbers
         scalar = self.xp is ScalarOps     # one vehicle: plain floats (numba compiles one signature)
         num = float if scalar else (lambda v: v)
-        self._per_dof = [(config.gains[d], config.model[d], self.fuzzy[d],
+        self._per_dof = [(config.gains[d], self.fuzzy[d],
                           tuple(num(getattr(config.gains[d], f)) for f in ("lam", "k", "phi", "theta", "d_max")),
                           tuple(num(getattr(config.model[d], f)) for f in ("m", "X", "c"))) for d in config.dofs]
 
@@ -179,7 +179,7 @@ class SlidingModeController:
         states, memo = [], []
         via_pitch = cfg.depth_control == "pitch"
         fin_lim = cfg.fin_moment if xp is ScalarOps else None
-        for i, (e, (g, mdl, fz, gk, mk)) in enumerate(zip(errs, self._per_dof)):
+        for i, (e, (g, fz, gk, mk)) in enumerate(zip(errs, self._per_dof)):
             if via_pitch and i == 1:     # heave: no force; its error is reported, its actuator is pitch's
                 states.append(None)
                 memo.append((0.0, None, False))

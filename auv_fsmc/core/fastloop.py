@@ -129,8 +129,8 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
         S, SAT, I, VALID = [0.0] * 5, [False] * 5, list(map(f, c.integral)) + [0.0] * pad, [False] * 5
         OUT, ROW = [0.0] * 5, [0.0] * 12
     ctrl_args = (c._mode, nd, bool(cfg.attitude), tuple(map(f, cfg.attitude_setpoint)),
-                 tuple(gk for _, _, _, gk, _ in per) + ((1.0,) * 5,) * pad,
-                 tuple(mk for _, _, _, _, mk in per) + ((1.0, 0.0, 0.0),) * pad,
+                 tuple(gk for _, _, gk, _ in per) + ((1.0,) * 5,) * pad,
+                 tuple(mk for _, _, _, mk in per) + ((1.0, 0.0, 0.0),) * pad,
                  tuple(f(cfg.gains[dof].tau_max) for dof in dofs) + (1.0,) * pad, f(cfg.leakage),
                  f(cfg.max_adapt_dt), fz[0].q, fz[0].l, f(fz[0].band), B, E, S, SAT, I, VALID, OUT, ROW)
     if compiled:

@@ -175,7 +175,7 @@ class Plant:
                 if not lam * self.dt > 2.75:
                     return 1, None
             return int(_PY.substeps_for(lam * self.dt, self.MAX_SUBSTEPS)), None
-        lam = np.nan_to_num(stiffness(self.x, self.current.velocity, force, maxn=self.xp.maxn) * self.dt)
+        lam = np.nan_to_num(stiffness(self.x, self.current.velocity, force) * self.dt)
         n_each = _NP.substeps_for(lam, self.MAX_SUBSTEPS)
         n = int(n_each.max())
         return (n, None) if n == 1 else (n, n_each)

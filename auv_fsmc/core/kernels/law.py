@@ -1,9 +1,8 @@
 """The sliding mode law of one DOF with its adaptive fuzzy estimate (eq. 9-18), and the PID
 baseline, as module-level functions on explicit state: the one source of these equations.
 
-This module is also their CPython binding (floats, prims.py); kernels/bound_numpy.py binds the
-same code objects to numpy arrays (N,) for a batch, kernels/bound_numba.py compiles them with
-numba. core/control.py and core/fuzzy.py hold the state and call these; the docstrings there
+kernels/bound_python.py binds these code objects to plain floats (prims.py), bound_numpy.py to
+numpy arrays (N,) for a batch, bound_numba.py compiles them with numba. core/control.py and core/fuzzy.py hold the state and call these; the docstrings there
 give the derivations.
 
 Containers of fuzzy components (B, eps) are lists of floats here, arrays (n_sets, N) for a

@@ -76,7 +76,7 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
         t_c = t
         errs = track_errors(nav, level, psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_ddot_d, u_dot_d)
         att_on = attitude and not (level and setpoint[0] == 0.0 and setpoint[1] == 0.0)
-        att = attitude_errors(nav, level, setpoint[0], setpoint[1])
+        att = attitude_errors(nav, level, setpoint[0], setpoint[1]) if att_on else ((0.0,) * 5, (0.0,) * 5)
         for i in range(5):
             OUT[i] = 0.0
         finite = True

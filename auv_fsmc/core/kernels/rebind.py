@@ -42,4 +42,3 @@ def bind(target, prims, wrap=None, model="paper"):
     deriv, odometry, stiffness = MODELS[model]
     target["deriv"] = target[deriv]               # what integrate.rk4 integrates
     target["odometry"], target["stiffness_bound"] = target[odometry], target[stiffness]
-    target["MODEL"] = model

@@ -68,14 +68,13 @@ class PaperModel:
         K = _PY if xp is math or xp is ScalarOps else _NP
         return K.paper_rates(x, tau, d, vc_ned, vc_ned is STILL_WATER, self.coefficients)
 
-    def stiffness(self, x, vc_ned=STILL_WATER, force=(0.0,) * 6, maxn=max):
+    def stiffness(self, x, vc_ned=STILL_WATER, force=(0.0,) * 6):
         """A bound of the largest rate of the velocity dynamics over a step [1/s] (Gershgorin: the
         largest row sum of |d nu'/d nu|): the quadratic drag's 2 d |nu_r| / m (the current adds to
         the relative speed) at the larger of the speed now and the terminal speed sqrt(|force| / d)
         that the held force `force` (|tau| + |d| per DOF) drives it towards, plus the Coriolis
         couplings at the speeds now, e.g. (c_r |u| + c_r |v|) / m_r in yaw. For a batch (arrays),
-        one bound per vehicle. The bound is kernels/paper.py's paper_stiffness (maxn: unused, kept
-        for the callers)."""
+        one bound per vehicle. The bound is kernels/paper.py's paper_stiffness."""
         K = _PY if type(x[4]) is float else _NP
         return K.paper_stiffness(x, vc_ned, force, self.coefficients)
 
