@@ -18,7 +18,7 @@ import numpy as np
 from . import kernels
 from .control import SlidingModeController
 from .disturbances import STILL_WATER, ConstantDisturbance, SinusoidDisturbance
-from .guidance import LOSGuidance, _HOLD
+from .guidance import LOSGuidance
 from .models.fossen6dof import Fossen6DOFModel
 from .models.paper import PaperModel
 from .plant import Plant
@@ -104,9 +104,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
         ref_gains, hyst, h_max, max_sub = ((0.0,) * 5,) * 3, 0.0, 1.0, 1
     nw = len(g.wps)
     arrival_t, miss_d, arrival_d = cont([math.nan] * nw), cont([math.nan] * nw), cont([math.nan] * nw)
-    p = g.profile or _HOLD
-    guid_args = (legs, nw, f(g.R), f(g.delta), f(g.sigma), f(g.min_speed), f(g.U),
-                 (g.profile is not None, f(p.decel), f(p.min_speed), f(p.hold_gain)), f(g.wps[-1][2]),
+    guid_args = (legs, nw, f(g.R), f(g.delta), f(g.sigma), f(g.min_speed), f(g.U), g._profile, f(g.wps[-1][2]),
                  f(g.wps[-1][0]), f(g.wps[-1][1]), f(g.max_speed), f(g.margin), f(g.circling_angle), rc is not None,
                  ref_gains, hyst, h_max, max_sub, arrival_t, miss_d, arrival_d)
     # controller: surge, heave, yaw and (attitude_control) roll and pitch

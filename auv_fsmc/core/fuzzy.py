@@ -9,12 +9,10 @@ a valid basis: the outermost set takes the weight 1.
 import math
 
 from . import kernels
-from .kernels import law
 from .ops import ScalarOps
 
 PAPER_CENTRES = (-1.0, -0.52, 0.0, 0.52, 1.0)
 PAPER_SIGMA = math.pi / 12.0
-_S_CLIP = law.S_CLIP
 
 
 def exponent_lines(centres=PAPER_CENTRES, sigma=PAPER_SIGMA):

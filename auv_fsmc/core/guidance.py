@@ -161,7 +161,7 @@ class LOSGuidance:
         self._k = kernels.load("python" if n is None else "numpy")      # the equations: kernels/los.py
         self._legs = legs if n is None else np.array(legs).T     # (17, legs) for a batch: one gather per lookup
         p = profile or _HOLD
-        self._profile = (profile is not None, p.decel, p.min_speed, p.hold_gain)
+        self._profile = (profile is not None, float(p.decel), float(p.min_speed), float(p.hold_gain))
         self.reset()
 
     def reset(self):
