@@ -144,7 +144,6 @@ class SlidingModeController:
     def cfg(self, config):
         """A new configuration (gains changed at run time); the fuzzy weights are kept."""
         self._cfg = config
-        self._sign = config.mode == "smc_sign"
         self._fsmc = config.mode == "fsmc"
         self._pid = config.mode == "pid"
         self._mode = MODES.index(config.mode)      # kernels/law.py's mode numbers

@@ -82,7 +82,7 @@ def simulate(scenario: Scenario | None = None, t_max=None, objects=None, fast=Tr
     plant, guidance, controller = objects or scenario.build()
     t_max = scenario.plant["t_max"] if t_max is None else t_max
     n = int(math.floor(t_max / plant.dt + 1e-9)) + 1
-    if fast and plant.bank is None and fastloop.applies(plant, guidance, controller):
+    if fast and fastloop.applies(plant, guidance, controller):
         logs = fastloop.run(plant, guidance, controller, n)
         if logs is not None:         # else a non-finite state or law: the objects run and raise
             return _fast_result(logs, guidance)
