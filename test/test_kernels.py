@@ -155,6 +155,10 @@ def test_without_numba_everything_runs_in_cpython(monkeypatch):
     compiled = simulate(sc)
     monkeypatch.setattr(kernels, "numba_available", lambda: False)
     assert kernels.scalar_name() == "python"
+    monkeypatch.setenv(kernels.ENV, "numba")        # asked for, but absent: refused by name, not an ImportError
+    with pytest.raises(ValueError, match="AUV_FSMC_KERNELS = 'numba' needs numba"):
+        kernels.scalar_name()
+    monkeypatch.delenv(kernels.ENV)
     plain = simulate(sc)
     assert np.array_equal(plain.nav, compiled.nav) and np.array_equal(plain.tau, compiled.tau)
     b = simulate_batch([sc, sc], full=True)        # the numpy batch (compiled=None: numba "absent")

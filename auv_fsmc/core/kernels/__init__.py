@@ -45,6 +45,9 @@ def scalar_name():
         return "numba" if numba_available() else "python"
     if want not in ("python", "numba"):
         raise ValueError(f"{ENV} = {want!r} is not allowed: use 'auto', 'python' or 'numba'")
+    if want == "numba" and not numba_available():
+        raise ValueError(f"{ENV} = 'numba' needs numba, which is not installed: install the fast extra "
+                         "(pip install -e '.[fast]'), or use 'auto' or 'python'")
     return want
 
 
