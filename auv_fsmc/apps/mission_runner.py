@@ -178,6 +178,7 @@ class Mission:
                 self._check_alone()
             if wall_limit is not None and now - t0 > wall_limit:
                 break
+        self._check_alone()     # and once more at the end: a run shorter than a wall second had one check only
         for n in (self.plant, self.guidance, self.controller) + ((self.allocator,) if self.allocator else ()):
             n.health.publish()          # each node's final health and counters, into the record
         # let the last step's messages (up to the controller's answer) reach the recorder
