@@ -123,6 +123,13 @@ MAX_STAMP_JUMP = _pos("max_stamp_jump", 10.0, "an odometry stamp further ahead o
                       "rejected as implausible; 10 rejected stamps in a row that agree with each other are adopted "
                       "(a restarted source) [s]", hi=1e6)
 
+# every node's subscriptions: nodes/inputs.py
+INPUT_QOS = Spec("input_qos", "auto", "reliability of the node's subscriptions: auto meets what the publishers offer "
+                 "(reliable while every publisher is reliable, as the package's own nodes are, so lock-step loses "
+                 "nothing; best effort as soon as one offers best effort, as most vehicle drivers do); reliable or "
+                 "best_effort fix it, and a publisher that cannot be matched is an ERROR on diagnostics",
+                 choices=("auto", "reliable", "best_effort"))
+
 PLANT = (
     Spec("model", "paper", "vehicle model: the paper's semi-decoupled model (eq. 8) or the 6-DOF vectorial model (eq. 1-2)",
          choices=("paper", "fossen6dof")),
@@ -163,6 +170,7 @@ PLANT = (
     Spec("body_frame", "base_link", "child_frame_id of odometry twists (FLU)"),
     Spec("min_subscribers", 0, "lock-step: publish the first odom only once it has this many subscribers", lo=0,
          hi=1000),
+    INPUT_QOS,
 )
 
 PAPER_WAYPOINTS = [0.0, 0.0, 0.0, 2.0, 0.0, 2.0, 25.0, 0.0, 3.0, 47.0, 0.0, 1.0, 100.0, 0.0, 0.0, 40.0, 0.0, 2.0]
@@ -221,6 +229,7 @@ GUIDANCE = (
     MAX_STAMP_JUMP,
     Spec("world_frame", "world", "frame_id of the path and the reference (ENU)"),
     Spec("body_frame", "base_link", "child_frame_id of the reference twist (FLU)"),
+    INPUT_QOS,
 )
 
 
@@ -289,6 +298,7 @@ CONTROLLER = (
     _nonneg("extra_latency", 0.0, "emulate a slower computer: wait this long before each command [s]", hi=10.0),
     Spec("world_frame", "world", "expected frame_id of odometry (ENU)"),
     Spec("body_frame", "base_link", "frame_id of cmd_wrench and expected child_frame_id of odometry (FLU)"),
+    INPUT_QOS,
 )
 
 ALLOCATOR = (
@@ -300,6 +310,7 @@ ALLOCATOR = (
     Spec("wrench_weight", [1.0] * 6, "when the thrusters cannot make the whole wrench: the weight of each FRD "
          "component's error X, Y, Z [1/N^2], K, M, N [1/(N m)^2] in the least squares (a larger one is given up "
          "last); 0.001-1000 each", length=6, lo=1e-3, hi=1e3),
+    INPUT_QOS,
 )
 
 SCHEMAS = {"plant_sim": PLANT, "los_guidance": GUIDANCE, "fsmc_controller": CONTROLLER,

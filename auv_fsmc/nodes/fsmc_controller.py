@@ -49,6 +49,7 @@ from ..wire.messages import (
     wrench_bytes,
 )
 from .health import ERROR, OK, WARN, Health
+from .inputs import Input
 from .ros_params import check_update, declare_schema
 from .runtime import main_for, publish
 
@@ -63,9 +64,10 @@ class FsmcControllerNode(Node):
         self.ctrl = SlidingModeController(controller_config(self.p, self.vehicle))
         self.pub_cmd = self.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
         self.pub_state = self.create_publisher(JointState, "controller/state", qos.DATA)
-        self.create_subscription(Odometry, "odom", self._on_odom, qos.DATA, raw=True)
-        self.create_subscription(Odometry, "guidance/reference", self._on_ref, qos.DATA, raw=True)
-        self.create_subscription(AccelStamped, "guidance/accel", self._on_accel, qos.DATA, raw=True)
+        q = self.p["input_qos"]
+        self.inputs = [Input(self, Odometry, "odom", self._on_odom, q),
+                       Input(self, Odometry, "guidance/reference", self._on_ref, q),
+                       Input(self, AccelStamped, "guidance/accel", self._on_accel, q)]
         self.add_on_set_parameters_callback(self._on_set)
         self._cmd = b""          # the last command, serialized
         self._state_prefix = cdr.joint_state_prefix(self.p["body_frame"], controller_state_names(self.ctrl.dofs))
@@ -83,7 +85,7 @@ class FsmcControllerNode(Node):
         self.stats = {"mode": Mode.WAITING.value, "commands": 0, "rejected_odom": 0, "rejected_reference": 0,
                       "safe_commands": 0, "zero_commands_no_odom": 0, "non_finite_law": 0, "stamp_resyncs": 0,
                       "rejected_accel": 0, "missing_accel": 0}
-        self.health = Health(self, self.stats, single_publisher="odom")
+        self.health = Health(self, self.stats, single_publisher="odom", inputs=self.inputs)
         self.mode = Mode.WAITING
         self.create_timer(0.05, self._check_stale, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"mode {self.p['mode']}")

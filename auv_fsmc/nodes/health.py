@@ -1,5 +1,9 @@
 """Each node's health on `diagnostics` (diagnostic_msgs/DiagnosticArray, the ROS standard):
-level, a one-line message and the fault counters, once a second and at every change of level."""
+level, a one-line message and the fault counters, once a second and at every change of level.
+
+Besides the level the node sets (tracking, a rejected input, ...), a QoS mismatch on one of the
+node's inputs (nodes/inputs.py: a publisher its subscription cannot match) is reported at ERROR,
+whatever the node's own level, until it is gone."""
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
@@ -10,16 +14,22 @@ OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.E
 
 
 class Health:
-    def __init__(self, node, counters, single_publisher=None):
+    def __init__(self, node, counters, single_publisher=None, inputs=()):
         """single_publisher: a topic that must have one publisher only (the plant's odom): more is
-        reported as ERROR once a second (two simulators, or a simulator beside a vehicle driver)."""
+        reported as ERROR once a second (two simulators, or a simulator beside a vehicle driver).
+        inputs: the node's nodes.inputs.Input subscriptions, adapted and checked once a second."""
         self.node, self.counters = node, counters
         self.level, self.message = OK, "ok"
         self.single = single_publisher
+        self.inputs = list(inputs)
+        self.qos_problem = None
+        if self.inputs:
+            self.counters.setdefault("qos_mismatch", "")
         self.pub = node.create_publisher(DiagnosticArray, "diagnostics", 10)
         self.node.create_timer(1.0, self._tick, clock=RosClock(clock_type=ClockType.STEADY_TIME))
 
     def _tick(self):
+        self.check_inputs()
         if self.single is not None:
             topic = self.node.resolve_topic_name(self.single)
             n = self.node.count_publishers(topic)
@@ -29,6 +39,17 @@ class Health:
                                              throttle_duration_sec=5.0)
                 self.set(ERROR, f"{n} publishers on {topic}")
         self.publish()
+
+    def check_inputs(self):
+        """Adapt every input to its publishers; a mismatch left over is an ERROR (logged once per change)."""
+        problems = [p for p in (i.adapt() for i in self.inputs) if p]
+        problem = "; ".join(problems) or None
+        if problem != self.qos_problem:
+            if problem:
+                self.node.get_logger().error(problem)
+            self.qos_problem = problem
+            self.counters["qos_mismatch"] = problem or ""
+            self.publish()
 
     def reject(self, counter, what, why):
         """An input that must not be used: count it, warn (throttled), report WARN."""
@@ -43,7 +64,10 @@ class Health:
             self.publish()
 
     def publish(self):
-        st = DiagnosticStatus(level=self.level, name=self.node.get_fully_qualified_name(), message=self.message,
+        level, message = self.level, self.message
+        if self.qos_problem:
+            level, message = ERROR, f"{self.qos_problem}; {message}"
+        st = DiagnosticStatus(level=level, name=self.node.get_fully_qualified_name(), message=message,
                               hardware_id="auv_fsmc")
         st.values = [KeyValue(key=k, value=str(v)) for k, v in self.counters.items()]
         arr = DiagnosticArray(status=[st])

@@ -25,6 +25,7 @@ from ..core.stamps import Stamp, StampGate
 from ..wire import cdr, qos
 from ..wire.messages import BadMessage, accel_bytes, nav_from_odometry_fields, reference_bytes, status_values
 from .health import ERROR, OK, WARN, Health
+from .inputs import Input
 from .ros_params import check_update, declare_schema
 from .runtime import main_for, publish
 
@@ -39,7 +40,7 @@ class LosGuidanceNode(Node):
         self.pub_status = self.create_publisher(JointState, "guidance/status", qos.DATA)
         self.pub_path = self.create_publisher(Path, "guidance/path", qos.LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, "guidance/waypoints", qos.LATCHED)
-        self.create_subscription(Odometry, "odom", self._on_odom, qos.DATA, raw=True)
+        self.inputs = [Input(self, Odometry, "odom", self._on_odom, self.p["input_qos"])]
         self.add_on_set_parameters_callback(self._on_set)
         self._ref = self._accel = self._status = b""       # the last answer, serialized
         self._status_prefix = cdr.joint_state_prefix(self.p["world_frame"], list(STATUS_FIELDS))
@@ -47,7 +48,7 @@ class LosGuidanceNode(Node):
         self.gate = StampGate(self.p["max_stamp_jump"])
         self.stats = {"rejected_odom": 0, "references": 0, "non_finite_reference": 0, "stamp_resyncs": 0,
                       "reached": 0, "missed": 0, "odom_outliers": 0, "circling": False, "outcome": "not_complete"}
-        self.health = Health(self, self.stats)
+        self.health = Health(self, self.stats, inputs=self.inputs)
         self.complete = False
         self._publish_route()
         self.get_logger().info(f"{len(self.g.wps)} waypoints, lookahead {self.g.delta} m, "

@@ -34,6 +34,7 @@ from ..core.scenario import make_plant
 from ..wire import cdr, qos
 from ..wire.messages import BadMessage, fill_odometry, odometry_bytes, wrench_bytes_to_tau
 from .health import ERROR, OK, WARN, Health
+from .inputs import Input
 from .ros_params import declare_schema
 from .runtime import main_for, publish
 from .tf import TfBroadcaster
@@ -55,22 +56,22 @@ class PlantSim(Node):
         if self.thrust:
             self.names = [t.name for t in self.plant.bank.thrusters]
             self._zero = (0.0,) * (len(self.names) + len(self.fin_names))
-            self.create_subscription(JointState, "thruster_cmd", self._on_thrust, qos.DATA)
+            self.inputs = [Input(self, JointState, "thruster_cmd", self._on_thrust, self.p["input_qos"], raw=False)]
             if self.fin_names:
                 self._fins = {}        # stamp ns -> fin angle commands, the last few
                 self._thrusts = {}     # stamp ns -> thrusts waiting for their fin_cmd
                 self._fin_hold = (0.0,) * len(self.fin_names)    # the fins' last commands
-                self.create_subscription(JointState, "fin_cmd", self._on_fins, qos.DATA)
+                self.inputs.append(Input(self, JointState, "fin_cmd", self._on_fins, self.p["input_qos"], raw=False))
         else:
             self._zero = ZERO
-            self.create_subscription(WrenchStamped, "cmd_wrench", self._on_cmd, qos.DATA, raw=True)
+            self.inputs = [Input(self, WrenchStamped, "cmd_wrench", self._on_cmd, self.p["input_qos"])]
         self.tf = TfBroadcaster(self, self.p["world_frame"], self.p["body_frame"])
         self._odom = self._clock_bytes = b""    # the current step's serialized odom and /clock (not _clock: Node's)
         self.stats = {"steps": 0, "timeouts": 0, "resends": 0, "rejected": 0, "stale_commands": 0, "missed": 0,
                       "clipped_commands": 0, "substeps": 0}
         if self.fin_names:
             self.stats["missing_fin_cmd"] = 0
-        self.health = Health(self, self.stats, single_publisher="odom")
+        self.health = Health(self, self.stats, single_publisher="odom", inputs=self.inputs)
         self.finished = False
         self.hold = False    # set by an in-process runner to delay the first step until all are matched
         self.published = Counter()

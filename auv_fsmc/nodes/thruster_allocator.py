@@ -28,6 +28,7 @@ from ..core.scenario import make_allocator
 from ..wire import qos
 from ..wire.messages import BadMessage, ns_to_stamp, odometry_bytes_to_nav, wrench_bytes, wrench_bytes_to_tau
 from .health import Health
+from .inputs import Input
 from .ros_params import declare_schema
 from .runtime import main_for, publish
 
@@ -42,15 +43,15 @@ class ThrusterAllocatorNode(Node):
         self.with_speed = all(t.k_n > 0.0 for t in self.alloc.thrusters)
         self.pub_achieved = self.create_publisher(WrenchStamped, "cmd_wrench_achieved", qos.DATA)
         self.pub_thrust = self.create_publisher(JointState, "thruster_cmd", qos.DATA)
-        self.create_subscription(WrenchStamped, "cmd_wrench", self._on_cmd, qos.DATA, raw=True)
+        self.inputs = [Input(self, WrenchStamped, "cmd_wrench", self._on_cmd, self.p["input_qos"])]
         self.stats = {"allocations": 0, "saturated": 0, "rejected": 0}
         if self.fin_names:
             self.pub_fins = self.create_publisher(JointState, "fin_cmd", qos.DATA)
-            self.create_subscription(Odometry, "odom", self._on_odom, qos.DATA, raw=True)
+            self.inputs.append(Input(self, Odometry, "odom", self._on_odom, self.p["input_qos"]))
             self._speeds = {}          # odometry stamp ns -> body speed u [m/s], the last few
             self._pending = None       # (ns, tau) of a wrench waiting for its odometry
             self.stats.update(rejected_odom=0, older_odom=0)
-        self.health = Health(self, self.stats)
+        self.health = Health(self, self.stats, inputs=self.inputs)
         self.published = Counter()
         self.get_logger().info(f"{len(self.names)} thrusters: {', '.join(self.names)}")
 

@@ -2,7 +2,8 @@
 
 It subscribes to each topic with the type it is published with and without deserializing,
 so any type records. QoS follows rosbag2: reliable (transient-local) when every publisher
-offers it; keep-last 1000 so that a busy moment does not drop messages. log_time is the
+offers it, and the subscription is made again when a publisher offering less appears (a
+best-effort driver; nodes/inputs.py); keep-last 1000 so that a busy moment does not drop messages. log_time is the
 receive time on the node's clock (sim time with use_sim_time), publish_time the publisher's
 source timestamp where the executor delivers message info (SingleThreadedExecutor), else
 the receive time (rclpy's EventsExecutor cannot deliver message info).
@@ -20,6 +21,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ..core.errors import ConfigError
+from ..nodes.inputs import Input
 from ..nodes.isolation import new_run_dir
 from ..nodes.ros_params import declare_schema
 from ..wire.topics import known
@@ -153,9 +155,16 @@ class McapRecorder(Node):
         def with_info(data, info):      # two arguments: rclpy then passes the message info
             record(data, info)
         cb = with_info if self._info else (lambda data: record(data))
-        self._subs[topic] = self.create_subscription(cls, topic, cb, qos, raw=True)
+        # an Input: made again with the publishers' reliability and durability when they change
+        # (a best-effort driver's odometry is recorded too, rosbag2's rule)
+        self._subs[topic] = Input(self, cls, topic, cb, depth=DEPTH, follow_durability=True,
+                                  reliability=qos.reliability, durability=qos.durability)
 
     def _discover(self):
+        for sub in self._subs.values():
+            problem = sub.adapt()
+            if problem:
+                self.get_logger().error(problem, throttle_duration_sec=10.0)
         for topic, types in self.get_topic_names_and_types():
             if topic in self._subs or not self._wanted(topic) or not types:
                 continue
