@@ -60,9 +60,10 @@ class Mission:
     without recording, an in-memory RunRecorder."""
 
     def __init__(self, params_file=None, overrides=None, context=None, executor="auto", namespace="",
-                 record=None, max_points=None, settle=0.0):
+                 record=None, max_points=None, settle=0.0, split=(0.0, 0)):
         """max_points: keep at most this many steps in the result (bounded memory for long runs);
-        settle: seconds of discovery before the start, to find foreign publishers on a shared domain."""
+        settle: seconds of discovery before the start, to find foreign publishers on a shared domain;
+        split: (max_bag_duration [s], max_bag_size [bytes]) of the recording (0: not split)."""
         params_file = Path(params_file or default_params_file())
         read_params_file(params_file, extra=EXTRA)  # a clear error for a missing or malformed file
         overrides = overrides or {}
@@ -82,7 +83,9 @@ class Mission:
                 self.recorder = self._add(McapRecorder(
                     output=record, topic_types=RECORDED, time_source="clock",
                     message_info=False, exclude=(), context=context, namespace=namespace,
-                    parameter_overrides=[Parameter("discovery_period", value=1.0)]))
+                    parameter_overrides=[Parameter("discovery_period", value=1.0),
+                                         Parameter("max_bag_duration", value=float(split[0])),
+                                         Parameter("max_bag_size", value=int(split[1]))]))
             self.plant = self._add(build_node(PlantSim, parameter_overrides=_overrides(
                 overrides.get("plant_sim", {})), **common))
             self.plant.hold = True
@@ -194,7 +197,7 @@ class Mission:
         self.loop_wall = time.monotonic() - t_start   # the mission itself, without reading the log back
         if self.recording:
             self.recorder.close()
-            stream = BagStream(self.recorder.path)
+            stream = BagStream(self.recorder.path.parent)     # the bag directory: every file of a split bag
             self.log = runlog_from_bag(stream, max_points=self.max_points)
             self.bag = Run.of(stream, self.log)
             return self.bag.result
@@ -231,6 +234,10 @@ def main(argv=None):
     ap.add_argument("--wall-limit", type=float, default=600.0, help="give up after this many wall seconds")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     ap.add_argument("--no-record", action="store_true", help="do not record an MCAP bag (no report figures)")
+    ap.add_argument("--max-bag-duration", type=float, default=0.0,
+                    help="split the bag when a file spans this many sim seconds (as ros2 bag record; 0: never)")
+    ap.add_argument("--max-bag-size", type=int, default=0,
+                    help="split the bag when a file has this many bytes (as ros2 bag record; 0: never)")
     dom = ap.add_mutually_exclusive_group()
     dom.add_argument("--domain-id", type=int, default=None,
                      help="run on this ROS domain (locked against other runs; default: a free one of 215-232)")
@@ -264,7 +271,7 @@ def _run(args, ov, out, context, settle):
     try:
         bag = None if args.no_record else out / "bag" / "bag_0.mcap"
         mission = Mission(args.params_file, ov, context=context, executor=args.executor, record=bag,
-                          max_points=MAX_POINTS, settle=settle)
+                          max_points=MAX_POINTS, settle=settle, split=(args.max_bag_duration, args.max_bag_size))
     except (ConfigError, RuntimeError) as exc:
         print(f"mission_runner: error: {exc}", file=sys.stderr)
         return 2

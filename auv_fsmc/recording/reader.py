@@ -103,26 +103,45 @@ def stored_params(path, metadata):
     return doc
 
 
-def resolve(path):
+def _natural(p):
+    """bag_2.mcap before bag_10.mcap (rosbag2 numbers its split files)."""
+    stem, _, k = p.stem.rpartition("_")
+    return (stem, int(k)) if k.isdigit() else (p.stem, -1)
+
+
+def bag_files(path):
+    """The files of a bag, in order: a .mcap file alone, or every file of a bag directory (a
+    split bag: `ros2 bag record --max-bag-duration/--max-bag-size`, or the recorder's own split)
+    as its metadata.yaml lists them (`relative_file_paths`, else `files`), or, when it has none or
+    it is damaged, its .mcap files in the order of their numbers. A listed file that is missing
+    is left out here and named by BagStream.missing."""
     p = Path(path)
-    if p.is_dir():
-        meta = p / "metadata.yaml"
-        if meta.is_file():
-            try:
-                files = yaml.safe_load(meta.read_bytes().decode("utf-8"))["rosbag2_bagfile_information"][
-                    "relative_file_paths"]
-                f = p / files[0]
-                if f.is_file():
-                    return f
-            except (KeyError, IndexError, TypeError, UnicodeDecodeError, yaml.YAMLError):
-                pass   # a damaged metadata.yaml: the .mcap beside it is still the bag
-        mcaps = sorted(p.glob("*.mcap"))
-        if not mcaps:
-            raise BagReadError(f"{p}: a directory with no .mcap file")
-        return mcaps[0]
-    if not p.exists():
-        raise BagReadError(f"{p}: no such file")
-    return p
+    if not p.is_dir():
+        if not p.exists():
+            raise BagReadError(f"{p}: no such file")
+        return [p]
+    listed = []
+    meta = p / "metadata.yaml"
+    if meta.is_file():
+        try:
+            info = yaml.safe_load(meta.read_bytes().decode("utf-8"))["rosbag2_bagfile_information"]
+            listed = info.get("relative_file_paths") or [f.get("path") for f in info.get("files") or []]
+            listed = [f for f in listed if isinstance(f, str)]
+        except (KeyError, IndexError, TypeError, AttributeError, UnicodeDecodeError, yaml.YAMLError):
+            listed = []    # a damaged metadata.yaml: the .mcap files beside it are still the bag
+    # a listed name is a file of this directory, never a path out of it
+    listed = [p / Path(f).name for f in listed if Path(f).name.endswith(".mcap")]
+    if any(f.is_file() for f in listed):
+        return listed
+    mcaps = sorted(p.glob("*.mcap"), key=_natural)
+    if not mcaps:
+        raise BagReadError(f"{p}: a directory with no .mcap file")
+    return mcaps
+
+
+def resolve(path):
+    """The first file of the bag at `path` (see bag_files)."""
+    return next(f for f in bag_files(path) if f.is_file())
 
 
 # -- the record scan -------------------------------------------------------------------------
@@ -234,17 +253,21 @@ class BagStream:
     `skipped` and `counts` describe the whole file. `topics`: only these are yielded."""
 
     def __init__(self, path, topics=None):
-        self.path = resolve(path)
+        listed = bag_files(path)
+        self.files = [f for f in listed if f.is_file()]      # read in this order
+        self.missing = [f for f in listed if not f.is_file()]
+        self.source = Path(path)                 # what was given: a file or a bag directory
+        self.path = self.files[0]                # the first file (names outputs, labels reports)
         self.topics = set(topics) if topics is not None else None
         self.channels, self.metadata, self.counts = {}, {}, Counter()
         self.schemas = {}        # type name -> (encoding, schema bytes) as recorded
         self.truncated, self.skipped, self.unknown_channel = False, [], 0
         self.lost_from = None    # earliest log time [ns] in a skipped chunk (its header survives)
-        self._end = ""
+        self._ends = []          # how files ended that their writer did not finish
 
     @property
     def problem(self):
-        parts = ([self._end] if self._end else []) + self.skipped
+        parts = self._ends + [f"{f.name}, listed in metadata.yaml, is missing" for f in self.missing] + self.skipped
         if self.unknown_channel:
             parts.append(f"{self.unknown_channel} messages on channels with no definition skipped")
         return "; ".join(parts)
@@ -256,29 +279,32 @@ class BagStream:
         return find_topic(self.path, self.channels, suffix, namespace)
 
     def __iter__(self):
-        p = self.path
-        try:
-            fd = os.open(p, os.O_RDONLY)
-        except OSError as exc:
-            raise BagReadError(f"{p}: cannot be read ({exc.strerror or exc})") from None
-        try:
-            size = os.fstat(fd).st_size
-            if size < len(MAGIC) or os.pread(fd, len(MAGIC), 0) != MAGIC:
-                raise BagReadError(f"{p}: not an MCAP file (bad magic bytes)")
-            yield from self._scan(fd, size)
-        except OSError as exc:
-            raise BagReadError(f"{p}: cannot be read ({exc.strerror or exc})") from None
-        finally:
-            os.close(fd)
+        for p in self.files:
+            try:
+                fd = os.open(p, os.O_RDONLY)
+            except OSError as exc:
+                raise BagReadError(f"{p}: cannot be read ({exc.strerror or exc})") from None
+            try:
+                size = os.fstat(fd).st_size
+                if size < len(MAGIC) or os.pread(fd, len(MAGIC), 0) != MAGIC:
+                    raise BagReadError(f"{p}: not an MCAP file (bad magic bytes)")
+                yield from self._scan(fd, size, p.name if len(self.files) > 1 else "")
+            except OSError as exc:
+                raise BagReadError(f"{p}: cannot be read ({exc.strerror or exc})") from None
+            finally:
+                os.close(fd)
         if not self.channels and self.damaged:
-            raise BagReadError(f"{p}: no readable data ({self.problem})")
+            raise BagReadError(f"{self.source}: no readable data ({self.problem})")
 
     @property
     def damaged(self):
-        return self.truncated or bool(self.skipped)
+        return self.truncated or bool(self.skipped) or bool(self.missing)
 
-    def _scan(self, fd, size):
+    def _scan(self, fd, size, name=""):
+        """One file's records; channel and schema ids are the file's own (each part of a split
+        bag numbers them anew). name: the file's name in what is reported (a split bag)."""
         schemas, by_id = {}, {}
+        where = f"{name}: " if name else ""
 
         def add(rec):
             if isinstance(rec, Schema):
@@ -297,8 +323,8 @@ class BagStream:
             if pos + 9 > size:
                 if pos < size or not footer:
                     self.truncated = True
-                    self._end = "the file ends inside a record (the writer did not finish it)" if pos < size \
-                        else "no footer (the writer did not finish it)"
+                    self._ends.append(where + ("the file ends inside a record (the writer did not finish it)"
+                                               if pos < size else "no footer (the writer did not finish it)"))
                 break
             head = os.pread(fd, 9, pos)
             op, (length,) = head[0], struct.unpack_from("<Q", head, 1)
@@ -316,7 +342,7 @@ class BagStream:
                     recs = _parse(op, content)
                 except ValueError as exc:
                     if op == OP_CHUNK:    # its length is good: skip just this chunk
-                        self.skipped.append(f"a damaged chunk at byte {pos} skipped ({exc})")
+                        self.skipped.append(f"{where}a damaged chunk at byte {pos} skipped ({exc})")
                         if len(content) >= 8:       # message_start_time leads the chunk record
                             (t0,) = struct.unpack_from("<Q", content, 0)
                             self.lost_from = t0 if self.lost_from is None else min(self.lost_from, t0)
@@ -327,11 +353,11 @@ class BagStream:
                 nxt = _resync(fd, pos + 1, size)
                 if nxt is None:
                     self.truncated = True
-                    self._end = ("the file ends inside a record (the writer did not finish it)"
-                                 if bad.startswith("a record longer") else
-                                 f"{bad} at byte {pos}, and nothing readable after it")
+                    self._ends.append(where + ("the file ends inside a record (the writer did not finish it)"
+                                               if bad.startswith("a record longer") else
+                                               f"{bad} at byte {pos}, and nothing readable after it"))
                     break
-                self.skipped.append(f"{bad} at byte {pos}: bytes {pos}-{nxt} skipped")
+                self.skipped.append(f"{where}{bad} at byte {pos}: bytes {pos}-{nxt} skipped")
                 pos = nxt
                 continue
             pos += 9 + length

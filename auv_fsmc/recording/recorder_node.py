@@ -65,8 +65,11 @@ class McapRecorder(Node):
         path = Path(output or self.p["output"] or default_output())
         if path.suffix != ".mcap":
             path = path / f"{path.name}_0.mcap"
+        if 0 < self.p["max_bag_size"] < 4096:
+            raise ConfigError(f"parameter max_bag_size = {self.p['max_bag_size']} is not allowed: must be 0 or >= 4096")
         try:
-            self.writer = BagWriter(path, chunk_size=self.p["chunk_size"])
+            self.writer = BagWriter(path, chunk_size=self.p["chunk_size"], max_duration=self.p["max_bag_duration"],
+                                    max_size=self.p["max_bag_size"])
         except BagError as exc:
             raise ConfigError(f"parameter output = {str(path)!r}: {exc}") from None
         if run_params is not None:

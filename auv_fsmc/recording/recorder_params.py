@@ -13,6 +13,10 @@ RECORDER = (
     _pos("max_chunk_interval", 1.0, "longest wall time a message waits in memory before its chunk is written "
          "(what a crash can lose) [s]", hi=3600.0),
     _pos("discovery_period", 0.5, "how often new topics are looked for [s]", hi=3600.0),
+    Spec("max_bag_duration", 0.0, "split the bag into NAME_1.mcap, NAME_2.mcap, ... when a file spans this much "
+         "log time [s], as ros2 bag record --max-bag-duration; 0: never", lo=0.0, hi=1e9),
+    Spec("max_bag_size", 0, "split the bag when a file has this many bytes on disk (it may exceed them by one "
+         "chunk), as ros2 bag record --max-bag-size; 0: never, else at least 4096", lo=0, hi=1 << 50),
 )
 
 EXTRA = {"mcap_recorder": RECORDER}

@@ -131,7 +131,7 @@ def main(argv=None):
     try:
         node = rclpy.create_node("mcap_replay", context=ctx)
         try:
-            player = Player(node, stream.path, a.topics, remap, a.rate, a.start_offset, a.clock)
+            player = Player(node, stream.source, a.topics, remap, a.rate, a.start_offset, a.clock)
         except ValueError as exc:
             print(f"mcap_replay: error: {exc}", file=sys.stderr)
             return 2
