@@ -27,8 +27,11 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-zstandard</exec_depend>
-  <!-- the `mcap` Python library: pip (no rosdep key); see the README -->
+  <exec_depend>rcl_interfaces</exec_depend>
+  <!-- optional: plant_sim broadcasts /tf when tf2_msgs is there -->
+  <exec_depend>tf2_msgs</exec_depend>
+  <!-- the `mcap` Python library with zstandard and lz4: rosdep's pip key mcap-ros2-support -->
+  <exec_depend>mcap-ros2-support</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
