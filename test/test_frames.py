@@ -62,3 +62,30 @@ def test_body_vector_maps_consistently(v, phi, theta, psi):
     q = F.quat_enu_flu_from_euler_ned(phi, theta, psi)
     enu = Rotation.from_quat(q).apply(np.array(F.frd_to_flu(*v)))
     np.testing.assert_allclose(F.enu_to_ned(*enu), ned, atol=1e-9 * (1 + np.abs(v).max()))
+
+
+@given(angle, pitch, angle)
+@settings(max_examples=300)
+def test_the_ned_frd_convention_is_fossens_rotation(phi, theta, psi):
+    """NED_FRD's quaternion is R_nb itself (scipy's ZYX), and its Euler angles come back."""
+    q = F.NED_FRD.quat(phi, theta, psi)
+    np.testing.assert_allclose(Rotation.from_quat(q).as_matrix(), rotation_nb(phi, theta, psi), atol=1e-12)
+    np.testing.assert_allclose(Rotation.from_quat(q).as_matrix(),
+                               Rotation.from_euler("ZYX", [psi, theta, phi]).as_matrix(), atol=1e-12)
+    back = F.NED_FRD.euler(*q)
+    assert abs(back[0] - phi) < 1e-9 and abs(back[1] - theta) < 1e-9
+    assert abs(math.remainder(back[2] - psi, 2 * math.pi)) < 1e-9
+
+
+@given(angle, pitch, angle)
+@settings(max_examples=200)
+def test_both_conventions_describe_one_physical_state(phi, theta, psi):
+    """The ENU/FLU quaternion is the NED/FRD one with the world and body axes swapped:
+    R_enu_flu = P R_ned_frd Q; a body vector FRD is FLU after Q, a world vector ENU after P."""
+    R_ned = Rotation.from_quat(F.NED_FRD.quat(phi, theta, psi)).as_matrix()
+    R_enu = Rotation.from_quat(F.ENU_FLU.quat(phi, theta, psi)).as_matrix()
+    np.testing.assert_allclose(R_enu, F.P_ENU_NED @ R_ned @ F.Q_FLU_FRD, atol=1e-12)
+    v = (0.3, -1.2, 2.5)
+    np.testing.assert_array_equal(F.ENU_FLU.body(*F.NED_FRD.body(*v)), F.Q_FLU_FRD @ np.array(v))
+    np.testing.assert_array_equal(F.ENU_FLU.world(*F.NED_FRD.world(*v)), F.P_ENU_NED @ np.array(v))
+    assert F.ENU_FLU.world(0.0, 0.0, 1.0)[2] == F.ENU_FLU.down and F.NED_FRD.world(0.0, 0.0, 1.0)[2] == F.NED_FRD.down

@@ -10,8 +10,15 @@ Both axis swaps are their own inverse: ENU = P·NED with P = [[0,1,0],[1,0,0],[0
 FLU = Q·FRD with Q = diag(1,-1,-1). The ENU←FLU rotation is P·R_nb(phi,theta,psi)·Q,
 whose ZYX Euler angles are (yaw, pitch, roll) = (pi/2 - psi, -theta, phi).
 The closed forms here are checked against scipy's rotation algebra in the tests.
+
+Wire conventions (`frame_convention` of the nodes): `enu_flu`, REP-103 (the default), or
+`ned_frd` for stacks that keep Fossen's frames on the wire (auv_controllers' `odom_ned` /
+`base_link_fsd`, many marine drivers): poses NED, orientation the FRD body in NED, twists and
+wrenches FRD. `CONVENTIONS[name]` holds the conversions of one; the messages module uses
+nothing else.
 """
 import math
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -73,3 +80,34 @@ def heading_ned_from_yaw_enu(yaw_enu):
     """Compass heading psi (NED, from north, clockwise) from ENU yaw (from east, counter-clockwise)."""
     return wrap_pi(math.pi / 2.0 - yaw_enu)
 
+
+
+def _same(x, y, z):
+    return x, y, z
+
+
+def quat_ned_frd_from_euler_ned(phi, theta, psi):
+    """Orientation of FRD in NED, quaternion (x, y, z, w), from its ZYX Euler angles [rad]."""
+    return _quat_from_zyx(psi, theta, phi)
+
+
+def euler_ned_from_quat_ned_frd(qx, qy, qz, qw):
+    """ZYX Euler angles (phi, theta, psi) [rad], psi in [-pi, pi), of an FRD-in-NED quaternion."""
+    yaw, pitch, roll = _zyx_from_quat(qx, qy, qz, qw)
+    return roll, pitch, wrap_pi(yaw)
+
+
+class Convention(NamedTuple):
+    """How the core's NED/FRD quantities appear on the wire in one convention."""
+    name: str
+    world: Callable      # NED world vector -> wire world vector (and back: an involution)
+    body: Callable       # FRD body vector -> wire body vector (and back)
+    quat: Callable       # (phi, theta, psi) -> wire orientation quaternion (x, y, z, w)
+    euler: Callable      # wire quaternion -> (phi, theta, psi)
+    down: float          # the wire's z component of a unit vector down (world and body z)
+
+
+ENU_FLU = Convention("enu_flu", ned_to_enu, frd_to_flu, quat_enu_flu_from_euler_ned, euler_ned_from_quat_enu_flu,
+                     -1.0)
+NED_FRD = Convention("ned_frd", _same, _same, quat_ned_frd_from_euler_ned, euler_ned_from_quat_ned_frd, 1.0)
+CONVENTIONS = {c.name: c for c in (ENU_FLU, NED_FRD)}

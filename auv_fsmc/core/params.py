@@ -130,6 +130,12 @@ INPUT_QOS = Spec("input_qos", "auto", "reliability of the node's subscriptions: 
                  "best_effort fix it, and a publisher that cannot be matched is an ERROR on diagnostics",
                  choices=("auto", "reliable", "best_effort"))
 
+# every node that reads or writes poses, twists and wrenches: core/frames.py CONVENTIONS
+FRAME_CONVENTION = Spec("frame_convention", "enu_flu", "axes of poses, twists and wrenches on the wire: enu_flu "
+                        "(REP-103: world ENU, body FLU) or ned_frd (world NED, body FRD, as NED stacks and many "
+                        "marine drivers use; name the frames as they do, e.g. world_frame odom_ned, body_frame "
+                        "base_link_frd)", choices=("enu_flu", "ned_frd"))
+
 PLANT = (
     Spec("model", "paper", "vehicle model: the paper's semi-decoupled model (eq. 8) or the 6-DOF vectorial model (eq. 1-2)",
          choices=("paper", "fossen6dof")),
@@ -170,6 +176,7 @@ PLANT = (
     Spec("body_frame", "base_link", "child_frame_id of odometry twists (FLU)"),
     Spec("min_subscribers", 0, "lock-step: publish the first odom only once it has this many subscribers", lo=0,
          hi=1000),
+    FRAME_CONVENTION,
     INPUT_QOS,
 )
 
@@ -229,6 +236,7 @@ GUIDANCE = (
     MAX_STAMP_JUMP,
     Spec("world_frame", "world", "frame_id of the path and the reference (ENU)"),
     Spec("body_frame", "base_link", "child_frame_id of the reference twist (FLU)"),
+    FRAME_CONVENTION,
     INPUT_QOS,
 )
 
@@ -298,6 +306,7 @@ CONTROLLER = (
     _nonneg("extra_latency", 0.0, "emulate a slower computer: wait this long before each command [s]", hi=10.0),
     Spec("world_frame", "world", "expected frame_id of odometry (ENU)"),
     Spec("body_frame", "base_link", "frame_id of cmd_wrench and expected child_frame_id of odometry (FLU)"),
+    FRAME_CONVENTION,
     INPUT_QOS,
 )
 
@@ -310,6 +319,7 @@ ALLOCATOR = (
     Spec("wrench_weight", [1.0] * 6, "when the thrusters cannot make the whole wrench: the weight of each FRD "
          "component's error X, Y, Z [1/N^2], K, M, N [1/(N m)^2] in the least squares (a larger one is given up "
          "last); 0.001-1000 each", length=6, lo=1e-3, hi=1e3),
+    FRAME_CONVENTION,
     INPUT_QOS,
 )
 

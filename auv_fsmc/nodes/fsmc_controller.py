@@ -29,6 +29,7 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from ..core import frames as F
 from ..core.control import NonFiniteLaw, SlidingModeController
 from ..core.guidance import Reference
 from ..core.modes import Event, Mode, next_mode
@@ -60,6 +61,7 @@ class FsmcControllerNode(Node):
     def __init__(self, **kwargs):
         super().__init__("fsmc_controller", **kwargs)
         self.p = declare_schema(self, CONTROLLER, kwargs.get("cli_args"))
+        self.conv = F.CONVENTIONS[self.p["frame_convention"]]
         self.vehicle = load_vehicle(resolve_config(self.p["vehicle_file"]))
         self.ctrl = SlidingModeController(controller_config(self.p, self.vehicle))
         self.pub_cmd = self.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
@@ -136,7 +138,7 @@ class FsmcControllerNode(Node):
             self._reject(f"odometry {verdict.value} ({ns * 1e-9:.3f} s after {self.gate.last * 1e-9:.3f} s)")
             return
         try:
-            nav = nav_from_odometry_fields(*fields, self.p["world_frame"], self.p["body_frame"])
+            nav = nav_from_odometry_fields(*fields, self.p["world_frame"], self.p["body_frame"], conv=self.conv)
         except BadMessage as exc:
             self._reject(str(exc))       # its stamp is not used: the time base stays
             self._publish(ns, ZERO, None)          # answer it, safely, so lock-step goes on
@@ -153,7 +155,7 @@ class FsmcControllerNode(Node):
 
     def _on_ref(self, data):
         try:
-            ns, ref = reference_bytes_to_ref(data)
+            ns, ref = reference_bytes_to_ref(data, self.conv)
         except BadMessage as exc:
             self.health.reject("rejected_reference", "reference", exc)
             return
@@ -166,7 +168,7 @@ class FsmcControllerNode(Node):
 
     def _on_accel(self, data):
         try:
-            ns, ff = accel_bytes_to_ff(data)
+            ns, ff = accel_bytes_to_ff(data, self.conv)
         except BadMessage as exc:
             self.health.reject("rejected_accel", "reference acceleration", exc)
             ns, ff = getattr(exc, "stamp_ns", None), None
@@ -238,7 +240,7 @@ class FsmcControllerNode(Node):
     def _publish(self, ns, tau, out):
         if self.p["extra_latency"] > 0.0:
             time.sleep(self.p["extra_latency"])
-        self._cmd = wrench_bytes(tau, ns, self.p["body_frame"])
+        self._cmd = wrench_bytes(tau, ns, self.p["body_frame"], self.conv)
         self._answered = ns
         self.stats["commands"] += 1
         self._send(self.pub_cmd, self._cmd)
@@ -270,7 +272,7 @@ class FsmcControllerNode(Node):
             self.get_logger().warn(f"no odom for {timeout} s: commanding zero wrench")
         self._event(Event.ODOM_STALE, ERROR, "no odometry: zero wrench")
         self.stats["zero_commands_no_odom"] += 1
-        self._cmd = wrench_bytes(ZERO, o_ns, self.p["body_frame"])
+        self._cmd = wrench_bytes(ZERO, o_ns, self.p["body_frame"], self.conv)
         self._send(self.pub_cmd, self._cmd)
 
     def on_exit(self):

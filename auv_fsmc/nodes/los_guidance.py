@@ -34,6 +34,7 @@ class LosGuidanceNode(Node):
     def __init__(self, **kwargs):
         super().__init__("los_guidance", **kwargs)
         self.p = declare_schema(self, GUIDANCE, kwargs.get("cli_args"))
+        self.conv = F.CONVENTIONS[self.p["frame_convention"]]
         self.g = make_guidance(self.p)
         self.pub_accel = self.create_publisher(AccelStamped, "guidance/accel", qos.DATA)
         self.pub_ref = self.create_publisher(Odometry, "guidance/reference", qos.DATA)
@@ -63,7 +64,7 @@ class LosGuidanceNode(Node):
         for i, (x, y, z) in enumerate(self.g.wps):
             ps = PoseStamped()
             ps.header.frame_id = frame
-            ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = F.ned_to_enu(x, y, z)
+            ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = self.conv.world(x, y, z)
             ps.pose.orientation.w = 1.0
             path.poses.append(ps)
             m = Marker()
@@ -102,7 +103,7 @@ class LosGuidanceNode(Node):
                 return
             if verdict is not Stamp.NEW:
                 raise BadMessage(f"odometry {verdict.value} ({ns * 1e-9:.3f} s after {self.gate.last * 1e-9:.3f} s)")
-            nav = nav_from_odometry_fields(*fields, self.p["world_frame"], self.p["body_frame"])
+            nav = nav_from_odometry_fields(*fields, self.p["world_frame"], self.p["body_frame"], conv=self.conv)
         except (BadMessage, cdr.CdrError) as exc:
             self.health.reject("rejected_odom", "odom", exc)
             return
@@ -119,8 +120,8 @@ class LosGuidanceNode(Node):
             self.health.set(OK, "guiding")      # a miss or circling stays reported for the rest of the run
         self._report(ref, nav.t)
         body = self.p["body_frame"]
-        self._accel = accel_bytes(ref, ns, body)
-        self._ref = reference_bytes(ref, ns, self.p["world_frame"], body)
+        self._accel = accel_bytes(ref, ns, body, self.conv)
+        self._ref = reference_bytes(ref, ns, self.p["world_frame"], body, self.conv)
         self._status = cdr.pack_joint_state(ns, self._status_prefix, status_values(ref))
         self._send(self.pub_accel, self._accel)     # first: a controller has it when the reference comes
         self._send(self.pub_ref, self._ref)

@@ -28,6 +28,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
+from ..core import frames as F
 from ..core.params import PLANT
 from ..core.plant import PlantDiverged
 from ..core.scenario import make_plant
@@ -46,6 +47,7 @@ class PlantSim(Node):
     def __init__(self, **kwargs):
         super().__init__("plant_sim", **kwargs)
         self.p = declare_schema(self, PLANT, kwargs.get("cli_args"))
+        self.conv = F.CONVENTIONS[self.p["frame_convention"]]
         self.plant = make_plant(self.p)
         self.dt_ns = int(round(self.p["dt"] * 1e9))
         self.lockstep = self.p["time_mode"] == "lockstep"
@@ -97,11 +99,12 @@ class PlantSim(Node):
 
     def _publish_state(self):
         nav = self.plant.measure()  # once per step: the noise sequence is the core simulator's
-        self._odom = odometry_bytes(nav, self.t_ns, self.p["world_frame"], self.p["body_frame"])
+        self._odom = odometry_bytes(nav, self.t_ns, self.p["world_frame"], self.p["body_frame"], self.conv)
         self._clock_bytes = cdr.pack_clock(self.t_ns)
         self._send()
         if self.tf.enabled:
-            self.tf.send(fill_odometry(Odometry(), nav, self.t_ns, self.p["world_frame"], self.p["body_frame"]))
+            self.tf.send(fill_odometry(Odometry(), nav, self.t_ns, self.p["world_frame"], self.p["body_frame"],
+                                       self.conv))
         self._waiting = True
         self._wait_start = time.monotonic()
         if not self.lockstep:
@@ -139,7 +142,7 @@ class PlantSim(Node):
 
     def _on_cmd(self, data):
         try:
-            ns, frame, tau = wrench_bytes_to_tau(data)
+            ns, frame, tau = wrench_bytes_to_tau(data, self.conv)
             if frame not in (self.p["body_frame"], ""):
                 raise BadMessage(f"cmd_wrench frame_id {frame!r}, expected {self.p['body_frame']!r}")
         except BadMessage as exc:

@@ -23,6 +23,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from ..core import frames as F
 from ..core.params import ALLOCATOR
 from ..core.scenario import make_allocator
 from ..wire import qos
@@ -37,6 +38,7 @@ class ThrusterAllocatorNode(Node):
     def __init__(self, **kwargs):
         super().__init__("thruster_allocator", **kwargs)
         self.p = declare_schema(self, ALLOCATOR, kwargs.get("cli_args"))
+        self.conv = F.CONVENTIONS[self.p["frame_convention"]]
         self.alloc = make_allocator(self.p)
         self.names = [t.name for t in self.alloc.thrusters]
         self.fin_names = [f.name for f in self.alloc.fins]
@@ -58,7 +60,7 @@ class ThrusterAllocatorNode(Node):
     def _on_cmd(self, data):
         body = self.p["body_frame"]
         try:
-            ns, frame, tau = wrench_bytes_to_tau(data)
+            ns, frame, tau = wrench_bytes_to_tau(data, self.conv)
             if frame not in (body, ""):
                 raise BadMessage(f"cmd_wrench frame_id {frame!r}, expected {body!r}")
         except BadMessage as exc:
@@ -76,7 +78,7 @@ class ThrusterAllocatorNode(Node):
 
     def _on_odom(self, data):
         try:
-            ns, nav = odometry_bytes_to_nav(data)
+            ns, nav = odometry_bytes_to_nav(data, conv=self.conv)
         except BadMessage as exc:
             self.health.reject("rejected_odom", "odom", exc)
             return
@@ -105,7 +107,7 @@ class ThrusterAllocatorNode(Node):
             msg.velocity = [t.propeller_speed(float(v)) for t, v in zip(self.alloc.thrusters, f)]
         ns_to_stamp(ns, msg.header.stamp)
         msg.header.frame_id = body
-        for pub, m in ((self.pub_achieved, wrench_bytes(tuple(float(v) for v in made), ns, body)),
+        for pub, m in ((self.pub_achieved, wrench_bytes(tuple(float(v) for v in made), ns, body, self.conv)),
                        (self.pub_thrust, msg)):
             if publish(self, pub, m):
                 self.published[pub.topic_name] += 1

@@ -1,7 +1,9 @@
 """Translation between ROS messages (REP-103: ENU world, FLU body) and core types (NED/FRD).
 
 All frame algebra is in auv_fsmc.core.frames; this module only moves numbers in and out
-of message fields, validates what comes in, and converts time stamps.
+of message fields, validates what comes in, and converts time stamps. Every function that
+reads or writes a pose, a twist or a wrench takes `conv`, the wire convention
+(core.frames.ENU_FLU, REP-103, by default; core.frames.NED_FRD for NED/FRD stacks).
 """
 import math
 
@@ -64,12 +66,13 @@ def _fill_odometry_fields(msg, stamp_ns, frame, child, values):
     return msg
 
 
-def fill_odometry(msg, nav, stamp_ns, world_frame, body_frame):
+def fill_odometry(msg, nav, stamp_ns, world_frame, body_frame, conv=F.ENU_FLU):
     """NavState (NED/FRD) -> nav_msgs/Odometry (pose ENU in world_frame, twist FLU in body_frame)."""
-    return _fill_odometry_fields(msg, stamp_ns, world_frame, body_frame, _odom_values(nav))
+    return _fill_odometry_fields(msg, stamp_ns, world_frame, body_frame, _odom_values(nav, conv))
 
 
-def nav_from_odometry_fields(stamp_ns, frame, child, pos, quat, lin, ang, world_frame, body_frame, quat_tol=1e-3):
+def nav_from_odometry_fields(stamp_ns, frame, child, pos, quat, lin, ang, world_frame, body_frame, quat_tol=1e-3,
+                             conv=F.ENU_FLU):
     if world_frame is not None and frame != world_frame:
         raise BadMessage(f"odometry frame_id {frame!r}, expected {world_frame!r}")
     if body_frame is not None and child != body_frame:
@@ -81,10 +84,10 @@ def nav_from_odometry_fields(stamp_ns, frame, child, pos, quat, lin, ang, world_
     qn = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if abs(qn - 1.0) > quat_tol:
         raise BadMessage(f"odometry quaternion norm {qn:.6f} is not 1")
-    x, y, z = F.enu_to_ned(*pos)
-    phi, theta, psi = F.euler_ned_from_quat_enu_flu(qx / qn, qy / qn, qz / qn, qw / qn)
-    u, v, w = F.flu_to_frd(*lin)
-    pp, q, r = F.flu_to_frd(*ang)
+    x, y, z = conv.world(*pos)
+    phi, theta, psi = conv.euler(qx / qn, qy / qn, qz / qn, qw / qn)
+    u, v, w = conv.body(*lin)
+    pp, q, r = conv.body(*ang)
     return NavState(stamp_ns * 1e-9, x, y, z, phi, theta, psi, u, v, w, pp, q, r)
 
 
@@ -95,52 +98,54 @@ def _odom_fields(msg):
             (o.x, o.y, o.z, o.w), (lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z))
 
 
-def odometry_to_nav(msg, world_frame=None, body_frame=None, quat_tol=1e-3):
+def odometry_to_nav(msg, world_frame=None, body_frame=None, quat_tol=1e-3, conv=F.ENU_FLU):
     """nav_msgs/Odometry -> NavState; raises BadMessage for NaN/inf, a non-unit quaternion or wrong frames."""
-    return nav_from_odometry_fields(*_odom_fields(msg), world_frame, body_frame, quat_tol)
+    return nav_from_odometry_fields(*_odom_fields(msg), world_frame, body_frame, quat_tol, conv)
 
 
-def odometry_bytes_to_nav(data, world_frame=None, body_frame=None):
+def odometry_bytes_to_nav(data, world_frame=None, body_frame=None, conv=F.ENU_FLU):
     """Serialized nav_msgs/Odometry -> (stamp ns, NavState); BadMessage as odometry_to_nav."""
     try:
         fields = cdr.unpack_odometry(data)
     except cdr.CdrError as exc:
         raise BadMessage(str(exc)) from None
-    return fields[0], nav_from_odometry_fields(*fields, world_frame, body_frame)
+    return fields[0], nav_from_odometry_fields(*fields, world_frame, body_frame, conv=conv)
 
 
-def _odom_values(nav):
-    return (F.ned_to_enu(nav.x, nav.y, nav.z), F.quat_enu_flu_from_euler_ned(nav.phi, nav.theta, nav.psi),
-            F.frd_to_flu(nav.u, nav.v, nav.w), F.frd_to_flu(nav.p, nav.q, nav.r))
+def _odom_values(nav, conv=F.ENU_FLU):
+    return (conv.world(nav.x, nav.y, nav.z), conv.quat(nav.phi, nav.theta, nav.psi),
+            conv.body(nav.u, nav.v, nav.w), conv.body(nav.p, nav.q, nav.r))
 
 
-def odometry_bytes(nav, stamp_ns, world_frame, body_frame):
+def odometry_bytes(nav, stamp_ns, world_frame, body_frame, conv=F.ENU_FLU):
     """NavState -> serialized nav_msgs/Odometry (the same fields as fill_odometry)."""
-    return cdr.pack_odometry(stamp_ns, world_frame, body_frame, *_odom_values(nav))
+    return cdr.pack_odometry(stamp_ns, world_frame, body_frame, *_odom_values(nav, conv))
 
 
 # -- reference --------------------------------------------------------------------------------
 
-def fill_reference(msg, ref, stamp_ns, world_frame, body_frame):
+def fill_reference(msg, ref, stamp_ns, world_frame, body_frame, conv=F.ENU_FLU):
     """Reference -> nav_msgs/Odometry: the desired state (see the README's topic table).
 
     orientation = desired heading (level), position x/y = LOS aim point and z = -desired depth
     (ENU), twist in the desired level body frame (FLU): linear.x = u_d, linear.z = desired climb
-    rate -z_d', angular.z = desired FLU yaw rate -psi_d'."""
-    return _fill_odometry_fields(msg, stamp_ns, world_frame, body_frame, _ref_values(ref))
+    rate -z_d', angular.z = desired FLU yaw rate -psi_d'. In NED/FRD: z = depth, linear.z = z_d',
+    angular.z = psi_d'."""
+    return _fill_odometry_fields(msg, stamp_ns, world_frame, body_frame, _ref_values(ref, conv))
 
 
-def _ref_values(ref):
-    return (F.ned_to_enu(ref.x_aim, ref.y_aim, ref.z_d), F.quat_enu_flu_from_euler_ned(0.0, 0.0, ref.psi_d),
-            (ref.u_d, 0.0, -ref.z_dot_d), (0.0, 0.0, -ref.r_d))
+def _ref_values(ref, conv=F.ENU_FLU):
+    d = conv.down
+    return (conv.world(ref.x_aim, ref.y_aim, ref.z_d), conv.quat(0.0, 0.0, ref.psi_d),
+            (ref.u_d, 0.0, d * ref.z_dot_d), (0.0, 0.0, d * ref.r_d))
 
 
-def reference_bytes(ref, stamp_ns, world_frame, body_frame):
+def reference_bytes(ref, stamp_ns, world_frame, body_frame, conv=F.ENU_FLU):
     """Reference -> serialized nav_msgs/Odometry (the same fields as fill_reference)."""
-    return cdr.pack_odometry(stamp_ns, world_frame, body_frame, *_ref_values(ref))
+    return cdr.pack_odometry(stamp_ns, world_frame, body_frame, *_ref_values(ref, conv))
 
 
-def _ref_from_fields(stamp_ns, pos, quat, lin, ang):
+def _ref_from_fields(stamp_ns, pos, quat, lin, ang, conv=F.ENU_FLU):
     if not _finite(*quat):
         raise BadMessage("reference has a NaN or infinite field")
     _plausible("reference", pos, (lin[0], lin[2]), (ang[2],))
@@ -148,24 +153,25 @@ def _ref_from_fields(stamp_ns, pos, quat, lin, ang):
     qn = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if abs(qn - 1.0) > 1e-3:
         raise BadMessage(f"reference quaternion norm {qn:.6f} is not 1")
-    _, _, psi_d = F.euler_ned_from_quat_enu_flu(qx / qn, qy / qn, qz / qn, qw / qn)
-    x_aim, y_aim, z_d = F.enu_to_ned(*pos)
-    return Reference(stamp_ns * 1e-9, psi_d, -ang[2], z_d, -lin[2], lin[0], x_aim, y_aim)
+    _, _, psi_d = conv.euler(qx / qn, qy / qn, qz / qn, qw / qn)
+    x_aim, y_aim, z_d = conv.world(*pos)
+    d = conv.down
+    return Reference(stamp_ns * 1e-9, psi_d, d * ang[2], z_d, d * lin[2], lin[0], x_aim, y_aim)
 
 
-def reference_from_msg(msg):
+def reference_from_msg(msg, conv=F.ENU_FLU):
     """nav_msgs/Odometry reference -> core Reference (accelerations zero); raises BadMessage."""
     ns, _, _, pos, quat, lin, ang = _odom_fields(msg)
-    return _ref_from_fields(ns, pos, quat, lin, ang)
+    return _ref_from_fields(ns, pos, quat, lin, ang, conv)
 
 
-def reference_bytes_to_ref(data):
+def reference_bytes_to_ref(data, conv=F.ENU_FLU):
     """Serialized reference -> (stamp ns, Reference); raises BadMessage."""
     try:
         ns, _, _, pos, quat, lin, ang = cdr.unpack_odometry(data)
     except cdr.CdrError as exc:
         raise BadMessage(str(exc)) from None
-    return ns, _ref_from_fields(ns, pos, quat, lin, ang)
+    return ns, _ref_from_fields(ns, pos, quat, lin, ang, conv)
 
 
 # -- the reference's accelerations (the feed-forward of eq. 13) --------------------------------
@@ -175,36 +181,38 @@ def reference_bytes_to_ref(data):
 MAX_ACCEL = 100.0       # m/s^2 and rad/s^2: beyond, no vehicle can follow
 
 
-def _accel_values(ref):
-    return (ref.u_dot_d, 0.0, -ref.z_ddot_d), (0.0, 0.0, -ref.r_dot_d)
+def _accel_values(ref, conv=F.ENU_FLU):
+    d = conv.down
+    return (ref.u_dot_d, 0.0, d * ref.z_ddot_d), (0.0, 0.0, d * ref.r_dot_d)
 
 
-def fill_accel(msg, ref, stamp_ns, body_frame):
+def fill_accel(msg, ref, stamp_ns, body_frame, conv=F.ENU_FLU):
     """Reference -> geometry_msgs/AccelStamped (see above)."""
     ns_to_stamp(stamp_ns, msg.header.stamp)
     msg.header.frame_id = body_frame
     (msg.accel.linear.x, msg.accel.linear.y, msg.accel.linear.z), (
-        msg.accel.angular.x, msg.accel.angular.y, msg.accel.angular.z) = _accel_values(ref)
+        msg.accel.angular.x, msg.accel.angular.y, msg.accel.angular.z) = _accel_values(ref, conv)
     return msg
 
 
-def accel_bytes(ref, stamp_ns, body_frame):
+def accel_bytes(ref, stamp_ns, body_frame, conv=F.ENU_FLU):
     """Reference -> serialized geometry_msgs/AccelStamped (same fields as fill_accel)."""
-    return cdr.pack_accel(stamp_ns, body_frame, *_accel_values(ref))
+    return cdr.pack_accel(stamp_ns, body_frame, *_accel_values(ref, conv))
 
 
-def _ff_from_fields(lin, ang):
+def _ff_from_fields(lin, ang, conv=F.ENU_FLU):
     if not _finite(*lin, *ang):
         raise BadMessage("reference acceleration has a NaN or infinite field")
     if max(map(abs, (lin[0], lin[2], ang[2]))) > MAX_ACCEL:
         raise BadMessage(f"reference acceleration {tuple(lin)}, {tuple(ang)} is beyond {MAX_ACCEL:g}")
-    return -ang[2], -lin[2], lin[0]          # r_dot_d, z_ddot_d, u_dot_d (NED/FRD)
+    d = conv.down
+    return d * ang[2], d * lin[2], lin[0]          # r_dot_d, z_ddot_d, u_dot_d (NED/FRD)
 
 
-def accel_from_msg(msg):
+def accel_from_msg(msg, conv=F.ENU_FLU):
     """geometry_msgs/AccelStamped -> (r_dot_d, z_ddot_d, u_dot_d); raises BadMessage."""
     a = msg.accel
-    return _ff_from_fields((a.linear.x, a.linear.y, a.linear.z), (a.angular.x, a.angular.y, a.angular.z))
+    return _ff_from_fields((a.linear.x, a.linear.y, a.linear.z), (a.angular.x, a.angular.y, a.angular.z), conv)
 
 
 def feedforward_used(msg):
@@ -216,7 +224,7 @@ def feedforward_used(msg):
         return (0.0, 0.0, 0.0)
 
 
-def accel_bytes_to_ff(data):
+def accel_bytes_to_ff(data, conv=F.ENU_FLU):
     """Serialized AccelStamped -> (stamp ns, (r_dot_d, z_ddot_d, u_dot_d)); BadMessage with the
     stamp (exc.stamp_ns) when only the values are unusable."""
     try:
@@ -224,7 +232,7 @@ def accel_bytes_to_ff(data):
     except cdr.CdrError as exc:
         raise BadMessage(str(exc)) from None
     try:
-        return ns, _ff_from_fields(lin, ang)
+        return ns, _ff_from_fields(lin, ang, conv)
     except BadMessage as exc:
         exc.stamp_ns = ns
         raise
@@ -237,41 +245,40 @@ def with_feedforward(ref, ff):
 
 # -- wrench -----------------------------------------------------------------------------------
 
-def fill_wrench(msg, tau, stamp_ns, body_frame):
-    """Generalized FRD force (X, Y, Z, K, M, N) -> geometry_msgs/WrenchStamped in FLU."""
+def fill_wrench(msg, tau, stamp_ns, body_frame, conv=F.ENU_FLU):
+    """Generalized FRD force (X, Y, Z, K, M, N) -> geometry_msgs/WrenchStamped in FLU (or FRD)."""
     ns_to_stamp(stamp_ns, msg.header.stamp)
     msg.header.frame_id = body_frame
     f, m = msg.wrench.force, msg.wrench.torque
-    f.x, f.y, f.z = F.frd_to_flu(tau[0], tau[1], tau[2])
-    m.x, m.y, m.z = F.frd_to_flu(tau[3], tau[4], tau[5])
+    f.x, f.y, f.z = conv.body(tau[0], tau[1], tau[2])
+    m.x, m.y, m.z = conv.body(tau[3], tau[4], tau[5])
     return msg
 
 
-def wrench_to_tau(msg):
-    """geometry_msgs/WrenchStamped (FLU) -> FRD tuple; raises BadMessage on NaN/inf."""
+def wrench_to_tau(msg, conv=F.ENU_FLU):
+    """geometry_msgs/WrenchStamped (FLU, or FRD) -> FRD tuple; raises BadMessage on NaN/inf."""
     f, m = msg.wrench.force, msg.wrench.torque
-    return _tau_from_fields((f.x, f.y, f.z), (m.x, m.y, m.z))
+    return _tau_from_fields((f.x, f.y, f.z), (m.x, m.y, m.z), conv)
 
 
-def _tau_from_fields(force, torque):
+def _tau_from_fields(force, torque, conv=F.ENU_FLU):
     if not _finite(*force, *torque):
         raise BadMessage("wrench has a NaN or infinite field")
-    return F.flu_to_frd(*force) + F.flu_to_frd(*torque)
+    return conv.body(*force) + conv.body(*torque)
 
 
-def wrench_bytes(tau, stamp_ns, body_frame):
-    """FRD generalized force -> serialized geometry_msgs/WrenchStamped (FLU)."""
-    return cdr.pack_wrench(stamp_ns, body_frame, F.frd_to_flu(tau[0], tau[1], tau[2]),
-                           F.frd_to_flu(tau[3], tau[4], tau[5]))
+def wrench_bytes(tau, stamp_ns, body_frame, conv=F.ENU_FLU):
+    """FRD generalized force -> serialized geometry_msgs/WrenchStamped (FLU, or FRD)."""
+    return cdr.pack_wrench(stamp_ns, body_frame, conv.body(tau[0], tau[1], tau[2]), conv.body(tau[3], tau[4], tau[5]))
 
 
-def wrench_bytes_to_tau(data):
+def wrench_bytes_to_tau(data, conv=F.ENU_FLU):
     """Serialized WrenchStamped -> (stamp ns, frame_id, FRD tau); raises BadMessage."""
     try:
         ns, frame, force, torque = cdr.unpack_wrench(data)
     except cdr.CdrError as exc:
         raise BadMessage(str(exc)) from None
-    return ns, frame, _tau_from_fields(force, torque)
+    return ns, frame, _tau_from_fields(force, torque, conv)
 
 
 # -- named scalars (sensor_msgs/JointState used as a stamped, plottable record) ---------------
