@@ -1,7 +1,13 @@
 """Black-box checks of the wire contract (README, "Topics") for one role.
 
 Each check drives the node under test through its topics only, with a probe node, and
-reports (name, passed, detail). Sign checks use REP-103: FLU body, ENU world.
+reports (name, passed, detail). Sign checks use REP-103: FLU body, ENU world; the frame names
+are the node's (`--world-frame`, `--body-frame`: REP-105 drivers use odom / base_link). The
+probe listens best effort, so it hears a sensor-data (best-effort) publisher as well as a
+reliable one.
+
+The plant check commands a force on whatever vehicle is running: it says what it will command
+and for how long before it starts, and `--force` / `--steps` bound it (`--force 0`: no force).
 """
 import math
 import time
@@ -9,6 +15,7 @@ import time
 from geometry_msgs.msg import AccelStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
 
 from ..core.guidance import Reference
 from ..core.nav import NavState
@@ -35,7 +42,7 @@ class Probe(Node):
 
     def listen(self, topic, typ):
         self.inbox[topic] = []
-        self.create_subscription(typ, topic, self.inbox[topic].append, qos.DATA)
+        self.create_subscription(typ, topic, self.inbox[topic].append, qos_profile_sensor_data)
         return self.create_publisher  # (for symmetry)
 
     def wait_for(self, executor, pred, timeout):
@@ -62,7 +69,16 @@ def _nav(t, **kw):
     return NavState(t, **base)
 
 
-def check_plant(probe, ex, timeout, world="world", body="base_link"):
+def plant_plan(force, steps):
+    """What check_plant will command, said before it commands anything."""
+    if force <= 0 or steps <= 0:
+        return "the plant check commands no force (--force 0): only odometry is checked"
+    return (f"the plant check will command {force:g} N forward (FLU +x, nothing else) for {steps} steps of the "
+            f"running vehicle, each answering one odometry message, then stop commanding "
+            f"(limit it with --force N and --steps K; --force 0 commands nothing)")
+
+
+def check_plant(probe, ex, timeout, world="world", body="base_link", force=200.0, steps=10):
     res = []
     probe.listen("odom", Odometry)
     cmd = probe.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
@@ -73,13 +89,15 @@ def check_plant(probe, ex, timeout, world="world", body="base_link"):
     m = first[0]
     ok, why = _finite_odom(m)
     res.append(("odom is finite with a unit quaternion", ok, why))
-    res.append(("odom frames are world/base_link", (m.header.frame_id, m.child_frame_id) == (world, body),
+    res.append((f"odom frames are {world}/{body}", (m.header.frame_id, m.child_frame_id) == (world, body),
                 f"{m.header.frame_id!r} -> {m.child_frame_id!r}"))
-    # answer each odom with 200 N forward (FLU +x) for a few steps: stamps must advance, u must grow
+    if force <= 0 or steps <= 0:
+        return res
+    # answer each odom with `force` forward (FLU +x) for a few steps: stamps must advance, u must grow
     w, seen, u0 = WrenchStamped(), [], odometry_to_nav(m).u if ok else 0.0
     last = m
-    for _ in range(10):
-        fill_wrench(w, (200.0, 0, 0, 0, 0, 0), stamp_to_ns(last.header.stamp), body)
+    for _ in range(steps):
+        fill_wrench(w, (float(force), 0, 0, 0, 0, 0), stamp_to_ns(last.header.stamp), body)
         cmd.publish(w)
         ns0 = stamp_to_ns(last.header.stamp)
         nxt = probe.wait_for(ex, lambda: [o for o in probe.inbox["odom"] if stamp_to_ns(o.header.stamp) > ns0],
@@ -88,8 +106,8 @@ def check_plant(probe, ex, timeout, world="world", body="base_link"):
             break
         last = nxt[0]
         seen.append(stamp_to_ns(last.header.stamp))
-    res.append(("odom stamps advance as commands are answered", len(seen) == 10 and seen == sorted(seen),
-                f"{len(seen)} of 10 steps"))
+    res.append(("odom stamps advance as commands are answered", len(seen) == steps and seen == sorted(seen),
+                f"{len(seen)} of {steps} steps"))
     if seen:
         u1 = odometry_to_nav(last).u
         res.append(("forward force (FLU +x) accelerates the vehicle forward", u1 > u0, f"u {u0:.3f} -> {u1:.3f}"))
@@ -126,7 +144,7 @@ def check_guidance(probe, ex, timeout, world="world", body="base_link"):
     acc = probe.inbox["guidance/accel"]
     refs = {stamp_to_ns(r.header.stamp) for r in probe.inbox["guidance/reference"]}
     if not acc:
-        res.append(("guidance/accel (optional) is stamped like the references, finite, in base_link", True,
+        res.append((f"guidance/accel (optional) is stamped like the references, finite, in {body}", True,
                     "not published: a controller flies this guidance without feed-forward"))
     else:
         bad = []
@@ -137,7 +155,7 @@ def check_guidance(probe, ex, timeout, world="world", body="base_link"):
                 bad.append(str(exc))
             if stamp_to_ns(a.header.stamp) not in refs or a.header.frame_id != body:
                 bad.append(f"stamp {stamp_to_ns(a.header.stamp)} ns, frame {a.header.frame_id!r}")
-        res.append(("guidance/accel (optional) is stamped like the references, finite, in base_link", not bad,
+        res.append((f"guidance/accel (optional) is stamped like the references, finite, in {body}", not bad,
                     "; ".join(bad[:3])))
     return res
 
@@ -177,7 +195,7 @@ def check_controller(probe, ex, timeout, world="world", body="base_link"):
         res.append(("cmd_wrench is finite", False, str(exc)))
         return res
     f = c.wrench
-    res.append(("cmd_wrench frame is base_link", c.header.frame_id == body, repr(c.header.frame_id)))
+    res.append((f"cmd_wrench frame is {body}", c.header.frame_id == body, repr(c.header.frame_id)))
     res.append(("too slow: forward force (FLU force.x > 0)", f.force.x > 0, f"force.x = {f.force.x:.3g}"))
     res.append(("too shallow: downward force (FLU force.z < 0)", f.force.z < 0, f"force.z = {f.force.z:.3g}"))
     res.append(("desired heading to starboard: clockwise torque (FLU torque.z < 0)", f.torque.z < 0,
@@ -198,11 +216,14 @@ def check_controller(probe, ex, timeout, world="world", body="base_link"):
 CHECKS = {"plant": check_plant, "guidance": check_guidance, "controller": check_controller}
 
 
-def run_checks(role, context, executor, namespace="", timeout=5.0):
+def run_checks(role, context, executor, namespace="", timeout=5.0, world="world", body="base_link", force=200.0,
+               steps=10):
     probe = Probe(context, namespace)
     executor.add_node(probe)
     try:
-        return CHECKS[role](probe, executor, timeout)
+        if role == "plant":
+            return check_plant(probe, executor, timeout, world, body, force, steps)
+        return CHECKS[role](probe, executor, timeout, world, body)
     finally:
         executor.remove_node(probe)
         probe.destroy_node()
@@ -218,12 +239,21 @@ def main(argv=None):
     ap.add_argument("role", choices=ROLES)
     ap.add_argument("--namespace", default="", help="namespace of the node under test, e.g. /auv1")
     ap.add_argument("--timeout", type=float, default=5.0)
+    ap.add_argument("--world-frame", default="world", help="the node's world frame (a REP-105 driver: odom)")
+    ap.add_argument("--body-frame", default="base_link", help="the node's body frame")
+    ap.add_argument("--force", type=float, default=200.0,
+                    help="plant: the forward force [N] commanded in its check (0: none)")
+    ap.add_argument("--steps", type=int, default=10, help="plant: for how many steps it is commanded")
     a, ros_args = ap.parse_known_args(argv)
+    if not (math.isfinite(a.force) and 0.0 <= a.force <= 1e4) or not 0 <= a.steps <= 1000:
+        ap.error(f"--force {a.force} / --steps {a.steps}: must be 0-10000 N and 0-1000 steps")
+    if a.role == "plant":
+        print(f"contract_check: {plant_plan(a.force, a.steps)}", flush=True)
     ctx = rclpy.Context()
     rclpy.init(args=ros_args, context=ctx)
     try:
         ex = make_executor(context=ctx)
-        results = run_checks(a.role, ctx, ex, a.namespace, a.timeout)
+        results = run_checks(a.role, ctx, ex, a.namespace, a.timeout, a.world_frame, a.body_frame, a.force, a.steps)
         for name, ok, detail in results:
             print(f"{'PASS' if ok else 'FAIL'}  {name}{'  (' + detail + ')' if detail else ''}")
         failed = sum(not ok for _, ok, _ in results)
