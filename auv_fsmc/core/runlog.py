@@ -20,7 +20,8 @@ from .simulator import REF_FIELDS, SimResult
 
 STATE_FIELDS = ("error", "s", "d_hat", "B1", "B2", "B3", "B4", "B5", "saturated", "tau")
 STATUS_FIELDS = ("target_waypoint", "cross_track", "along_track_to_go", "complete", "reached", "missed",
-                 "miss_distance", "odom_outliers", "circling", "arrival_distance")
+                 "miss_distance", "odom_outliers", "circling", "arrival_distance", "route_id", "route_stamp",
+                 "route_waypoints")
 NAV, REF, ACC, STATUS, TAU, STATE = range(6)
 # a row: nav (13) | reference (7: psi_d r_d z_d z_dot_d u_d x_aim y_aim) | its accelerations (3: r_dot_d
 # z_ddot_d u_dot_d) | status (9) | tau (6) | state (3 x 10)
@@ -81,6 +82,7 @@ class RunLog:
         self.store = RowStore(int(OFFS[-1]), max_points)
         self._block = []
         self.arrivals, self.misses, self.arrival_distances, self._prev = [], [], [], None
+        self._route = 0.0             # route_id of guidance/status: the start-up route is 0
         self.outliers, self.circling = 0, False
 
     def set_effort_columns(self, columns):
@@ -152,6 +154,10 @@ class RunLog:
         target = int(round(status[_ST["target_waypoint"]])) - 1
         reached, missed = int(round(status[_ST["reached"]])), int(round(status[_ST["missed"]]))
         complete = status[_ST["complete"]] > 0.5
+        route = status[_ST["route_id"]]
+        if self._prev is not None and route != self._route:   # a new route (guidance/route): it starts anew
+            self._prev = None
+        self._route = route
         p_target, _, p_missed = self._prev or (1, 0, 0)     # the route starts towards waypoint 1
         passed = list(range(p_target, target + (1 if complete else 0)))    # waypoints left behind since
         # a log from before the counters (reached and missed always 0) called every passed waypoint

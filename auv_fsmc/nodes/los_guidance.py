@@ -6,9 +6,19 @@ with the odometry's stamp, guidance/status (sensor_msgs/JointState used as named
 target, errors, waypoints reached and missed, outliers, circling) and, latched, guidance/path
 (nav_msgs/Path) and guidance/waypoints (visualization_msgs/MarkerArray). A missed waypoint, an
 odometry outlier and circling are reported on diagnostics (WARN, ERROR for circling).
+
+Missions at run time: a nav_msgs/Path on guidance/route (poses in world_frame, in the node's
+frame convention) replaces the route: its poses are the waypoints to reach, in order, and the
+first leg starts where the vehicle is (or at the first pose, when the vehicle is already inside
+its sphere or no odometry has come yet). It is validated as the `waypoints` parameter is; a bad
+one is refused with the reason on diagnostics and the route in force is kept. An empty Path
+stops the mission: odometry is no longer answered, so the controller gives its safe action.
+guidance/status carries the route's id (0: the start-up parameter, then 1, 2, ... per accepted
+route), its stamp and its number of waypoints.
 """
 import math
 from collections import Counter
+from dataclasses import dataclass
 
 from geometry_msgs.msg import AccelStamped, PoseStamped
 from nav_msgs.msg import Odometry, Path
@@ -18,16 +28,30 @@ from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..core import frames as F
-from ..core.params import GUIDANCE
+from ..core.errors import ConfigError
+from ..core.params import GUIDANCE, validate
 from ..core.runlog import STATUS_FIELDS
 from ..core.scenario import make_guidance
 from ..core.stamps import Stamp, StampGate
 from ..wire import cdr, qos
-from ..wire.messages import BadMessage, accel_bytes, nav_from_odometry_fields, reference_bytes, status_values
+from ..wire.messages import (MAX_POSITION, BadMessage, accel_bytes, nav_from_odometry_fields, reference_bytes,
+                             stamp_to_ns, status_values)
 from .health import ERROR, OK, WARN, Health
 from .inputs import Input
 from .ros_params import check_update, declare_schema
 from .runtime import main_for, publish
+
+
+@dataclass
+class Route:
+    """The route in force: its id (0: the start-up parameter), the Path's stamp [ns], waypoints."""
+    id: int = 0
+    stamp_ns: int = 0
+    waypoints: int = 0
+
+    @property
+    def status(self):
+        return self.id, self.stamp_ns, self.waypoints
 
 
 class LosGuidanceNode(Node):
@@ -41,14 +65,20 @@ class LosGuidanceNode(Node):
         self.pub_status = self.create_publisher(JointState, "guidance/status", qos.DATA)
         self.pub_path = self.create_publisher(Path, "guidance/path", qos.LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, "guidance/waypoints", qos.LATCHED)
-        self.inputs = [Input(self, Odometry, "odom", self._on_odom, self.p["input_qos"])]
+        self.inputs = [Input(self, Odometry, "odom", self._on_odom, self.p["input_qos"]),
+                       Input(self, Path, "guidance/route", self._on_route, self.p["input_qos"], raw=False,
+                             follow_durability=True)]
         self.add_on_set_parameters_callback(self._on_set)
         self._ref = self._accel = self._status = b""       # the last answer, serialized
         self._status_prefix = cdr.joint_state_prefix(self.p["world_frame"], list(STATUS_FIELDS))
         self.published = Counter()
         self.gate = StampGate(self.p["max_stamp_jump"])
         self.stats = {"rejected_odom": 0, "references": 0, "non_finite_reference": 0, "stamp_resyncs": 0,
-                      "reached": 0, "missed": 0, "odom_outliers": 0, "circling": False, "outcome": "not_complete"}
+                      "reached": 0, "missed": 0, "odom_outliers": 0, "circling": False, "outcome": "not_complete",
+                      "route_id": 0, "routes_refused": 0}
+        self.route = Route(0, 0, len(self.g.wps) - 1)
+        self.stopped = False     # an empty route stopped the mission
+        self._last_nav = None    # the last odometry answered (where a new route starts)
         self.health = Health(self, self.stats, inputs=self.inputs)
         self.complete = False
         self._publish_route()
@@ -90,7 +120,62 @@ class LosGuidanceNode(Node):
                 self.g.U = vals["cruise_speed"]
         return SetParametersResult(successful=ok, reason=reason)
 
+    def _on_route(self, msg):
+        """A new route (nav_msgs/Path); refused with the reason on diagnostics, or flown from now on."""
+        try:
+            wps = self._route_waypoints(msg)
+        except ConfigError as exc:
+            self.stats["routes_refused"] += 1
+            self.get_logger().warn(f"guidance/route refused: {exc}; the route in force is kept")
+            self.health.set(WARN, f"route refused: {exc}")
+            return
+        self.route = Route(self.route.id + 1, stamp_to_ns(msg.header.stamp), 0 if wps is None else len(wps) - 1)
+        self.stats["route_id"] = self.route.id
+        if wps is None:
+            self.stopped = True
+            self.stats["outcome"] = "stopped"
+            self.get_logger().warn(f"route {self.route.id}: empty: the mission stops (no more references: the "
+                                   "controller gives its safe action)")
+            self.health.set(WARN, "mission stopped by an empty route")
+            return
+        self.g = make_guidance({**self.p, "waypoints": [c for w in wps for c in w]})
+        self.stopped, self.complete = False, False
+        self.stats.update(reached=0, missed=0, odom_outliers=0, circling=False, outcome="not_complete")
+        self._publish_route()
+        self.health.set(OK, f"route {self.route.id}: {len(wps) - 1} waypoints")
+        self.get_logger().info(f"route {self.route.id}: {len(wps) - 1} waypoints from guidance/route (the first leg "
+                               f"from {tuple(round(c, 2) for c in wps[0])} NED)")
+
+    def _route_waypoints(self, msg):
+        """The NED waypoints of a Path (the start first), None for an empty one; ConfigError if bad."""
+        frame = msg.header.frame_id
+        if frame not in (self.p["world_frame"], ""):
+            raise ConfigError(f"frame_id {frame!r}, expected {self.p['world_frame']!r}")
+        if not msg.poses:
+            return None
+        pts = []
+        for i, ps in enumerate(msg.poses):
+            if ps.header.frame_id not in (self.p["world_frame"], "", frame):
+                raise ConfigError(f"pose {i + 1} in frame {ps.header.frame_id!r}, expected {self.p['world_frame']!r}")
+            q = ps.pose.position
+            if not all(math.isfinite(v) and abs(v) <= MAX_POSITION for v in (q.x, q.y, q.z)):
+                raise ConfigError(f"pose {i + 1} = ({q.x}, {q.y}, {q.z}) is not allowed: every coordinate must be "
+                                  f"finite and within {MAX_POSITION:g} m")
+            pts.append(tuple(self.conv.world(q.x, q.y, q.z)))
+        nav = self._last_nav
+        here = (nav.x, nav.y, nav.z) if nav is not None else None
+        if here is not None and math.dist(here, pts[0]) > self.p["acceptance_radius"]:
+            pts.insert(0, here)           # the first leg starts where the vehicle is
+        if len(pts) < 2:
+            raise ConfigError("one waypoint where the vehicle already is: nothing to fly (send an empty route to stop)")
+        # as the parameter is validated, with its messages (legs longer than the acceptance radius, ...)
+        validate(GUIDANCE, {**self.p, "waypoints": [c for w in pts for c in w]}, "los_guidance")
+        make_guidance({**self.p, "waypoints": [c for w in pts for c in w]})
+        return pts
+
     def _on_odom(self, data):
+        if self.stopped:
+            return
         try:
             fields = cdr.unpack_odometry(data)
             ns = fields[0]
@@ -122,7 +207,8 @@ class LosGuidanceNode(Node):
         body = self.p["body_frame"]
         self._accel = accel_bytes(ref, ns, body, self.conv)
         self._ref = reference_bytes(ref, ns, self.p["world_frame"], body, self.conv)
-        self._status = cdr.pack_joint_state(ns, self._status_prefix, status_values(ref))
+        self._status = cdr.pack_joint_state(ns, self._status_prefix, status_values(ref, self.route.status))
+        self._last_nav = nav
         self._send(self.pub_accel, self._accel)     # first: a controller has it when the reference comes
         self._send(self.pub_ref, self._ref)
         self._send(self.pub_status, self._status)

@@ -298,8 +298,8 @@ def controller_state_values(out, dofs):
     return vals
 
 
-def status_values(ref):
-    """guidance/status in STATUS_FIELDS order."""
+def status_values(ref, route=(0, 0, 0)):
+    """guidance/status in STATUS_FIELDS order; route: (id, stamp ns, waypoints) of the route in force."""
     return [float(ref.target + 1), ref.cross_track, ref.along_track, 1.0 if ref.complete else 0.0,
             float(ref.reached), float(ref.missed), ref.miss_distance, float(ref.outliers),
-            1.0 if ref.circling else 0.0, ref.arrival_distance]
+            1.0 if ref.circling else 0.0, ref.arrival_distance, float(route[0]), route[1] * 1e-9, float(route[2])]

@@ -25,6 +25,7 @@ TOPICS = {
     "guidance/accel": ("geometry_msgs/msg/AccelStamped", qos.DATA),
     "guidance/status": ("sensor_msgs/msg/JointState", qos.DATA),
     "guidance/path": ("nav_msgs/msg/Path", qos.LATCHED),
+    "guidance/route": ("nav_msgs/msg/Path", qos.DATA),      # in: a new route (a planner, an operator)
     "guidance/waypoints": ("visualization_msgs/msg/MarkerArray", qos.LATCHED),
     "cmd_wrench": ("geometry_msgs/msg/WrenchStamped", qos.DATA),
     "thruster_cmd": ("sensor_msgs/msg/JointState", qos.DATA),
