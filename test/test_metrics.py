@@ -152,3 +152,15 @@ def test_errors_are_against_the_reference_handed_to_the_controller_and_arrivals_
     assert len(m["waypoint_arrivals"]) == 5
     for a in m["waypoint_arrivals"]:     # entered this step: within one step's travel of the sphere
         assert R - 0.2 < a["distance"] <= R, a
+
+
+def test_arrival_times_are_said_after_the_start_of_a_wall_clock_log():
+    """A real driver stamps odometry with epoch time: the table says 12.5 s, not 1.8e9 s."""
+    from auv_fsmc.core.metrics import format_table
+    t0 = 1_797_714_414.0
+    t = t0 + np.arange(0.0, 30.0, 0.1)
+    z = np.zeros((t.size, 3))
+    m = run_metrics(t, z, z, z.astype(bool), np.zeros(t.size), [(t0 + 12.5, 1), (t0 + 25.0, 2)], True)
+    assert m["t_start"] == t0 and m["waypoint_arrivals"][0]["t"] == t0 + 12.5     # the stamps stay as they were
+    table = format_table(m)
+    assert "wp2 at 12.5 s, wp3 at 25.0 s" in table and "1797714" not in table

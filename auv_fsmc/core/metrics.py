@@ -162,6 +162,7 @@ class MetricsAccumulator:
         rms_steady = np.sqrt(self.sum_e2_steady / self.n_steady) if self.n_steady else np.full(3, math.nan)
         out = {"duration": float(duration if duration is not None else
                                  (self._last[0] - self.t0 if self._last is not None else 0.0)),
+               "t_start": float(self.t0) if self.t0 is not None else 0.0,     # stamp of the first step [s]
                "steps": int(self.n), "t_transient": self.t_transient, "t_settle": self.t_settle,
                "steady_steps": int(self.n_steady), "complete": bool(complete), "non_finite_steps": int(self.non_finite)}
         for i, dof in enumerate(DOF_NAMES):
@@ -233,7 +234,9 @@ def format_table(metrics):
                     f"{m['max_abs']:.4g} | {m['effort_int_tau2']:.4g} ({m['effort_after_transient']:.4g}) | "
                     f"{m['total_variation']:.4g} ({m['total_variation_after_transient']:.4g}) | "
                     f"{m['time_saturated']:.3g} |")
-    arr = ", ".join(f"wp{a['waypoint'] + 1} at {a['t']:.1f} s" for a in metrics["waypoint_arrivals"])
+    # arrival times after the run's start: a wall-clock log (a real driver's stamps) starts at its epoch time
+    t0 = metrics.get("t_start", 0.0)
+    arr = ", ".join(f"wp{a['waypoint'] + 1} at {a['t'] - t0:.1f} s" for a in metrics["waypoint_arrivals"])
     miss = ", ".join(f"wp{a['waypoint'] + 1} by {a['distance']:.2f} m" for a in metrics.get("waypoint_misses", ()))
     outcome = metrics.get("outcome", "complete" if metrics["complete"] else "not_complete")
     rows.append("")

@@ -97,6 +97,10 @@ class Allocator:
         self._w = np.array([t.weight for t in self.thrusters] + [1.0] * len(self.fins))
         self._fixed = None if self.fins else self._solver(self.B)
         self.saturated = 0          # allocations that needed the bounded solver
+        # scipy.optimize takes about 1 s to import here (4 s on a loaded machine): at start-up, not
+        # inside the first saturated allocation, where a real-time node would stall on it
+        from scipy.optimize import lsq_linear
+        self._lsq_linear = lsq_linear
 
     def _solver(self, B):
         """(B, weighted pseudo-inverse, the bounded problem's matrix) of a configuration matrix B."""
@@ -120,10 +124,9 @@ class Allocator:
         f = pinv @ tau
         if np.all(f >= self.lo) and np.all(f <= self.hi):
             return f, B @ f
-        from scipy.optimize import lsq_linear
         self.saturated += 1
         b = np.concatenate((self._q * tau, np.zeros(len(f))))
-        res = lsq_linear(A, b, bounds=(self.lo, self.hi), method="bvls")
+        res = self._lsq_linear(A, b, bounds=(self.lo, self.hi), method="bvls")
         f = np.clip(res.x, self.lo, self.hi)
         return f, B @ f
 
