@@ -17,6 +17,7 @@ from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.serialization import deserialize_message  # noqa: E402
 
 from auv_fsmc.wire.topics import TOPICS  # noqa: E402
+from helpers import chunk_data, chunk_offsets  # noqa: E402
 from auv_fsmc.recording import msgdefs  # noqa: E402
 from auv_fsmc.recording import report as R  # noqa: E402
 from auv_fsmc.recording.bag_writer import BagError, BagWriter  # noqa: E402
@@ -33,24 +34,6 @@ ROLE_TOPICS = ("/odom", "/guidance/reference", "/guidance/status", "/cmd_wrench"
 def recorded(tmp_path_factory):
     from rosutil import record_mission
     return record_mission(tmp_path_factory, "paper.yaml")
-
-
-def chunk_offsets(path):
-    """(offset, length, message count) of every chunk, from the intact file's summary."""
-    from mcap.reader import make_reader
-    from mcap.stream_reader import breakup_chunk
-    from mcap.records import Chunk, Message
-    from mcap.data_stream import ReadDataStream
-    import io
-    data = path.read_bytes()
-    with open(path, "rb") as f:
-        idx = make_reader(f).get_summary().chunk_indexes
-    out = []
-    for ci in idx:
-        st = ReadDataStream(io.BytesIO(data[ci.chunk_start_offset + 9:ci.chunk_start_offset + ci.chunk_length]))
-        n = sum(isinstance(r, Message) for r in breakup_chunk(Chunk.read(st)))
-        out.append((ci.chunk_start_offset, ci.chunk_length, n))
-    return out
 
 
 def copy_bag(src, dst, keep=lambda m: True, metadata=None):
@@ -236,10 +219,12 @@ def test_a_cut_mission_bag_is_repaired_and_reported(recorded, tmp_path, capsys):
     assert read_bag(fixed).params() == read_bag(path).params()      # the run's parameters kept
 
 
-def _flip(data, at, n=4):
+def _flip(data, region, n=4):
+    """n byte flips spread over region (start, end): inside one chunk's compressed records."""
+    start, end = region
     b = bytearray(data)
     for i in range(n):
-        b[at + 37 * i] ^= 0xFF
+        b[start + (end - start) * (2 * i + 1) // (2 * n)] ^= 0xFF
     return bytes(b)
 
 
@@ -253,7 +238,7 @@ def test_a_corrupt_chunk_is_skipped_and_the_rest_read(recorded, tmp_path, capsys
         off, length, n = chunks[k]
         bad = tmp_path / f"flip{k}" / "bag_0.mcap"
         bad.parent.mkdir()
-        bad.write_bytes(_flip(data, off + 9 + 60))        # four byte flips inside the compressed records
+        bad.write_bytes(_flip(data, chunk_data(path)[k]))     # four byte flips inside the compressed records
         bag = read_bag(bad)
         assert len(bag.messages) == total - n, k          # every other chunk is read
         assert len(bag.skipped) == 1 and "damaged chunk" in bag.skipped[0]

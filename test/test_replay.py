@@ -16,6 +16,7 @@ from auv_fsmc.nodes.runtime import make_executor  # noqa: E402
 from auv_fsmc.recording.reader import BagReadError, read_bag  # noqa: E402
 from auv_fsmc.recording.replay import Player  # noqa: E402
 from auv_fsmc.recording.rerun import rerun  # noqa: E402
+from helpers import chunk_data  # noqa: E402
 from rosutil import fresh_domain_id  # noqa: E402
 
 BIN = Path(sys.executable).parent
@@ -112,7 +113,10 @@ def test_broken_files_give_clear_errors(tmp_path, recorded_run):
     bag = read_bag(cut)
     assert bag.truncated and 0 < len(bag.messages) < len(read_bag(recorded_run).messages)
     flipped = bytearray(data)
-    flipped[len(data) // 3: len(data) // 3 + 64] = bytes(64)   # corrupt a chunk in the middle
+    chunks = chunk_data(recorded_run)
+    start, end = chunks[len(chunks) // 2]                        # corrupt a chunk in the middle
+    mid = (start + end) // 2
+    flipped[mid:mid + min(64, (end - start) // 4)] = bytes(min(64, (end - start) // 4))
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(bytes(flipped))
     assert read_bag(bad).truncated
