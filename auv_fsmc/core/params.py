@@ -295,8 +295,9 @@ CONTROLLER = (
     _nonneg("fuzzy.leakage", 0.1, "e-modification gain sigma_e of the adaptation (core/fuzzy.py); 0-0.4 (0: "
             "eq. 18 with projection only; beyond 0.4 the ultimate bound of docs/control.md needs k > d_max)", hi=0.4),
     _pos("max_adapt_dt", 1.0, "longest interval integrated by one adaptation step [s]"),
-    _pos("input_timeout", 1.0, "wall age of odometry (or of the reference for the latest odometry) after which "
-         "the safe command is given [s]; at least 0.01 s, more than a message takes to arrive (a shorter one "
+    _pos("input_timeout", 1.0, "age of odometry (or of the reference for the latest odometry) after which "
+         "the safe command is given [s], on the node's clock: sim time with use_sim_time (lock-step: machine load "
+         "changes nothing), else the steady clock; at least 0.01 s, more than a message takes to arrive (a shorter one "
          "gives the safe action for every step and the mission never completes)", read_only=False, lo=0.01,
          hi=3600.0),
     Spec("safe_action", "zero", "with odometry but no usable reference: zero wrench, or hold the current depth "

@@ -16,6 +16,10 @@ rejected without locking the node out). The operating mode is core.modes.Mode, c
 the transition table there: with odom but no usable reference for input_timeout the node gives
 the safe action (zero wrench, or hold depth and heading); with no odom for input_timeout it
 commands zero wrench. It recovers when data returns; `diagnostics` says which mode it is in.
+
+The timeouts run on the node's clock: sim time with use_sim_time (lock-step: a step that takes
+long on a loaded machine changes nothing, only the loop's own progress counts), the steady
+clock without it (real time on a vehicle).
 """
 import sys
 import time
@@ -74,12 +78,13 @@ class FsmcControllerNode(Node):
         self._cmd = b""          # the last command, serialized
         self._state_prefix = cdr.joint_state_prefix(self.p["body_frame"], controller_state_names(self.ctrl.dofs))
         self.gate = StampGate(self.p["max_stamp_jump"])
-        self._odom = None        # (stamp ns, NavState, wall time) of the newest valid odometry
-        self._ref = None         # (stamp ns, Reference, wall time)
+        self._sim_time = self.get_parameter("use_sim_time").value
+        self._odom = None        # (stamp ns, NavState, receive time [s] on _now's clock) of the newest valid odometry
+        self._ref = None         # (stamp ns, Reference, receive time)
         self._acc = None         # (stamp ns, (r_dot_d, z_ddot_d, u_dot_d) or None if unusable)
         self._acc_seen = False   # the reference source sends accelerations: wait for them
         self._answered = None    # stamp ns of the last odom answered
-        self._waiting_since = 0.0    # wall time since which odometry waits for a usable reference
+        self._waiting_since = 0.0    # time (_now) since which odometry waits for a usable reference
         self._synced = False     # the reference source answers each odom stamp
         self._hold = None        # the hold reference while in the safe action
         self._pending = None
@@ -91,6 +96,16 @@ class FsmcControllerNode(Node):
         self.mode = Mode.WAITING
         self.create_timer(0.05, self._check_stale, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"mode {self.p['mode']}")
+
+    def _now(self):
+        """Seconds on the clock the timeouts run on: the node's (sim) clock with use_sim_time once a
+        /clock has come, else the steady clock (use_sim_time with nobody publishing /clock must not
+        switch the watchdogs off)."""
+        if self._sim_time:
+            ns = self.get_clock().now().nanoseconds
+            if ns > 0:
+                return ns * 1e-9
+        return time.monotonic()
 
     @property
     def mode_state(self):
@@ -144,7 +159,8 @@ class FsmcControllerNode(Node):
             self._publish(ns, ZERO, None)          # answer it, safely, so lock-step goes on
             return
         self.gate.accept(ns)
-        now = time.monotonic()
+        self.health.stamp(ns)
+        now = self._now()
         if self._odom is None or self._answered == self._odom[0]:
             self._waiting_since = now      # else still waiting since an earlier unanswered odometry
         self._odom = (ns, nav, now)
@@ -159,7 +175,7 @@ class FsmcControllerNode(Node):
         except BadMessage as exc:
             self.health.reject("rejected_reference", "reference", exc)
             return
-        self._ref = (ns, ref, time.monotonic())
+        self._ref = (ns, ref, self._now())
         if self.mode is Mode.SAFE and self._odom is not None and ns >= self._odom[0]:
             # the guidance answers again: track from the next odometry on (this one has its answer)
             self._hold = None
@@ -193,11 +209,11 @@ class FsmcControllerNode(Node):
         """The reference to use for odometry stamped o_ns, or None to wait for it."""
         if self._ref is None:
             return None
-        r_ns, ref, r_wall = self._ref
+        r_ns, ref, r_at = self._ref
         if r_ns == o_ns:
             self._synced = True
             return self._with_accel(r_ns, ref, give_up)
-        if not self._synced and time.monotonic() - r_wall <= self.p["input_timeout"]:
+        if not self._synced and self._now() - r_at <= self.p["input_timeout"]:
             # a set-point source that does not answer per odometry
             return self._with_accel(r_ns, ref, give_up=True)
         return None
@@ -256,8 +272,8 @@ class FsmcControllerNode(Node):
     def _check_stale(self):
         if self._odom is None:
             return
-        o_ns, nav, o_wall = self._odom
-        now, timeout = time.monotonic(), self.p["input_timeout"]
+        o_ns, nav, o_at = self._odom
+        now, timeout = self._now(), self.p["input_timeout"]
         if self._answered != o_ns and now - self._waiting_since > timeout:
             ref = self._usable_reference(o_ns, give_up=True)
             if ref is not None:     # the reference came, its accelerations did not: zero feed-forward
@@ -265,7 +281,7 @@ class FsmcControllerNode(Node):
             else:
                 self._safe(o_ns, nav)   # odometry keeps coming (or not), but no usable reference for it
             return
-        if now - o_wall <= timeout:
+        if now - o_at <= timeout:
             return
         # the odometry stream has stopped: zero wrench (stamped with the last odometry)
         if self.mode is not Mode.NO_ODOM:

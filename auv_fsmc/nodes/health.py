@@ -1,6 +1,14 @@
 """Each node's health on `diagnostics` (diagnostic_msgs/DiagnosticArray, the ROS standard):
 level, a one-line message and the fault counters, once a second and at every change of level.
 
+Which second: with use_sim_time, once per second of the data the node handles (the stamps of
+the odometry, steps or commands it takes: `stamp()`), stamped with that data's time, so a
+lock-step run publishes the same diagnostics however fast the machine is, and none while sim
+time stands still (as diagnostic_updater's sim-clock timer). Without sim time, once a second of
+the steady clock, stamped with the node's clock. The graph checks (a second odometry publisher,
+QoS mismatches) run on the steady clock in both cases; they change what is published only when
+the graph changes.
+
 Besides the level the node sets (tracking, a rejected input, ...), a QoS mismatch on one of the
 node's inputs (nodes/inputs.py: a publisher its subscription cannot match) is reported at ERROR,
 whatever the node's own level, until it is gone."""
@@ -26,9 +34,28 @@ class Health:
         if self.inputs:
             self.counters.setdefault("qos_mismatch", "")
         self.pub = node.create_publisher(DiagnosticArray, "diagnostics", 10)
+        self.sim_time = bool(node.get_parameter("use_sim_time").value)
+        self._data_ns = None      # the latest stamp handled (sim time: the clock diagnostics follow)
+        self._second = None       # the whole second of the data time last published
         self.node.create_timer(1.0, self._tick, clock=RosClock(clock_type=ClockType.STEADY_TIME))
 
+    def stamp(self, ns):
+        """The node handled data stamped ns: with sim time, publish once per whole second of it."""
+        if self._data_ns is None:
+            self._check_graph()          # the counters hold the graph's state from the first step on
+        self._data_ns = ns
+        if self.sim_time:
+            sec = ns // 1_000_000_000
+            if sec != self._second:
+                self._second = sec
+                self.publish()
+
     def _tick(self):
+        self._check_graph()
+        if not self.sim_time:
+            self.publish()
+
+    def _check_graph(self):
         self.check_inputs()
         if self.single is not None:
             topic = self.node.resolve_topic_name(self.single)
@@ -38,7 +65,6 @@ class Health:
                 self.node.get_logger().error(f"{n} publishers on {topic}: only one source of odometry may run",
                                              throttle_duration_sec=5.0)
                 self.set(ERROR, f"{n} publishers on {topic}")
-        self.publish()
 
     def check_inputs(self):
         """Adapt every input to its publishers; a mismatch left over is an ERROR (logged once per change)."""
@@ -71,5 +97,8 @@ class Health:
                               hardware_id="auv_fsmc")
         st.values = [KeyValue(key=k, value=str(v)) for k, v in self.counters.items()]
         arr = DiagnosticArray(status=[st])
-        arr.header.stamp = self.node.get_clock().now().to_msg()
+        if self.sim_time and self._data_ns is not None:
+            arr.header.stamp.sec, arr.header.stamp.nanosec = divmod(self._data_ns, 1_000_000_000)
+        else:
+            arr.header.stamp = self.node.get_clock().now().to_msg()
         publish(self.node, self.pub, arr)

@@ -200,6 +200,7 @@ class LosGuidanceNode(Node):
             self.health.reject("non_finite_reference", "reference", f"non-finite guidance output at t = {nav.t}")
             return
         self.gate.accept(ns)
+        self.health.stamp(ns)
         self.stats["references"] += 1
         if self.health.level != OK and not ref.circling and ref.missed == 0:
             self.health.set(OK, "guiding")      # a miss or circling stays reported for the rest of the run

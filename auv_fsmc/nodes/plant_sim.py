@@ -98,6 +98,7 @@ class PlantSim(Node):
         return self.plant.k * self.dt_ns
 
     def _publish_state(self):
+        self.health.stamp(self.t_ns)
         nav = self.plant.measure()  # once per step: the noise sequence is the core simulator's
         self._odom = odometry_bytes(nav, self.t_ns, self.p["world_frame"], self.p["body_frame"], self.conv)
         self._clock_bytes = cdr.pack_clock(self.t_ns)

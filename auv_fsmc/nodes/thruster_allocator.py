@@ -66,6 +66,7 @@ class ThrusterAllocatorNode(Node):
         except BadMessage as exc:
             self.health.reject("rejected", "cmd_wrench", exc)
             return
+        self.health.stamp(ns)
         if not self.fin_names:
             self._allocate(ns, tau, 0.0)
         elif ns in self._speeds:
