@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test simulate bench study clean install-locked
+.PHONY: run test test-under-load simulate bench study clean install-locked
 
 # Two `make run` (or a `make run` and a `make test`) started at once must not install into the
 # same .venv at the same time (pip removes and rewrites files the other is using): the install
@@ -33,6 +33,10 @@ simulate: $(STAMP)
 ## test: the test suite
 test: $(STAMP)
 	$(PY) -m pytest $(PYTEST_ARGS)
+
+## test-under-load: the test suite beside two CPU hogs (a busy CI machine); must pass too
+test-under-load: $(STAMP)
+	$(PY) bench/beside_hogs.py --hogs 2 -- $(MAKE) --no-print-directory test PYTEST_ARGS="$(PYTEST_ARGS)"
 
 clean:
 	rm -rf $(VENV) $(VENV).lock build install log *.egg-info

@@ -22,6 +22,13 @@ except ImportError:   # not installed, or installed without its middleware
 if HAVE_ROS:
     from rosutil import ros  # noqa: F401  (fixture)
 
+# Hypothesis's per-example deadline (200 ms) measures the machine, not what a property test tests:
+# on a busy machine it failed test_cdr. Off for the suite (a test that is about time says so).
+from hypothesis import settings as _hypothesis_settings  # noqa: E402
+
+_hypothesis_settings.register_profile("auv_fsmc", deadline=None)
+_hypothesis_settings.load_profile("auv_fsmc")
+
 REQUIRE_ROS = os.environ.get("AUV_FSMC_REQUIRE_ROS") == "1"
 _skipped = []
 

@@ -3,8 +3,10 @@ after sourcing install/setup.bash the package is found through the ament index, 
 under share/, and each executable runs from lib/auv_fsmc/ as `ros2 run auv_fsmc <exe>` would."""
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -69,11 +71,31 @@ def test_each_node_starts_from_lib_and_validates(workspace, exe):
     bad = {"plant_sim": "dt:=0.0", "los_guidance": "acceptance_radius:=0.0", "fsmc_controller": "heave.k:=0.0"}[exe]
     p = sourced(ws, env, f"install/auv_fsmc/lib/auv_fsmc/{exe} --ros-args -p {bad}")
     assert p.returncode == 2 and "is not allowed: must be > 0" in p.stderr, p.stderr
-    # and it really runs: started, then stopped by SIGINT with exit code 0
-    p = sourced(ws, env, f"timeout --preserve-status -s INT 3 install/auv_fsmc/lib/auv_fsmc/{exe} "
-                         "--ros-args --params-file install/auv_fsmc/share/auv_fsmc/config/paper.yaml")
-    assert p.returncode == 0, p.stderr
-    assert "Traceback" not in p.stderr
+    # and it really runs: started (its start-up line logged: a busy machine importing numba may take
+    # many seconds), then stopped by SIGINT with exit code 0
+    env = dict(env, ROS_DOMAIN_ID=str(fresh_domain_id()), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    proc = subprocess.Popen(["bash", "-c", f"source install/setup.bash && exec install/auv_fsmc/lib/auv_fsmc/{exe} "
+                             "--ros-args --params-file install/auv_fsmc/share/auv_fsmc/config/paper.yaml"],
+                            cwd=ws, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    lines = []
+    try:
+        end = time.monotonic() + 180.0
+        while time.monotonic() < end:
+            line = proc.stderr.readline()
+            if not line:
+                break
+            lines.append(line)
+            if "[INFO]" in line and f"[{exe}]" in line:
+                break
+        assert any("[INFO]" in ln for ln in lines), "".join(lines)
+        time.sleep(0.5)                 # into its spin loop
+        proc.send_signal(signal.SIGINT)
+        rest = proc.communicate(timeout=120)[1]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, "".join(lines) + rest
+    assert "Traceback" not in "".join(lines) + rest
 
 
 def test_mission_runner_from_the_install(workspace, tmp_path):

@@ -27,7 +27,22 @@ def start_recorder(domain, out, *extra):
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
-def publish(domain, n, wait_for_recorder=True):
+def recorded(out, n, deadline=120.0):
+    """Wait (on the file itself, not a fixed sleep) until n odometry messages are in the recorder's
+    written chunks; a loaded machine may take far longer than the chunk interval."""
+    from auv_fsmc.recording.reader import BagReadError
+    end = time.monotonic() + deadline
+    while time.monotonic() < end:
+        try:
+            if read_bag(out).counts().get("/odom", 0) >= n:
+                return True
+        except BagReadError:       # nothing written yet
+            pass
+        time.sleep(0.1)
+    return False
+
+
+def publish(domain, n, wait_for_recorder=True, out=None):
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
     node = rclpy.create_node("talker", context=ctx)
@@ -46,7 +61,8 @@ def publish(domain, n, wait_for_recorder=True):
         if k % 50 == 0:
             ex.spin_once(timeout_sec=0.0)
             time.sleep(0.005)
-    time.sleep(0.8)   # > max_chunk_interval: the recorder has written every chunk
+    if out is not None:
+        assert recorded(out, n), "the recorder did not write every message"
     node.destroy_node()
     rclpy.try_shutdown(context=ctx)
 
@@ -57,7 +73,7 @@ def record_talker(out, n, sig):
     domain = fresh_domain_id()
     rec = start_recorder(domain, out)
     try:
-        publish(domain, n)
+        publish(domain, n, out=out)
     finally:
         rec.send_signal(sig)
         log = rec.communicate(timeout=30)[0]

@@ -41,7 +41,9 @@ def foreign_bag(tmp_path_factory):
 def _listen(ros, topic, cls):
     node = rclpy.create_node("listener", context=ros.context)
     got = []
-    node.create_subscription(cls, topic, got.append, 100)
+    # deep enough for every message played: these tests check what is played, not flow control
+    # (with 100, a loaded machine let keep-last drop 252 of 945)
+    node.create_subscription(cls, topic, got.append, 10_000)
     return node, got
 
 
@@ -129,3 +131,44 @@ def test_broken_files_give_clear_errors(tmp_path, recorded_run):
                        text=True, timeout=120, env=env)
     assert p.returncode == 0 and "truncated" in p.stderr and "Traceback" not in p.stderr
     assert np.isfinite(float(p.stdout.split("| heave [m] | ")[1].split(" |")[0]))
+
+
+def test_the_cli_waits_for_a_late_subscriber_and_says_what_it_published(tmp_path, foreign_bag):
+    """A subscriber that starts 3 s after mcap_replay (a slow machine) still gets every message:
+    the player waits (bounded) until the subscribers it is told to expect are matched."""
+    domain = fresh_domain_id()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    p = subprocess.Popen([str(BIN / "mcap_replay"), str(foreign_bag), "--rate", "20", "--expect-subscribers", "1",
+                          "--wait-for-subscribers", "120", "--quiet"], env=env, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(3.0)
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx, domain_id=domain)
+        node = rclpy.create_node("late_listener", context=ctx)
+        got = []
+        node.create_subscription(String, "/chatter", got.append, 100)
+        ex = make_executor("single", context=ctx)
+        ex.add_node(node)
+        end = time.monotonic() + 120
+        while len(got) < 20 and time.monotonic() < end and p.poll() is None:
+            ex.spin_once(timeout_sec=0.05)
+        for _ in range(20):
+            ex.spin_once(timeout_sec=0.05)
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+        _, err = p.communicate(timeout=120)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 0, err
+    assert [m.data for m in got] == [f"hello {k}" for k in range(20)]
+    assert "20 messages published: /chatter 20" in err and "warning" not in err
+
+
+def test_the_cli_refuses_hostile_wait_options(foreign_bag):
+    for opt in (["--wait-for-subscribers", "nan"], ["--wait-for-subscribers", "-1"], ["--expect-subscribers", "-2"]):
+        p = subprocess.run([str(BIN / "mcap_replay"), str(foreign_bag), *opt], capture_output=True, text=True,
+                           timeout=60)
+        assert p.returncode == 2 and opt[0] in p.stderr and "Traceback" not in p.stderr, opt

@@ -6,6 +6,7 @@ the serialized messages are published as they are, never re-encoded.
 import argparse
 import sys
 import time
+from collections import Counter
 
 import rclpy
 import yaml
@@ -67,6 +68,40 @@ class Player:
             self.pubs[topic] = node.create_publisher(cls, remap.get(topic, topic), adapt_offer(profiles))
         self.pub_clock = node.create_publisher(Clock, "/clock", 10) if clock else None
         self.sent = 0
+        self.sent_by_topic = Counter()     # what was published, per recorded topic
+        self.lag = 0.0                     # the longest a message was published after its due time [s]
+
+    def unmatched(self):
+        """{output topic: (matched, discovered)} of the played topics whose subscriptions in the
+        graph are not all matched by the player's publisher yet."""
+        out = {}
+        for pub in self.pubs.values():
+            found, matched = self.node.count_subscribers(pub.topic_name), pub.get_subscription_count()
+            if matched < found:
+                out[pub.topic_name] = (matched, found)
+        return out
+
+    def wait_for_subscribers(self, executor, expect=0, timeout=10.0, settle=0.5):
+        """Spin until every subscription that discovery has found on the played topics is matched,
+        the graph has not changed for `settle` seconds, and at least `expect` subscriptions are
+        matched in all (a subscriber the player must not start without); at most `timeout` s.
+        Returns (True, {}) or (False, what is missing) when the time ran out."""
+        end, stable_since, last = time.monotonic() + timeout, time.monotonic(), None
+        while True:
+            executor.spin_once(timeout_sec=0.02)
+            now = time.monotonic()
+            state = tuple((p.get_subscription_count(), self.node.count_subscribers(p.topic_name))
+                          for p in self.pubs.values())
+            if state != last:
+                last, stable_since = state, now
+            matched = sum(m for m, _ in state)
+            if not self.unmatched() and matched >= expect and now - stable_since >= settle:
+                return True, {}
+            if now >= end:
+                missing = self.unmatched()
+                if matched < expect:
+                    missing["(all topics)"] = (matched, expect)
+                return False, missing
 
     def _kept(self, topic):
         return (self._keep is None or topic in self._keep) and not (self.clock and topic == "/clock")
@@ -93,6 +128,8 @@ class Player:
                 self.pub_clock.publish(clk)
             self.pubs[m.topic].publish(m.data)   # serialized bytes, published raw
             self.sent += 1
+            self.sent_by_topic[m.topic] += 1
+            self.lag = max(self.lag, time.monotonic() - due)
             executor.spin_once(timeout_sec=0.0)   # let in-process subscribers keep up
         return self.sent
 
@@ -107,13 +144,20 @@ def main(argv=None):
     ap.add_argument("--clock", action="store_true", help="publish /clock from the log times")
     ap.add_argument("--loop", action="store_true", help="play again and again")
     ap.add_argument("--pause-at-end", action="store_true", help="keep the publishers alive after playing")
-    ap.add_argument("--wait-for-subscribers", type=float, default=1.0,
-                    help="seconds to let subscribers connect before playing")
+    ap.add_argument("--wait-for-subscribers", type=float, default=10.0,
+                    help="at most this many seconds to wait until every subscriber found on the played topics "
+                         "is matched (and --expect-subscribers are) before playing")
+    ap.add_argument("--expect-subscribers", type=int, default=0,
+                    help="do not start before this many subscriptions on the played topics are matched "
+                         "(bounded by --wait-for-subscribers)")
     ap.add_argument("--quiet", action="store_true")
     a, ros_args = ap.parse_known_args(argv)
     from ..nodes.runtime import init_or_explain, make_executor, stray_arguments
     if stray_arguments(ros_args):     # rcl would drop them silently
         ap.error(f"unrecognized arguments: {' '.join(stray_arguments(ros_args))} (ROS arguments go after --ros-args)")
+    if not (0.0 <= a.wait_for_subscribers <= 3600.0) or a.expect_subscribers < 0:
+        ap.error(f"--wait-for-subscribers {a.wait_for_subscribers} / --expect-subscribers {a.expect_subscribers}: "
+                 "must be 0-3600 s and >= 0")
     try:
         remap = parse_remaps(a.remap)
         stream = BagStream(a.bag)
@@ -137,9 +181,11 @@ def main(argv=None):
             return 2
         ex = make_executor("single", context=ctx)
         ex.add_node(node)
-        end = time.monotonic() + a.wait_for_subscribers
-        while time.monotonic() < end:
-            ex.spin_once(timeout_sec=0.05)
+        ok, missing = player.wait_for_subscribers(ex, a.expect_subscribers, a.wait_for_subscribers)
+        if not ok:
+            print(f"mcap_replay: warning: after {a.wait_for_subscribers:g} s not every subscriber is matched ("
+                  + ", ".join(f"{t}: {m} of {n}" for t, (m, n) in missing.items())
+                  + "); playing anyway: what they miss is lost to them", file=sys.stderr)
         progress = None
         if not a.quiet:
             from tqdm import tqdm
@@ -153,7 +199,11 @@ def main(argv=None):
                 ex.spin_once(timeout_sec=0.1)
         except KeyboardInterrupt:
             pass
-        print(f"mcap_replay: {player.sent} messages published", file=sys.stderr)
+        print(f"mcap_replay: {player.sent} messages published: "
+              + ", ".join(f"{t} {n}" for t, n in sorted(player.sent_by_topic.items())), file=sys.stderr)
+        if player.lag > 0.5:
+            print(f"mcap_replay: warning: could not keep up with --rate {a.rate:g}: messages went out up to "
+                  f"{player.lag:.2f} s after their time", file=sys.stderr)
         return 0
     finally:
         rclpy.try_shutdown(context=ctx)
