@@ -8,6 +8,7 @@ from ..core.runlog import RunLog
 from ..wire import qos
 from ..wire.messages import BadMessage
 from ..wire.topics import RUNLOG
+from ..nodes.clock_guard import guard_clock
 
 DEPTH = 1000
 
@@ -24,6 +25,7 @@ def _keep(enter, decode):
 class RunRecorder(Node):
     def __init__(self, max_points=None, effort_columns=EFFORT_COLUMNS["heave"], **kwargs):
         super().__init__("run_recorder", **kwargs)
+        guard_clock(self)
         self.log = RunLog(max_points=max_points, accelerations=True,   # the package's guidance hands them
                           effort_columns=effort_columns)
         q = qos.DATA

@@ -16,11 +16,13 @@ from rclpy.node import Node
 
 from ..wire import qos
 from .runtime import main_for
+from .clock_guard import guard_clock
 
 
 class FaultRelay(Node):
     def __init__(self, **kwargs):
         super().__init__("fault_relay", **kwargs)
+        guard_clock(self)
         self.input = self.declare_parameter("input", "odom_raw").value
         self.output = self.declare_parameter("output", "odom").value
         self.drop = float(self.declare_parameter("drop", 0.2).value)

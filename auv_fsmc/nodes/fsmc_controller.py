@@ -57,6 +57,7 @@ from .health import ERROR, OK, WARN, Health
 from .inputs import Input
 from .ros_params import check_update, declare_schema
 from .runtime import main_for, publish
+from .clock_guard import guard_clock
 
 ZERO = (0.0,) * 6
 
@@ -64,6 +65,7 @@ ZERO = (0.0,) * 6
 class FsmcControllerNode(Node):
     def __init__(self, **kwargs):
         super().__init__("fsmc_controller", **kwargs)
+        guard_clock(self)
         self.p = declare_schema(self, CONTROLLER, kwargs.get("cli_args"))
         self.conv = F.CONVENTIONS[self.p["frame_convention"]]
         self.vehicle = load_vehicle(resolve_config(self.p["vehicle_file"]))

@@ -40,6 +40,7 @@ from .health import ERROR, OK, WARN, Health
 from .inputs import Input
 from .ros_params import check_update, declare_schema
 from .runtime import main_for, publish
+from .clock_guard import guard_clock
 
 
 @dataclass
@@ -57,6 +58,7 @@ class Route:
 class LosGuidanceNode(Node):
     def __init__(self, **kwargs):
         super().__init__("los_guidance", **kwargs)
+        guard_clock(self)
         self.p = declare_schema(self, GUIDANCE, kwargs.get("cli_args"))
         self.conv = F.CONVENTIONS[self.p["frame_convention"]]
         self.g = make_guidance(self.p)

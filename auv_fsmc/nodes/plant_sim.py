@@ -39,6 +39,7 @@ from .inputs import Input
 from .ros_params import declare_schema
 from .runtime import main_for, publish
 from .tf import TfBroadcaster
+from .clock_guard import guard_clock
 
 ZERO = (0.0,) * 6
 
@@ -46,6 +47,7 @@ ZERO = (0.0,) * 6
 class PlantSim(Node):
     def __init__(self, **kwargs):
         super().__init__("plant_sim", **kwargs)
+        guard_clock(self)
         self.p = declare_schema(self, PLANT, kwargs.get("cli_args"))
         self.conv = F.CONVENTIONS[self.p["frame_convention"]]
         self.plant = make_plant(self.p)

@@ -32,11 +32,13 @@ from .health import Health
 from .inputs import Input
 from .ros_params import declare_schema
 from .runtime import main_for, publish
+from .clock_guard import guard_clock
 
 
 class ThrusterAllocatorNode(Node):
     def __init__(self, **kwargs):
         super().__init__("thruster_allocator", **kwargs)
+        guard_clock(self)
         self.p = declare_schema(self, ALLOCATOR, kwargs.get("cli_args"))
         self.conv = F.CONVENTIONS[self.p["frame_convention"]]
         self.alloc = make_allocator(self.p)

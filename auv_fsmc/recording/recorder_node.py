@@ -28,6 +28,7 @@ from ..wire.topics import known
 from . import msgdefs
 from .bag_writer import BagError, BagWriter
 from .recorder_params import RECORDER
+from ..nodes.clock_guard import guard_clock
 
 DEPTH = 1000
 
@@ -60,6 +61,7 @@ class McapRecorder(Node):
         message_info: ask for publish times (not with the EventsExecutor);
         exclude: replaces the `exclude` parameter (mission_runner records /rosout too)."""
         super().__init__("mcap_recorder", **kwargs)
+        guard_clock(self)
         self.p = declare_schema(self, RECORDER)
         told = dict(parse_topic(t) for t in self.p["topics"])
         path = Path(output or self.p["output"] or default_output())
