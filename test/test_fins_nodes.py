@@ -154,3 +154,47 @@ def test_the_fin_allocator_answers_a_wrench_with_the_speed_of_its_own_odometry(r
         ex.shutdown()
         node.destroy_node()
         probe.destroy_node()
+
+
+def test_future_stamped_fin_commands_never_evict_this_steps_own(ros):
+    """Nine fin_cmd stamped ahead of the plant (a replayed REMUS bag, a hostile publisher), then this
+    step's fin_cmd and thrust: the step is taken with its own angles (plant_sim raised KeyError)."""
+    import rclpy
+    from rclpy.parameter import Parameter
+    from sensor_msgs.msg import JointState
+
+    from auv_fsmc.nodes.plant_sim import PlantSim
+    from auv_fsmc.nodes.runtime import build_node, make_executor
+    plant = build_node(PlantSim, context=ros.context, cli_args=["--ros-args", "--params-file", str(REMUS)],
+                       parameter_overrides=[Parameter("command_timeout", value=60.0),
+                                            Parameter("min_subscribers", value=0)])
+    probe = rclpy.create_node("probe", context=ros.context)
+    pub_f = probe.create_publisher(JointState, "fin_cmd", 100)
+    pub_t = probe.create_publisher(JointState, "thruster_cmd", 10)
+    ex = make_executor(context=ros.context)
+    ex.add_node(plant)
+    ex.add_node(probe)
+
+    def at(msg, ns):
+        msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 10**9, ns % 10**9
+        return msg
+    try:
+        _spin_until(ex, lambda: pub_f.get_subscription_count() >= 1 and pub_t.get_subscription_count() >= 1, 30.0)
+        now = plant.t_ns
+        for k in range(1, 10):
+            pub_f.publish(at(JointState(name=["rudder", "stern_plane"], position=[0.3, 0.3]), now + k * 10**9))
+        pub_t.publish(at(JointState(name=["propeller"], effort=[4.0]), now))
+        for _ in range(20):
+            ex.spin_once(timeout_sec=0.02)
+        steps = plant.stats["steps"]
+        pub_f.publish(at(JointState(name=["rudder", "stern_plane"], position=[0.1, -0.05]), now))
+        _spin_until(ex, lambda: plant.stats["steps"] > steps, 30.0)
+        assert plant.stats["steps"] == steps + 1 and plant.stats["missing_fin_cmd"] == 0
+        lag = 1 - math.exp(-1.0)
+        rudder, stern = plant.plant.fin_bank.delta
+        assert rudder == pytest.approx(0.1 * lag) and stern == pytest.approx(-0.05 * lag)   # its own angles
+        assert len(plant._fins) <= 8
+    finally:
+        ex.shutdown()
+        plant.destroy_node()
+        probe.destroy_node()

@@ -180,7 +180,10 @@ class PlantSim(Node):
         if not self.fin_names:
             self._command(ns, thrusts)
         elif ns in self._fins or not self.lockstep:
-            self._command(ns, thrusts + self._fins.get(ns, self._fin_hold))
+            angles = self._fins.get(ns, self._fin_hold)
+            if self.lockstep:
+                self._fin_hold = angles          # what the fins hold if a later step's fin_cmd is missing
+            self._command(ns, thrusts + angles)
         else:
             self._thrusts = {ns: thrusts}       # waits for its fin_cmd (or the command timeout)
 
@@ -190,12 +193,25 @@ class PlantSim(Node):
         if got is None:
             return
         ns, angles = got
-        self._fins[ns] = self._fin_hold = angles
-        if len(self._fins) > 8:
-            del self._fins[min(self._fins)]
+        if not self.lockstep:
+            self._fins[ns] = self._fin_hold = angles      # real time: the newest is what the fins hold
+            if len(self._fins) > 8:
+                del self._fins[min(self._fins)]
+            return
+        if ns < self.t_ns:                                # for a step already taken
+            self.stats["stale_commands"] += 1
+            return
+        # kept until their step comes; past 8, the ones furthest ahead go first, so a run of
+        # future-stamped fin_cmd (a replayed bag, a hostile publisher) never evicts this step's
+        for old in [k for k in self._fins if k < self.t_ns]:
+            del self._fins[old]
+        self._fins[ns] = angles
+        while len(self._fins) > 8:
+            del self._fins[max(self._fins)]
         thrusts = self._thrusts.pop(ns, None)
         if thrusts is not None:
-            self._command(ns, thrusts + self._fins[ns])
+            self._fin_hold = angles
+            self._command(ns, thrusts + angles)
 
     def _command(self, ns, tau):
         """A command stamped ns (a wrench or the thrusts): applied in lock-step to its step."""
