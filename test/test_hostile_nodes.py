@@ -313,3 +313,44 @@ def test_a_publish_after_shutdown_is_dropped_not_raised():
     with pytest.raises(Exception):
         pub.publish(String(data="b"))                # what rclpy does after shutdown
     assert publish(node, pub, String(data="b")) is False
+
+
+@pytest.mark.parametrize("topic", ["thruster_cmd", "fin_cmd"])
+def test_a_second_actuator_command_source_is_reported(ros, topic):
+    """A second thruster_cmd publisher once lifted the vehicle 7.3 m above the surface while the plant
+    said "ok": the plant now counts the publishers of every command topic it steps on."""
+    from auv_fsmc.core.paths import config_dir
+    plant = PlantSim(context=ros.context, cli_args=["--ros-args", "--params-file",
+                                                    str(config_dir() / "remus_survey.yaml")])
+    plant.hold = True
+    others = [rclpy.create_node(f"src{k}", context=ros.context) for k in range(2)]
+    for n in others:
+        n.create_publisher(JointState, topic, qos.DATA)
+    ex = make_executor(context=ros.context)
+    for n in [plant] + others:
+        ex.add_node(n)
+    try:
+        assert _spin(ex, lambda: plant.stats.get(f"{topic}_publishers", 0) == 2 and plant.health.level == ERROR, 10)
+    finally:
+        ex.shutdown()
+        for n in [plant] + others:
+            n.destroy_node()
+    assert f"2 publishers on /{topic}" in plant.health.message
+
+
+def test_mission_runner_counts_foreign_actuator_publishers(ros):
+    from auv_fsmc.apps.mission_runner import Mission
+    from auv_fsmc.core.paths import config_dir
+    m = Mission(config_dir() / "remus_survey.yaml", None, context=ros.context)
+    intruder = rclpy.create_node("intruder", context=ros.context)
+    intruder.create_publisher(JointState, "thruster_cmd", qos.DATA)
+    m.executor.add_node(intruder)
+    try:
+        end = time.monotonic() + 10
+        while time.monotonic() < end and "/thruster_cmd" not in m.foreign_publishers():
+            m.executor.spin_once(timeout_sec=0.05)
+        assert m.foreign_publishers() == {"/thruster_cmd": 2}
+    finally:
+        m.executor.remove_node(intruder)
+        intruder.destroy_node()
+        m.destroy()

@@ -140,6 +140,10 @@ class Mission:
         """{topic: count} of the run's topics that have more publishers than the run's own nodes."""
         own = {self.plant.pub_odom: 1, self.plant.pub_clock: 1, self.guidance.pub_ref: 1, self.guidance.pub_accel: 1,
                self.guidance.pub_status: 1, self.controller.pub_cmd: 1, self.controller.pub_state: 1}
+        if self.allocator is not None:       # the actuator topics: a second source moves the vehicle
+            own.update({self.allocator.pub_thrust: 1, self.allocator.pub_achieved: 1})
+            if self.allocator.fin_names:
+                own[self.allocator.pub_fins] = 1
         out = {}
         for pub, n in own.items():
             c = self.plant.count_publishers(pub.topic_name)

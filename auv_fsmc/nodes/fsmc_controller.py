@@ -94,7 +94,8 @@ class FsmcControllerNode(Node):
         self.stats = {"mode": Mode.WAITING.value, "commands": 0, "rejected_odom": 0, "rejected_reference": 0,
                       "safe_commands": 0, "zero_commands_no_odom": 0, "non_finite_law": 0, "stamp_resyncs": 0,
                       "rejected_accel": 0, "missing_accel": 0}
-        self.health = Health(self, self.stats, single_publisher="odom", inputs=self.inputs)
+        self.health = Health(self, self.stats, single_publisher=("odom", "guidance/reference", "guidance/accel"),
+                             inputs=self.inputs)
         self.mode = Mode.WAITING
         self.create_timer(0.05, self._check_stale, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"mode {self.p['mode']}")

@@ -22,13 +22,14 @@ OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.E
 
 
 class Health:
-    def __init__(self, node, counters, single_publisher=None, inputs=()):
-        """single_publisher: a topic that must have one publisher only (the plant's odom): more is
-        reported as ERROR once a second (two simulators, or a simulator beside a vehicle driver).
+    def __init__(self, node, counters, single_publisher=(), inputs=()):
+        """single_publisher: the topics that must have one publisher only (odometry, commands,
+        references): more is reported as ERROR once a second (two simulators, a simulator beside
+        a vehicle driver, a second thruster_cmd source), counted as `<topic>_publishers`.
         inputs: the node's nodes.inputs.Input subscriptions, adapted and checked once a second."""
         self.node, self.counters = node, counters
         self.level, self.message = OK, "ok"
-        self.single = single_publisher
+        self.single = (single_publisher,) if isinstance(single_publisher, str) else tuple(single_publisher)
         self.inputs = list(inputs)
         self.qos_problem = None
         if self.inputs:
@@ -57,12 +58,12 @@ class Health:
 
     def _check_graph(self):
         self.check_inputs()
-        if self.single is not None:
-            topic = self.node.resolve_topic_name(self.single)
+        for name in self.single:
+            topic = self.node.resolve_topic_name(name)
             n = self.node.count_publishers(topic)
-            self.counters["odom_publishers"] = n
+            self.counters[f"{name.replace('/', '_')}_publishers"] = n
             if n > 1:
-                self.node.get_logger().error(f"{n} publishers on {topic}: only one source of odometry may run",
+                self.node.get_logger().error(f"{n} publishers on {topic}: only one source of {name} may run",
                                              throttle_duration_sec=5.0)
                 self.set(ERROR, f"{n} publishers on {topic}")
 

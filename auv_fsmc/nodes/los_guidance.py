@@ -81,7 +81,7 @@ class LosGuidanceNode(Node):
         self.route = Route(0, 0, len(self.g.wps) - 1)
         self.stopped = False     # an empty route stopped the mission
         self._last_nav = None    # the last odometry answered (where a new route starts)
-        self.health = Health(self, self.stats, inputs=self.inputs)
+        self.health = Health(self, self.stats, single_publisher=("odom",), inputs=self.inputs)
         self.complete = False
         self._publish_route()
         self.get_logger().info(f"{len(self.g.wps)} waypoints, lookahead {self.g.delta} m, "

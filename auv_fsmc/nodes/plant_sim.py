@@ -75,7 +75,8 @@ class PlantSim(Node):
                       "clipped_commands": 0, "substeps": 0}
         if self.fin_names:
             self.stats["missing_fin_cmd"] = 0
-        self.health = Health(self, self.stats, single_publisher="odom", inputs=self.inputs)
+        commands = ("thruster_cmd", "fin_cmd") if self.fin_names else ("thruster_cmd",) if self.thrust else ("cmd_wrench",)
+        self.health = Health(self, self.stats, single_publisher=("odom",) + commands, inputs=self.inputs)
         self.finished = False
         self.hold = False    # set by an in-process runner to delay the first step until all are matched
         self.published = Counter()

@@ -55,7 +55,7 @@ class ThrusterAllocatorNode(Node):
             self._speeds = {}          # odometry stamp ns -> body speed u [m/s], the last few
             self._pending = None       # (ns, tau) of a wrench waiting for its odometry
             self.stats.update(rejected_odom=0, older_odom=0)
-        self.health = Health(self, self.stats, inputs=self.inputs)
+        self.health = Health(self, self.stats, single_publisher=("cmd_wrench",), inputs=self.inputs)
         self.published = Counter()
         self.get_logger().info(f"{len(self.names)} thrusters: {', '.join(self.names)}")
 
