@@ -172,3 +172,15 @@ def test_the_cli_refuses_hostile_wait_options(foreign_bag):
         p = subprocess.run([str(BIN / "mcap_replay"), str(foreign_bag), *opt], capture_output=True, text=True,
                            timeout=60)
         assert p.returncode == 2 and opt[0] in p.stderr and "Traceback" not in p.stderr, opt
+
+
+def test_rerun_checks_every_wrench_component_the_pitch_moment_too(tmp_path_factory):
+    """The REMUS flies depth through pitch: a pitch-gain change moves M, which a check of X, Z and N
+    alone reported as unchanged. Re-run from the path, streamed."""
+    from rosutil import record_mission
+    bag = record_mission(tmp_path_factory, "remus_survey.yaml", {"plant_sim": {"t_max": 40.0}})[0]
+    same = rerun(bag)
+    assert same["steps"] > 350 and same["max"] < 1e-9
+    changed = rerun(bag, overrides={"pitch.k": 30.0})
+    assert changed["pitch"] > 0.05 and changed["max"] == max(changed[d] for d in
+                                                             ("surge", "sway", "heave", "roll", "pitch", "yaw"))

@@ -18,22 +18,27 @@ from ..core.guidance import Reference
 from ..core.nav import NavState
 from ..core.params import CONTROLLER, read_params_file, validate
 from ..core.scenario import make_controller
-from .reader import BagReadError, read_bag
+from .reader import BagReadError, BagStream
 from .runlog_io import runlog_from_bag
 
-DOF_COLS = {"surge": 0, "heave": 2, "yaw": 5}
+# every component of the body wrench (FRD), named by the DOF it acts on: a law that flies depth
+# through pitch (the REMUS) commands M, which a check of X, Z and N alone never saw
+DOF_COLS = {"surge": 0, "sway": 1, "heave": 2, "roll": 3, "pitch": 4, "yaw": 5}
 
 
 def rerun(bag, params=None, overrides=None, namespace=None):
-    """{dof: max |tau_new - tau_recorded|, 'max': ..., 'steps': n, 'tau': (n, 6) new commands}."""
+    """{dof: max |tau_new - tau_recorded| for each wrench component, 'max': ..., 'steps': n, 'tau':
+    (n, 6) new commands}. bag: a path (streamed: memory grows with the steps, not the bag's other
+    topics) or a read Bag."""
+    src = bag if hasattr(bag, "messages") else BagStream(bag)
+    res = runlog_from_bag(src, namespace, allow_late_start=True).to_result()
     if params is None:
-        stored = bag.params()
+        stored = src.params()
         if stored is None:
-            raise ConfigError(f"{bag.path}: the log holds no controller parameters; give --params-file")
+            raise ConfigError(f"{src.path}: the log holds no controller parameters; give --params-file")
         params = stored.get("fsmc_controller", {})
     params = validate(CONTROLLER, {**params, **(overrides or {})}, "fsmc_controller")
     ctrl = make_controller(params)
-    res = runlog_from_bag(bag, namespace, allow_late_start=True).to_result()
     n = res.t.size
     new = np.array([ctrl.step(NavState(*res.nav[i].tolist()),
                               Reference(res.t[i], *res.ref[i, :7].tolist(), *res.ref[i, 10:13].tolist())).tau
@@ -66,15 +71,15 @@ def main(argv=None):
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     try:
-        bag = read_bag(a.bag)
-        if bag.truncated:
-            print(f"mcap_rerun: warning: {bag.path} is damaged ({bag.problem}); re-running its readable steps",
-                  file=sys.stderr)
+        bag = BagStream(a.bag)
         params = read_params_file(a.params_file).get("fsmc_controller", {}) if a.params_file else None
         res = rerun(bag, params, _parse_set(a.set), a.namespace)
     except (BagReadError, ConfigError) as exc:
         print(f"mcap_rerun: error: {exc}", file=sys.stderr)
         return 2
+    if bag.damaged:
+        print(f"mcap_rerun: warning: {bag.source} is damaged ({bag.problem}); re-ran its readable steps",
+              file=sys.stderr)
     res.pop("tau")
     if a.json:
         print(json.dumps(res, indent=2))
