@@ -118,3 +118,34 @@ def test_the_cli_announces_before_commanding_and_refuses_hostile_bounds():
     assert bad.returncode == 2 and "--force nan" in bad.stderr
     bad = subprocess.run([exe, "plant", "--steps", "-1"], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "--steps -1" in bad.stderr
+
+
+@pytest.mark.parametrize("role,cls", [("guidance", LosGuidanceNode), ("controller", FsmcControllerNode)])
+def test_a_second_check_of_the_same_node_passes(ros, role, cls):
+    """The node saw the first check's stamps: the second one's are later and adopted, never 'backwards'."""
+    node = cls(context=ros.context)
+    ex = make_executor(context=ros.context)
+    ex.add_node(node)
+    try:
+        first = run_checks(role, ros.context, ex, timeout=5.0)
+        second = run_checks(role, ros.context, ex, timeout=5.0)
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+    assert not [r for r in first if not r[1]], first
+    assert not [r for r in second if not r[1]], second
+
+
+def test_a_thruster_plant_passes_and_says_why_no_force_was_commanded(ros):
+    from rclpy.parameter import Parameter
+    node = PlantSim(context=ros.context, parameter_overrides=[Parameter("actuation", value="thrusters")])
+    ex = make_executor(context=ros.context)
+    ex.add_node(node)
+    try:
+        results = run_checks("plant", ros.context, ex, timeout=5.0)
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+    assert not [r for r in results if not r[1]], results
+    assert any("thruster_cmd" in n and "thruster_allocator" in d for n, _, d in results)
+    assert node.stats["steps"] == 0

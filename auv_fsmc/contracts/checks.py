@@ -93,6 +93,11 @@ def check_plant(probe, ex, timeout, world="world", body="base_link", force=200.0
                 f"{m.header.frame_id!r} -> {m.child_frame_id!r}"))
     if force <= 0 or steps <= 0:
         return res
+    if probe.count_subscribers(probe.resolve_topic_name("cmd_wrench")) == 0 and \
+            probe.count_subscribers(probe.resolve_topic_name("thruster_cmd")) > 0:
+        res.append(("the plant steps on thruster_cmd (actuation: thrusters): no force commanded", True,
+                    "start thruster_allocator beside it to check its force response through cmd_wrench"))
+        return res
     # answer each odom with `force` forward (FLU +x) for a few steps: stamps must advance, u must grow
     w, seen, u0 = WrenchStamped(), [], odometry_to_nav(m).u if ok else 0.0
     last = m
@@ -120,22 +125,22 @@ def check_guidance(probe, ex, timeout, world="world", body="base_link"):
     probe.listen("guidance/accel", AccelStamped)
     pub = probe.create_publisher(Odometry, "odom", qos.DATA)
     ok_all, detail = True, ""
-    for k in range(3):
-        ns = (k + 1) * 100_000_000
-        odom = fill_odometry(Odometry(), _nav(ns * 1e-9, x=0.3 * k, y=1.0), ns, world, body)
-        pub.publish(odom)
+
+    def odom_at(ns, k=0):
+        return [(pub, fill_odometry(Odometry(), _nav(ns * 1e-9, x=0.3 * k, y=1.0), ns, world, body))]
+    ns0, got = _first_answer(probe, ex, "guidance/reference", odom_at, base_stamp(), timeout)
+    if ns0 is None:
+        ok_all, detail = False, "no reference stamped like any odom sent"
+    for k in range(1, 4) if ns0 is not None else ():
+        ns = ns0 + k * DT_NS
+        for p_, m_ in odom_at(ns, k):
+            p_.publish(m_)
         got = probe.wait_for(ex, lambda: [r for r in probe.inbox["guidance/reference"]
                                           if stamp_to_ns(r.header.stamp) == ns], timeout)
         if not got:
-            # publish again in case of discovery delay
-            pub.publish(odom)
-            got = probe.wait_for(ex, lambda: [r for r in probe.inbox["guidance/reference"]
-                                              if stamp_to_ns(r.header.stamp) == ns], timeout)
-        if not got:
             ok_all, detail = False, f"no reference stamped like odom {ns} ns"
             break
-        r = got[0]
-        fin, why = _finite_odom(r)
+        fin, why = _finite_odom(got[0])
         if not fin:
             ok_all, detail = False, why
             break
@@ -160,16 +165,29 @@ def check_guidance(probe, ex, timeout, world="world", body="base_link"):
     return res
 
 
-def _answered(probe, ex, sends, ns, timeout, tries=3):
-    """Publish (publisher, message) pairs until a cmd_wrench stamped ns comes (or tries run out)."""
-    for _ in range(tries):
-        for pub, msg in sends:
+DT_NS = 100_000_000
+RESYNC = 12        # > a node's stamp-gate re-sync count (10): a node that saw later stamps adopts ours
+
+
+def base_stamp():
+    """The checks' first stamp: now (wall time, whole tenths), later than anything an earlier
+    check run sent."""
+    return time.time_ns() // DT_NS * DT_NS
+
+
+def _first_answer(probe, ex, inbox, make_sends, base, timeout):
+    """Publish the messages make_sends(ns) for ns = base, base + dt, ... until one is answered on
+    `inbox` with its stamp: a node that has seen other stamps (an earlier check, a plant) rejects
+    ours until they form a consistent stream of its own. Returns (ns, the answers) or (None, None)."""
+    for k in range(RESYNC + 1):
+        ns = base + k * DT_NS
+        for pub, msg in make_sends(ns):
             pub.publish(msg)
-        got = probe.wait_for(ex, lambda: [c for c in probe.inbox["cmd_wrench"]
-                                          if stamp_to_ns(c.header.stamp) == ns], timeout)
+        wait = timeout if k == RESYNC else min(timeout, 0.5)
+        got = probe.wait_for(ex, lambda: [c for c in probe.inbox[inbox] if stamp_to_ns(c.header.stamp) == ns], wait)
         if got:
-            return got
-    return None
+            return ns, got
+    return None, None
 
 
 def check_controller(probe, ex, timeout, world="world", body="base_link"):
@@ -179,12 +197,14 @@ def check_controller(probe, ex, timeout, world="world", body="base_link"):
     po = probe.create_publisher(Odometry, "odom", qos.DATA)
     pr = probe.create_publisher(Odometry, "guidance/reference", qos.DATA)
     # at rest at 2 m, heading north; desired: 5 m deep, heading 0.5 rad (to starboard), 1 m/s
-    ns = 100_000_000
-    odom = fill_odometry(Odometry(), _nav(0.1, u=0.0), ns, world, body)
-    ref = fill_reference(Odometry(), Reference(0.1, 0.5, 0.0, 5.0, 0.0, 1.0, 10.0, 5.0), ns, world, body)
-    got = _answered(probe, ex, ((po, odom), (pr, ref)), ns, timeout)
+
+    def sends(ns):
+        return [(po, fill_odometry(Odometry(), _nav(ns * 1e-9, u=0.0), ns, world, body)),
+                (pr, fill_reference(Odometry(), Reference(ns * 1e-9, 0.5, 0.0, 5.0, 0.0, 1.0, 10.0, 5.0), ns, world,
+                                    body))]
+    ns, got = _first_answer(probe, ex, "cmd_wrench", sends, base_stamp(), timeout)
     res.append(("odom + reference are answered by cmd_wrench with the odom's stamp", bool(got),
-                "" if got else f"no cmd_wrench stamped {ns} ns in {timeout} s"))
+                "" if got else f"no cmd_wrench stamped like any odom sent in {timeout} s"))
     if not got:
         return res
     c = got[0]
@@ -202,12 +222,20 @@ def check_controller(probe, ex, timeout, world="world", body="base_link"):
                 f"torque.z = {f.torque.z:.3g}"))
     assert all(math.isfinite(v) for v in tau)
     # with the reference's accelerations (guidance/accel, same stamp) the command still answers
-    ns2 = 2 * ns
+    ns2 = ns + DT_NS
     pa = probe.create_publisher(AccelStamped, "guidance/accel", qos.DATA)
-    odom = fill_odometry(Odometry(), _nav(0.2, u=0.0), ns2, world, body)
-    r2 = Reference(0.2, 0.5, 0.0, 5.0, 0.0, 1.0, 10.0, 5.0, 0.0, 0.0, 0.2)
+    t2 = ns2 * 1e-9
+    r2 = Reference(t2, 0.5, 0.0, 5.0, 0.0, 1.0, 10.0, 5.0, 0.0, 0.0, 0.2)
+    odom = fill_odometry(Odometry(), _nav(t2, u=0.0), ns2, world, body)
     ref, acc = fill_reference(Odometry(), r2, ns2, world, body), fill_accel(AccelStamped(), r2, ns2, body)
-    got = _answered(probe, ex, ((pa, acc), (po, odom), (pr, ref)), ns2, timeout)
+    got = None
+    for _ in range(3):               # the accelerations' publisher may still be matching
+        for p_, m_ in ((pa, acc), (po, odom), (pr, ref)):
+            p_.publish(m_)
+        got = probe.wait_for(ex, lambda: [c for c in probe.inbox["cmd_wrench"]
+                                          if stamp_to_ns(c.header.stamp) == ns2], timeout)
+        if got:
+            break
     res.append(("odom + reference + guidance/accel are answered by cmd_wrench with the odom's stamp", bool(got),
                 "" if got else f"no cmd_wrench stamped {ns2} ns in {timeout} s"))
     return res
