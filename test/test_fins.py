@@ -297,3 +297,20 @@ def test_fins_need_a_6dof_vehicle():
 def test_inconsistent_fin_settings_are_refused_with_a_clear_error(ov, needle):
     with pytest.raises(ConfigError, match=needle):
         Scenario.from_params_file(config_dir() / "paper.yaml", ov).build()
+
+
+@pytest.mark.parametrize("u", [1.5, 0.4])
+def test_a_fin_in_reverse_flow_lifts_the_other_way(u):
+    """Lift is L |u| (u delta - n . v): backwards through the water a deflected fin pushes along -n.
+    By hand for one half at the CB axis, and the allocator's effectiveness is the same odd function."""
+    from auv_fsmc.core.fins import effectiveness
+    for fin in REMUS.fins:
+        table, _ = surface_table([fin])
+        d = 0.1
+        fwd = np.array(lift_wrench(table, (u, 0, 0, 0, 0, 0), [d] * len(table)))
+        back = np.array(lift_wrench(table, (-u, 0, 0, 0, 0, 0), [d] * len(table)))
+        by_hand = sum(L * u * u * d * np.concatenate((n, np.cross(r, n))) for r, n, L in fin.halves())
+        np.testing.assert_allclose(fwd, by_hand, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(back, -by_hand, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(effectiveness(fin, -u), -effectiveness(fin, u), rtol=1e-12)
+        np.testing.assert_allclose(effectiveness(fin, u) * d, by_hand, rtol=1e-12, atol=1e-12)

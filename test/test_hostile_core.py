@@ -69,17 +69,26 @@ def test_inconsistent_rejections_never_resync():
 
 # -- modes --------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("pair,to", list(TRANSITIONS.items()), ids=[f"{m.value}-{e.name}" for m, e in TRANSITIONS])
-def test_each_transition(pair, to):
-    assert next_mode(*pair) is to
+# Every (mode, event) pair, written out by hand from the README's mode table (not from TRANSITIONS,
+# which would assert the table equal to itself).
+W, T, S, N = Mode.WAITING, Mode.TRACKING, Mode.SAFE, Mode.NO_ODOM
+USED, BACK, MISSING, STALE = Event.REFERENCE_USED, Event.REFERENCE_BACK, Event.REFERENCE_MISSING, Event.ODOM_STALE
+EXPECTED = {
+    (W, USED): T, (W, BACK): W, (W, MISSING): S, (W, STALE): W,      # no odometry ever: nothing to command
+    (T, USED): T, (T, BACK): T, (T, MISSING): S, (T, STALE): N,      # stale odometry is no_odom, not safe
+    (S, USED): T, (S, BACK): T, (S, MISSING): S, (S, STALE): N,
+    (N, USED): T, (N, BACK): N, (N, MISSING): S, (N, STALE): N,
+}
 
 
-def test_pairs_outside_the_table_keep_the_mode():
-    for m in Mode:
-        for e in Event:
-            if (m, e) not in TRANSITIONS:
-                assert next_mode(m, e) is m
-    assert next_mode(Mode.WAITING, Event.ODOM_STALE) is Mode.WAITING   # no odometry ever: nothing to command
+@pytest.mark.parametrize("pair", list(EXPECTED), ids=[f"{m.value}-{e.name}" for m, e in EXPECTED])
+def test_each_transition(pair):
+    assert next_mode(*pair) is EXPECTED[pair]
+
+
+def test_the_table_has_no_pair_the_expectations_lack():
+    assert len(EXPECTED) == len(Mode) * len(Event)
+    assert set(TRANSITIONS) <= set(EXPECTED)
     with pytest.raises(TypeError):
         next_mode("tracking", Event.ODOM_STALE)
 

@@ -137,3 +137,23 @@ def test_a_streamed_bag_plays_what_the_read_bag_plays(ros, tmp_path):
         a = [(m.topic, m.log_time, m.data) for m in whole.messages]
         b = [(m.topic, m.log_time, m.data) for m in streamed.messages]
         assert a == b and whole.t0 == streamed.t0 and len(a) == (N if not kw else N - 10)
+
+
+@pytest.mark.parametrize("policy", ["reliability", "durability", "deadline", "liveliness"])
+def test_offers_that_differ_in_one_policy_alone_give_the_default(policy):
+    """rosbag2's own test cases, one policy at a time: two offers that agree in all but `policy`
+    are mixed, so the player offers the default (reliable, volatile, keep-last 10)."""
+    from rclpy.duration import Duration
+    from rclpy.qos import LivelinessPolicy
+    base = dict(history=HistoryPolicy.UNKNOWN, depth=0, reliability=ReliabilityPolicy.BEST_EFFORT,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    other = dict(base)
+    other.update({"reliability": {"reliability": ReliabilityPolicy.RELIABLE},
+                  "durability": {"durability": DurabilityPolicy.VOLATILE},
+                  "deadline": {"deadline": Duration(seconds=1)},
+                  "liveliness": {"liveliness": LivelinessPolicy.MANUAL_BY_TOPIC}}[policy])
+    a, b = QoSProfile(**base), QoSProfile(**other)
+    q = adapt_offer([a, b])
+    assert (q.reliability, q.durability, q.depth) == (ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE, 10)
+    same = adapt_offer([a, QoSProfile(**base)])            # identical offers: the recorded one
+    assert (same.reliability, same.durability) == (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.TRANSIENT_LOCAL)

@@ -142,3 +142,16 @@ def test_the_study_page_is_computed_with_thresholds_and_figures(tmp_path):
     assert "## The paper's case, with the reference model" in page and "Where FSMC does not win" in page
     assert "A run **fails** for: a missed waypoint" in page
     assert (tmp_path / "docs" / "figures" / "campaign_paper_reference.png").stat().st_size > 10_000
+
+
+def test_paired_ratios_leave_out_failed_references_and_zero_references():
+    """By hand: five draws; the reference (fsmc) failed draw 1 and has a zero metric in draw 2 (an
+    inf ratio); the other mode failed draw 3. Only draws 0 and 4 pair: ratios 2 and 4, median 3."""
+    rows = []
+    ref = [1.0, 5.0, 0.0, 1.0, 1.0]
+    other = [2.0, 100.0, 7.0, 9.0, 4.0]
+    for i in range(5):
+        rows.append({"mode": "fsmc", "index": i, "succeeded": i != 1, "surge.rms_steady": ref[i]})
+        rows.append({"mode": "pid", "index": i, "succeeded": i != 3, "surge.rms_steady": other[i]})
+    (r,) = S.paired_ratios(rows, metrics=("surge.rms_steady",))
+    assert r["n"] == 2 and r["median"] == pytest.approx(3.0)
