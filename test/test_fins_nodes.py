@@ -198,3 +198,42 @@ def test_future_stamped_fin_commands_never_evict_this_steps_own(ros):
         ex.shutdown()
         plant.destroy_node()
         probe.destroy_node()
+
+
+def test_a_late_wrench_whose_odometry_is_gone_takes_the_newest_speed(ros):
+    """Odometry at 1.0, 1.5 and 2.0 m/s, then a wrench stamped before all of them (its own odometry
+    is gone): the fins are set for the newest speed, 2.0 m/s, never the oldest."""
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import JointState
+
+    from auv_fsmc.core.nav import NavState
+    from auv_fsmc.nodes.runtime import build_node, make_executor
+    from auv_fsmc.nodes.thruster_allocator import ThrusterAllocatorNode
+    from auv_fsmc.wire import qos
+    from auv_fsmc.wire.messages import fill_odometry, fill_wrench
+    node = build_node(ThrusterAllocatorNode, context=ros.context, cli_args=["--ros-args", "--params-file", str(REMUS)])
+    probe = rclpy.create_node("probe", context=ros.context)
+    fins = []
+    probe.create_subscription(JointState, "fin_cmd", fins.append, qos.DATA)
+    pub_w = probe.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
+    pub_o = probe.create_publisher(Odometry, "odom", qos.DATA)
+    ex = make_executor(context=ros.context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    try:
+        _spin_until(ex, lambda: pub_w.get_subscription_count() >= 1 and pub_o.get_subscription_count() >= 1
+                    and node.pub_fins.get_subscription_count() >= 1, 30.0)
+        for k, u in enumerate((1.0, 1.5, 2.0), start=1):
+            nav = NavState(k * 0.1, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0, u, 0.0, 0.0, 0.0, 0.0, 0.0)
+            pub_o.publish(fill_odometry(Odometry(), nav, k * 10**8, "world", "base_link"))
+        _spin_until(ex, lambda: len(node._speeds) == 3, 30.0)
+        pub_w.publish(fill_wrench(WrenchStamped(), (3.0, 0.0, 0.0, 0.0, 0.4, 0.0), 5 * 10**7, "base_link"))
+        _spin_until(ex, lambda: bool(fins), 30.0)
+        assert node.stats["older_odom"] == 1
+        assert fins[-1].position[1] == pytest.approx(0.4 / (-6.15 * 2.0 ** 2), rel=1e-2)
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        probe.destroy_node()

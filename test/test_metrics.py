@@ -164,3 +164,17 @@ def test_arrival_times_are_said_after_the_start_of_a_wall_clock_log():
     assert m["t_start"] == t0 and m["waypoint_arrivals"][0]["t"] == t0 + 12.5     # the stamps stay as they were
     table = format_table(m)
     assert "wp2 at 12.5 s, wp3 at 25.0 s" in table and "1797714" not in table
+
+
+@pytest.mark.parametrize("complete", [False, True])
+def test_total_variation_counts_only_jumps_between_samples_that_both_count(complete):
+    """By hand: surge commands 0, 10, (a non-finite step), 10, 0, 4. The non-finite sample counts
+    for nothing, so the jumps into and out of it are not counted: |10 - 0| + |0 - 10| (+ |4 - 0|
+    unless the run is complete, when the last sample is its terminal one and does not count)."""
+    t = np.arange(6) * 0.1
+    tau = np.zeros((6, 3))
+    tau[:, 0] = [0.0, 10.0, math.nan, 10.0, 0.0, 4.0]
+    z = np.zeros((6, 3))
+    m = run_metrics(t, z, tau, z.astype(bool), np.zeros(6), [], complete)
+    assert m["non_finite_steps"] == 1
+    assert m["surge"]["total_variation"] == pytest.approx(20.0 if complete else 24.0)

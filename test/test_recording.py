@@ -157,3 +157,20 @@ def test_metadata_counts_each_topic_as_recorded(recorded):
     with AnyReader([path.parent]) as r:
         theirs = {c.topic: c.msgcount for c in r.connections}
     assert theirs == counts
+
+
+def test_repair_keeps_log_and_publish_times_apart(tmp_path):
+    """Messages whose publish time (the DDS source time) differs from their log time keep both, in
+    their own fields, through mcap_repair (a swap would shift every message by its latency)."""
+    from auv_fsmc.recording.bag_writer import BagWriter
+    from auv_fsmc.recording.reader import read_bag
+    from auv_fsmc.recording.repair import repair
+    w = BagWriter(tmp_path / "src" / "src_0.mcap")
+    w.add_topic("/chatter", "std_msgs/msg/String")
+    times = [(10**9 + k * 10**7, 10**9 + k * 10**7 - 3_000_000 - k) for k in range(20)]
+    for log, pub in times:
+        w.write("/chatter", b"\x00\x01\x00\x00\x02\x00\x00\x00a\x00", log, pub)
+    w.close()
+    out, _ = repair(tmp_path / "src", tmp_path / "fixed")
+    got = [(m.log_time, m.publish_time) for m in read_bag(out.parent).messages]
+    assert got == times

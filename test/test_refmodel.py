@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from scipy import signal
 
 from auv_fsmc.core.ops import ArrayOps
-from auv_fsmc.core.refmodel import HeadingReference, ThirdOrderReference
+from auv_fsmc.core.refmodel import HeadingReference, ReferenceModel, ReferenceModelConfig, ThirdOrderReference
 
 BIG = 1e9   # limits that never bind: the linear model
 
@@ -142,3 +142,16 @@ def test_the_reference_model_starts_on_the_vehicle_and_keeps_its_limits_over_lon
     assert abs(out[7]) <= cfg.speed.rate_max + 1e-12
     out = m.step(-2.0, 10.0, 2.0, 1e6)                    # a paused source: restarted on the set-points
     assert out[0] == pytest.approx(-2.0) and out[3] == 10.0 and out[6] == 2.0 and out[4] == 0.0
+
+
+def test_the_start_clips_each_rate_with_its_own_limit():
+    """A vehicle turning at 0.5 rad/s and diving at 0.3 m/s: the heading filter starts at its own
+    limit 0.2 rad/s, the depth filter at the vehicle's 0.3 m/s (within its 0.5 m/s); by hand."""
+    from auv_fsmc.core.refmodel import ReferenceModel, ReferenceModelConfig
+    from helpers import nav
+    cfg = ReferenceModelConfig()
+    m = ReferenceModel(cfg, nav(z=3.0, psi=1.0, u=1.0, w=0.3, r=0.5))
+    assert m.heading.v == pytest.approx(cfg.heading.rate_max) == 0.2
+    assert m.depth.v == pytest.approx(0.3)
+    m = ReferenceModel(cfg, nav(z=3.0, psi=1.0, u=1.0, w=0.8, r=0.1))
+    assert m.heading.v == pytest.approx(0.1) and m.depth.v == pytest.approx(cfg.depth.rate_max) == 0.5

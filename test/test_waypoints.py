@@ -260,3 +260,15 @@ def test_old_and_future_status_layouts_and_a_broken_acceleration_lose_no_step():
     _step(log, 1, (2, 0.0, 5.0, 0.0, 0, 0, 0.0, 0, 0), accel=False)
     log.add_accel(1, feedforward_used(bad))
     assert len(log) == 1
+
+
+def test_outliers_after_the_route_is_complete_are_not_counted():
+    """Once every waypoint is reached the route is over: a jump then is no outlier of the route."""
+    g = LOSGuidance([(0, 0, 0), (10, 0, 0)], 4.0, 1.0, max_speed=5.0, outlier_margin=2.0)
+    t = 0.0
+    for x in np.arange(0.0, 9.6, 0.1):
+        g.update(nav(t=t, x=float(x), u=1.0))
+        t += 0.1
+    assert g.complete and g.outliers == 0
+    ref = g.update(nav(t=t, x=60.0, u=1.0))          # 50 m in 0.1 s, after the end
+    assert g.outliers == 0 and ref.outliers == 0 and ref.complete
