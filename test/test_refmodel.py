@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from scipy import signal
 
 from auv_fsmc.core.ops import ArrayOps
-from auv_fsmc.core.refmodel import HeadingReference, ReferenceModel, ReferenceModelConfig, ThirdOrderReference
+from auv_fsmc.core.refmodel import HeadingReference, ThirdOrderReference
 
 BIG = 1e9   # limits that never bind: the linear model
 

@@ -16,6 +16,7 @@ import yaml
 
 from .control import MODES
 from .disturbances import PAPER_AMPLITUDE, PAPER_OMEGA, PAPER_PHASE
+from .config_file import read_yaml
 from .errors import ConfigError, closest
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA
 
@@ -376,7 +377,7 @@ def validate(schema, values, node="node"):
 
 @functools.lru_cache(maxsize=64)
 def _parse_yaml(path, _mtime_ns):
-    return yaml.safe_load(path.read_text())
+    return read_yaml(path, "params file")
 
 
 # the package's nodes above the core (their schemas live with them: recording/recorder_params.py);

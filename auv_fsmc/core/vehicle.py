@@ -10,8 +10,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from .config_file import read_yaml
 from .errors import ConfigError, check_keys
 from .fins import parse_fins, parse_hull_lift
 from .thrusters import parse_thrusters
@@ -208,12 +208,4 @@ def load_vehicle(path):
 
 @functools.lru_cache(maxsize=64)
 def _load_vehicle(path, _mtime_ns):
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"vehicle file {path}: cannot be read ({exc.strerror or exc})") from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"vehicle file {path}: malformed YAML ({exc})") from None
-    return parse_vehicle(doc, source=path)
+    return parse_vehicle(read_yaml(path, "vehicle file"), source=path)

@@ -5,9 +5,9 @@ their parameters, so a typo in the study file fails with the name of what is wro
 """
 from dataclasses import dataclass, field
 
-import yaml
 
 from ..core.control import MODES
+from ..core.config_file import read_yaml
 from ..core.errors import ConfigError, check_keys
 from ..core.guidance import Reference
 from ..core.params import flatten
@@ -53,8 +53,7 @@ class StudyScenario:
 def load(path=None):
     """(seed, [StudyScenario]) of the study file (default config/study.yaml)."""
     path = path or config_dir() / "study.yaml"
-    with open(path) as f:
-        doc = yaml.safe_load(f)
+    doc = read_yaml(path, "study file")
     if not isinstance(doc, dict) or not isinstance(doc.get("scenarios"), list):
         raise ConfigError(f"{path}: needs a 'scenarios' list")
     out, names = [], set()
