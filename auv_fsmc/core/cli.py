@@ -4,6 +4,7 @@ import json
 import sys
 import time
 
+from . import kernels
 from .control import MODES
 from .errors import ConfigError
 from .failures import failure_reasons, verdict
@@ -44,11 +45,12 @@ def main(argv=None):
     a = ap.parse_args(argv)
     ov = scenario_overrides(a)
     try:
+        kernels.scalar_name()        # AUV_FSMC_KERNELS checked first: a typo is an error, not a traceback
         sc = Scenario.from_params_file(a.params_file, ov)
         t0 = time.perf_counter()
         res = simulate(sc)
         wall = time.perf_counter() - t0
-    except ConfigError as exc:   # every configuration error: one line, no traceback
+    except (ConfigError, kernels.KernelChoiceError) as exc:   # every configuration error: one line, no traceback
         print(f"simulate: error: {exc}", file=sys.stderr)
         return 2
     m = res.metrics()

@@ -125,10 +125,20 @@ def new_run_dir(base="runs", name=None, prefix=""):
     raise FileExistsError(f"no free run folder name under {base} for {stem}")
 
 
+CLAIM = ".auv_fsmc_claimed"
+
+
 def claim_out_dir(path):
-    """An output folder given by the user: made if missing; refused if it already holds a run."""
+    """An output folder given by the user: made if missing; refused if it already holds files or
+    another run claimed it first. The claim is a marker file made with O_EXCL, so of two runs
+    started at once on one empty folder exactly one gets it (a check of emptiness alone let three
+    runs write into one folder, and one result survived)."""
     path = Path(path)
     if path.exists() and any(path.iterdir()):
         raise FileExistsError(f"{path} already holds files: refusing to overwrite a run (give a new --out)")
     path.mkdir(parents=True, exist_ok=True)
+    try:
+        os.close(os.open(path / CLAIM, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+    except FileExistsError:
+        raise FileExistsError(f"{path}: another run claimed it first (give a new --out)") from None
     return path

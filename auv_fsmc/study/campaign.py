@@ -17,16 +17,18 @@ import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 
 import numpy as np
 
+from ..core import kernels
 from ..core.batch import simulate_batch
 from ..core.control import MODES
+from ..core.errors import ConfigError
 from ..core.failures import REASONS, failure_reasons
 from ..core.metrics import DOF_NAMES
 from ..core.scenario import Scenario
 from ..core.simulator import simulate
+from ..nodes.isolation import claim_out_dir, new_run_dir
 
 BATCH = 500   # scenarios stepped together per process (logs: about 0.1 GB per 1,000 vehicles)
 ROW_METRICS = ("rms_steady", "rms_after_transient", "max_abs_steady", "max_abs_tau", "effort_int_tau2",
@@ -187,15 +189,26 @@ def main(argv=None):
     ap.add_argument("--dask", nargs="?", const="", default=None, help="run on Dask: a local cluster, or ADDRESS")
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--batch", type=int, default=BATCH, help="scenarios stepped together (per process)")
-    ap.add_argument("--out", default="runs/campaign")
+    ap.add_argument("--out", default=None, help="output folder, new or empty (default: a new runs/campaign-<time>)")
     a = ap.parse_args(argv)
+    for name, value, lo in (("-n", a.n, 1), ("--batch", a.batch, 1), ("--workers", a.workers, 1)):
+        if value is not None and value < lo:
+            ap.error(f"{name} {value}: must be at least {lo}")
+    if not a.modes:
+        ap.error("--modes: name at least one mode")
     ov = None if a.params_file else {"plant_sim": {"disturbance": "paper"}}
-    tl = tasks(a.n, a.seed, a.modes, a.params_file, a.batch, ov)
+    try:
+        kernels.scalar_name()
+        Scenario.from_params_file(a.params_file, ov)      # the base scenario is valid, before any worker starts
+        tl = tasks(a.n, a.seed, a.modes, a.params_file, a.batch, ov)
+        # claimed before the runs, atomically: two campaigns into one folder cannot both write it
+        out = claim_out_dir(a.out) if a.out else new_run_dir("runs", prefix="campaign-")
+    except (ConfigError, kernels.KernelChoiceError, OSError) as exc:
+        print(f"campaign: error: {exc}", file=sys.stderr)
+        return 2
     t0 = time.perf_counter()
     rows = run_dask(tl, a.dask or None) if a.dask is not None else run_local(tl, a.workers)
     wall = time.perf_counter() - t0
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
     summary = summarise(rows)
     ratios = stats.paired_ratios(rows, seed=a.seed)
     text = markdown(summary) + "\n\n" + stats.failure_table(summary) + "\n\n" + stats.ratio_table(ratios)

@@ -8,7 +8,6 @@ through the core simulator; most also get a paired Monte Carlo campaign around t
 threshold beside it (study/page.py).
 """
 import argparse
-import shutil
 import sys
 import time
 from pathlib import Path
@@ -96,9 +95,15 @@ def main(argv=None):
         scenarios = [s for s in scenarios if s.name in a.only]
     docs = Path(a.docs)
     figdir = docs / "figures"
-    if figdir.exists():
-        shutil.rmtree(figdir)
-    figdir.mkdir(parents=True)
+    # only what an earlier study wrote is removed (its manifest lists it); a file of yours stays
+    manifest = figdir / ".paper_study_files"
+    if manifest.is_file():
+        for rel in manifest.read_text().split("\n"):
+            f = figdir / rel
+            if rel and ".." not in Path(rel).parts and f.is_file():
+                f.unlink()
+    figdir.mkdir(parents=True, exist_ok=True)
+    started = time.time() - 1.0          # what this run writes (or writes again) is newer
     t0 = time.perf_counter()
     results = {}
     for s in scenarios:
@@ -107,6 +112,9 @@ def main(argv=None):
                                        log=lambda msg: print(msg, file=sys.stderr))
     wall = time.perf_counter() - t0
     page.write(docs / "results.md", results, seed, wall, a.campaign_scale)
+    written = sorted(str(f.relative_to(figdir)) for f in figdir.rglob("*")
+                     if f.is_file() and f != manifest and f.stat().st_mtime >= started)
+    manifest.write_text("\n".join(written) + "\n")
     print(f"written: {docs / 'results.md'} and {figdir}/ in {wall:.0f} s")
     return 0
 

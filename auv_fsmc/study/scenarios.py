@@ -3,6 +3,7 @@
 A scenario is a base params file plus overrides per node, validated as the nodes validate
 their parameters, so a typo in the study file fails with the name of what is wrong.
 """
+import re
 from dataclasses import dataclass, field
 
 
@@ -65,6 +66,9 @@ def load(path=None):
         for key in ("name", "title", "params", "runner"):
             if not isinstance(s.get(key), str) or not s[key]:
                 raise ConfigError(f"{where}: '{key}' must be a non-empty string")
+        if not re.fullmatch(r"[A-Za-z0-9_.-]+", s["name"]) or s["name"] in (".", ".."):
+            raise ConfigError(f"{where}: name {s['name']!r} is not allowed: letters, digits, '_', '.' and '-' only "
+                              "(it names the scenario's files)")
         if s["name"] in names:
             raise ConfigError(f"{where}: name {s['name']!r} is used twice")
         names.add(s["name"])

@@ -38,15 +38,19 @@ def numba_available():
     return True
 
 
+class KernelChoiceError(ValueError):
+    """AUV_FSMC_KERNELS names no binding this machine has; the message says which are allowed."""
+
+
 def scalar_name():
     """The binding one vehicle uses: AUV_FSMC_KERNELS (auto, python, numba), auto meaning numba if installed."""
     want = os.environ.get(ENV, "auto").strip().lower() or "auto"
     if want == "auto":
         return "numba" if numba_available() else "python"
     if want not in ("python", "numba"):
-        raise ValueError(f"{ENV} = {want!r} is not allowed: use 'auto', 'python' or 'numba'")
+        raise KernelChoiceError(f"{ENV} = {want!r} is not allowed: use 'auto', 'python' or 'numba'")
     if want == "numba" and not numba_available():
-        raise ValueError(f"{ENV} = 'numba' needs numba, which is not installed: install the fast extra "
+        raise KernelChoiceError(f"{ENV} = 'numba' needs numba, which is not installed: install the fast extra "
                          "(pip install -e '.[fast]'), or use 'auto' or 'python'")
     return want
 

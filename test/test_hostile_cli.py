@@ -1,0 +1,96 @@
+"""Hostile command lines and outputs: a kernel-binding typo, empty campaigns, two runs into one
+folder, scenario names that are paths, a study that would delete files it did not write."""
+import json
+import os
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import pytest
+
+from auv_fsmc.core.errors import ConfigError
+from auv_fsmc.nodes.isolation import claim_out_dir
+from auv_fsmc.study.scenarios import load
+
+BIN = Path(sys.executable).parent
+
+
+def _run(exe, *args, env=None):
+    return subprocess.run([str(BIN / exe), *map(str, args)], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, **(env or {})})
+
+
+@pytest.mark.parametrize("exe", ["simulate", "campaign"])
+def test_a_kernel_binding_typo_is_named(exe, tmp_path):
+    p = _run(exe, *(["-n", "2", "--out", tmp_path / "c"] if exe == "campaign" else []),
+             env={"AUV_FSMC_KERNELS": "numbaa"})
+    assert p.returncode == 2 and "AUV_FSMC_KERNELS = 'numbaa' is not allowed" in p.stderr, p.stderr[-1500:]
+    assert "Traceback" not in p.stderr
+
+
+@pytest.mark.parametrize("args, needle", [(["-n", "0"], "-n 0"), (["-n", "-3"], "-n -3"),
+                                          (["--batch", "0"], "--batch 0"), (["--workers", "0"], "--workers 0")])
+def test_an_empty_campaign_is_refused(args, needle, tmp_path):
+    p = _run("campaign", *args, "--out", tmp_path / "c")
+    assert p.returncode == 2 and needle in p.stderr and "Traceback" not in p.stderr, p.stderr[-1500:]
+    assert not (tmp_path / "c").exists()
+
+
+def test_two_campaigns_into_one_folder_the_second_is_refused(tmp_path):
+    out = tmp_path / "c"
+    first = _run("campaign", "-n", "2", "--modes", "fsmc", "--out", out)
+    assert first.returncode == 0, first.stderr[-1500:]
+    rows = json.loads((out / "campaign.json").read_text())["rows"]
+    second = _run("campaign", "-n", "3", "--modes", "pid", "--out", out)
+    assert second.returncode == 2 and "already holds files" in second.stderr
+    assert json.loads((out / "campaign.json").read_text())["rows"] == rows        # the first is intact
+
+
+def test_of_runs_claiming_one_empty_folder_at_once_exactly_one_gets_it(tmp_path):
+    out, got, errors = tmp_path / "shared", [], []
+    barrier = threading.Barrier(8)
+
+    def claim():
+        barrier.wait()
+        try:
+            got.append(claim_out_dir(out))
+        except FileExistsError as exc:
+            errors.append(str(exc))
+    threads = [threading.Thread(target=claim) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(got) == 1 and len(errors) == 7
+
+
+@pytest.mark.parametrize("name", ["a/b", "../up", "..", "with space", ""])
+def test_a_scenario_name_that_is_not_a_file_name_is_refused(tmp_path, name):
+    f = tmp_path / "s.yaml"
+    f.write_text(json.dumps({"scenarios": [{"name": name, "title": "X", "params": "paper.yaml", "runner": "core"}]}))
+    with pytest.raises(ConfigError, match="name"):
+        load(f)
+
+
+def test_a_malformed_study_file_is_named(tmp_path):
+    f = tmp_path / "s.yaml"
+    f.write_text("scenarios: [ {name: x, title: }\n")
+    with pytest.raises(ConfigError, match="study file .* malformed YAML"):
+        load(f)
+
+
+def test_the_study_removes_only_what_it_wrote(tmp_path):
+    study = tmp_path / "study.yaml"
+    study.write_text(json.dumps({"seed": 1, "scenarios": [{"name": "tiny", "title": "Tiny", "params": "paper.yaml",
+                                                          "runner": "core", "campaign": 2}]}))
+    docs = tmp_path / "docs"
+    mine = docs / "figures" / "mine.png"
+    mine.parent.mkdir(parents=True)
+    mine.write_bytes(b"a figure of mine")
+    for k in range(2):
+        p = _run("paper_study", "--scenarios", study, "--docs", docs, "--out", tmp_path / f"bags{k}")
+        assert p.returncode == 0, p.stderr[-2000:]
+        assert mine.read_bytes() == b"a figure of mine"
+    listed = (docs / "figures" / ".paper_study_files").read_text().split()
+    assert listed and "mine.png" not in listed and all((docs / "figures" / f).is_file() for f in listed)
