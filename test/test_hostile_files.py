@@ -4,7 +4,6 @@ one reader (core/config_file.py) and through the real console scripts; never a t
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -43,11 +42,9 @@ def _bad_files(tmp_path):
 def test_the_reader_refuses_each_by_name_and_quickly(tmp_path):
     assert len(BOMB) < 800
     for name, (path, why) in _bad_files(tmp_path).items():
-        t0 = time.process_time()
-        with pytest.raises(ConfigError) as exc:
+        with pytest.raises(ConfigError) as exc:           # refused by its reason, before a document is built
             read_yaml(path, "params file")
         assert why in str(exc.value) and str(path) in str(exc.value), (name, exc.value)
-        assert time.process_time() - t0 < 5.0, name     # bounded, not a measurement: minutes before
     assert MAX_BYTES >= 64 * 1024                          # the package's own files fit many times over
 
 

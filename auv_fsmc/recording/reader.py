@@ -145,8 +145,23 @@ def resolve(path):
 
 
 # -- the record scan -------------------------------------------------------------------------
+# What a chunk may claim to hold: a hostile file of a few kilobytes (a zstd chunk of zeros claiming
+# 86 MiB) cost 37 CPU-s and 86 MiB to decompress and walk. Real chunks are the writer's chunk_size
+# (256 KiB here, rosbag2's 768 KiB cache) and compress ROS messages 2-20x.
+MAX_CHUNK = 1 << 30            # bytes uncompressed, whatever the ratio
+MAX_RATIO = 1000               # uncompressed / compressed, above MIN_RATIO_CHECK
+MIN_RATIO_CHECK = 1 << 20      # a chunk under 1 MiB uncompressed may be all zeros
+MAX_METADATA = 16 << 20        # a metadata record (parameters, rosbag2's YAML) is kilobytes
+
+
+def _chunk_sizes_ok(uncompressed, compressed):
+    return uncompressed <= MAX_CHUNK and (uncompressed <= MIN_RATIO_CHECK or uncompressed <= MAX_RATIO * compressed)
+
+
 def _parse_chunk(content):
-    """A chunk record's content -> its records; raises ValueError when it is damaged."""
+    """A chunk record's content -> its records; raises ValueError when it is damaged, or claims
+    more uncompressed bytes than a chunk can hold (checked before anything is decompressed, and
+    the decompression bounded by the claim)."""
     st = ReadDataStream(io.BytesIO(content))
     try:
         chunk = Chunk.read(st)
@@ -154,10 +169,38 @@ def _parse_chunk(content):
         raise ValueError(f"unreadable chunk header ({type(exc).__name__})") from None
     if chunk.compression not in COMPRESSIONS or st.count != len(content):
         raise ValueError("a chunk header that does not add up")
+    if not _chunk_sizes_ok(chunk.uncompressed_size, len(chunk.data)):
+        raise ValueError(f"a chunk that claims {chunk.uncompressed_size} bytes from {len(chunk.data)}: "
+                         "more than a chunk holds")
     try:
+        if chunk.compression == "lz4":       # mcap's lz4 path has no bound: decompress it here, bounded
+            import lz4.frame
+            data = lz4.frame.LZ4FrameDecompressor().decompress(chunk.data, max_length=chunk.uncompressed_size + 1)
+            if len(data) != chunk.uncompressed_size:
+                raise ValueError(f"lz4 data of {len(data)}+ bytes, the chunk claims {chunk.uncompressed_size}")
+            chunk = Chunk(compression="", data=data, message_end_time=chunk.message_end_time,
+                          message_start_time=chunk.message_start_time, uncompressed_crc=chunk.uncompressed_crc,
+                          uncompressed_size=chunk.uncompressed_size)
         return breakup_chunk(chunk, validate_crc=True)
     except Exception as exc:   # CRC, zstd/lz4 errors, struct errors in the records
         raise ValueError(f"{type(exc).__name__}: {exc}"[:200]) from None
+
+
+def _chunk_header_ok(fd, at, length, size):
+    """A candidate chunk record at byte `at` whose fixed fields add up to its length and whose
+    claim is plausible, read from its first bytes only (a resync never reads a 65 MB 'record'
+    that its header already disproves)."""
+    head = os.pread(fd, 9 + 32, at)
+    if len(head) < 41:
+        return False
+    _, _, uncompressed, _, clen = struct.unpack_from("<QQQIi", head, 9)
+    if not 0 <= clen <= 8:
+        return False
+    rec = os.pread(fd, 8, at + 9 + 32 + clen)
+    if len(rec) < 8:
+        return False
+    (records_len,) = struct.unpack("<Q", rec)
+    return 32 + clen + 8 + records_len == length and _chunk_sizes_ok(uncompressed, records_len)
 
 
 def _parse_exact(cls, content):
@@ -206,6 +249,10 @@ def _resync(fd, start, size, window=1 << 22):
                 if op == OP_DATA_END:
                     if length == 4:
                         return at
+                elif op == OP_CHUNK and not _chunk_header_ok(fd, at, length, size):
+                    pass
+                elif op == OP_METADATA and length > MAX_METADATA:
+                    pass
                 else:
                     try:
                         _parse(op, os.pread(fd, length, at + 9))

@@ -30,7 +30,7 @@ def rerun(bag, params=None, overrides=None, namespace=None):
     """{dof: max |tau_new - tau_recorded| for each wrench component, 'max': ..., 'steps': n, 'tau':
     (n, 6) new commands}. bag: a path (streamed: memory grows with the steps, not the bag's other
     topics) or a read Bag."""
-    src = bag if hasattr(bag, "messages") else BagStream(bag)
+    src = bag if hasattr(bag, "messages") or isinstance(bag, BagStream) else BagStream(bag)
     res = runlog_from_bag(src, namespace, allow_late_start=True).to_result()
     if params is None:
         stored = src.params()
