@@ -186,3 +186,78 @@ def test_an_out_folder_holding_a_run_is_refused(tmp_path, capsys):
     assert mission_runner.main(["--quiet", "--out", str(tmp_path / "old")]) == 2
     assert "refusing to overwrite a run" in capsys.readouterr().err
     assert (tmp_path / "old" / "metrics.json").read_text() == "{}"
+
+
+def test_a_planted_symlink_is_never_followed_and_the_next_domain_is_taken(tmp_path, monkeypatch):
+    """Another user plants domain_220.lock -> a file of yours: the lease neither truncates that
+    file nor stops; it takes 221."""
+    locks = tmp_path / "locks"
+    locks.mkdir()
+    target = tmp_path / "precious.txt"
+    target.write_text("keep me")
+    (locks / "domain_220.lock").symlink_to(target)
+    monkeypatch.setenv("AUV_FSMC_LOCK_DIR", str(locks))
+    monkeypatch.setenv("AUV_FSMC_RUN_DOMAINS", "220-221")
+    lease = DomainLease.take()
+    try:
+        assert lease.domain_id == 221 and target.read_text() == "keep me"
+    finally:
+        lease.release()
+
+
+def test_the_lock_directory_is_left_as_it_is_and_an_empty_value_is_unset(tmp_path, monkeypatch):
+    import stat
+    from auv_fsmc.nodes.isolation import lock_dir
+    mine = tmp_path / "mine"
+    mine.mkdir(mode=0o755)
+    os.chmod(mine, 0o755)
+    monkeypatch.setenv("AUV_FSMC_LOCK_DIR", str(mine))
+    assert lock_dir() == mine and stat.S_IMODE(mine.stat().st_mode) == 0o755      # never chmod 1777 on yours
+    monkeypatch.setenv("AUV_FSMC_LOCK_DIR", "")
+    assert lock_dir() != Path(".") and lock_dir().is_absolute()
+    fresh = tmp_path / "fresh"
+    monkeypatch.setenv("AUV_FSMC_LOCK_DIR", str(fresh))
+    assert stat.S_IMODE(lock_dir().stat().st_mode) == 0o1777                      # one it makes is shared
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to act as a second user")
+def test_a_second_users_run_is_not_blocked_by_the_first_users_lock_files(monkeypatch):
+    """Root's run made the lock files; the user 'nobody' (a forked child that drops to it) then
+    leases a domain beside it (it used to stop at the first EACCES), and a lock file nobody
+    cannot open at all is passed over."""
+    import pwd
+    import shutil
+    import tempfile
+    try:
+        nobody = pwd.getpwnam("nobody")
+    except KeyError:
+        pytest.skip("no user 'nobody' on this machine")
+    base = Path(tempfile.mkdtemp(prefix="auv_fsmc_users_", dir="/tmp"))
+    os.chmod(base, 0o755)
+    locks = base / "locks"
+    monkeypatch.setenv("AUV_FSMC_LOCK_DIR", str(locks))
+    monkeypatch.setenv("AUV_FSMC_RUN_DOMAINS", "220-222")
+    held = DomainLease.take()                       # root holds 220 (its file: 0666 now, root's)
+    try:
+        (locks / "domain_221.lock").write_text("")
+        os.chmod(locks / "domain_221.lock", 0o600)  # a lock nobody cannot open
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:                                # the child: another user on the same machine
+            try:
+                os.setgid(nobody.pw_gid)
+                os.setuid(nobody.pw_uid)
+                lease = DomainLease.take()
+                os.write(w, str(lease.domain_id).encode())
+            except BaseException as exc:            # noqa: BLE001 - reported to the parent
+                os.write(w, f"error {exc}".encode())
+            finally:
+                os._exit(0)
+        os.close(w)
+        os.waitpid(pid, 0)
+        got = os.read(r, 1000).decode()
+        os.close(r)
+        assert got == "222", got
+    finally:
+        held.release()
+        shutil.rmtree(base, ignore_errors=True)

@@ -14,6 +14,7 @@ Watching a run live from another terminal: export the domain the run prints,
 import errno
 import fcntl
 import os
+import stat
 import tempfile
 from datetime import datetime
 from pathlib import Path
@@ -27,14 +28,46 @@ class NoFreeDomain(RuntimeError):
 
 
 def lock_dir():
-    """One directory per machine (all users), so that runs of different users also differ."""
-    d = Path(os.environ.get("AUV_FSMC_LOCK_DIR", Path(tempfile.gettempdir()) / "auv_fsmc_domains"))
+    """One directory per machine (all users), so that runs of different users also differ:
+    AUV_FSMC_LOCK_DIR (an empty value is unset), else <tmp>/auv_fsmc_domains. Only a directory
+    this call creates is made world-writable (sticky, 1777); an existing one is left as it is."""
+    d = Path(os.environ.get("AUV_FSMC_LOCK_DIR") or Path(tempfile.gettempdir()) / "auv_fsmc_domains")
     try:
-        d.mkdir(mode=0o1777, exist_ok=True)
-        os.chmod(d, 0o1777)
+        d.mkdir(mode=0o1777)
+        os.chmod(d, 0o1777)       # mkdir's mode is cut by the umask
+    except FileExistsError:
+        pass                      # made before (by another user, or yours): usable if it is writable
     except OSError:
-        pass   # made by another user: it is usable if it is writable
+        pass
     return d
+
+
+def _open_lock(path):
+    """A descriptor to flock for `path`, or None when this user cannot use it: never through a
+    symlink (another user could plant one at a file of yours: O_NOFOLLOW), never a non-regular
+    file, read-only when the file is another user's (flock needs no write access; a 0644 lock of
+    another user's run no longer blocks every later domain)."""
+    flags = os.O_CREAT | os.O_NOFOLLOW | getattr(os, "O_CLOEXEC", 0)
+    for mode in (os.O_RDWR, os.O_RDONLY):
+        try:
+            fd = os.open(path, mode | flags, 0o666)
+        except PermissionError:
+            continue
+        except OSError as exc:
+            if exc.errno in (errno.ELOOP, errno.EISDIR, errno.ENXIO, errno.EOPNOTSUPP):
+                return None       # a symlink, directory, device or socket planted there: not ours
+            raise
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            os.close(fd)
+            return None
+        if st.st_uid == os.geteuid():
+            try:
+                os.fchmod(fd, 0o666)      # the next user's run may open it too
+            except OSError:
+                pass
+        return fd
+    return None
 
 
 def parse_domain_range(spec, name):
@@ -65,12 +98,16 @@ class DomainLease:
         first free one of run_domains()."""
         lo, hi = (domain_id, domain_id) if domain_id is not None else run_domains()
         d = lock_dir()
+        unusable = []
         for i in range(lo, hi + 1):
             path = d / f"domain_{i}.lock"
             try:
-                fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+                fd = _open_lock(path)
             except OSError as exc:
                 raise NoFreeDomain(f"cannot use the lock directory {d}: {exc.strerror}") from None
+            if fd is None:
+                unusable.append(i)
+                continue
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError as exc:
@@ -78,9 +115,15 @@ class DomainLease:
                 if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN):
                     continue
                 raise
-            os.ftruncate(fd, 0)
-            os.write(fd, f"{os.getpid()}\n".encode())
+            try:                  # the holder's PID, for a person looking at the lock (if writable)
+                os.ftruncate(fd, 0)
+                os.write(fd, f"{os.getpid()}\n".encode())
+            except OSError:
+                pass
             return cls(i, fd)
+        if unusable and len(unusable) == hi - lo + 1:
+            raise NoFreeDomain(f"no lock file of domains {lo}-{hi} under {d} is usable by this user "
+                               "(symlinks or files of another user)")
         if domain_id is not None:
             raise NoFreeDomain(f"ROS domain {domain_id} is in use by another auv_fsmc run "
                                f"(lock {d / f'domain_{domain_id}.lock'})")
