@@ -60,11 +60,55 @@ def test_a_consistent_stream_is_adopted_after_resync_count_rejections():
 
 
 def test_inconsistent_rejections_never_resync():
+    """Rejected stamps that never form a stream (each far from every other) are never adopted."""
     g = StampGate(max_jump_s=1.0, resync_count=3)
     g.accept(100 * NS)
-    for s in (1, 50, 2, 60, 3, 70):            # alternating: no stream of their own
+    for s in (1, 50, 12, 60, 23, 70, 34, 80):
         assert g.classify(s * NS) is Stamp.BACKWARDS
     assert g.last == 100 * NS and g.resyncs == 0
+
+
+def test_stray_rejections_do_not_reset_a_restart_in_progress():
+    """A plant restarted from t = 0 while a stale message (an old stamp) comes now and then: the
+    restart is still adopted after resync_count of its own stamps (stray rejections used to reset
+    the count, and the controller stayed without odometry for 12 s)."""
+    g = StampGate(max_jump_s=10.0, resync_count=10)
+    g.accept(40 * NS)
+    verdicts = []
+    for k in range(10):
+        if k % 3 == 0:
+            assert g.classify(999 * NS) is Stamp.JUMP       # stray
+        verdicts.append(g.classify(k * NS // 10))
+    assert verdicts[-1] is Stamp.NEW and g.resyncs == 1 and g.backwards_resyncs == 1
+
+
+def test_a_forged_stream_is_never_adopted_while_the_real_one_flows():
+    """With receive times: a burst of ten stamps 1000 s ahead, then one every 0.5 s, while the real
+    stream goes on at 10 Hz: nothing forged is adopted, every real stamp is."""
+    g = StampGate(max_jump_s=10.0, resync_count=10, resync_time=1.0)
+    g.accept(0)
+    t, fake, real_ok = 0.0, 1000 * NS, 0
+    for k in range(10):                              # the burst, within a millisecond
+        assert g.classify(fake + k * NS // 10, now=t + k * 1e-4) is Stamp.JUMP
+    for k in range(1, 201):                          # 20 s of the real stream, a forged one each 0.5 s
+        t = k * 0.1
+        if k % 5 == 0:
+            assert g.classify(fake + (10 + k) * NS // 10, now=t) is Stamp.JUMP
+        ns = k * NS // 10
+        if g.classify(ns, now=t) is Stamp.NEW:
+            g.accept(ns)
+            real_ok += 1
+    assert real_ok == 200 and g.resyncs == 0 and g.last == 20 * NS
+
+
+def test_one_old_stamp_sent_ten_times_at_once_moves_nothing():
+    g = StampGate(max_jump_s=10.0, resync_count=10, resync_time=1.0)
+    g.accept(300 * NS)
+    assert all(g.classify(5 * NS, now=1.0 + k * 1e-3) is Stamp.BACKWARDS for k in range(10))
+    assert g.last == 300 * NS and g.resyncs == 0
+    # a restarted lock-step plant re-sends its first odometry every 0.1 s: adopted after 1 s
+    verdicts = [g.classify(0, now=2.0 + 0.1 * k) for k in range(12)]
+    assert Stamp.NEW in verdicts and g.resyncs == 1
 
 
 # -- modes --------------------------------------------------------------------------------

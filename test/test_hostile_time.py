@@ -52,3 +52,57 @@ def test_a_negative_clock_stops_no_node(ros):
         ex.shutdown()
         for n in nodes + [hostile]:
             n.destroy_node()
+
+
+def test_a_plant_restarted_from_zero_is_followed_and_the_route_flown_again(ros):
+    """The plant killed at sim 40 s and started again from t = 0 at the start: guidance and
+    controller adopt its stream (after its re-sends), the route starts again from waypoint 1 with no
+    outliers counted, and the restarted vehicle reaches every waypoint (it used to be reported
+    complete without visiting waypoints 2 and 3, with 280 outliers)."""
+    from auv_fsmc.core.paths import config_dir
+    args = ["--ros-args", "--params-file", str(config_dir() / "paper.yaml")]
+    g = LosGuidanceNode(context=ros.context, cli_args=args)
+    c = FsmcControllerNode(context=ros.context, cli_args=args)
+    plant = PlantSim(context=ros.context, cli_args=args)
+    ex = make_executor(context=ros.context)
+    for n in (g, c, plant):
+        ex.add_node(n)
+    try:
+        end = time.monotonic() + 120
+        while time.monotonic() < end and plant.plant.t < 40.0:
+            ex.spin_once(timeout_sec=0.05)
+        assert plant.plant.t >= 40.0 and len(g.g.arrivals) >= 2
+        ex.remove_node(plant)
+        plant.destroy_node()
+        plant = PlantSim(context=ros.context, cli_args=args)        # t = 0 at the start again
+        ex.add_node(plant)
+        track = []
+        watcher = rclpy.create_node("watcher", context=ros.context)
+        watcher.create_subscription(Odometry, "odom", lambda m: track.append(
+            (m.pose.pose.position.y, m.pose.pose.position.x, -m.pose.pose.position.z)), qos.DATA)   # ENU -> NED
+        ex.add_node(watcher)
+        end = time.monotonic() + 180
+        while time.monotonic() < end and not g.complete:
+            ex.spin_once(timeout_sec=0.05)
+        assert g.complete and g.g.outcome == "complete", (g.stats, plant.plant.t)
+        assert [k for _, k in g.g.arrivals] == [1, 2, 3, 4, 5]
+        # the restarted flight is a mission from the start: each waypoint reached when the core's
+        # mission reaches it (to the steps lost to the restart and the fuzzy weights it had learnt)
+        from auv_fsmc.core.scenario import Scenario
+        from auv_fsmc.core.simulator import simulate
+        core = simulate(Scenario.from_params_file(config_dir() / "paper.yaml"))
+        for (t, _), (t_core, _) in zip(g.g.arrivals, core.arrivals):
+            assert abs(t - t_core) <= 1.5, (g.g.arrivals, core.arrivals)
+        import numpy as np
+        tr = np.array(track)
+        for wp in np.array(g.p["waypoints"]).reshape(-1, 3)[1:]:    # the restarted vehicle entered every sphere
+            assert np.min(np.linalg.norm(tr - wp, axis=1)) <= g.g.R, wp
+        ex.remove_node(watcher)
+        watcher.destroy_node()
+        assert g.stats["odom_outliers"] == 0 and g.gate.backwards_resyncs == 1
+        assert c.gate.resyncs == 1 and c.stats["commands"] > 900
+        assert plant.stats["timeouts"] <= 2          # the controller came back within the command timeout
+    finally:
+        ex.shutdown()
+        for n in (g, c, plant):
+            n.destroy_node()

@@ -187,6 +187,13 @@ class LOSGuidance:
         self._last = None      # the last plausible odometry (NavState) and its time
         self.filters = None    # the reference model, started at the first odometry
 
+    def restart_time(self):
+        """The odometry's time base moved (a source with a new clock): the outlier filter, the time
+        step and the reference model start over at the next sample; the route state stays."""
+        self._t_prev = self._last_psi = None
+        self._last = None
+        self.filters = None
+
     _STATE = ("k", "complete", "e_int", "p3_prev", "d_min", "turn", "outliers", "circling", "miss_distance",
               "arrival_distance", "repos", "_t_prev", "_last", "_last_psi")
 

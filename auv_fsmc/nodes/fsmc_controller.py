@@ -146,7 +146,7 @@ class FsmcControllerNode(Node):
             self._reject(str(exc))
             return
         ns = fields[0]
-        verdict = self.gate.classify(ns)
+        verdict = self.gate.classify(ns, time.monotonic())
         self.stats["stamp_resyncs"] = self.gate.resyncs
         if verdict is Stamp.REPEAT:
             if self._answered == ns:

@@ -17,6 +17,7 @@ guidance/status carries the route's id (0: the start-up parameter, then 1, 2, ..
 route), its stamp and its number of waypoints.
 """
 import math
+import time
 from collections import Counter
 from dataclasses import dataclass
 
@@ -148,6 +149,22 @@ class LosGuidanceNode(Node):
         self.get_logger().info(f"route {self.route.id}: {len(wps) - 1} waypoints from guidance/route (the first leg "
                                f"from {tuple(round(c, 2) for c in wps[0])} NED)")
 
+    def _time_restarted(self, ns, old_ns):
+        """The stamp gate adopted a new odometry stream. Earlier than the old one: the source started
+        again (a plant restarted from t = 0), and so does the route, from its first waypoint; later:
+        the same vehicle on a new clock, so the route state stays and only the filters start over."""
+        if ns < old_ns:
+            self.g = make_guidance({**self.p, "waypoints": [c for w in self.g.wps for c in w]})
+            self.complete = False
+            self.stats.update(reached=0, missed=0, odom_outliers=0, circling=False, outcome="not_complete")
+            what = "the route starts again from its first waypoint"
+        else:
+            self.g.restart_time()
+            what = "the route goes on"
+        msg = f"odometry time restarted at {ns * 1e-9:.3f} s (was {old_ns * 1e-9:.3f} s): {what}"
+        self.get_logger().warn(msg)
+        self.health.set(WARN, msg)
+
     def _route_waypoints(self, msg):
         """The NED waypoints of a Path (the start first), None for an empty one; ConfigError if bad."""
         frame = msg.header.frame_id
@@ -181,8 +198,11 @@ class LosGuidanceNode(Node):
         try:
             fields = cdr.unpack_odometry(data)
             ns = fields[0]
-            verdict = self.gate.classify(ns)
+            before = self.gate.last, self.gate.resyncs
+            verdict = self.gate.classify(ns, time.monotonic())
             self.stats["stamp_resyncs"] = self.gate.resyncs
+            if self.gate.resyncs != before[1]:
+                self._time_restarted(ns, before[0])
             if verdict is Stamp.REPEAT:        # a re-sent odom: answer it again, unchanged
                 self._send(self.pub_accel, self._accel)
                 self._send(self.pub_ref, self._ref)
