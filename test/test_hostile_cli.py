@@ -94,3 +94,34 @@ def test_the_study_removes_only_what_it_wrote(tmp_path):
         assert mine.read_bytes() == b"a figure of mine"
     listed = (docs / "figures" / ".paper_study_files").read_text().split()
     assert listed and "mine.png" not in listed and all((docs / "figures" / f).is_file() for f in listed)
+
+
+def _params(tmp_path, text):
+    f = tmp_path / "p.yaml"
+    f.write_text(text)
+    return f
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("plant_sim:\n  ros__parameters:\n    actuation: thrusters\n    vehicle_file: vehicles/remus100.yaml\n"
+     "thruster_allocator:\n  ros__parameters:\n    vehicle_file: vehicles/paper.yaml\n",
+     "plant_sim.vehicle_file = 'vehicles/remus100.yaml' and thruster_allocator.vehicle_file"),
+    ("los_guidance:\n  ros__parameters:\n    max_stamp_jump: 0.05\n", "los_guidance.max_stamp_jump = 0.05"),
+])
+def test_parameters_that_only_fail_together_are_named_by_simulate_and_mission_runner(tmp_path, text, needle):
+    f = _params(tmp_path, text)
+    p = _run("simulate", "--params-file", f)
+    assert p.returncode == 2 and needle in p.stderr and "Traceback" not in p.stderr, p.stderr[-1500:]
+    pytest.importorskip("rclpy", exc_type=ImportError)
+    p = _run("mission_runner", "--params-file", f, "--quiet", "--no-record", "--out", tmp_path / "out")
+    assert p.returncode == 2 and needle in p.stderr and "Traceback" not in p.stderr, p.stderr[-1500:]
+
+
+def test_repair_of_a_bag_with_nothing_readable_fails_and_writes_nothing(tmp_path):
+    from auv_fsmc.recording.bag_writer import BagWriter
+    w = BagWriter(tmp_path / "empty" / "empty_0.mcap")
+    w.add_topic("/chatter", "std_msgs/msg/String")
+    w.close()
+    p = _run("mcap_repair", tmp_path / "empty", "--out", tmp_path / "fixed")
+    assert p.returncode == 2 and "nothing to repair" in p.stderr and "Traceback" not in p.stderr
+    assert not (tmp_path / "fixed").exists()

@@ -212,3 +212,22 @@ def test_the_bounded_solver_is_loaded_when_the_allocator_is_made_not_in_its_firs
             "assert 'scipy.optimize' in sys.modules\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
+
+
+@pytest.mark.parametrize("scale", [1e154, 1e300])
+def test_an_absurd_wrench_is_allocated_in_its_direction(scale):
+    """1e300 N of surge gave -250 N on a vertical thruster that cannot act on surge: least squares in
+    1e300 lose every digit. It is allocated as a wrench of its direction: what 1e6 N gives (all
+    saturation), with nothing made in the components not asked for."""
+    v = load_vehicle(config_dir() / "vehicles/paper.yaml")
+    a = Allocator(v.thrusters)
+    for axis in (0, 2, 5):
+        tau = np.zeros(6)
+        tau[axis] = scale
+        f, made = a.allocate(tau)
+        tau[axis] = 1e6
+        f_ref, made_ref = a.allocate(tau)
+        np.testing.assert_allclose(f, f_ref, atol=1e-6 * float(np.abs(a.hi).max()))
+        others = [i for i in range(6) if i != axis]
+        assert np.all(np.abs(made[others]) <= 1e-6 * np.abs(made[axis]) + 1e-9)
+        assert np.all(f >= a.lo - 1e-9) and np.all(f <= a.hi + 1e-9)

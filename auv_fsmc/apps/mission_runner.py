@@ -22,8 +22,9 @@ from ..core.control import EFFORT_COLUMNS
 from ..core.errors import ConfigError
 from ..core.failures import failure_reasons, verdict
 from ..core.metrics import format_table
-from ..core.params import read_params_file
+from ..core.params import ALLOCATOR, read_params_file, validate
 from ..core.paths import default_params_file
+from ..core.scenario import check_together
 from ..nodes.fsmc_controller import FsmcControllerNode
 from ..nodes.isolation import DomainLease, NoFreeDomain, claim_out_dir, new_run_dir
 from ..nodes.los_guidance import LosGuidanceNode
@@ -97,6 +98,11 @@ class Mission:
             if self.plant.thrust:     # actuation: thrusters(_and_fins): cmd_wrench -> thruster_cmd (fin_cmd) in between
                 self.allocator = self._add(build_node(ThrusterAllocatorNode, parameter_overrides=_overrides(
                     overrides.get("thruster_allocator", {})), **common))
+            # what needs two nodes' parameters (a vehicle file per node, stamps and dt), before any step
+            check_together({"plant_sim": self.plant.p, "los_guidance": self.guidance.p,
+                            "fsmc_controller": self.controller.p,
+                            "thruster_allocator": self.allocator.p if self.allocator else
+                            validate(ALLOCATOR, {}, "thruster_allocator")})
             if record is None:
                 self.recorder = self._add(RunRecorder(
                     max_points=max_points, effort_columns=EFFORT_COLUMNS[self.controller.p["depth_control"]],

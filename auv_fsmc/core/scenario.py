@@ -22,6 +22,24 @@ from .thrusters import Allocator
 from .vehicle import load_vehicle
 
 
+def check_together(vals):
+    """The checks that need two nodes' parameters ({node: validated parameters}): each is a
+    ConfigError naming both parameters, where alone each value is allowed."""
+    pl, al = vals["plant_sim"], vals["thruster_allocator"]
+    if pl["actuation"] != "wrench":
+        a, b = resolve_config(pl["vehicle_file"]).resolve(), resolve_config(al["vehicle_file"]).resolve()
+        if a != b:
+            raise ConfigError(f"plant_sim.vehicle_file = {pl['vehicle_file']!r} and thruster_allocator.vehicle_file = "
+                              f"{al['vehicle_file']!r} must name the same vehicle: the allocator commands the "
+                              "plant's thrusters and fins by name")
+    dt = pl["dt"]
+    for node in ("los_guidance", "fsmc_controller"):
+        jump = vals[node]["max_stamp_jump"]
+        if jump < 2.0 * dt:
+            raise ConfigError(f"{node}.max_stamp_jump = {jump:g} is not allowed with plant_sim.dt = {dt:g}: it must be "
+                              "at least 2 dt, or every odometry step is rejected as a jump")
+
+
 def make_plant(p):
     """Plant from validated plant_sim parameters."""
     vehicle = load_vehicle(resolve_config(p["vehicle_file"]))
@@ -154,6 +172,7 @@ class Scenario:
         if act != "wrench" and act != alloc:
             raise ConfigError(f"plant_sim.actuation = {act!r} and thruster_allocator.actuation = {alloc!r} must "
                               "agree: the allocator commands the actuators the plant has")
+        check_together(vals)
         return cls(vals["plant_sim"], vals["los_guidance"], vals["fsmc_controller"], vals["thruster_allocator"])
 
     @classmethod

@@ -97,6 +97,7 @@ class Allocator:
         self._w = np.array([t.weight for t in self.thrusters] + [1.0] * len(self.fins))
         self._fixed = None if self.fins else self._solver(self.B)
         self.saturated = 0          # allocations that needed the bounded solver
+        self._sane = 1e3 * max(float(np.abs(np.concatenate((self.lo, self.hi))).max()), 1.0)   # see allocate
         # scipy.optimize takes about 1 s to import here (4 s on a loaded machine): at start-up, not
         # inside the first saturated allocation, where a real-time node would stall on it
         from scipy.optimize import lsq_linear
@@ -120,6 +121,12 @@ class Allocator:
     def allocate(self, tau, u=0.0):
         """(commands: thrusts [N] then fin angles [rad], achieved wrench B f); u [m/s] only matters with fins."""
         tau = np.asarray(tau, dtype=float).reshape(6)
+        # a wrench far beyond what the actuators make (1e300 N) is allocated in its direction: scaled
+        # into their range first, as the bounded solution of so large a wrench is all saturation and
+        # least squares in 1e300 lose every digit (a vertical thruster gave -250 N for pure surge)
+        big = float(np.abs(tau).max()) if tau.size else 0.0
+        if big > self._sane:
+            tau = tau * (self._sane / big)
         B, pinv, A = self._fixed or self._solver(self.matrix(u))
         f = pinv @ tau
         if np.all(f >= self.lo) and np.all(f <= self.hi):

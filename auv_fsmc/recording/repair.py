@@ -47,6 +47,11 @@ def repair(path, out=None):
                 w.add_metadata(name, md)
     finally:
         w.close()
+    if not sum(stream.counts.values()):      # nothing survived: no "repaired" bag of nothing
+        import shutil
+        shutil.rmtree(w.path.parent, ignore_errors=True)
+        raise BagReadError(f"{stream.source}: no message is readable ({stream.problem or 'no messages'}): "
+                           "nothing to repair")
     return w.path, stream
 
 
