@@ -54,3 +54,26 @@ def record_mission(tmp_path_factory, params="paper_disturbed.yaml", overrides=No
     finally:
         m.destroy()
         ctx.shutdown()
+
+
+def start_nodes(names, domain, *ros_args):
+    """The package's console scripts `names` as processes on `domain` (discovery on this machine),
+    each with `--ros-args *ros_args`: {name: Popen}."""
+    import subprocess
+    import sys
+    from pathlib import Path
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    bin_dir = Path(sys.executable).parent
+    return {n: subprocess.Popen([str(bin_dir / n), "--ros-args", *map(str, ros_args)], env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) for n in names}
+
+
+def stop_nodes(procs, timeout=60):
+    """SIGINT each process and collect its output: {name: output}; each must exit 0, no traceback."""
+    import signal
+    for p in procs.values():
+        p.send_signal(signal.SIGINT)
+    outs = {n: p.communicate(timeout=timeout)[0] for n, p in procs.items()}
+    for n, p in procs.items():
+        assert p.returncode == 0 and "Traceback" not in outs[n], (n, outs[n][-2000:])
+    return outs

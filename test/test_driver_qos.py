@@ -1,9 +1,6 @@
 """A vehicle driver nobody here wrote: best-effort odometry (the sensor-data QoS of mavros and most
 drivers) in REP-105 frames (odom -> base_link), in real time, answered by the project's
 guidance and controller run as separate processes; a fixed QoS that cannot match is an ERROR."""
-import os
-import signal
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -23,7 +20,7 @@ from auv_fsmc.nodes.inputs import unmatched, wanted_qos  # noqa: E402
 from auv_fsmc.nodes.runtime import make_executor  # noqa: E402
 from auv_fsmc.wire.messages import fill_odometry  # noqa: E402
 from helpers import nav  # noqa: E402
-from rosutil import fresh_domain_id  # noqa: E402
+from rosutil import fresh_domain_id, start_nodes, stop_nodes  # noqa: E402
 
 BIN = Path(sys.executable).parent
 pytestmark = pytest.mark.ros
@@ -106,13 +103,10 @@ def test_a_best_effort_rep105_driver_in_real_time_is_answered_by_separate_proces
     driver best effort, frames odom -> base_link, wall time; at least 80 % of its odometry gets
     a command stamped with it."""
     domain = fresh_domain_id()
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     params = tmp_path / "driver.yaml"
     params.write_text("".join(f"{n}:\n  ros__parameters:\n    use_sim_time: false\n    world_frame: odom\n"
                               "    body_frame: base_link\n" for n in ("los_guidance", "fsmc_controller")))
-    procs = {n: subprocess.Popen([str(BIN / n), "--ros-args", "--params-file", str(params)], env=env,
-                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-             for n in ("los_guidance", "fsmc_controller")}
+    procs = start_nodes(("los_guidance", "fsmc_controller"), domain, "--params-file", params)
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
     drv = rclpy.create_node("driver", context=ctx)
@@ -144,11 +138,7 @@ def test_a_best_effort_rep105_driver_in_real_time_is_answered_by_separate_proces
         ex.shutdown()
         drv.destroy_node()
         rclpy.try_shutdown(context=ctx)
-        for p in procs.values():
-            p.send_signal(signal.SIGINT)
-        outs = {n: p.communicate(timeout=60)[0] for n, p in procs.items()}
-    for n, p in procs.items():
-        assert p.returncode == 0 and "Traceback" not in outs[n], (n, outs[n][-2000:])
+        stop_nodes(procs)
 
 
 def test_the_recorder_records_a_best_effort_driver(ros, tmp_path):

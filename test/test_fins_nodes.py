@@ -111,26 +111,12 @@ def test_hostile_fin_commands_are_rejected_and_a_lone_thrust_is_applied_with_the
 def test_the_fin_allocator_answers_a_wrench_with_the_speed_of_its_own_odometry(ros):
     """A wrench that comes before its odometry waits for it; the fin angles then follow that
     odometry's speed, delta ~ M / (M_uuds u^2)."""
-    import rclpy
     from geometry_msgs.msg import WrenchStamped
     from nav_msgs.msg import Odometry
-    from sensor_msgs.msg import JointState
 
     from auv_fsmc.core.nav import NavState
-    from auv_fsmc.nodes.runtime import build_node, make_executor
-    from auv_fsmc.nodes.thruster_allocator import ThrusterAllocatorNode
-    from auv_fsmc.wire import qos
     from auv_fsmc.wire.messages import fill_odometry, fill_wrench
-    node = build_node(ThrusterAllocatorNode, context=ros.context,
-                      cli_args=["--ros-args", "--params-file", str(REMUS)])
-    probe = rclpy.create_node("probe", context=ros.context)
-    fins = []
-    probe.create_subscription(JointState, "fin_cmd", fins.append, qos.DATA)
-    pub_w = probe.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
-    pub_o = probe.create_publisher(Odometry, "odom", qos.DATA)
-    ex = make_executor(context=ros.context)
-    ex.add_node(node)
-    ex.add_node(probe)
+    node, probe, fins, pub_w, pub_o, ex = _allocator_and_probe(ros)
     try:
         _spin_until(ex, lambda: pub_w.get_subscription_count() >= 1 and pub_o.get_subscription_count() >= 1
                     and node.pub_fins.get_subscription_count() >= 1, 5.0)
@@ -203,25 +189,12 @@ def test_future_stamped_fin_commands_never_evict_this_steps_own(ros):
 def test_a_late_wrench_whose_odometry_is_gone_takes_the_newest_speed(ros):
     """Odometry at 1.0, 1.5 and 2.0 m/s, then a wrench stamped before all of them (its own odometry
     is gone): the fins are set for the newest speed, 2.0 m/s, never the oldest."""
-    import rclpy
     from geometry_msgs.msg import WrenchStamped
     from nav_msgs.msg import Odometry
-    from sensor_msgs.msg import JointState
 
     from auv_fsmc.core.nav import NavState
-    from auv_fsmc.nodes.runtime import build_node, make_executor
-    from auv_fsmc.nodes.thruster_allocator import ThrusterAllocatorNode
-    from auv_fsmc.wire import qos
     from auv_fsmc.wire.messages import fill_odometry, fill_wrench
-    node = build_node(ThrusterAllocatorNode, context=ros.context, cli_args=["--ros-args", "--params-file", str(REMUS)])
-    probe = rclpy.create_node("probe", context=ros.context)
-    fins = []
-    probe.create_subscription(JointState, "fin_cmd", fins.append, qos.DATA)
-    pub_w = probe.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
-    pub_o = probe.create_publisher(Odometry, "odom", qos.DATA)
-    ex = make_executor(context=ros.context)
-    ex.add_node(node)
-    ex.add_node(probe)
+    node, probe, fins, pub_w, pub_o, ex = _allocator_and_probe(ros)
     try:
         _spin_until(ex, lambda: pub_w.get_subscription_count() >= 1 and pub_o.get_subscription_count() >= 1
                     and node.pub_fins.get_subscription_count() >= 1, 30.0)
@@ -237,3 +210,26 @@ def test_a_late_wrench_whose_odometry_is_gone_takes_the_newest_speed(ros):
         ex.shutdown()
         node.destroy_node()
         probe.destroy_node()
+
+
+def _allocator_and_probe(ros):
+    """The REMUS fin allocator and a probe that sends cmd_wrench and odom and collects fin_cmd:
+    (node, probe, fin commands received, wrench publisher, odom publisher, executor)."""
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import JointState
+
+    from auv_fsmc.nodes.runtime import build_node, make_executor
+    from auv_fsmc.nodes.thruster_allocator import ThrusterAllocatorNode
+    from auv_fsmc.wire import qos
+    node = build_node(ThrusterAllocatorNode, context=ros.context, cli_args=["--ros-args", "--params-file", str(REMUS)])
+    probe = rclpy.create_node("probe", context=ros.context)
+    fins = []
+    probe.create_subscription(JointState, "fin_cmd", fins.append, qos.DATA)
+    pub_w = probe.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
+    pub_o = probe.create_publisher(Odometry, "odom", qos.DATA)
+    ex = make_executor(context=ros.context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    return node, probe, fins, pub_w, pub_o, ex

@@ -2,11 +2,6 @@
 is flown to completion, by mission_runner's composed nodes and by hand-started processes; a malformed
 one is refused with its reason and the old route goes on; an empty one stops the mission safely."""
 import math
-import os
-import signal
-import subprocess
-import sys
-from pathlib import Path as FsPath
 
 import numpy as np
 import pytest
@@ -21,7 +16,7 @@ from auv_fsmc.core.paths import config_dir  # noqa: E402
 from auv_fsmc.core.runlog import STATUS_FIELDS  # noqa: E402
 from auv_fsmc.nodes.los_guidance import LosGuidanceNode  # noqa: E402
 from auv_fsmc.wire import qos  # noqa: E402
-from rosutil import RosContext, fresh_domain_id  # noqa: E402
+from rosutil import RosContext, fresh_domain_id, start_nodes, stop_nodes  # noqa: E402
 
 pytestmark = pytest.mark.ros
 NEW_ROUTE_NED = [(30.0, 12.0, 2.0), (48.0, 12.0, 1.0), (48.0, 26.0, 1.5)]
@@ -109,12 +104,8 @@ def test_an_empty_route_stops_the_mission_with_the_safe_action():
 
 def test_hand_started_nodes_fly_a_route_sent_on_the_topic(tmp_path):
     domain = fresh_domain_id()
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    params = str(config_dir() / "paper.yaml")
-    bin_dir = FsPath(sys.executable).parent
-    procs = {n: subprocess.Popen([str(bin_dir / n), "--ros-args", "--params-file", params], env=env,
-                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-             for n in ("fsmc_controller", "los_guidance", "plant_sim")}
+    procs = start_nodes(("fsmc_controller", "los_guidance", "plant_sim"), domain, "--params-file",
+                        config_dir() / "paper.yaml")
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
     node = rclpy.create_node("planner", context=ctx)
@@ -144,8 +135,4 @@ def test_hand_started_nodes_fly_a_route_sent_on_the_topic(tmp_path):
         ex.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
-        for p in procs.values():
-            p.send_signal(signal.SIGINT)
-        outs = {n: p.communicate(timeout=60)[0] for n, p in procs.items()}
-    for n, p in procs.items():
-        assert p.returncode == 0 and "Traceback" not in outs[n], (n, outs[n][-2000:])
+        stop_nodes(procs)
