@@ -240,3 +240,36 @@ def test_realtime_guidance_stopped_for_two_seconds_gives_the_safe_action(tmp_pat
         lis.close()
     assert stopped[-1] == "safe", stopped
     assert_no_traceback(outs)
+
+
+def test_lockstep_waits_for_a_stopped_guidance_instead_of_flying_on(tmp_path):
+    """Lock-step, the guidance stopped (SIGSTOP) for 2 s of wall time: sim time barely moves (the
+    plant's command timeouts, 0.1 s of sim each), because the controller's input_timeout runs on sim
+    time; it used to fly 23 s of simulated safe action. Continued, the route is flown on."""
+    from rosgraph_msgs.msg import Clock
+    domain = fresh_domain_id()
+    lis = Listener(domain)
+    clock = []
+    lis.node.create_subscription(Clock, "/clock", lambda m: clock.append(m.clock.sec + m.clock.nanosec * 1e-9),
+                                 qos.DATA)
+    plant = _spawn("plant_sim", domain, tmp_path, t_max=1e6)
+    guid = _spawn("los_guidance", domain)
+    ctrl = _spawn("fsmc_controller", domain)
+    procs = [plant, guid, ctrl]
+    try:
+        assert lis.spin_until(lambda: lis.status and lis.status[-1][0] >= 3 and clock, 120), "no progress"
+        guid.send_signal(signal.SIGSTOP)
+        lis.spin_until(lambda: False, 0.5)           # what was on its way arrives
+        t_stop = max(clock)
+        lis.spin_until(lambda: False, 2.0)
+        t_after = max(clock)
+        guid.send_signal(signal.SIGCONT)
+        assert lis.spin_until(lambda: lis.status and lis.status[-1][3] > 0.5, 180), "mission not completed"
+    finally:
+        guid.send_signal(signal.SIGCONT)             # a stopped process would never take the SIGINT
+        outs = _stop(procs)
+        lis.close()
+    assert t_after - t_stop <= 0.5, (t_stop, t_after)
+    last = lis.status[-1]
+    assert last[4] == 5 and last[5] == 0                 # every waypoint reached, none missed
+    assert_no_traceback(outs)
