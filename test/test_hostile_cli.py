@@ -125,3 +125,11 @@ def test_repair_of_a_bag_with_nothing_readable_fails_and_writes_nothing(tmp_path
     p = _run("mcap_repair", tmp_path / "empty", "--out", tmp_path / "fixed")
     assert p.returncode == 2 and "nothing to repair" in p.stderr and "Traceback" not in p.stderr
     assert not (tmp_path / "fixed").exists()
+
+
+@pytest.mark.parametrize("opt, needle", [(["--max-bag-duration", "-1"], "max_bag_duration = -1.0"),
+                                         (["--max-bag-size", "100"], "max_bag_size = 100")])
+def test_mission_runner_refuses_hostile_split_options(tmp_path, opt, needle):
+    pytest.importorskip("rclpy", exc_type=ImportError)
+    p = _run("mission_runner", *opt, "--quiet", "--out", tmp_path / "o")
+    assert p.returncode == 2 and needle in p.stderr and "Traceback" not in p.stderr, p.stderr[-1500:]

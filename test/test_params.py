@@ -20,6 +20,10 @@ from auv_fsmc.core.vehicle import load_vehicle, parse_vehicle
     ("fsmc_controller", "surge.lam", -0.5, "> 0"),
     ("los_guidance", "lookahead", 0.0, ">= 0.1"),
     ("los_guidance", "acceptance_radius", -2.0, "> 0"),
+    ("plant_sim", "frame_convention", "ned", "one of ['enu_flu', 'ned_frd']"),
+    ("fsmc_controller", "frame_convention", "NED_FRD", "one of ['enu_flu', 'ned_frd']"),
+    ("los_guidance", "input_qos", "besteffort", "one of ['auto', 'reliable', 'best_effort']"),
+    ("thruster_allocator", "input_qos", "", "one of ['auto', 'reliable', 'best_effort']"),
 ])
 def test_bad_values_name_parameter_value_and_range(node, name, value, allowed):
     with pytest.raises(ConfigError) as exc:
@@ -75,3 +79,21 @@ def test_missing_and_malformed_vehicle_files(tmp_path):
     (tmp_path / "m.yaml").write_text("{{")
     with pytest.raises(ConfigError, match="malformed YAML"):
         load_vehicle(tmp_path / "m.yaml")
+
+
+@pytest.mark.parametrize("name,value,allowed", [
+    ("max_bag_duration", -1.0, ">= 0"), ("max_bag_duration", float("nan"), ">= 0"),
+    ("max_bag_size", -5, ">= 0"), ("max_bag_size", 1.5, ">= 0"),
+])
+def test_the_recorders_split_parameters_refuse_hostile_values(name, value, allowed):
+    from auv_fsmc.recording.recorder_params import RECORDER
+    with pytest.raises(ConfigError) as exc:
+        P.validate(RECORDER, {name: value}, "mcap_recorder")
+    assert name in str(exc.value) and allowed in str(exc.value)
+
+
+def test_a_typo_of_a_new_parameter_names_the_closest(tmp_path):
+    f = tmp_path / "p.yaml"
+    f.write_text("fsmc_controller:\n  ros__parameters:\n    frame_convension: ned_frd\n")
+    with pytest.raises(ConfigError, match="frame_convention"):
+        P.read_params_file(f)
