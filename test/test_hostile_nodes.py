@@ -110,14 +110,19 @@ def test_a_non_normalised_nanosec_is_rejected(cap):
     _fly(cap, 5, 8)
 
 
-def test_a_restarted_source_is_adopted_after_ten_consistent_stamps(cap):
+def test_a_restarted_source_is_adopted_after_ten_consistent_stamps_over_a_second(cap):
+    """A plant restarted at t = 0 sends at 10 Hz (the spacing is the input here, not a wait): its
+    stream is adopted once ten of its stamps have come over a second of receive time; a burst of
+    them is not (core: test_hostile_core)."""
     _fly(cap, 1000, 1005)
-    rejected = 0
-    for k in range(1, 10):
-        cmds, refs = cap.step(k * NS // 10)             # a plant restarted at t = 0
+    rejected, k = 0, 0
+    while cap.c.stats["stamp_resyncs"] == 0 and k < 30:
+        k += 1
+        cmds, refs = cap.step(k * NS // 10)
         rejected += refs == []
-    assert rejected == 9
-    _fly(cap, 10, 15)
+        time.sleep(0.11)
+    assert 9 <= rejected <= 10 and cap.c.stats["stamp_resyncs"] == cap.g.stats["stamp_resyncs"] == 1
+    _fly(cap, k + 1, k + 6)
     assert cap.c.stats["stamp_resyncs"] == 1 and cap.g.stats["stamp_resyncs"] == 1
 
 

@@ -11,7 +11,8 @@ from rosdep_keys import package_keys, resolves
 REPO = Path(__file__).resolve().parents[1]
 # third-party Python modules the package imports -> the rosdep key that installs them
 PYTHON_KEYS = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-yaml", "tqdm": "python3-tqdm",
-               "matplotlib": "python3-matplotlib", "mcap": "mcap-ros2-support"}
+               "matplotlib": "python3-matplotlib", "mcap": "mcap-ros2-support",
+               "lz4": "mcap-ros2-support"}      # mcap's own dependency, as zstandard is
 OPTIONAL = {"numba", "dask"}      # extras (`fast`, `dask`): imported only where present
 
 
