@@ -28,6 +28,9 @@ def check_together(vals):
     pl, al = vals["plant_sim"], vals["thruster_allocator"]
     if pl["actuation"] != "wrench":
         a, b = resolve_config(pl["vehicle_file"]).resolve(), resolve_config(al["vehicle_file"]).resolve()
+        if not load_vehicle(a).thrusters:     # the first thing wrong: the plant has nothing to allocate to
+            raise ConfigError(f"plant_sim.actuation = {pl['actuation']!r} is not allowed with vehicle file "
+                              f"{pl['vehicle_file']}: it has no thrusters section")
         if a != b:
             raise ConfigError(f"plant_sim.vehicle_file = {pl['vehicle_file']!r} and thruster_allocator.vehicle_file = "
                               f"{al['vehicle_file']!r} must name the same vehicle: the allocator commands the "
