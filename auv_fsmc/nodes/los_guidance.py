@@ -126,7 +126,7 @@ class LosGuidanceNode(Node):
     def _on_route(self, msg):
         """A new route (nav_msgs/Path); refused with the reason on diagnostics, or flown from now on."""
         try:
-            wps = self._route_waypoints(msg)
+            wps, guidance = self._route_from(msg)
         except ConfigError as exc:
             self.stats["routes_refused"] += 1
             self.get_logger().warn(f"guidance/route refused: {exc}; the route in force is kept")
@@ -141,9 +141,8 @@ class LosGuidanceNode(Node):
                                    "controller gives its safe action)")
             self.health.set(WARN, "mission stopped by an empty route")
             return
-        self.g = make_guidance({**self.p, "waypoints": [c for w in wps for c in w]})
-        self.stopped, self.complete = False, False
-        self.stats.update(reached=0, missed=0, odom_outliers=0, circling=False, outcome="not_complete")
+        self._fly(guidance)
+        self.stopped = False
         self._publish_route()
         self.health.set(OK, f"route {self.route.id}: {len(wps) - 1} waypoints")
         self.get_logger().info(f"route {self.route.id}: {len(wps) - 1} waypoints from guidance/route (the first leg "
@@ -154,9 +153,7 @@ class LosGuidanceNode(Node):
         again (a plant restarted from t = 0), and so does the route, from its first waypoint; later:
         the same vehicle on a new clock, so the route state stays and only the filters start over."""
         if ns < old_ns:
-            self.g = make_guidance({**self.p, "waypoints": [c for w in self.g.wps for c in w]})
-            self.complete = False
-            self.stats.update(reached=0, missed=0, odom_outliers=0, circling=False, outcome="not_complete")
+            self._fly(make_guidance({**self.p, "waypoints": [c for w in self.g.wps for c in w]}))
             what = "the route starts again from its first waypoint"
         else:
             self.g.restart_time()
@@ -165,13 +162,20 @@ class LosGuidanceNode(Node):
         self.get_logger().warn(msg)
         self.health.set(WARN, msg)
 
-    def _route_waypoints(self, msg):
-        """The NED waypoints of a Path (the start first), None for an empty one; ConfigError if bad."""
+    def _fly(self, guidance):
+        """Fly `guidance` (a route, new or started again) from its first leg."""
+        self.g = guidance
+        self.complete = False
+        self.stats.update(reached=0, missed=0, odom_outliers=0, circling=False, outcome="not_complete")
+
+    def _route_from(self, msg):
+        """(the NED waypoints of a Path, the start first, and their guidance), (None, None) for an
+        empty one; ConfigError if bad."""
         frame = msg.header.frame_id
         if frame not in (self.p["world_frame"], ""):
             raise ConfigError(f"frame_id {frame!r}, expected {self.p['world_frame']!r}")
         if not msg.poses:
-            return None
+            return None, None
         pts = []
         for i, ps in enumerate(msg.poses):
             if ps.header.frame_id not in (self.p["world_frame"], "", frame):
@@ -188,9 +192,8 @@ class LosGuidanceNode(Node):
         if len(pts) < 2:
             raise ConfigError("one waypoint where the vehicle already is: nothing to fly (send an empty route to stop)")
         # as the parameter is validated, with its messages (legs longer than the acceptance radius, ...)
-        validate(GUIDANCE, {**self.p, "waypoints": [c for w in pts for c in w]}, "los_guidance")
-        make_guidance({**self.p, "waypoints": [c for w in pts for c in w]})
-        return pts
+        p = validate(GUIDANCE, {**self.p, "waypoints": [c for w in pts for c in w]}, "los_guidance")
+        return pts, make_guidance(p)
 
     def _on_odom(self, data):
         if self.stopped:
