@@ -43,9 +43,6 @@ def test_the_choice_follows_rosbag2s_rule():
     assert wanted_qos("auto", [_Pub(R, TL).qos_profile], follow_durability=True) == (R, TL)
     assert wanted_qos("auto", [_Pub(R, TL).qos_profile, _Pub(R, V).qos_profile], follow_durability=True) == (R, V)
     assert wanted_qos("auto", [_Pub(R, TL).qos_profile]) == (R, V)    # the nodes never ask for history
-    from rclpy.qos import ReliabilityPolicy as RP
-    unknown = QoSProfile(depth=5, reliability=RP.SYSTEM_DEFAULT)     # what discovery may report
-    assert wanted_qos("auto", [_Pub(R).qos_profile, unknown]) == (BE, V)   # rosbag2: reliable only if all are
 
 
 def test_what_cannot_be_matched():

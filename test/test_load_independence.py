@@ -46,11 +46,23 @@ def _record(out, hogs):
         ctx.shutdown()
 
 
+def _diagnostics(data):
+    """A DiagnosticArray's content: rclpy's serializer leaves the CDR padding after strings
+    uninitialised, so two equal messages may differ in their bytes."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message
+    m = deserialize_message(data, DiagnosticArray)
+    return (m.header.stamp.sec, m.header.stamp.nanosec, tuple(
+        (s.level, s.name, s.message, s.hardware_id, tuple((kv.key, kv.value) for kv in s.values)) for s in m.status))
+
+
 def _content(bag_dir):
+    """Per topic, the messages in order: the bytes (the package packs its per-step messages itself,
+    padding zeroed), the content for diagnostics."""
     out = {}
     for msg in read_bag(bag_dir).messages:
         if msg.topic not in WALL_STAMPED:
-            out.setdefault(msg.topic, []).append(msg.data)
+            out.setdefault(msg.topic, []).append(_diagnostics(msg.data) if msg.topic == "/diagnostics" else msg.data)
     return out
 
 

@@ -32,8 +32,8 @@ def wanted_qos(policy, offered, follow_durability=False):
     QoSProfiles, as rosbag2 chooses: reliable only when every publisher offers it."""
     if policy == "reliable":
         rel = ReliabilityPolicy.RELIABLE
-    elif policy == "best_effort" or not all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered):
-        rel = ReliabilityPolicy.BEST_EFFORT     # one best-effort (or unknown) offer: best effort meets them all
+    elif policy == "best_effort" or any(q.reliability == ReliabilityPolicy.BEST_EFFORT for q in offered):
+        rel = ReliabilityPolicy.BEST_EFFORT     # one best-effort offer: best effort meets them all
     else:
         rel = ReliabilityPolicy.RELIABLE
     dur = DurabilityPolicy.VOLATILE

@@ -18,10 +18,10 @@ import yaml
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ..core.errors import ConfigError
-from ..nodes.inputs import Input, wanted_qos
+from ..nodes.inputs import Input
 from ..nodes.isolation import new_run_dir
 from ..nodes.ros_params import declare_schema
 from ..wire.topics import known
@@ -113,9 +113,14 @@ class McapRecorder(Node):
         return True
 
     def _qos(self, topic):
-        offered = [p.qos_profile for p in self.get_publishers_info_by_topic(topic)]
-        rel, dur = wanted_qos("auto", offered, follow_durability=True)     # rosbag2's rule, as every Input's
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH, reliability=rel, durability=dur), offered
+        pubs = self.get_publishers_info_by_topic(topic)
+        rel = ReliabilityPolicy.RELIABLE if pubs and all(
+            p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in pubs) else (
+            ReliabilityPolicy.BEST_EFFORT if pubs else ReliabilityPolicy.RELIABLE)
+        dur = DurabilityPolicy.TRANSIENT_LOCAL if pubs and all(
+            p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs) else DurabilityPolicy.VOLATILE
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH, reliability=rel, durability=dur), \
+            [p.qos_profile for p in pubs]
 
     def _subscribe_typed(self, topic, spec):
         type_name, offered = spec
