@@ -72,8 +72,8 @@ def test_the_ned_frd_convention_is_fossens_rotation(phi, theta, psi):
     np.testing.assert_allclose(Rotation.from_quat(q).as_matrix(), rotation_nb(phi, theta, psi), atol=1e-12)
     np.testing.assert_allclose(Rotation.from_quat(q).as_matrix(),
                                Rotation.from_euler("ZYX", [psi, theta, phi]).as_matrix(), atol=1e-12)
-    back = F.NED_FRD.euler(*q)
-    assert abs(back[0] - phi) < 1e-9 and abs(back[1] - theta) < 1e-9
+    back = F.NED_FRD.euler(*q)              # the same angles, roll and yaw up to a whole turn (-pi is pi)
+    assert abs(math.remainder(back[0] - phi, 2 * math.pi)) < 1e-9 and abs(back[1] - theta) < 1e-9
     assert abs(math.remainder(back[2] - psi, 2 * math.pi)) < 1e-9
 
 
