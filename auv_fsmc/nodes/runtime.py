@@ -2,6 +2,7 @@
 import gc
 import io
 import os
+import signal
 import sys
 import time
 
@@ -91,6 +92,13 @@ def main_for(node_cls, prog, args=None):
         return 2
     if not init_or_explain(prog, args):
         return 2
+    # SIGINT/SIGTERM end the spin loop from Python too: in a full test run a restarted
+    # fsmc_controller sat in EventsExecutor.spin_once with its context still up after SIGINT (rclpy's
+    # own handler did not shut it down); a Python handler runs between the 0.1 s spins and always does
+    def _stop(_signum, _frame):
+        rclpy.try_shutdown()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _stop)
     try:
         try:
             node = build_node(node_cls)
