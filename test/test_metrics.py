@@ -91,8 +91,12 @@ def _good():
     """A clean run's metrics: every bound met."""
     t = np.arange(0.0, 60.0, 0.5)
     e = _cols([0.01] * t.size, [0.02] * t.size, [0.01] * t.size)
+    nav = np.zeros((t.size, 13))
+    nav[:, 0], nav[:, 1], nav[:, 2], nav[:, 3], nav[:, 7] = t, t, 0.3, 1.0, 1.0    # 0.3 m beside the path, 1 m/s
+    route = (np.array([[0.0, 0.0, 1.0], [59.5, 0.0, 1.0]]), 1.0)
     return run_metrics(t, e, _cols([1.0] * t.size), _cols([0] * t.size), np.zeros(t.size), [(59.5, 1)], True,
-                       att=np.zeros((t.size, 3)) + [0.0, 0.0, 1.0])
+                       att=np.zeros((t.size, 3)) + [0.0, 0.0, 1.0], target=np.ones(t.size), nav=nav,
+                       wrench=np.zeros((t.size, 6)), route=route)
 
 
 def test_failure_reasons_one_by_one():
@@ -106,6 +110,7 @@ def test_failure_reasons_one_by_one():
         "tracking_surge": lambda m: m["surge"].update(rms_steady=0.11),
         "tracking_heave": lambda m: m["heave"].update(rms_steady=0.26),
         "tracking_yaw": lambda m: m["yaw"].update(rms_steady=math.nan),     # NaN is not within a bound
+        "tracking_path": lambda m: m.update(path_error_rms_short_legs=1.01),    # beyond the 1 m sphere's radius
         "attitude": lambda m: m.update(max_abs_pitch=0.51),
         "surfaced": lambda m: m.update(min_depth=-0.51),
     }
@@ -118,6 +123,7 @@ def test_failure_reasons_one_by_one():
     m = _good()
     m["heave"]["saturated_share"] = 0.05             # at the bound: not beyond it
     m["surge"]["rms_steady"] = 0.1
+    m["path_error_rms_short_legs"] = 1.0
     assert succeeded(m)
     strict = FailureCriteria(max_saturated_share=0.01)
     assert failure_reasons(m, strict) == ["saturation"]

@@ -174,3 +174,41 @@ def test_repair_keeps_log_and_publish_times_apart(tmp_path):
     out, _ = repair(tmp_path / "src", tmp_path / "fixed")
     got = [(m.log_time, m.publish_time) for m in read_bag(out.parent).messages]
     assert got == times
+
+
+NOISY = {"plant_sim": {"noise_position": 0.1, "noise_angle": 0.01, "seed": 3}}
+
+
+@pytest.fixture(scope="module")
+def recorded_noisy(tmp_path_factory):
+    from rosutil import record_mission
+    return record_mission(tmp_path_factory, "paper.yaml", NOISY)
+
+
+def test_noisy_odometry_is_recorded_beside_the_true_state_and_judged_on_it(recorded_noisy):
+    """plant_sim publishes pose_gt once per step when its odometry is noisy; the report reads it from the
+    bag and judges the run on it, as the core judges the same run."""
+    from auv_fsmc.recording.report import load_runs
+    path, res, _ = recorded_noisy
+    bag = read_bag(path)
+    counts = bag.counts()
+    assert len(res.t) <= counts["/pose_gt"] <= counts["/odom"]        # once per step, never resent
+    m = load_runs([path])[0].metrics
+    core = simulate(Scenario.from_params_file(config_dir() / "paper.yaml", NOISY)).metrics()
+    assert m["judged_on"] == core["judged_on"] == "true state" and m["truth_missing"] == 0
+    for k in ("waypoint_misses",):
+        for mine, theirs in ((m[k], core[k]), (m["measured"][k], core["measured"][k])):
+            assert [x["waypoint"] for x in mine] == [x["waypoint"] for x in theirs]
+            assert [x["distance"] for x in mine] == pytest.approx([x["distance"] for x in theirs], abs=1e-9)
+    for k in ("sphere_margin_min", "path_error_rms", "energy_per_km"):
+        assert m[k] == pytest.approx(core[k], rel=1e-6), k
+    for d in ("surge", "heave", "yaw"):
+        assert m[d]["rms_steady"] == pytest.approx(core[d]["rms_steady"], rel=1e-5)
+        assert m["measured"][d]["rms_steady"] == pytest.approx(core["measured"][d]["rms_steady"], rel=1e-5)
+    # the true and the measured heave differ by the noise: the truth is not the odometry relabelled
+    assert m["measured"]["heave"]["rms_steady"] > 2 * m["heave"]["rms_steady"]
+
+
+def test_a_plant_without_noise_publishes_no_ground_truth(recorded):
+    path, _, _ = recorded
+    assert read_bag(path).counts().get("/pose_gt", 0) == 0      # the recorder knows the topic; nothing on it

@@ -22,6 +22,7 @@ from ..core.control import EFFORT_COLUMNS
 from ..core.errors import ConfigError
 from ..core.failures import failure_reasons, verdict
 from ..core.metrics import format_table
+from ..core.mission_judge import route_of_params
 from ..core.params import ALLOCATOR, read_params_file, validate
 from ..core.paths import default_params_file
 from ..core.scenario import check_together
@@ -106,7 +107,7 @@ class Mission:
             if record is None:
                 self.recorder = self._add(RunRecorder(
                     max_points=max_points, effort_columns=EFFORT_COLUMNS[self.controller.p["depth_control"]],
-                    context=context, namespace=namespace))
+                    route=route_of_params(self.guidance.p), context=context, namespace=namespace))
             else:
                 self.recorder.writer.add_metadata("auv_fsmc/params", {"yaml": yaml.safe_dump(
                     {"plant_sim": self.plant.p, "los_guidance": self.guidance.p,

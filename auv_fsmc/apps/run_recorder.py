@@ -23,12 +23,16 @@ def _keep(enter, decode):
 
 
 class RunRecorder(Node):
-    def __init__(self, max_points=None, effort_columns=EFFORT_COLUMNS["heave"], **kwargs):
+    def __init__(self, max_points=None, effort_columns=EFFORT_COLUMNS["heave"], route=None, **kwargs):
+        """route: (waypoints (n, 3) NED, acceptance radius) the guidance flies, for the track's judgement."""
         super().__init__("run_recorder", **kwargs)
         guard_clock(self)
         self.log = RunLog(max_points=max_points, accelerations=True,   # the package's guidance hands them
                           effort_columns=effort_columns)
+        if route is not None:
+            self.log.set_route(*route)
         q = qos.DATA
         q = type(q)(history=q.history, depth=DEPTH, reliability=q.reliability, durability=q.durability)
         for topic, (cls, method, decode) in RUNLOG.items():
             self.create_subscription(cls, topic, _keep(getattr(self.log, method), decode), q, raw=True)
+

@@ -23,7 +23,7 @@ from .metrics import T_SETTLE, T_TRANSIENT, run_metrics
 from .ops import ArrayOps, stack
 from .plant import Plant
 from .scenario import make_guidance
-from .simulator import NAV_FIELDS, REF_FIELDS, SimResult, closed_loop, simulate
+from .simulator import NAV_FIELDS, REF_FIELDS, SimResult, closed_loop, route_of, simulate
 
 _SHARED_PLANT = ("model", "vehicle_file", "dt", "t_max", "disturbance", "actuation")
 
@@ -96,7 +96,11 @@ class BatchResult:
     outliers: np.ndarray = None   # (N,)
     circling: np.ndarray = None   # (N,) bool
     arrival_distances: list = None   # per vehicle: [(waypoint index, distance as reached)]
-    full: dict | None = None  # with full=True: nav, nav_true, ref, tau6, s, d_hat, B
+    nav: np.ndarray = None       # (K, 13, N) odometry (NAV_FIELDS)
+    nav_true: np.ndarray = None  # (K, 13, N) the true state
+    tau6: np.ndarray = None      # (K, 6, N) the body wrench (FRD)
+    route: tuple = None          # (waypoints (n, 3), R): the route every vehicle flew
+    full: dict | None = None  # with full=True also: ref, s, d_hat, B
 
     def __len__(self):
         return len(self.steps)
@@ -104,23 +108,26 @@ class BatchResult:
     def metrics(self, j, t_transient=T_TRANSIENT, t_settle=T_SETTLE):
         """The metrics of vehicle j, computed by the same function as a single run's."""
         K = self.steps[j]
+        nav, true = self.nav[:K, :, j], self.nav_true[:K, :, j]
         return run_metrics(self.t[:K], self.error[:K, :, j], self.tau[:K, :, j], self.saturated[:K, :, j],
                            self.cross_track[:K, j], self.arrivals[j], bool(self.complete[j]), t_transient,
-                           self.misses[j], int(self.outliers[j]), bool(self.circling[j]),
-                           self.full["nav"][:K, [4, 5, 3], j] if self.full else None, self.target[:K, j], t_settle,
-                           self.arrival_distances[j])
+                           self.misses[j], int(self.outliers[j]), bool(self.circling[j]), nav[:, [4, 5, 3]],
+                           self.target[:K, j], t_settle, self.arrival_distances[j], nav=nav,
+                           truth=None if np.array_equal(nav, true) else true, wrench=self.tau6[:K, :, j],
+                           route=self.route)
 
     def result(self, j):
         """Vehicle j's run as a SimResult (needs full=True)."""
         if self.full is None:
             raise ValueError("simulate_batch(..., full=True) keeps the logs that a SimResult needs")
         K, f = self.steps[j], self.full
-        return SimResult(t=self.t[:K].copy(), nav=f["nav"][:K, :, j], nav_true=f["nav_true"][:K, :, j],
-                         ref=f["ref"][:K, :, j], tau=f["tau6"][:K, :, j], error=self.error[:K, :, j],
+        return SimResult(t=self.t[:K].copy(), nav=self.nav[:K, :, j], nav_true=self.nav_true[:K, :, j],
+                         ref=f["ref"][:K, :, j], tau=self.tau6[:K, :, j], error=self.error[:K, :, j],
                          s=f["s"][:K, :, j], d_hat=f["d_hat"][:K, :, j], B=f["B"][:K, :, :, j],
                          saturated=self.saturated[:K, :, j], arrivals=self.arrivals[j],
                          complete=bool(self.complete[j]), misses=self.misses[j], outliers=int(self.outliers[j]),
-                         circling=bool(self.circling[j]), arrival_distances=self.arrival_distances[j])
+                         circling=bool(self.circling[j]), arrival_distances=self.arrival_distances[j],
+                         route=self.route)
 
 
 def simulate_batch(scenarios, t_max=None, full=False, objects=None, compiled=None):
@@ -142,10 +149,10 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None, compiled=Non
     t = np.zeros(n)
     error, tau, sat = np.zeros((n, 3, N)), np.zeros((n, 3, N)), np.zeros((n, 3, N), dtype=bool)
     cross, target = np.zeros((n, N)), np.zeros((n, N))
+    logs = {"nav": np.zeros((n, 13, N)), "nav_true": np.zeros((n, 13, N)), "tau6": np.zeros((n, 6, N))}
     if full:
-        logs = {"nav": np.zeros((n, 13, N)), "nav_true": np.zeros((n, 13, N)), "ref": np.zeros((n, len(REF_FIELDS), N)),
-                "tau6": np.zeros((n, 6, N)), "s": np.zeros((n, 3, N)), "d_hat": np.zeros((n, 3, N)),
-                "B": np.zeros((n, 3, len(controller.cfg.centres), N))}
+        logs.update({"ref": np.zeros((n, len(REF_FIELDS), N)), "s": np.zeros((n, 3, N)), "d_hat": np.zeros((n, 3, N)),
+                     "B": np.zeros((n, 3, len(controller.cfg.centres), N))})
     steps = np.full(N, n)
     done = np.zeros(N, dtype=bool)
 
@@ -155,8 +162,7 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None, compiled=Non
             st = out.dofs[d]
             error[k, i], tau[k, i], sat[k, i] = st.error, out.tau[c], st.saturated
         cross[k], target[k] = ref.cross_track, ref.target
-        if full:
-            _log_full(logs, k, nav, plant.true_nav() if plant.noise.active else nav, ref, out)
+        _log(logs, k, nav, plant.true_nav() if plant.noise.active else nav, ref, out, full)
         newly = ref.complete & ~done
         steps[newly] = k + 1
         done[:] = done | newly
@@ -169,7 +175,8 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None, compiled=Non
                        misses=[guidance.misses_of(j) for j in range(N)], outliers=np.array(guidance.outliers),
                        circling=np.array(guidance.circling),
                        arrival_distances=[guidance.arrival_distances_of(j) for j in range(N)],
-                       full={key: v[:K] for key, v in logs.items()} if full else None)
+                       nav=logs["nav"][:K], nav_true=logs["nav_true"][:K], tau6=logs["tau6"][:K],
+                       route=route_of(guidance), full={key: v[:K] for key, v in logs.items()} if full else None)
 
 
 def _one_by_one(scenarios, t_max, full):
@@ -188,9 +195,10 @@ def _one_by_one(scenarios, t_max, full):
     t = np.zeros(n)
     error, tau, sat = np.zeros((n, 3, N)), np.zeros((n, 3, N)), np.zeros((n, 3, N), dtype=bool)
     cross, target = np.zeros((n, N)), np.zeros((n, N))
-    fl = ({"nav": np.zeros((n, 13, N)), "nav_true": np.zeros((n, 13, N)), "ref": np.zeros((n, len(REF_FIELDS), N)),
-           "tau6": np.zeros((n, 6, N)), "s": np.zeros((n, 3, N)), "d_hat": np.zeros((n, 3, N)),
-           "B": np.zeros((n, 3, nsets, N))} if full else None)
+    fl = {"nav": np.zeros((n, 13, N)), "nav_true": np.zeros((n, 13, N)), "tau6": np.zeros((n, 6, N))}
+    if full:
+        fl.update({"ref": np.zeros((n, len(REF_FIELDS), N)), "s": np.zeros((n, 3, N)), "d_hat": np.zeros((n, 3, N)),
+                   "B": np.zeros((n, 3, nsets, N))})
     steps, records, longest = np.zeros(N, dtype=int), [], 0
     cols = list(EFFORT_COLUMNS["heave"])
     for j, (sc, (plant, guidance, controller)) in enumerate(zip(scenarios, objs)):
@@ -205,9 +213,10 @@ def _one_by_one(scenarios, t_max, full):
         error[:K, :, j], tau[:K, :, j] = dof[:, 0::4], tau6[:, cols]
         sat[:K, :, j] = dof[:, 3::4] > 0.5
         cross[:K, j], target[:K, j] = ref[:, 7], ref[:, 9]
+        kept = (("nav", nav), ("nav_true", nav_true), ("tau6", tau6)) + ((("ref", ref), ("B", B)) if full else ())
+        for key, v in kept:
+            fl[key][:K, ..., j] = v
         if full:
-            for key, v in (("nav", nav), ("nav_true", nav_true), ("ref", ref), ("tau6", tau6), ("B", B)):
-                fl[key][:K, ..., j] = v
             fl["s"][:K, :, j], fl["d_hat"][:K, :, j] = dof[:, 1::4], dof[:, 2::4]
         records.append((guidance.arrivals, guidance.misses, guidance.arrival_distances, guidance.complete,
                         guidance.outliers, guidance.circling))
@@ -216,18 +225,21 @@ def _one_by_one(scenarios, t_max, full):
                        cross_track=cross[:Kmax], target=target[:Kmax], arrivals=[r[0] for r in records],
                        complete=np.array([r[3] for r in records]), misses=[r[1] for r in records],
                        outliers=np.array([r[4] for r in records]), circling=np.array([r[5] for r in records]),
-                       arrival_distances=[r[2] for r in records],
+                       arrival_distances=[r[2] for r in records], nav=fl["nav"][:Kmax], nav_true=fl["nav_true"][:Kmax],
+                       tau6=fl["tau6"][:Kmax], route=route_of(objs[0][1]),
                        full={key: v[:Kmax] for key, v in fl.items()} if full else None)
 
 
-def _log_full(logs, k, nav, nav_true, ref, out):
+def _log(logs, k, nav, nav_true, ref, out, full):
     for row, src in ((logs["nav"][k], nav), (logs["nav_true"][k], nav_true)):
         for i, name in enumerate(NAV_FIELDS):
             row[i] = getattr(src, name)
-    for i, name in enumerate(REF_FIELDS):
-        logs["ref"][k, i] = getattr(ref, name)
     for i, v in enumerate(out.tau):
         logs["tau6"][k, i] = v
+    if not full:
+        return
+    for i, name in enumerate(REF_FIELDS):
+        logs["ref"][k, i] = getattr(ref, name)
     for i, d in enumerate(DOFS):
         st = out.dofs[d]
         logs["s"][k, i], logs["d_hat"][k, i] = st.s, st.d_hat

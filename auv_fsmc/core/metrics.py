@@ -12,12 +12,19 @@ Which samples count:
 - "after transient": t >= t0 + t_transient; "steady": after the transient and at least
   t_settle after the latest waypoint switch (the guidance's step to a new leg is a change of
   the reference, not a disturbance). Per-leg steady RMS are kept too.
+
+Truth beside measurement: given the true state beside the odometry (a simulator's ground truth),
+every figure is computed on the true state, the tracking errors as x~_true = x~ + (x_true - x)
+(the same reference, the vehicle's true u, z, psi), and the odometry's figures are kept under
+"measured". Given the route, core/mission_judge.py judges the waypoints on that track (sphere
+margins), and adds the path error and the energy per km.
 """
 import math
 
 import numpy as np
 
 from .guidance import outcome_of
+from .mission_judge import TrackJudge
 
 DOF_NAMES = ("surge", "heave", "yaw")
 ERROR_UNITS = {"surge": "m/s", "heave": "m", "yaw": "rad"}
@@ -34,11 +41,14 @@ class MetricsAccumulator:
     t (the rectangle rule with the command held, as the plant applies it); the last step holds
     for the interval before it, unless it is the terminal sample."""
 
-    def __init__(self, t_transient=T_TRANSIENT, t_settle=T_SETTLE, components=("X", "Z", "N")):
+    def __init__(self, t_transient=T_TRANSIENT, t_settle=T_SETTLE, components=("X", "Z", "N"), route=None):
         """components: the names of the wrench components fed as tau (X, Z, N; X, M, N when depth is
-        flown through pitch), given in the result as effort_components."""
+        flown through pitch), given in the result as effort_components. route: (waypoints (n, 3)
+        NED, acceptance radius R) for the track's judgement (core/mission_judge.py), or None."""
         self.t_transient, self.t_settle = float(t_transient), float(t_settle)
         self.components = tuple(components)
+        self.judge = None if route is None else TrackJudge(*route)
+        self.measured = None     # the odometry's figures, once the true state is given beside it
         self.n, self.t0 = 0, None
         z = lambda: np.zeros(3)  # noqa: E731
         self.n_use, self.sum_e2, self.max_abs, self.iae = 0, z(), z(), z()
@@ -56,14 +66,31 @@ class MetricsAccumulator:
         self._last_dt = 0.0
         self._target, self._t_switch = None, -math.inf
 
-    def add(self, t, e, tau, sat, ct, att=None, target=None, done=None):
+    def add(self, t, e, tau, sat, ct, att=None, target=None, done=None, nav=None, truth=None, wrench=None):
         """A block of m steps: t (m,), e (m, 3), tau (m, 3), sat (m, 3), ct (m,); att (m, 3):
         roll, pitch [rad] and depth [m] of the vehicle (optional); target (m,) the waypoint
-        approached (default: one leg); done (m,) the step reports the route complete."""
+        approached (default: one leg); done (m,) the step reports the route complete. nav (m, 13):
+        the odometry (NAV_FIELDS), truth (m, 13) the true state beside it (given from the first
+        block on, or never), wrench (m, 6) the commanded body wrench: the track's judgement needs
+        nav (or truth) and wrench."""
         t = np.asarray(t, dtype=float).reshape(-1)
         m = t.size
         if m == 0:
             return
+        if truth is not None:
+            if self.measured is None:
+                if self.n:
+                    raise ValueError("the true state must be given from the first block on")
+                self.measured = MetricsAccumulator(self.t_transient, self.t_settle, self.components)
+            self.measured.add(t, e, tau, sat, ct, att, target, done)
+            truth, nav = np.asarray(truth, dtype=float).reshape(m, 13), np.asarray(nav, dtype=float).reshape(m, 13)
+            dx = truth[:, [7, 3, 6]] - nav[:, [7, 3, 6]]           # u, z, psi: true minus measured
+            dx[:, 2] = np.angle(np.exp(1j * dx[:, 2]))             # the heading's difference wrapped
+            e = np.asarray(e, dtype=float).reshape(m, 3) + dx
+            if att is not None:
+                att = truth[:, [4, 5, 3]]
+        elif self.measured is not None:
+            raise ValueError("the true state was given with the first block: give it with every block")
         e, tau, sat = (np.asarray(a, dtype=float).reshape(m, 3) for a in (e, tau, sat))
         ct = np.asarray(ct, dtype=float).reshape(m)
         target = np.zeros(m) if target is None else np.asarray(target, dtype=float).reshape(m)
@@ -84,6 +111,10 @@ class MetricsAccumulator:
         self._target, self._t_switch = float(target[-1]), float(t_sw[-1])
         after = live & (t >= self.t0 + self.t_transient)
         steady = after & (t >= t_sw + self.t_settle)
+        track = truth if truth is not None else nav
+        if self.judge is not None and track is not None and wrench is not None:
+            self.judge.add(t, track[:, 1:4], track[:, 7:13], np.asarray(wrench, dtype=float).reshape(m, 6), target,
+                           live, done, after)
         self.n_use += int(live.sum())
         self.sum_e2 += np.sum(e * e, axis=0)
         self.max_abs = np.maximum(self.max_abs, ae.max(axis=0))
@@ -196,6 +227,23 @@ class MetricsAccumulator:
         out["odom_outliers"] = int(outliers)
         out["circling"] = bool(circling)
         out["effort_components"] = list(self.components)
+        out["judged_on"] = "odometry"
+        if self.measured is not None:     # the figures above are the true state's; the odometry's beside them
+            out["judged_on"] = "true state"
+            mm = self.measured.result(arrivals, complete, duration, misses, outliers, circling, arrival_distances)
+            out["measured"] = {k: mm[k] for k in (*DOF_NAMES, "waypoint_misses", "max_abs_roll", "max_abs_pitch",
+                                                  "min_depth", "outcome") if k in mm}
+        if self.judge is not None and self.judge.steps:
+            j = self.judge.result()
+            out.update({k: j[k] for k in ("spheres", "sphere_margin_min", "path_error_rms", "path_error_max",
+                                          "energy", "distance", "energy_per_km")})
+            out["acceptance_radius"] = self.judge.R
+            short = sorted(k for k in self.judge.legs if k not in self.legs)    # no steady sample on them
+            out["short_legs"] = short
+            out["path_error_rms_short_legs"] = self.judge.path_error_rms_over(short)
+            if self.measured is not None:   # the waypoints judged on the true track
+                out["waypoint_misses"] = [{"waypoint": int(k), "distance": float(d)} for k, d in j["misses"]]
+                out["outcome"] = outcome_of(complete, len(out["waypoint_misses"]))
         return out
 
 
@@ -210,16 +258,17 @@ def dof_metrics(t, e, tau, sat, t_transient, t_settle=T_SETTLE):
 
 def run_metrics(t, errors, taus, sats, cross_track, arrivals, complete, t_transient=T_TRANSIENT, misses=(),
                 outliers=0, circling=False, att=None, target=None, t_settle=T_SETTLE, arrival_distances=(),
-                components=("X", "Z", "N")):
+                components=("X", "Z", "N"), nav=None, truth=None, wrench=None, route=None):
     """Metrics of a run. errors, taus, sats: (K, 3) for surge, heave, yaw; arrivals: [(t, wp index)];
     misses: [(wp index, miss distance)]; att: (K, 3) roll, pitch, depth (optional); target: (K,)
-    the waypoint approached at each step. A complete run's last step is its terminal sample."""
+    the waypoint approached at each step. A complete run's last step is its terminal sample.
+    nav, truth (K, 13), wrench (K, 6), route: see MetricsAccumulator."""
     t = np.asarray(t, dtype=float)
     done = np.zeros(t.size, bool)
     if complete and t.size:
         done[-1] = True
-    acc = MetricsAccumulator(t_transient, t_settle, components)
-    acc.add(t, errors, taus, sats, cross_track, att, target, done)
+    acc = MetricsAccumulator(t_transient, t_settle, components, route)
+    acc.add(t, errors, taus, sats, cross_track, att, target, done, nav, truth, wrench)
     return acc.result(arrivals, complete, misses=misses, outliers=outliers, circling=circling,
                       arrival_distances=arrival_distances)
 
@@ -248,6 +297,19 @@ def format_table(metrics):
         rows.append(f"attitude: max |roll| {metrics['max_abs_roll']:.3g} rad, max |pitch| "
                     f"{metrics['max_abs_pitch']:.3g} rad; shallowest depth {metrics['min_depth']:.3g} m "
                     "(negative: above the surface)")
+    if "path_error_rms" in metrics:
+        margins = ", ".join(f"wp{s['waypoint'] + 1} {s['margin']:+.2f}" for s in metrics["spheres"])
+        rows.append(f"track: distance from the path RMS {metrics['path_error_rms']:.3g} m (max "
+                    f"{metrics['path_error_max']:.3g} m); sphere margins [m, negative: outside] {margins}; energy "
+                    f"{metrics['energy']:.4g} J over {metrics['distance']:.4g} m ({metrics['energy_per_km']:.4g} J/km)")
+    rows.append("judged on: " + metrics.get("judged_on", "odometry")
+                + (" (the odometry carried noise; the recorded ground truth is what the vehicle did)"
+                   if metrics.get("judged_on") == "true state" else ""))
+    mm = metrics.get("measured")
+    if mm:
+        miss_m = ", ".join(f"wp{a['waypoint'] + 1} by {a['distance']:.2f} m" for a in mm.get("waypoint_misses", ()))
+        rows.append("measured (odometry): steady RMS " + ", ".join(
+            f"{d} {mm[d]['rms_steady']:.4g} {ERROR_UNITS[d]}" for d in DOF_NAMES) + f"; missed: {miss_m or 'none'}")
     faults = []
     if metrics.get("circling"):
         faults.append("CIRCLING (a leg's net heading change beyond circling_angle)")

@@ -9,6 +9,13 @@ that keeps every step (max_points=None) or at most max_points of them, evenly sp
 (mission_runner) and a recorded MCAP log (the report), so a run's metrics are computed one
 way only. The first step that reports the mission complete ends the run (where the core
 simulator stops too).
+
+The true state (a simulator's ground truth, plant_sim's pose_gt) is optional and never holds a
+step back: a step takes the truth stamped with it if it has come (plant_sim sends it before the
+odometry), else its odometry, counted as `truth_missing`. Once the first block of steps has gone
+into the metrics without any truth, a truth that comes later is not used (`truth_late`): a run's
+figures are judged on one state throughout. With the route (set_route), the track is judged too
+(core/mission_judge.py), until the guidance takes a new route.
 """
 import operator
 
@@ -16,16 +23,17 @@ import numpy as np
 
 from .control import DOFS, EFFORT_COLUMNS, effort_components
 from .metrics import T_SETTLE, T_TRANSIENT, MetricsAccumulator
+from .mission_judge import TrackJudge
 from .simulator import REF_FIELDS, SimResult
 
 STATE_FIELDS = ("error", "s", "d_hat", "B1", "B2", "B3", "B4", "B5", "saturated", "tau")
 STATUS_FIELDS = ("target_waypoint", "cross_track", "along_track_to_go", "complete", "reached", "missed",
                  "miss_distance", "odom_outliers", "circling", "arrival_distance", "route_id", "route_stamp",
                  "route_waypoints")
-NAV, REF, ACC, STATUS, TAU, STATE = range(6)
+NAV, REF, ACC, STATUS, TAU, STATE, TRUTH = range(7)
 # a row: nav (13) | reference (7: psi_d r_d z_d z_dot_d u_d x_aim y_aim) | its accelerations (3: r_dot_d
-# z_ddot_d u_dot_d) | status (9) | tau (6) | state (3 x 10)
-WIDTHS = (13, 7, 3, len(STATUS_FIELDS), 6, len(DOFS) * len(STATE_FIELDS))
+# z_ddot_d u_dot_d) | status (13) | tau (6) | state (3 x 10) | the true state (13: nav's when none came)
+WIDTHS = (13, 7, 3, len(STATUS_FIELDS), 6, len(DOFS) * len(STATE_FIELDS), 13)
 ACC_FIELDS = ("r_dot_d", "z_ddot_d", "u_dot_d")
 _ST = {name: i for i, name in enumerate(STATUS_FIELDS)}
 OFFS = np.cumsum((0,) + WIDTHS)
@@ -84,6 +92,30 @@ class RunLog:
         self.arrivals, self.misses, self.arrival_distances, self._prev = [], [], [], None
         self._route = 0.0             # route_id of guidance/status: the start-up route is 0
         self.outliers, self.circling = 0, False
+        self._truth = {}              # stamp -> true state (13-tuple) not yet taken by a step
+        self.truth_on = None          # None: not decided yet (the first block decides); True, False
+        self.truth_missing = self.truth_late = 0
+        self.route = None             # (waypoints, R) set by set_route; None once the guidance takes a new route
+
+    def set_route(self, waypoints, radius):
+        """The route the guidance flies ((n, 3) NED, acceptance radius [m]): the track is judged on it
+        (core/mission_judge.py); before any step."""
+        if self.acc.n or self._block:
+            raise RuntimeError("a RunLog's route is set before its first step")
+        self.acc.judge = TrackJudge(waypoints, radius)
+        self.route = (self.acc.judge.wps, self.acc.judge.R)
+
+    def add_truth(self, key, nav):
+        """The true state stamped key (a NavState), beside the odometry."""
+        if self.truth_on is False:
+            self.truth_late += 1
+            return
+        if self.complete or (self.last_key is not None and key <= self.last_key):
+            return
+        self._truth[key] = nav.as_tuple()
+        if len(self._truth) > MAX_PENDING:
+            for k in sorted(self._truth)[:len(self._truth) - MAX_PENDING // 2]:
+                del self._truth[k]
 
     def set_effort_columns(self, columns):
         """Set effort_columns (a bag says which controller it recorded only as it is read); before any step."""
@@ -146,7 +178,15 @@ class RunLog:
             del self._parts[k]
             self.dropped += 1
         self.last_key = key
-        row = parts[NAV] + parts[REF] + parts[ACC] + parts[STATUS] + tuple(parts[TAU]) + tuple(parts[STATE])
+        for k in [k for k in self._truth if k < key]:     # the truth of steps that never completed
+            del self._truth[k]
+        true = self._truth.pop(key, None)
+        if true is None:
+            if self.truth_on is not False:
+                self.truth_missing += 1
+            true = parts[NAV]
+        row = (parts[NAV] + parts[REF] + parts[ACC] + parts[STATUS] + tuple(parts[TAU]) + tuple(parts[STATE])
+               + tuple(true))
         if len(row) != OFFS[-1]:
             raise ValueError(f"a step of {len(row)} values, expected {OFFS[-1]}")
         self._block.append(row)
@@ -157,6 +197,7 @@ class RunLog:
         route = status[_ST["route_id"]]
         if self._prev is not None and route != self._route:   # a new route (guidance/route): it starts anew
             self._prev = None
+            self.acc.judge = self.route = None    # not the route set: the guidance's bookkeeping judges
         self._route = route
         p_target, _, p_missed = self._prev or (1, 0, 0)     # the route starts towards waypoint 1
         passed = list(range(p_target, target + (1 if complete else 0)))    # waypoints left behind since
@@ -183,11 +224,17 @@ class RunLog:
             return
         a = np.array(self._block, dtype=float)
         self._block = []
+        if self.truth_on is None:          # the first block decides: a truth has come, or none will be used
+            self.truth_on = bool(self._truth) or self.truth_missing < len(a)   # some step of it had its truth
+            if not self.truth_on:
+                self.truth_missing = 0
         st = a[:, OFFS[STATE]:OFFS[STATE + 1]].reshape(-1, len(DOFS), len(STATE_FIELDS))
         status = a[:, OFFS[STATUS]:OFFS[STATUS + 1]]
-        self.acc.add(a[:, 0], st[:, :, 0], a[:, OFFS[TAU]:OFFS[TAU + 1]][:, list(self.effort_columns)], st[:, :, 8],
+        nav, tau6 = a[:, OFFS[NAV]:OFFS[NAV + 1]], a[:, OFFS[TAU]:OFFS[TAU + 1]]
+        self.acc.add(a[:, 0], st[:, :, 0], tau6[:, list(self.effort_columns)], st[:, :, 8],
                      status[:, _ST["cross_track"]], a[:, [4, 5, 3]],          # nav: roll, pitch, depth
-                     status[:, _ST["target_waypoint"]] - 1.0, status[:, _ST["complete"]] > 0.5)   # 0-based, as the core
+                     status[:, _ST["target_waypoint"]] - 1.0, status[:, _ST["complete"]] > 0.5,   # 0-based, as the core
+                     nav, a[:, OFFS[TRUTH]:OFFS[TRUTH + 1]] if self.truth_on else None, tau6)
         self.store.add(a)
 
     def __len__(self):
@@ -196,8 +243,13 @@ class RunLog:
     def metrics(self):
         """The run's metrics over every step (not only the kept ones)."""
         self._flush()
-        return self.acc.result(self.arrivals, self.complete, misses=self.misses, outliers=self.outliers,
-                               circling=self.circling, arrival_distances=self.arrival_distances)
+        out = self.acc.result(self.arrivals, self.complete, misses=self.misses, outliers=self.outliers,
+                              circling=self.circling, arrival_distances=self.arrival_distances)
+        if self.truth_on:
+            out["truth_missing"] = self.truth_missing
+        if self.truth_late:
+            out["truth_late"] = self.truth_late
+        return out
 
     @property
     def stride(self):
@@ -215,9 +267,9 @@ class RunLog:
         ref[:, :WIDTHS[REF]] = col(REF)
         ref[:, 7], ref[:, 8], ref[:, 9] = status[:, 1], status[:, 2], status[:, 0] - 1.0
         ref[:, 10:13] = col(ACC)
-        return SimResult(t=nav[:, 0].copy(), nav=nav, nav_true=nav.copy(), ref=ref, tau=col(TAU).copy(),
+        return SimResult(t=nav[:, 0].copy(), nav=nav, nav_true=col(TRUTH).copy(), ref=ref, tau=col(TAU).copy(),
                          error=st[:, :, 0].copy(), s=st[:, :, 1].copy(), d_hat=st[:, :, 2].copy(),
                          B=st[:, :, 3:8].copy(), saturated=st[:, :, 8] > 0.5, arrivals=list(self.arrivals),
                          complete=self.complete, misses=list(self.misses), outliers=self.outliers,
                          circling=self.circling, arrival_distances=list(self.arrival_distances),
-                         effort_columns=self.effort_columns)
+                         effort_columns=self.effort_columns, route=self.route)

@@ -45,16 +45,23 @@ class SimResult:
     fin_angle: np.ndarray | None = None       # (K, k) the fins' angles at each sample [rad]
     tau_achieved: np.ndarray | None = None    # (K, 6) the wrench B f the allocation makes (FRD)
     effort_columns: tuple = EFFORT_COLUMNS["heave"]   # tau's columns of the surge, depth, heading commands
+    route: tuple | None = None    # (waypoints (n, 3) NED, acceptance radius [m]) the run flew, for the judgement
 
     @property
     def outcome(self):
         return outcome_of(self.complete, len(self.misses))
 
+    @property
+    def truth(self):
+        """The true state where it differs from the odometry (noise), else None: then the odometry is the truth."""
+        return None if self.nav_true is None or np.array_equal(self.nav_true, self.nav) else self.nav_true
+
     def metrics(self, t_transient=T_TRANSIENT, t_settle=T_SETTLE):
+        """core/metrics.py's run_metrics: judged on the true state where it differs from the odometry."""
         return run_metrics(self.t, self.error, self.tau[:, list(self.effort_columns)], self.saturated, self.ref[:, 7],
                            self.arrivals, self.complete, t_transient, self.misses, self.outliers, self.circling,
                            self.nav[:, [4, 5, 3]], self.ref[:, 9], t_settle, self.arrival_distances,
-                           effort_components(self.effort_columns))
+                           effort_components(self.effort_columns), self.nav, self.truth, self.tau, self.route)
 
 
 def closed_loop(plant, guidance, controller, n, record, drive=None):
@@ -123,7 +130,12 @@ def _fast_result(logs, guidance):
                      s=dof[:, 1::4].copy(), d_hat=dof[:, 2::4].copy(), B=B, saturated=dof[:, 3::4] > 0.5,
                      arrivals=list(guidance.arrivals), complete=guidance.complete, misses=list(guidance.misses),
                      outliers=int(guidance.outliers), circling=bool(guidance.circling),
-                     arrival_distances=list(guidance.arrival_distances))
+                     arrival_distances=list(guidance.arrival_distances), route=route_of(guidance))
+
+
+def route_of(guidance):
+    """(waypoints (n, 3), R) of a guidance object, for the track's judgement."""
+    return np.array(guidance.wps, dtype=float).reshape(-1, 3), float(guidance.R)
 
 
 def _result(navs, trues, refs, outs, guidance):
@@ -144,7 +156,7 @@ def _result(navs, trues, refs, outs, guidance):
         saturated=field(5) > 0.5,
         arrivals=list(guidance.arrivals), complete=guidance.complete, misses=list(guidance.misses),
         outliers=int(guidance.outliers), circling=bool(guidance.circling),
-        arrival_distances=list(guidance.arrival_distances))
+        arrival_distances=list(guidance.arrival_distances), route=route_of(guidance) if hasattr(guidance, "wps") else None)
 
 
 def simulate_hold(scenario: Scenario, reference, t_end, objects=None):

@@ -1,4 +1,5 @@
-"""plant_sim: integrates the AUV model (auv_fsmc.core.plant) and publishes odometry and /clock.
+"""plant_sim: integrates the AUV model (auv_fsmc.core.plant) and publishes odometry and /clock;
+with odometry noise on, also the true state on pose_gt (nav_msgs/Odometry, the same frames).
 
 Lock-step (default): publish odom for step k at sim time t_k, wait for the cmd_wrench stamped
 t_k, integrate to t_{k+1}, publish /clock and the next odom. While waiting, the same odom is
@@ -56,6 +57,8 @@ class PlantSim(Node):
         self.lockstep = self.p["time_mode"] == "lockstep"
         self.pub_odom = self.create_publisher(Odometry, "odom", qos.DATA)
         self.pub_clock = self.create_publisher(Clock, "/clock", qos.CLOCK)
+        # the true state beside noisy odometry (UUV Simulator's pose_gt): what a run is judged on
+        self.pub_truth = self.create_publisher(Odometry, "pose_gt", qos.DATA) if self.plant.noise.active else None
         self.thrust = self.p["actuation"] != "wrench"
         self.fin_names = [f.name for f in self.plant.fin_bank.fins] if self.plant.fin_bank else []
         if self.thrust:
@@ -107,6 +110,10 @@ class PlantSim(Node):
         nav = self.plant.measure()  # once per step: the noise sequence is the core simulator's
         self._odom = odometry_bytes(nav, self.t_ns, self.p["world_frame"], self.p["body_frame"], self.conv)
         self._clock_bytes = cdr.pack_clock(self.t_ns)
+        if self.pub_truth is not None:      # once per step, before the odometry whose step it judges
+            if publish(self, self.pub_truth, odometry_bytes(self.plant.true_nav(), self.t_ns, self.p["world_frame"],
+                                                            self.p["body_frame"], self.conv)):
+                self.published[self.pub_truth.topic_name] += 1
         self._send()
         if self.tf.enabled:
             self.tf.send(fill_odometry(Odometry(), nav, self.t_ns, self.p["world_frame"], self.p["body_frame"],

@@ -11,6 +11,7 @@ Tables: report.md (markdown) and metrics.json.
 """
 import argparse
 import json
+import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -116,7 +117,11 @@ def figures(runs, labels, out):
         if wps is not None:
             ax.plot(wps[:, c0 - 1], wps[:, c1 - 1], "k--o", lw=1, ms=4, label="desired route")
         for run, lab in zip(runs, labels):
-            ax.plot(run.result.nav[:, c0], run.result.nav[:, c1], lw=1.2, label=lab)
+            truth = run.result.truth          # the true track where the odometry was noisy; that beside it
+            if truth is not None:
+                ax.plot(run.result.nav[:, c0], run.result.nav[:, c1], lw=0.6, alpha=0.5, label=f"{lab} (odometry)")
+            track = run.result.nav if truth is None else truth
+            ax.plot(track[:, c0], track[:, c1], lw=1.2, label=lab + ("" if truth is None else " (true)"))
             missed = [m["waypoint"] for m in run.metrics.get("waypoint_misses", ())]
             if wps is not None and missed:
                 ax.plot(wps[missed, c0 - 1], wps[missed, c1 - 1], "rx", ms=10, mew=2, label=f"missed ({lab})")
@@ -256,8 +261,11 @@ def comparison_table(metrics, labels):
                         f"{d['max_abs']:.4g} | "
                         f"{d['effort_int_tau2']:.4g} ({d['effort_after_transient']:.4g}) | {d['total_variation']:.4g} "
                         f"({d['total_variation_after_transient']:.4g}) | {d['saturated_share']:.3g} |")
-    rows += ["", "| run | verdict |", "|---|---|"]
-    rows += [f"| {lab} | {verdict(m)} |" for m, lab in zip(metrics, labels)]
+    rows += ["", "| run | judged on | path error RMS [m] | min sphere margin [m] | energy [J/km] | verdict |",
+             "|---|---|---|---|---|---|"]
+    rows += [f"| {lab} | {m.get('judged_on', 'odometry')} | {m.get('path_error_rms', math.nan):.3g} | "
+             f"{m.get('sphere_margin_min', math.nan):.3g} | {m.get('energy_per_km', math.nan):.4g} | {verdict(m)} |"
+             for m, lab in zip(metrics, labels)]
     return "\n".join(rows)
 
 

@@ -3,7 +3,9 @@ messages that the nodes and the live run recorder use (wire/topics.py RUNLOG), s
 of any length is read in bounded memory."""
 from rclpy.serialization import deserialize_message
 
+from ..core import frames as F
 from ..core.control import EFFORT_COLUMNS
+from ..core.mission_judge import route_of_params
 from ..core.runlog import RowStore, RunLog
 from ..wire import cdr
 from ..wire.messages import BadMessage, wrench_bytes_to_tau
@@ -20,10 +22,42 @@ class LateStart(BagReadError):
 
 
 ACTUATOR_TOPICS = ("thruster_cmd", "fin_cmd", "cmd_wrench_achieved")
+ROUTE_TOPICS = ("guidance/path", "guidance/waypoints")     # the route and its spheres, where no params say them
 
 
 def _role_of(topic, namespace):
-    return next((suffix for suffix in (*ROLES, *ACTUATOR_TOPICS) if topic_is(topic, suffix, namespace)), None)
+    return next((suffix for suffix in (*ROLES, *ACTUATOR_TOPICS, *ROUTE_TOPICS) if topic_is(topic, suffix, namespace)),
+                None)
+
+
+class _RouteFromTopics:
+    """The route of a bag without stored parameters (a foreign writer's, a re-laid one): the waypoints of the
+    first guidance/path (its world frame in the wire convention, ENU unless the params said otherwise) and the
+    sphere's radius of guidance/waypoints (scale = 2 R); set on the log once both have come before its first
+    step."""
+
+    def __init__(self, log):
+        self.log, self.wps, self.R, self.done = log, None, None, False
+
+    def add(self, role, data):
+        from nav_msgs.msg import Path
+        from visualization_msgs.msg import MarkerArray
+        try:
+            if role == "guidance/path" and self.wps is None:
+                msg = deserialize_message(data, Path)
+                self.wps = [F.ENU_FLU.world(p.pose.position.x, p.pose.position.y, p.pose.position.z)
+                            for p in msg.poses]
+            elif role == "guidance/waypoints" and self.R is None:
+                msg = deserialize_message(data, MarkerArray)
+                if msg.markers:
+                    self.R = 0.5 * msg.markers[0].scale.x
+        except Exception:            # a message that does not decode leaves the route unknown, as without it
+            return
+        if self.wps is not None and self.R is not None and not self.done:
+            self.done = True
+            route = route_of_params({"waypoints": [c for w in self.wps for c in w], "acceptance_radius": self.R})
+            if route is not None and not len(self.log):
+                self.log.set_route(*route)
 
 
 class ActuatorLog:
@@ -69,6 +103,15 @@ def _effort_columns(bag):
     return EFFORT_COLUMNS.get(ctrl.get("depth_control", "heave"), EFFORT_COLUMNS["heave"])
 
 
+def _route(bag):
+    """The route of the recorded guidance's stored parameters (None without them)."""
+    try:
+        params = bag.params() if hasattr(bag, "params") else None
+    except BagReadError:
+        return None
+    return route_of_params((params or {}).get("los_guidance") or {})
+
+
 def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_late_start=False):
     """RunLog of the vehicle under `namespace` (default: the only one in the bag). `bag`: a
     path, a BagStream or a read Bag. Raises LateStart when a role's topic starts late (a
@@ -77,7 +120,7 @@ def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_l
         bag = BagStream(bag)
     log = RunLog(max_points=max_points)
     log.actuators = ActuatorLog(max_points)
-    topics, firsts, first_target, first_log, columns = {}, {}, None, None, None
+    topics, firsts, first_target, first_log, columns, from_topics = {}, {}, None, None, None, None
     msgs = bag.messages if hasattr(bag, "messages") else bag
     it = progress(msgs) if progress else msgs
     for m in it:
@@ -92,6 +135,15 @@ def runlog_from_bag(bag, namespace=None, progress=None, max_points=None, allow_l
         if columns is None:      # the stored parameters come before the first message (a stream reads them then)
             columns = _effort_columns(bag)
             log.set_effort_columns(columns)
+            route = _route(bag)
+            if route is not None:
+                log.set_route(*route)
+            else:
+                from_topics = _RouteFromTopics(log)
+        if role in ROUTE_TOPICS:
+            if from_topics is not None:
+                from_topics.add(role, m.data)
+            continue
         if role in ACTUATOR_TOPICS:
             try:
                 log.actuators.add(role, m.data)

@@ -21,6 +21,7 @@ DIAGNOSTICS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=
 
 TOPICS = {
     "odom": ("nav_msgs/msg/Odometry", qos.DATA),
+    "pose_gt": ("nav_msgs/msg/Odometry", qos.DATA),         # plant_sim's true state, when odom carries noise
     "guidance/reference": ("nav_msgs/msg/Odometry", qos.DATA),
     "guidance/accel": ("geometry_msgs/msg/AccelStamped", qos.DATA),
     "guidance/status": ("sensor_msgs/msg/JointState", qos.DATA),
@@ -81,5 +82,8 @@ RUNLOG = {
     "cmd_wrench": (WrenchStamped, "add_tau", _wrench),
     "controller/state": (JointState, "add_state", _joint_state),
     "guidance/accel": (AccelStamped, "add_accel", _accel),
+    "pose_gt": (Odometry, "add_truth", M.odometry_bytes_to_nav),
 }
-RUNLOG_OPTIONAL = ("guidance/accel",)      # a guidance that hands no feed-forward publishes none
+# a guidance that hands no feed-forward publishes no accel; a plant without odometry noise (or a
+# real vehicle) no pose_gt
+RUNLOG_OPTIONAL = ("guidance/accel", "pose_gt")
