@@ -103,6 +103,32 @@ scenarios:
       fsmc_controller:
         estimate_scale: {inertia: 0.5, damping: 1.5, coriolis: 0.5}
 
+  - name: noisy_odometry
+    title: "Noisy odometry, judged on the true state"
+    text: >-
+      The paper's case (reference model) with the odometry 0.1 m and 0.01 rad noisy (a USBL-aided
+      navigation's order), the guidance and the controllers fed the noisy odometry; every verdict is taken
+      on the true state that plant_sim publishes beside it (pose_gt), the odometry's verdict counted beside.
+    params: paper_disturbed.yaml
+    runner: core
+    campaign: 200
+    overrides:
+      plant_sim: {noise_position: 0.1, noise_angle: 0.01}
+
+  - name: dense_route
+    title: "A dense, planner-style route"
+    text: >-
+      22 legs of about 4 m along a smooth curve (config/dense_route.yaml) under the paper's disturbances and
+      mismatch: no leg lasts the 15 s settling window, so the per-DOF steady bounds judge nothing and the
+      run is judged on its spheres and its distance from the path (tracking_path).
+    params: dense_route.yaml
+    runner: core
+    campaign: 200
+    overrides:
+      plant_sim: {disturbance: paper}
+      fsmc_controller:
+        estimate_scale: {inertia: 0.8, damping: 1.2, coriolis: 0.8}
+
   - name: six_dof
     title: "The 6-DOF paper vehicle"
     text: >-

@@ -26,14 +26,14 @@ from ..core import kernels
 from ..core.batch import simulate_batch
 from ..core.control import MODES
 from ..core.errors import ConfigError
-from ..core.failures import REASONS, failure_reasons
+from ..core.failures import REASONS, failure_reasons, measured_view
 from ..core.guidance_check import cause, reference_misses
 from ..core.metrics import DOF_NAMES
 from ..core.scenario import Scenario
 from ..core.simulator import simulate
 from ..nodes.isolation import claim_out_dir, new_run_dir
 
-BATCH = 500   # scenarios stepped together per process (logs: about 0.1 GB per 1,000 vehicles)
+BATCH = 200   # scenarios stepped together per process (logs: about 1.1 GB per 1,000 vehicles of a 400 s run)
 ROW_METRICS = ("rms_steady", "rms_after_transient", "max_abs_steady", "max_abs_tau", "effort_int_tau2",
                "effort_after_transient",
                "total_variation", "total_variation_after_transient", "saturated_share")
@@ -44,7 +44,7 @@ def draw(campaign_seed, index, base=None):
     paper's disturbed case): disturbance amplitude ×U(0.5, 1.5) and phase U(−π, π), a current
     N(0, 0.1) m/s per horizontal axis added to the base's plus Gauss–Markov (σ U(0, 0.05)),
     estimate scales ×U(0.7, 1.3), initial offsets ±1 m, 0-0.5 m depth, ±0.3 rad heading,
-    odometry noise up to 2 cm and 0.005 rad, and the plant's own seed."""
+    odometry noise up to 2 cm and 0.005 rad above the base's, and the plant's own seed."""
     base = base or Scenario.from_params_file(None, {"plant_sim": {"disturbance": "paper"}})
     p, c = base.plant, base.controller
     rng = np.random.default_rng([campaign_seed, index])
@@ -62,7 +62,8 @@ def draw(campaign_seed, index, base=None):
             "initial_position_ned": [x0[0] + float(rng.uniform(-1, 1)), x0[1] + float(rng.uniform(-1, 1)),
                                      x0[2] + float(rng.uniform(0, 0.5))],
             "initial_euler": [0.0, 0.0, p["initial_euler"][2] + float(rng.uniform(-0.3, 0.3))],
-            "noise_position": float(rng.uniform(0.0, 0.02)), "noise_angle": float(rng.uniform(0.0, 0.005)),
+            "noise_position": p["noise_position"] + float(rng.uniform(0.0, 0.02)),
+            "noise_angle": p["noise_angle"] + float(rng.uniform(0.0, 0.005)),
             "seed": int(rng.integers(0, 2**31 - 1)),
         },
         "fsmc_controller": {f"estimate_scale.{k}": c[f"estimate_scale.{k}"] * float(rng.uniform(0.7, 1.3))
@@ -86,7 +87,10 @@ def _row(index, mode, m, guidance_missed=()):
     row = {"index": index, "mode": mode, "outcome": m["outcome"], "complete": m["complete"],
            "circling": m["circling"], "reasons": reasons, "succeeded": not reasons, "duration": m["duration"],
            "cross_track_rms": m["cross_track_rms"], "missed": missed, "guidance_missed": list(guidance_missed),
-           "cause": failure_cause(reasons, missed, guidance_missed), "saturated_share_any": m["saturated_share_any"]}
+           "cause": failure_cause(reasons, missed, guidance_missed), "saturated_share_any": m["saturated_share_any"],
+           "judged_on": m["judged_on"], "measured_succeeded": not failure_reasons(measured_view(m))}
+    for k in ("path_error_rms", "sphere_margin_min", "energy_per_km"):
+        row[k] = m.get(k, math.nan)
     for d in DOF_NAMES:
         for k in ROW_METRICS:
             row[f"{d}.{k}"] = m[d][k]
@@ -157,14 +161,19 @@ def run_dask(task_list, address=None):
         return _flat(client.gather(client.map(run_batch, task_list, pure=False)))
 
 
+HIGHER_IS_BETTER = ("sphere_margin_min",)
+
+
 def modes_of(rows):
     return [m for m in MODES if any(r["mode"] == m for r in rows)]
 
 
 def summarise(rows, keys=None):
-    """Per mode: runs, failures, failures by reason, and median / 95th percentile / worst of each metric."""
+    """Per mode: runs, failures, failures by reason, and median / 95th percentile / worst of each metric (the
+    5th percentile and the least for a metric where higher is better, HIGHER_IS_BETTER)."""
     keys = keys or [f"{d}.rms_steady" for d in DOF_NAMES] + [f"{d}.total_variation_after_transient"
-                                                            for d in DOF_NAMES] + ["cross_track_rms"]
+                                                            for d in DOF_NAMES] + [
+        "cross_track_rms", "path_error_rms", "sphere_margin_min", "energy_per_km"]
     out = {}
     for mode in modes_of(rows):
         rs = [r for r in rows if r["mode"] == mode]
@@ -173,13 +182,16 @@ def summarise(rows, keys=None):
             for k in r["missed"]:
                 missed[k] = missed.get(k, 0) + 1
         s = {"runs": len(rs), "failures": sum(not r["succeeded"] for r in rs),
+             "failures_on_odometry": sum(not r.get("measured_succeeded", r["succeeded"]) for r in rs),
              "by_reason": {k: sum(k in r["reasons"] for r in rs) for k in REASONS},
              "by_cause": {k: sum(r.get("cause") == k for r in rs) for k in ("guidance", "control")},
              "missed_by_waypoint": dict(sorted(missed.items()))}
         for k in keys:
             v = np.array([r[k] for r in rs], dtype=float)
             v = v[np.isfinite(v)]
-            s[k] = ({"median": float(np.median(v)), "p95": float(np.percentile(v, 95)), "worst": float(v.max())}
+            up = k in HIGHER_IS_BETTER       # its bad tail is the low one: "p95" is the 5th percentile, worst the least
+            s[k] = ({"median": float(np.median(v)), "p95": float(np.percentile(v, 5 if up else 95)),
+                     "worst": float(v.min() if up else v.max())}
                     if v.size else {"median": math.nan, "p95": math.nan, "worst": math.nan})
         out[mode] = s
     return out

@@ -53,7 +53,8 @@ def run_table(metrics, hold=False):
     c = " / ".join(next(iter(metrics.values())).get("effort_components", ("X", "Z", "N")))   # M: depth via pitch
     rows = [f"| mode | verdict | steady RMS surge [m/s] / heave [m] / yaw [rad] | ∫τ²dt after transient {c} "
             f"[N²s, N²m²s] | TV after transient {c} | saturated (largest share) | waypoints reached / missed "
-            "(worst miss) | duration [s] |", "|---|---|---|---|---|---|---|---|"]
+            "(worst miss) | path error RMS [m] / min sphere margin [m] / energy [kJ/km] | duration [s] |",
+            "|---|---|---|---|---|---|---|---|---|"]
     for mode, m in metrics.items():
         rms = " / ".join(_g(m[d]["rms_steady"]) for d in DOF_NAMES)
         eff = " / ".join(_g(m[d]["effort_after_transient"]) for d in DOF_NAMES)
@@ -62,7 +63,10 @@ def run_table(metrics, hold=False):
         miss = m["waypoint_misses"]
         wp = "—" if hold else (f"{len(m['waypoint_arrivals'])} / {len(miss)}" +
                                (f" ({max(x['distance'] for x in miss):.2f} m)" if miss else ""))
-        rows.append(f"| {mode} | {verdict_cell(m)} | {rms} | {eff} | {tv} | {sat:.1%} | {wp} | {m['duration']:.1f} |")
+        track = "—" if hold or "path_error_rms" not in m else (
+            f"{_g(m['path_error_rms'])} / {_g(m['sphere_margin_min'])} / {_g(m['energy_per_km'] / 1000.0)}")
+        rows.append(f"| {mode} | {verdict_cell(m)} | {rms} | {eff} | {tv} | {sat:.1%} | {wp} | {track} | "
+                    f"{m['duration']:.1f} |")
     return "\n".join(rows)
 
 
@@ -99,9 +103,19 @@ def campaign_section(res):
     s, summ = res["scenario"], res["summary"]
     L = [f"**Paired Monte Carlo**: {res['n']} scenarios per mode drawn around this one (every mode flies the same "
          f"{res['n']}; {len(res['rows'])} missions in {res['wall']['campaign']:.1f} s). Over every draw: the success "
-         "rate with its Wilson 95 % interval, the failures by cause (guidance: the run missed only waypoints that a "
+         "rate with its Wilson 95 % interval (judged on the true state; beside it the failures a judgement on "
+         "the noisy odometry would count), the failures by cause (guidance: the run missed only waypoints that a "
          "vehicle flying the reference exactly misses too, core/guidance_check.py; control: the rest) and by reason "
          "(a run can fail for several):", "", S.failure_table(summ), ""]
+    L += ["The mission on the true track, every draw (failures included): median (in brackets the bad tail: 95th "
+          "percentile, 5th for the margin) of the RMS distance from the path, the smallest sphere margin (negative: "
+          "outside) and the energy per km "
+          "(core/mission_judge.py):", "", "| mode | path error RMS [m] | min sphere margin [m] | energy [kJ/km] |",
+          "|---|---|---|---|"]
+    for mode, ss in summ.items():
+        cell = lambda k, f=1.0: f"{_g(ss[k]['median'] / f)} ({_g(ss[k]['p95'] / f)})"  # noqa: E731
+        L.append(f"| {mode} | {cell('path_error_rms')} | {cell('sphere_margin_min')} | {cell('energy_per_km', 1e3)} |")
+    L.append("")
     miss = [f"{mode}: " + (", ".join(f"waypoint {k + 1} × {n}" for k, n in ss["missed_by_waypoint"].items()) or "none")
             for mode, ss in summ.items()]
     c = s.scenario("fsmc").controller
@@ -306,11 +320,19 @@ def write(path, results, seed, wall, campaign_scale=1.0):
           "per-leg steady RMS are in the JSON of each run.",
           f"- Effort ∫τ²dt and total variation Σ|Δτ| of the body wrench (X, Z, N) are given after the first "
           f"{T_TRANSIENT:g} s; their whole-run values, start-up included, where a verdict rests on them.",
+          "- **Verdicts on the true state**: where the odometry is noisy (every campaign draw, and the noisy-odometry "
+          "scenario), the waypoints, the attitude and the tracking errors are judged on the true state (x̃ against "
+          "the same reference, with the vehicle's true u, z, ψ), the odometry's figures beside them. A waypoint is "
+          "entered when the true track came within R of it while the guidance approached it, or on the way by "
+          "after the guidance passed it for as long as the distance still shrank (`core/mission_judge.py`); the "
+          "path error is the true track's distance from the route's own segment of the leg being flown; the "
+          "energy is ∫Σ|τᵢνᵢ|dt of the commanded body wrench, per km travelled.",
           f"- A run **fails** for: {DEFAULT.describe()} (`core/failures.py`; every reason that applies is counted).",
           "- Campaigns draw around each scenario: disturbance amplitudes ×U(0.5, 1.5) and phase U(−π, π); a current "
           "N(0, 0.1) m/s per horizontal axis added to the scenario's, plus Gauss–Markov (σ ≤ 0.05 m/s); estimate "
           "scales ×U(0.7, 1.3); initial offsets ±1 m, 0-0.5 m depth, ±0.3 rad heading; odometry noise up to 2 cm and "
-          "0.005 rad; each scenario its own seed (`study/campaign.py`). The paper model's campaigns run as numpy "
+          "0.005 rad above the scenario's; each scenario its own seed (`study/campaign.py`). The paper model's "
+          "campaigns run as numpy "
           "batches; a batch vehicle flies its single run to 1e-9 for the continuous laws (smc_sign amplifies "
           "last-bit differences; tested).", ""]
     L += gains_section(first)
