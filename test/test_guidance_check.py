@@ -54,6 +54,18 @@ def test_a_failure_is_the_guidances_only_when_the_reference_missed_every_waypoin
     assert campaign.failure_cause(reasons, missed, gm) == expected
 
 
+@pytest.mark.parametrize("reasons,missed,gm,odo,expected", [
+    (["missed_waypoint"], [5], [], [], "navigation"),           # the odometry entered it, the true track did not
+    (["missed_waypoint"], [1, 5], [1], [], "navigation"),       # one the reference missed, one the odometry's
+    (["missed_waypoint"], [5], [], [5], "control"),             # missed on both accounts
+    (["missed_waypoint"], [3, 5], [], [3], "control"),
+    (["missed_waypoint"], [1], [1], [1], "guidance"),
+    (["missed_waypoint", "tracking_heave"], [5], [], [], "control"),
+])
+def test_a_miss_the_odometry_called_reached_is_the_navigations(reasons, missed, gm, odo, expected):
+    assert campaign.failure_cause(reasons, missed, gm, odo) == expected
+
+
 def test_a_campaign_counts_a_draw_whose_reference_never_enters_a_sphere_as_guidance():
     """Three draws around the short-leg route (starts within 1 m): with eq. 5 to the end of the leg every missed
     waypoint 1 that the reference misses too is counted as guidance, not as the controller's; with capture the
@@ -72,7 +84,7 @@ def test_a_campaign_counts_a_draw_whose_reference_never_enters_a_sphere_as_guida
     assert all(not r["guidance_missed"] and r["cause"] != "guidance" for r in rows[True])
     s = campaign.summarise(off)["fsmc"]
     assert s["by_cause"]["guidance"] == sum(r["cause"] == "guidance" for r in off)
-    assert s["by_cause"]["guidance"] + s["by_cause"]["control"] == s["failures"]
+    assert s["by_cause"]["guidance"] + s["by_cause"]["navigation"] + s["by_cause"]["control"] == s["failures"]
 
 
 def test_the_success_rate_interval_is_wilsons():

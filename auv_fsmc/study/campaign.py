@@ -71,23 +71,35 @@ def draw(campaign_seed, index, base=None):
     }
 
 
-def failure_cause(reasons, missed, guidance_missed):
-    """None for a run that succeeded; "guidance" when it failed only by missing waypoints, each of which a vehicle
-    flying the reference exactly misses too (core/guidance_check.py); "control" otherwise."""
+CAUSES = ("guidance", "navigation", "control")
+
+
+def failure_cause(reasons, missed, guidance_missed, odometry_missed=None):
+    """None for a run that succeeded. A run that failed only by missing waypoints (on the true track) is
+    "guidance" when a vehicle flying the reference exactly misses each of them too (core/guidance_check.py),
+    "navigation" when the rest were reached by the odometry's account (the guidance, fed noisy odometry, saw the
+    vehicle inside a sphere the true track never entered); "control" otherwise. odometry_missed: the waypoints
+    missed by the odometry's account (None: the run was judged on the odometry)."""
     if not reasons:
         return None
-    if reasons == ["missed_waypoint"] and not cause(missed, guidance_missed)[1]:
+    if reasons != ["missed_waypoint"]:
+        return "control"
+    rest = cause(missed, guidance_missed)[1]
+    if not rest:
         return "guidance"
+    if odometry_missed is not None and not set(rest) & set(odometry_missed):
+        return "navigation"
     return "control"
 
 
 def _row(index, mode, m, guidance_missed=()):
     reasons = failure_reasons(m)
     missed = [x["waypoint"] for x in m["waypoint_misses"]]
+    odo = [x["waypoint"] for x in m["measured"]["waypoint_misses"]] if "measured" in m else None
     row = {"index": index, "mode": mode, "outcome": m["outcome"], "complete": m["complete"],
            "circling": m["circling"], "reasons": reasons, "succeeded": not reasons, "duration": m["duration"],
            "cross_track_rms": m["cross_track_rms"], "missed": missed, "guidance_missed": list(guidance_missed),
-           "cause": failure_cause(reasons, missed, guidance_missed), "saturated_share_any": m["saturated_share_any"],
+           "cause": failure_cause(reasons, missed, guidance_missed, odo), "saturated_share_any": m["saturated_share_any"],
            "judged_on": m["judged_on"], "measured_succeeded": not failure_reasons(measured_view(m))}
     for k in ("path_error_rms", "sphere_margin_min", "energy_per_km"):
         row[k] = m.get(k, math.nan)
@@ -184,7 +196,7 @@ def summarise(rows, keys=None):
         s = {"runs": len(rs), "failures": sum(not r["succeeded"] for r in rs),
              "failures_on_odometry": sum(not r.get("measured_succeeded", r["succeeded"]) for r in rs),
              "by_reason": {k: sum(k in r["reasons"] for r in rs) for k in REASONS},
-             "by_cause": {k: sum(r.get("cause") == k for r in rs) for k in ("guidance", "control")},
+             "by_cause": {k: sum(r.get("cause") == k for r in rs) for k in CAUSES},
              "missed_by_waypoint": dict(sorted(missed.items()))}
         for k in keys:
             v = np.array([r[k] for r in rs], dtype=float)

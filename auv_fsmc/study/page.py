@@ -105,7 +105,8 @@ def campaign_section(res):
          f"{res['n']}; {len(res['rows'])} missions in {res['wall']['campaign']:.1f} s). Over every draw: the success "
          "rate with its Wilson 95 % interval (judged on the true state; beside it the failures a judgement on "
          "the noisy odometry would count), the failures by cause (guidance: the run missed only waypoints that a "
-         "vehicle flying the reference exactly misses too, core/guidance_check.py; control: the rest) and by reason "
+         "vehicle flying the reference exactly misses too, core/guidance_check.py; navigation: only those and waypoints "
+         "whose sphere the noisy odometry entered and the true track did not; control: the rest) and by reason "
          "(a run can fail for several):", "", S.failure_table(summ), ""]
     L += ["The mission on the true track, every draw (failures included): median (in brackets the bad tail: 95th "
           "percentile, 5th for the margin) of the RMS distance from the path, the smallest sphere margin (negative: "
@@ -225,12 +226,13 @@ def paper_claims(results):
         if raw.get("ratios"):
             ci = {r["metric"].split(".")[0]: r for r in raw["ratios"] if r["mode"] == "smc_tanh"
                   and r["metric"].endswith(".rms_steady")}
-            enough = all(ci[d]["n"] >= S.MIN_PAIRS for d in DOF_NAMES)
+            enough = all(ci[d]["n"] >= max(S.MIN_PAIRS, S.MIN_SHARE * ci[d]["draws"]) for d in DOF_NAMES)
             cl.add("… and across the campaign", f"the 95 % CI of the median paired ratio smc_tanh / fsmc above 1 in "
-                   f"every DOF (at least {S.MIN_PAIRS} pairs that both flew successfully)",
+                   f"every DOF (at least {S.MIN_PAIRS} pairs that both flew successfully, and at least "
+                   f"{S.MIN_SHARE:.0%} of the draws: the draws both survived are a selection)",
                    all(ci[d]["lo"] > 1 for d in DOF_NAMES) if enough else None,
-                   ", ".join(f"{d} {_g(ci[d]['median'])} ({_g(ci[d]['lo'])} – {_g(ci[d]['hi'])}, {ci[d]['n']} pairs)"
-                             for d in DOF_NAMES))
+                   ", ".join(f"{d} {_g(ci[d]['median'])} ({_g(ci[d]['lo'])} – {_g(ci[d]['hi'])}, {ci[d]['n']} of "
+                             f"{ci[d]['draws']} draws)" for d in DOF_NAMES))
         cl.add("FSMC's steady error at least 10× below smc_tanh's in every DOF, same k and φ",
                "steady RMS smc_tanh / fsmc ≥ 10 in every DOF", all(v >= 10 for v in better.values()), _fmt(better))
         tvr = _ratios(fz, tnh, "total_variation_after_transient")
@@ -278,8 +280,8 @@ def summary(results):
         L.append(line + ".")
         if "fsmc" in failed:
             lose.append(f"{s.title}: FSMC's single run failed ({', '.join(failure_reasons(m['fsmc']))})")
-        for d in DOF_NAMES:
-            if best[d] not in (None, "fsmc"):
+        for d in DOF_NAMES:         # a lower figure, not only the lowest among those that succeeded (nan: none)
+            if best[d] not in (None, "fsmc") and m[best[d]][d]["rms_steady"] < m["fsmc"][d]["rms_steady"]:
                 lose.append(f"{s.title}: {best[d]}'s steady {d} RMS ({_g(m[best[d]][d]['rms_steady'])} "
                             f"{ERROR_UNITS[d]}) is below FSMC's ({_g(m['fsmc'][d]['rms_steady'])})")
         if res.get("summary"):
@@ -295,7 +297,9 @@ def summary(results):
             if res["summary"]["fsmc"]["failures"]:
                 ss = res["summary"]["fsmc"]
                 reasons = ", ".join(f"{k} {v}" for k, v in ss["by_reason"].items() if v)
-                lose.append(f"{s.title}: FSMC failed {ss['failures']} of {ss['runs']} campaign runs ({reasons})")
+                causes = ", ".join(f"{k} {v}" for k, v in ss["by_cause"].items() if v)
+                lose.append(f"{s.title}: FSMC failed {ss['failures']} of {ss['runs']} campaign runs ({reasons}; "
+                            f"by cause: {causes})")
     return L, lose
 
 

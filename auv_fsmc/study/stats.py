@@ -106,17 +106,17 @@ def success_ci(k, n, confidence=0.95):
 def failure_table(summary):
     """Per mode over every draw: the success rate with its 95 % Wilson interval (judged on the true state),
     the failures a judgement on the odometry would have counted, the failures by cause (guidance: only
-    waypoints the reference itself misses; control: the rest) and by reason (a run may fail for several
-    reasons)."""
+    waypoints the reference itself misses; navigation: only those and waypoints the odometry said were
+    reached; control: the rest) and by reason (a run may fail for several reasons)."""
     used = [k for k in REASONS if any(s["by_reason"][k] for s in summary.values())]
-    rows = ["| mode | runs | succeeded (95 % CI) | failed | failed on the odometry | by guidance | by control | "
-            + " | ".join(used) + " |", "|---|---|---|---|---|---|---|" + "---|" * len(used)]
+    rows = ["| mode | runs | succeeded (95 % CI) | failed | failed on the odometry | by guidance | by navigation | "
+            "by control | " + " | ".join(used) + " |", "|---|---|---|---|---|---|---|---|" + "---|" * len(used)]
     for mode, s in summary.items():
         n, f = s["runs"], s["failures"]
         rate, lo, hi = success_ci(n - f, n)
         bc = s.get("by_cause", {})
         rows.append(f"| {mode} | {n} | {rate:.1%} ({lo:.1%} – {hi:.1%}) | {f} | {s.get('failures_on_odometry', f)} | "
-                    f"{bc.get('guidance', 0)} | {bc.get('control', 0)} | "
+                    f"{bc.get('guidance', 0)} | {bc.get('navigation', 0)} | {bc.get('control', 0)} | "
                     + " | ".join(str(s["by_reason"][k]) for k in used) + " |")
     return "\n".join(rows)
 
