@@ -189,10 +189,12 @@ def test_the_path_error_judges_a_dense_route_where_no_leg_has_a_steady_sample():
     assert runs["smc_sign"]["yaw"]["total_variation"] > 50 * runs["fsmc"]["yaw"]["total_variation"]
 
 
-def _feed(log, res, truth=True, skip=()):
+def _feed(log, res, truth=True, skip=(), hostile=()):
     for k in range(len(res.t)):
         key = int(round(res.t[k] * 1e9))
-        if truth and k not in skip:
+        if k in hostile:
+            log.add_truth(key, NavState(*([math.nan] * 13)))
+        elif truth and k not in skip:
             log.add_truth(key, NavState(*res.nav_true[k]))
         log.add_nav(key, NavState(*res.nav[k]))
         r = res.ref[k]
@@ -212,15 +214,19 @@ def _feed(log, res, truth=True, skip=()):
 def test_a_run_log_with_the_truth_is_judged_as_the_core_judges_the_run():
     res = simulate(Scenario.from_params_file(None, {"plant_sim": {"noise_position": 0.1, "noise_angle": 0.01,
                                                                   "seed": 4}}))
-    core = res.metrics()
     log = RunLog(accelerations=True)
     log.set_route(*res.route)
-    _feed(log, res, skip={7})
+    _feed(log, res, skip={7}, hostile={9})
     m = log.metrics()
-    assert m["judged_on"] == "true state" and m["truth_missing"] == 1     # step 7's truth lost: its odometry
+    # step 7's truth lost, step 9's not a state (NaN: rejected): those steps take their odometry, nothing NaN
+    assert m["judged_on"] == "true state" and m["truth_missing"] == 2 and m["truth_rejected"] == 1
+    assert m["non_finite_steps"] == 0
+    res.nav_true = res.nav_true.copy()
+    res.nav_true[[7, 9]] = res.nav[[7, 9]]          # what the log judged those two steps on
+    core = res.metrics()
     for k in ("sphere_margin_min", "path_error_rms", "energy", "distance"):
-        assert m[k] == pytest.approx(core[k], rel=1e-3), k
-    assert m["heave"]["rms_steady"] == pytest.approx(core["heave"]["rms_steady"], rel=1e-6)
+        assert m[k] == pytest.approx(core[k], rel=1e-9), k
+    assert m["heave"]["rms_steady"] == pytest.approx(core["heave"]["rms_steady"], rel=1e-9)
     assert m["measured"]["heave"]["rms_steady"] == pytest.approx(core["measured"]["heave"]["rms_steady"], rel=1e-9)
     plain = RunLog(accelerations=True)
     plain.set_route(*res.route)

@@ -17,6 +17,7 @@ into the metrics without any truth, a truth that comes later is not used (`truth
 figures are judged on one state throughout. With the route (set_route), the track is judged too
 (core/mission_judge.py), until the guidance takes a new route.
 """
+import math
 import operator
 
 import numpy as np
@@ -94,7 +95,7 @@ class RunLog:
         self.outliers, self.circling = 0, False
         self._truth = {}              # stamp -> true state (13-tuple) not yet taken by a step
         self.truth_on = None          # None: not decided yet (the first block decides); True, False
-        self.truth_missing = self.truth_late = 0
+        self.truth_missing = self.truth_late = self.truth_rejected = 0
         self.route = None             # (waypoints, R) set by set_route; None once the guidance takes a new route
 
     def set_route(self, waypoints, radius):
@@ -112,7 +113,11 @@ class RunLog:
             return
         if self.complete or (self.last_key is not None and key <= self.last_key):
             return
-        self._truth[key] = nav.as_tuple()
+        row = nav.as_tuple()
+        if not all(map(math.isfinite, row)):      # not a state: the step takes its odometry (truth_missing)
+            self.truth_rejected += 1
+            return
+        self._truth[key] = row
         if len(self._truth) > MAX_PENDING:
             for k in sorted(self._truth)[:len(self._truth) - MAX_PENDING // 2]:
                 del self._truth[k]
@@ -249,6 +254,8 @@ class RunLog:
             out["truth_missing"] = self.truth_missing
         if self.truth_late:
             out["truth_late"] = self.truth_late
+        if self.truth_rejected:
+            out["truth_rejected"] = self.truth_rejected
         return out
 
     @property
