@@ -29,6 +29,7 @@ Servo dynamics (`FinBank.step`): the command is clipped to +-angle_max and follo
 constant T and |delta'| <= rate_max, exactly as a thruster (core/thrusters.py); the vehicle
 sees the mean angle over the step.
 """
+import functools
 import math
 from dataclasses import dataclass
 
@@ -137,7 +138,19 @@ def flow_jacobian(surface, r):
 
 def effectiveness(fin, u):
     """d tau / d delta of a fin at surge speed u through the water (6,): L |u| u [n; r x n], summed over its halves."""
-    return sum(L * abs(u) * u * np.concatenate((n, np.cross(r, n))) for r, n, L in fin.halves())
+    return sum(L * abs(u) * u * arm for L, arm in _lift_arms(fin))
+
+
+@functools.lru_cache(maxsize=256)
+def _lift_arms(fin):
+    """((L, [n; r x n] (6,), read-only) of each half): a fin's geometry, computed once per Fin (np.cross on
+    3-vectors was a fifth of a REMUS step)."""
+    out = []
+    for r, n, L in fin.halves():
+        arm = np.concatenate((n, np.cross(r, n)))
+        arm.flags.writeable = False
+        out.append((L, arm))
+    return tuple(out)
 
 
 class FinBank:
