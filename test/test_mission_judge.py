@@ -133,6 +133,7 @@ def test_a_measured_track_inside_a_sphere_the_true_track_misses_is_a_failure():
     assert judged["waypoint_misses"] == [{"waypoint": 1, "distance": pytest.approx(1.1)}]
     assert "missed_waypoint" in failure_reasons(judged)
     assert judged["measured"]["waypoint_misses"] == []       # what the odometry said, beside it
+    assert judged["waypoint_arrivals"] == [] and [a["waypoint"] for a in judged["measured"]["waypoint_arrivals"]] == [1]
 
 
 def test_noisy_odometry_runs_are_judged_on_the_true_state():

@@ -231,8 +231,8 @@ class MetricsAccumulator:
         if self.measured is not None:     # the figures above are the true state's; the odometry's beside them
             out["judged_on"] = "true state"
             mm = self.measured.result(arrivals, complete, duration, misses, outliers, circling, arrival_distances)
-            out["measured"] = {k: mm[k] for k in (*DOF_NAMES, "waypoint_misses", "max_abs_roll", "max_abs_pitch",
-                                                  "min_depth", "outcome") if k in mm}
+            out["measured"] = {k: mm[k] for k in (*DOF_NAMES, "waypoint_misses", "waypoint_arrivals", "max_abs_roll",
+                                                  "max_abs_pitch", "min_depth", "outcome") if k in mm}
         if self.judge is not None and self.judge.steps:
             j = self.judge.result()
             out.update({k: j[k] for k in ("spheres", "sphere_margin_min", "path_error_rms", "path_error_max",
@@ -241,8 +241,10 @@ class MetricsAccumulator:
             short = sorted(k for k in self.judge.legs if k not in self.legs)    # no steady sample on them
             out["short_legs"] = short
             out["path_error_rms_short_legs"] = self.judge.path_error_rms_over(short)
-            if self.measured is not None:   # the waypoints judged on the true track
+            if self.measured is not None:   # the waypoints judged on the true track (arrivals: the guidance's times)
                 out["waypoint_misses"] = [{"waypoint": int(k), "distance": float(d)} for k, d in j["misses"]]
+                missed = {k for k, _ in j["misses"]}
+                out["waypoint_arrivals"] = [a for a in out["waypoint_arrivals"] if a["waypoint"] not in missed]
                 out["outcome"] = outcome_of(complete, len(out["waypoint_misses"]))
         return out
 
@@ -309,7 +311,8 @@ def format_table(metrics):
     if mm:
         miss_m = ", ".join(f"wp{a['waypoint'] + 1} by {a['distance']:.2f} m" for a in mm.get("waypoint_misses", ()))
         rows.append("measured (odometry): steady RMS " + ", ".join(
-            f"{d} {mm[d]['rms_steady']:.4g} {ERROR_UNITS[d]}" for d in DOF_NAMES) + f"; missed: {miss_m or 'none'}")
+            f"{d} {mm[d]['rms_steady']:.4g} {ERROR_UNITS[d]}" for d in DOF_NAMES) + f"; the guidance counted "
+            f"{len(mm.get('waypoint_arrivals', ()))} reached, missed: {miss_m or 'none'}")
     faults = []
     if metrics.get("circling"):
         faults.append("CIRCLING (a leg's net heading change beyond circling_angle)")
