@@ -57,7 +57,7 @@ class PlantSim(Node):
         self.lockstep = self.p["time_mode"] == "lockstep"
         self.pub_odom = self.create_publisher(Odometry, "odom", qos.DATA)
         self.pub_clock = self.create_publisher(Clock, "/clock", qos.CLOCK)
-        # the true state beside noisy odometry (UUV Simulator's pose_gt): what a run is judged on
+        # the true state beside noisy odometry (any noise_* > 0; UUV Simulator's pose_gt): what a run is judged on
         self.pub_truth = self.create_publisher(Odometry, "pose_gt", qos.DATA) if self.plant.noise.active else None
         self.thrust = self.p["actuation"] != "wrench"
         self.fin_names = [f.name for f in self.plant.fin_bank.fins] if self.plant.fin_bank else []
