@@ -100,8 +100,8 @@ def test_a_best_effort_driver_is_heard_or_reported(ros, policy):
 
 def test_a_best_effort_rep105_driver_in_real_time_is_answered_by_separate_processes(tmp_path):
     """The done-when of the seams issue: guidance and controller as their own processes, the
-    driver best effort, frames odom -> base_link, wall time; at least 80 % of its odometry gets
-    a command stamped with it."""
+    driver best effort, frames odom -> base_link, wall time; once the chain has answered once (its
+    discovery done), at least 80 % of its odometry over 8 s gets a command stamped with it."""
     domain = fresh_domain_id()
     params = tmp_path / "driver.yaml"
     params.write_text("".join(f"{n}:\n  ros__parameters:\n    use_sim_time: false\n    world_frame: odom\n"
@@ -122,6 +122,13 @@ def test_a_best_effort_rep105_driver_in_real_time_is_answered_by_separate_proces
         # both nodes up and subscribed (a slow start on a busy machine is allowed for)
         assert _spin_until(ex, lambda: drv.count_subscribers("/odom") >= 2, 120.0), \
             {n: p.poll() for n, p in procs.items()}
+        # the chain closed: guidance -> controller is discovered too (its own pair of processes, on a busy
+        # machine seconds after /odom's subscriptions); until then odometry has no reference to be answered with
+        t_up = time.monotonic() + 120.0
+        while not answered and time.monotonic() < t_up:
+            pub.publish(fill_odometry(Odometry(), nav(u=0.5), time.time_ns(), "odom", "base_link"))
+            _spin_until(ex, lambda: bool(answered), 0.1)
+        assert answered, "no command for any odometry within 120 s of the nodes' subscriptions"
         t_end = time.monotonic() + 8.0
         next_t = time.monotonic()
         while time.monotonic() < t_end:

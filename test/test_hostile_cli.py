@@ -29,6 +29,17 @@ def test_a_kernel_binding_typo_is_named(exe, tmp_path):
     assert "Traceback" not in p.stderr
 
 
+@pytest.mark.ros
+def test_a_kernel_binding_typo_is_named_by_a_node_that_builds_the_6dof_model(tmp_path):
+    """plant_sim on the 6-DOF model resolves its kernel binding at start-up: a typo exits 2 with its name."""
+    from rosutil import fresh_domain_id
+    p = _run("plant_sim", "--ros-args", "-p", "model:=fossen6dof", env={
+        "AUV_FSMC_KERNELS": "numbaa", "ROS_DOMAIN_ID": str(fresh_domain_id()),
+        "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"})
+    assert p.returncode == 2 and "AUV_FSMC_KERNELS = 'numbaa' is not allowed" in p.stderr, p.stderr[-1500:]
+    assert "Traceback" not in p.stderr
+
+
 @pytest.mark.parametrize("args, needle", [(["-n", "0"], "-n 0"), (["-n", "-3"], "-n -3"),
                                           (["--batch", "0"], "--batch 0"), (["--workers", "0"], "--workers 0")])
 def test_an_empty_campaign_is_refused(args, needle, tmp_path):

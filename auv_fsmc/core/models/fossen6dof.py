@@ -46,9 +46,13 @@ def m2c(M, nu):
 
 _PY = kernels.load("python", "six")
 _coriolis = _PY.coriolis       # C(nu) nu (kernels/six.py)
-# the once-a-step stiffness bounds through the scalar binding (numba where installed: bit for bit the python
-# binding's, tests/test_kernels.py); the tight bound cost 250 us a step in CPython on the REMUS
-_SC = kernels.load(kernels.scalar_name(), "six")
+
+
+def _scalar_six():
+    """The scalar kernel binding (numba where installed: bit for bit the python binding's, test/test_kernels.py)
+    for the once-a-step stiffness bounds; resolved when a model is built, not at import, so that a bad
+    AUV_FSMC_KERNELS is named by the command that reads it."""
+    return kernels.load(kernels.scalar_name(), "six")
 
 
 class Fossen6DOFModel:
@@ -61,6 +65,7 @@ class Fossen6DOFModel:
             raise ConfigError(f"model = 'fossen6dof' needs a vehicle file with a rigid_body section; "
                               f"{vehicle.source} has none")
         self.p = vehicle.six
+        self._sc = _scalar_six()
         self.M_RB = rigid_body_mass(self.p)
         self.M_A = self.p.M_A
         self.M = self.M_RB + self.M_A
@@ -178,14 +183,14 @@ class Fossen6DOFModel:
         pitch (k = |z_g W - z_b B|: an oscillation, where RK4's stability limit is about 2.8 too), plus the
         lifting surfaces' sum L J^T M^-1 J times the largest flow speed (a bound of their eigenvalues).
         kernels/six.py's six_stiffness."""
-        return _SC.six_stiffness(x, vc_ned, force, self.coefficients)
+        return self._sc.six_stiffness(x, vc_ned, force, self.coefficients)
 
     def stiffness_tight(self, x, vc_ned=(0.0, 0.0, 0.0), force=(0.0,) * 6):
         """A tighter bound than `stiffness`, for when that one asks for sub-steps (on a vehicle with a small
         roll inertia its Coriolis term is pessimistic by 50x): |M^-1 (dC(nu)nu/dnu + D(nu) + lift)|_inf, the
         Coriolis Jacobian sum_k nu_k G_k (exact: C(nu)nu is quadratic), at the speeds of `stiffness`
         (now, or the terminal speeds the held force drives them to), plus the restoring frequency."""
-        return _SC.six_stiffness_tight(x, vc_ned, force, self.coefficients)      # kernels/six.py
+        return self._sc.six_stiffness_tight(x, vc_ned, force, self.coefficients)      # kernels/six.py
 
     def initial_state(self, eta, nu):
         return tuple(float(v) for v in eta) + tuple(float(v) for v in nu)
