@@ -31,11 +31,16 @@ def test_a_kernel_binding_typo_is_named(exe, tmp_path):
 
 @pytest.mark.ros
 def test_a_kernel_binding_typo_is_named_by_a_node_that_builds_the_6dof_model(tmp_path):
-    """plant_sim on the 6-DOF model resolves its kernel binding at start-up: a typo exits 2 with its name."""
+    """plant_sim (and mission_runner) on the 6-DOF model resolve the kernel binding at start-up: a typo exits 2
+    with its name."""
     from rosutil import fresh_domain_id
     p = _run("plant_sim", "--ros-args", "-p", "model:=fossen6dof", env={
         "AUV_FSMC_KERNELS": "numbaa", "ROS_DOMAIN_ID": str(fresh_domain_id()),
         "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"})
+    assert p.returncode == 2 and "AUV_FSMC_KERNELS = 'numbaa' is not allowed" in p.stderr, p.stderr[-1500:]
+    assert "Traceback" not in p.stderr
+    p = _run("mission_runner", "--model", "fossen6dof", "--no-record", "--out", tmp_path / "m",
+             env={"AUV_FSMC_KERNELS": "numbaa"})
     assert p.returncode == 2 and "AUV_FSMC_KERNELS = 'numbaa' is not allowed" in p.stderr, p.stderr[-1500:]
     assert "Traceback" not in p.stderr
 

@@ -17,6 +17,7 @@ import rclpy
 import yaml
 from rclpy.parameter import Parameter
 
+from ..core import kernels
 from ..core.cli import add_scenario_options, scenario_overrides
 from ..core.control import EFFORT_COLUMNS
 from ..core.errors import ConfigError
@@ -283,7 +284,7 @@ def _run(args, ov, out, context, settle):
         bag = None if args.no_record else out / "bag" / "bag_0.mcap"
         mission = Mission(args.params_file, ov, context=context, executor=args.executor, record=bag,
                           max_points=MAX_POINTS, settle=settle, split=(args.max_bag_duration, args.max_bag_size))
-    except (ConfigError, RuntimeError) as exc:
+    except (ConfigError, kernels.KernelChoiceError, RuntimeError) as exc:
         print(f"mission_runner: error: {exc}", file=sys.stderr)
         return 2
     bar = None

@@ -11,6 +11,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 from rclpy.exceptions import ParameterException
 
+from ..core import kernels
 from ..core.errors import ConfigError
 from .ros_params import note_process_args
 
@@ -132,7 +133,7 @@ def main_for(node_cls, prog, args=None, stop_grace=10.0):
     try:
         try:
             node = build_node(node_cls)
-        except ConfigError as exc:
+        except (ConfigError, kernels.KernelChoiceError) as exc:    # a bad AUV_FSMC_KERNELS too (6-DOF model)
             print(f"{prog}: error: {exc}", file=sys.stderr)
             return 2
         executor = make_executor()

@@ -15,8 +15,6 @@ transcendental functions (test/test_kernels.py states the bound per pair).
 import importlib
 import os
 
-from ..errors import ConfigError
-
 BINDINGS = ("python", "numpy", "numba")
 _MODULES = {("python", "paper"): "bound_python", ("numpy", "paper"): "bound_numpy", ("numba", "paper"): "bound_numba",
             ("python", "six"): "bound_python_six", ("numba", "six"): "bound_numba_six"}
@@ -40,7 +38,7 @@ def numba_available():
     return True
 
 
-class KernelChoiceError(ConfigError):
+class KernelChoiceError(ValueError):
     """AUV_FSMC_KERNELS names no binding this machine has; the message says which are allowed."""
 
 
