@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from auv_fsmc.core.failures import failure_reasons
+from auv_fsmc.core.guidance import Reference
 from auv_fsmc.core.metrics import MetricsAccumulator, run_metrics
 from auv_fsmc.core.mission_judge import TrackJudge, route_of_params
 from auv_fsmc.core.nav import NavState
@@ -199,7 +200,6 @@ def _feed(log, res, truth=True, skip=(), hostile=()):
             log.add_truth(key, NavState(*res.nav_true[k]))
         log.add_nav(key, NavState(*res.nav[k]))
         r = res.ref[k]
-        from auv_fsmc.core.guidance import Reference
         log.add_ref(key, Reference(res.t[k], *r[[0, 1, 2, 3, 4, 5, 6]]))
         log.add_accel(key, tuple(r[10:13]))
         tgt = r[9]

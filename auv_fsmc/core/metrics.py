@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from .angles import wrap_pi
 from .guidance import outcome_of
 from .mission_judge import TrackJudge
 
@@ -85,7 +86,7 @@ class MetricsAccumulator:
             self.measured.add(t, e, tau, sat, ct, att, target, done)
             truth, nav = np.asarray(truth, dtype=float).reshape(m, 13), np.asarray(nav, dtype=float).reshape(m, 13)
             dx = truth[:, [7, 3, 6]] - nav[:, [7, 3, 6]]           # u, z, psi: true minus measured
-            dx[:, 2] = np.angle(np.exp(1j * dx[:, 2]))             # the heading's difference wrapped
+            dx[:, 2] = wrap_pi(dx[:, 2])                           # the heading's difference wrapped
             e = np.asarray(e, dtype=float).reshape(m, 3) + dx
             if att is not None:
                 att = truth[:, [4, 5, 3]]
