@@ -73,3 +73,16 @@ def test_two_lockstep_runs_are_identical(ros, paper_pair):
     second, _ = ros_run(ros)
     np.testing.assert_array_equal(first.nav, second.nav)
     np.testing.assert_array_equal(first.tau, second.tau)
+
+
+def test_the_6dof_vehicle_from_rest_in_a_half_metre_current_through_the_nodes_is_the_cores_good_flight(ros):
+    """config/paper_6dof_current.yaml (0.5 m/s from 45 degrees, 30 % mismatch, the water-relative observer in the
+    controller node): the nodes fly the core's run to 1e-9, and that run enters every sphere on the true track
+    with test_simulator.py's bounds."""
+    from test_simulator import assert_good_flight_in_current
+    res, stats = ros_run(ros, "paper_6dof_current.yaml")
+    sc = Scenario.from_params_file(config_dir() / "paper_6dof_current.yaml")
+    core = simulate(sc)
+    assert res.complete and res.nav.shape == core.nav.shape and stats["timeouts"] == 0
+    np.testing.assert_allclose(res.nav, core.nav, rtol=0, atol=1e-9)
+    assert_good_flight_in_current(sc, res)

@@ -60,15 +60,17 @@ def test_runs_are_deterministic_with_noise_and_a_gauss_markov_current():
     assert not np.array_equal(a.nav[:50], c.nav[:50])
 
 
-def _good_6dof_tracking(res, sc):
+def _good_6dof_tracking(res, sc, effort_share=0.5, yaw_estimate_max=5.0):
     """What good tracking on the 6-DOF paper vehicle is: every waypoint inside its sphere in
     order, no circling, |roll|, |pitch| <= 0.35 rad, never more than 0.3 m above the surface,
     depth within 10 % of the sphere's radius and heading within 0.05 rad after the transient,
-    no saturation and under half of every actuator limit, the fuzzy estimate below 50 N in heave
-    (twice the disturbance plus model error the gains are designed for, 15-25 N) and 5 N m in yaw."""
+    no saturation and under `effort_share` of every actuator limit, the fuzzy estimate below 50 N in
+    heave (twice the disturbance plus model error the gains are designed for, 15-25 N) and
+    `yaw_estimate_max` N m in yaw."""
     n_wp = len(sc.guidance["waypoints"]) // 3
     m = res.metrics()
     assert res.outcome == "complete" and [i for _, i in res.arrivals] == list(range(1, n_wp)) and not res.circling
+    assert m["waypoint_misses"] == [] and m["sphere_margin_min"] >= 0.0
     nav = res.nav_true
     assert np.abs(nav[:, 4]).max() <= 0.35 and np.abs(nav[:, 5]).max() <= 0.35
     assert nav[:, 3].min() >= -0.3
@@ -76,8 +78,8 @@ def _good_6dof_tracking(res, sc):
     assert m["yaw"]["rms_after_transient"] <= 0.05 and m["surge"]["rms_after_transient"] <= 0.1
     assert not res.saturated.any()
     lim = np.array([sc.controller[f"{d}.tau_max"] for d in ("surge", "heave", "yaw")])
-    assert (np.abs(res.tau[:, [0, 2, 5]]).max(axis=0) < 0.5 * lim).all()
-    assert np.abs(res.d_hat[:, 1]).max() < 50.0 and np.abs(res.d_hat[:, 2]).max() < 5.0
+    assert (np.abs(res.tau[:, [0, 2, 5]]).max(axis=0) < effort_share * lim).all()
+    assert np.abs(res.d_hat[:, 1]).max() < 50.0 and np.abs(res.d_hat[:, 2]).max() < yaw_estimate_max
 
 
 @pytest.mark.parametrize("params", ["paper.yaml", "paper_disturbed.yaml"])
@@ -100,44 +102,57 @@ def test_fossen6dof_with_the_papers_raw_los_flies_the_route_well():
     _good_6dof_tracking(simulate(sc), sc)
 
 
-CURRENT_45 = [0.5 * math.cos(math.pi / 4), 0.5 * math.sin(math.pi / 4), 0.0]     # 0.5 m/s towards north-east
 MISMATCH = {"over": {"inertia": 1.3, "coriolis": 1.3, "damping": 0.7},
             "under": {"inertia": 0.7, "coriolis": 0.7, "damping": 1.3}}
+CURRENT_6DOF = config_dir() / "paper_6dof_current.yaml"     # 0.5 m/s from 45 degrees, from rest
 
 
-def six_dof_in_current(way, observer, all_waypoints=False):
+def six_dof_in_current(way, observer=True, towards_deg=45.0):
+    """The paper's route on the 6-DOF vehicle from rest in 0.5 m/s towards `towards_deg` (from north),
+    the law's estimates 30 % off `way`, with the water-relative observer on or off."""
     es = {f"estimate_scale.{k}": v for k, v in MISMATCH[way].items()}
-    sc = Scenario.from_params_file(config_dir() / "paper_disturbed.yaml", {
-        "plant_sim": {"model": "fossen6dof", "current_ned": CURRENT_45},
-        "los_guidance": {"ilos_sigma": 0.3},
+    c = math.radians(towards_deg)
+    sc = Scenario.from_params_file(CURRENT_6DOF, {
+        "plant_sim": {"current_ned": [0.5 * math.cos(c), 0.5 * math.sin(c), 0.0]},
         "fsmc_controller": {**es, "water.observer": observer}})
     return sc, simulate(sc)
 
 
-@pytest.mark.parametrize("way", ["over", "under"])
-def test_fossen6dof_in_a_half_metre_current_with_the_water_relative_law(way):
-    """The paper's 6-DOF route in 0.5 m/s from 45 degrees, 30 % mismatch either way, c_hat on: with the observer's
-    nu_r in the law (water.observer), yaw tracks within 0.05 rad RMS after the transient, the estimates stay
-    inside their bounds and waypoints 2-5 are reached in their 1 m spheres. Without it (c_hat on the velocity
-    over ground: the Munk term c_r u v is then wrong by c_r U V_c) the over-estimated case tracks yaw ten times
-    worse and misses waypoints."""
-    sc, r = six_dof_in_current(way, True)
-    m = r.metrics()
-    assert [i for _, i in r.arrivals] == [2, 3, 4, 5] and all(d <= 1.0 for _, d in r.arrival_distances)
-    assert m["yaw"]["rms_after_transient"] <= 0.05 and not r.circling
-    assert np.abs(r.nav_true[:, 4]).max() <= 0.35 and np.abs(r.nav_true[:, 5]).max() <= 0.35
-    if way == "over":
-        _, ground = six_dof_in_current(way, False)
-        assert ground.metrics()["yaw"]["rms_after_transient"] > 10 * m["yaw"]["rms_after_transient"]
-        assert len(ground.misses) >= 2
+def assert_good_flight_in_current(sc, r):
+    """Good tracking as above (_good_6dof_tracking), with what the current costs: surge pushes through 0.5 m/s
+    with up to 80 % of its limit (206-218 N of 300 measured), and the yaw estimate takes the current's
+    unmodelled moment within half its bound d_max = 60 N m (23 N m measured; the law on the velocity over
+    ground pinned it at 59.97)."""
+    _good_6dof_tracking(r, sc, effort_share=0.8, yaw_estimate_max=30.0)
 
 
-@pytest.mark.xfail(strict=True, reason="waypoint 1 of the paper's route, 2 m of depth in 2 m of track, from rest in "
-                   "0.5 m/s across it: the vehicle is set 1.3 m off before it is under way. Not the guidance's: its "
-                   "reference, flown exactly, enters every sphere (core/guidance_check.py, with waypoint capture); "
-                   "a vehicle that starts from rest in a current this strong needs its speed first. Strict, so a "
-                   "change shows up")
-@pytest.mark.parametrize("way", ["over", "under"])
-def test_fossen6dof_in_a_half_metre_current_reaches_every_waypoint(way):
-    sc, r = six_dof_in_current(way, True)
-    assert not r.misses
+@pytest.mark.parametrize("way,towards_deg", [("over", 45.0), ("under", 45.0), ("over", 30.0), ("under", 120.0)])
+def test_fossen6dof_from_rest_in_a_half_metre_current_reaches_every_waypoint(way, towards_deg):
+    """The paper's 6-DOF route from rest in 0.5 m/s (config/paper_6dof_current.yaml: the water-relative law, ILOS
+    and a heading reference that can take the crab in the first 2 m), 30 % mismatch either way: every sphere.
+    30 degrees is where ILOS with sigma = 0.3 (underdamped) overshot leg 2's sphere by 0.17 m; 45 degrees is
+    where the default heading reference (0.2 rad/s, 0.1 rad/s^2) was set 1.3 m off waypoint 1."""
+    sc, r = six_dof_in_current(way, True, towards_deg)
+    assert_good_flight_in_current(sc, r)
+
+
+def test_fossen6dof_in_a_half_metre_current_misses_without_the_water_relative_law():
+    """The same flight with c_hat on the velocity over ground (the Munk term c_r u v is then wrong by c_r U V_c):
+    the over-estimated law tracks yaw ten times worse and misses waypoint 2."""
+    _, r = six_dof_in_current("over", True)
+    _, ground = six_dof_in_current("over", False)
+    assert ground.metrics()["yaw"]["rms_after_transient"] > 10 * r.metrics()["yaw"]["rms_after_transient"]
+    assert [i for i, _ in ground.misses] == [2]
+
+
+@pytest.mark.parametrize("heading", [{}, {"reference.heading.rate_max": 0.2, "reference.heading.accel_max": 0.1}])
+def test_the_slow_heading_reference_or_an_underdamped_ilos_loses_a_sphere_in_the_current(heading):
+    """Why the file's guidance settings (a test that fails if either is not what makes the difference): the
+    default heading reference misses waypoint 1 at 45 degrees; ILOS sigma = 0.3 misses waypoint 2 at 30."""
+    towards, sigma = (45.0, 0.2) if heading else (30.0, 0.3)
+    es = {f"estimate_scale.{k}": v for k, v in MISMATCH["over"].items()}
+    c = math.radians(towards)
+    sc = Scenario.from_params_file(CURRENT_6DOF, {
+        "plant_sim": {"current_ned": [0.5 * math.cos(c), 0.5 * math.sin(c), 0.0]},
+        "los_guidance": {"ilos_sigma": sigma, **heading}, "fsmc_controller": es})
+    assert [i for i, _ in simulate(sc).misses] == ([1] if heading else [2])
