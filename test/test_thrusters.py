@@ -197,19 +197,24 @@ def test_a_dead_band_gives_no_thrust_and_propeller_speeds_make_the_thrust():
                           "rate_max": 1.0, "time_constant": 0.1, "k_n": -1.0}])
 
 
-def test_the_bounded_solver_is_loaded_when_the_allocator_is_made_not_in_its_first_saturated_call():
+def test_a_saturated_allocation_imports_nothing_and_needs_no_scipy():
     """scipy.optimize takes about a second to import (seconds under load): imported inside the first
     saturated allocation it stalled a real-time thruster_allocator (odom -> thrust reply 0.53 s idle,
-    0.76 s beside two CPU hogs, against 15 ms). A fresh interpreter shows where it is imported."""
+    0.76 s beside two CPU hogs, against 15 ms). The bounded solver is the project's own now
+    (core/box_lsq.py): a fresh interpreter makes the REMUS's allocator and saturates it without
+    scipy.optimize being imported and without any new module in the first saturated call."""
     import subprocess
     import sys
     code = ("import sys\n"
             "from auv_fsmc.core.scenario import make_allocator\n"
             "from auv_fsmc.core.params import ALLOCATOR, validate\n"
-            "assert 'scipy.optimize' not in sys.modules, 'imported before the allocator'\n"
             "a = make_allocator(validate(ALLOCATOR, {'vehicle_file': 'vehicles/remus100.yaml', "
             "'actuation': 'thrusters_and_fins'}, 'thruster_allocator'))\n"
-            "assert 'scipy.optimize' in sys.modules\n")
+            "before = set(sys.modules)\n"
+            "f, made = a.allocate([100.0, 0.0, 0.0, 0.0, 50.0, 50.0], 1.5)\n"
+            "assert a.saturated == 1, a.saturated\n"
+            "assert set(sys.modules) == before, set(sys.modules) - before\n"
+            "assert 'scipy.optimize' not in sys.modules\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
 

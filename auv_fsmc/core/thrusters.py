@@ -19,16 +19,23 @@ Allocation (`allocate`): the weighted pseudo-inverse f = W^-1/2 (Q^1/2 B W^-1/2)
 least thrust (in the W-norm) among the best wrenches in the Q-norm (for Q = I and tau in the range
 of B: W^-1 B^T (B W^-1 B^T)^+ tau, the least thrust that makes tau exactly); if it breaks a thruster's bounds, the
 bounded least-squares problem min |Q^(1/2) (B f - tau)|^2 + eps |W^(1/2) f|^2, f_min <= f <= f_max,
-is solved (scipy's BVLS): Q (`wrench_weight`, diagonal) says which wrench components are given up
+is solved (core/box_lsq.py, BVLS): Q (`wrench_weight`, diagonal) says which wrench components are given up
 last, and eps (1e-9 of the problem's scale) only picks the least thrust among the best wrenches.
 Components of tau that no thruster can make (outside the range of B) are left out either way; the
 achieved wrench B f says what was made.
+
+The pseudo-inverse is computed once per layout. With fins, B(u) = B_0 S(u), S = diag(1 per thruster, |u| u per
+fin), and when A_0 = Q^1/2 B_0 W^-1/2 has full column rank (every actuator makes a wrench no other combination
+makes: the REMUS's propeller, rudder and stern planes) (A_0 S)^+ = S^-1 A_0^+, so a fin's angle is the fixed
+solution over |u| u; at no flow the fins drop out and the thrusters' own pseudo-inverse answers. A layout whose
+fins are redundant with other actuators takes the pseudo-inverse of B(u) afresh at each u (an SVD).
 """
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .box_lsq import box_lsq
 from .errors import ConfigError, named_entries, vector3
 from .fins import effectiveness
 from .integrators import first_order_step
@@ -95,28 +102,43 @@ class Allocator:
         self.lo = np.array([t.f_min for t in self.thrusters] + [-f.angle_max for f in self.fins])
         self.hi = np.array([t.f_max for t in self.thrusters] + [f.angle_max for f in self.fins])
         self._w = np.array([t.weight for t in self.thrusters] + [1.0] * len(self.fins))
-        self._fixed = None if self.fins else self._solver(self.B)
+        self._fixed = self._solver(self.B, self._w[:len(self.thrusters)])     # the thrusters alone (or no flow)
+        self._fin_cols = None
+        if self.fins:                  # d tau / d delta per unit |u| u: effectiveness at u = 1
+            self._fin_cols = np.array([effectiveness(f, 1.0) for f in self.fins]).T
+            B0 = np.hstack((self.B, self._fin_cols))
+            A0 = self._q[:, None] * B0 / np.sqrt(self._w)[None, :]
+            sv = np.linalg.svd(A0, compute_uv=False)
+            self._scaled = self._solver(B0, self._w) if sv[-1] > 1e-9 * sv[0] else None   # full column rank
         self.saturated = 0          # allocations that needed the bounded solver
         self._sane = 1e3 * max(float(np.abs(np.concatenate((self.lo, self.hi))).max()), 1.0)   # see allocate
-        # scipy.optimize takes about 1 s to import here (4 s on a loaded machine): at start-up, not
-        # inside the first saturated allocation, where a real-time node would stall on it
-        from scipy.optimize import lsq_linear
-        self._lsq_linear = lsq_linear
 
-    def _solver(self, B):
-        """(B, weighted pseudo-inverse, the bounded problem's matrix) of a configuration matrix B."""
-        q, w = self._q, self._w
-        QB = q[:, None] * B
+    def _solver(self, B, w):
+        """(B, weighted pseudo-inverse) of a configuration matrix B with the actuator weights w."""
+        q = self._q
         wih = 1.0 / np.sqrt(w)
-        pinv = (wih[:, None] * np.linalg.pinv(QB * wih[None, :])) * q[None, :]
-        scale = max(float(np.abs(QB).max()), 1e-12)
-        return B, pinv, np.vstack((QB, math.sqrt(1e-9) * scale * np.diag(np.sqrt(w))))
+        return B, (wih[:, None] * np.linalg.pinv((q[:, None] * B) * wih[None, :])) * q[None, :]
 
     def matrix(self, u=0.0):
         """The configuration matrix at surge speed u through the water [m/s]: thrusters, then fins."""
         if not self.fins:
             return self.B
-        return np.hstack((self.B, np.array([effectiveness(f, u) for f in self.fins]).T))
+        return np.hstack((self.B, abs(u) * u * self._fin_cols))
+
+    def _unbounded(self, tau, u):
+        """(B(u), the weighted pseudo-inverse's f) for tau at u."""
+        if not self.fins:
+            B, pinv = self._fixed
+            return B, pinv @ tau
+        g = abs(u) * u
+        B = self.matrix(u)
+        if g == 0.0:                   # no flow: the fins make nothing, and are held at zero
+            return B, np.concatenate((self._fixed[1] @ tau, np.zeros(len(self.fins))))
+        if self._scaled is not None:   # (A_0 S)^+ = S^-1 A_0^+
+            f = self._scaled[1] @ tau
+            f[len(self.thrusters):] /= g
+            return B, f
+        return B, self._solver(B, self._w)[1] @ tau
 
     def allocate(self, tau, u=0.0):
         """(commands: thrusts [N] then fin angles [rad], achieved wrench B f); u [m/s] only matters with fins."""
@@ -127,14 +149,15 @@ class Allocator:
         big = float(np.abs(tau).max()) if tau.size else 0.0
         if big > self._sane:
             tau = tau * (self._sane / big)
-        B, pinv, A = self._fixed or self._solver(self.matrix(u))
-        f = pinv @ tau
+        B, f = self._unbounded(tau, u)
         if np.all(f >= self.lo) and np.all(f <= self.hi):
             return f, B @ f
         self.saturated += 1
+        QB = self._q[:, None] * B
+        scale = max(float(np.abs(QB).max()), 1e-12)
+        A = np.vstack((QB, math.sqrt(1e-9) * scale * np.diag(np.sqrt(self._w))))
         b = np.concatenate((self._q * tau, np.zeros(len(f))))
-        res = self._lsq_linear(A, b, bounds=(self.lo, self.hi), method="bvls")
-        f = np.clip(res.x, self.lo, self.hi)
+        f = np.clip(box_lsq(A, b, self.lo, self.hi, x0=f)[0], self.lo, self.hi)
         return f, B @ f
 
 
