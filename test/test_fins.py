@@ -155,6 +155,32 @@ def test_fin_allocation_saturates_at_the_angle_limit_and_reports_what_it_made():
     assert made[5] == pytest.approx(6.15 * 2.25 * 0.2374, rel=1e-3)
 
 
+def _pinv_allocation(alloc, tau, u):
+    """The weighted pseudo-inverse of B(u) computed afresh by SVD (the definition; no bounds)."""
+    q, w = alloc._q, alloc._w
+    B = alloc.matrix(u)
+    return (np.linalg.pinv((q[:, None] * B) / np.sqrt(w)[None, :]) @ (q * np.asarray(tau))) / np.sqrt(w)
+
+
+@given(st.floats(0.05, 3.0), st.booleans(), st.lists(st.floats(-0.05, 0.05), min_size=6, max_size=6),
+       st.booleans())
+@settings(max_examples=100, deadline=None)
+def test_the_pinv_computed_once_is_the_pseudo_inverse_at_every_speed(speed, astern, tau, redundant):
+    """(A0 S)^+ = S^-1 A0^+ for the REMUS's independent propeller, rudder and stern planes; a layout with a second
+    rudder where the first is (a column parallel to its) takes the SVD at each u. Either way: the definition, to 1e-9."""
+    rudder = REMUS.fins[0]
+    fins = REMUS.fins + ((Fin("rudder2", rudder.position, rudder.normal, 5.0, 0.3, 1.0),) if redundant else ())
+    alloc = Allocator(REMUS.thrusters, WEIGHT, fins)
+    assert (alloc._scaled is None) == redundant
+    u = -speed if astern else speed
+    tau = np.asarray(tau) * u * u               # what the fins can make grows with u^2: inside their limits
+    f, made = alloc.allocate(tau, u)
+    assert alloc.saturated == 0
+    ref = _pinv_allocation(alloc, tau, u)
+    np.testing.assert_allclose(f, ref, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(made, alloc.matrix(u) @ ref, rtol=1e-9, atol=1e-12)
+
+
 def pitch_controller(**kw):
     g = DofGains(lam=1.0, k=1.5, phi=0.106, theta=13.1, tau_max=3.3, d_max=3.0)
     model = {d: DofModel(10.0, 1.0) for d in ("surge", "heave", "yaw")}
