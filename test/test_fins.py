@@ -167,7 +167,8 @@ def _pinv_allocation(alloc, tau, u):
 @settings(max_examples=100, deadline=None)
 def test_the_pinv_computed_once_is_the_pseudo_inverse_at_every_speed(speed, astern, tau, redundant):
     """(A0 S)^+ = S^-1 A0^+ for the REMUS's independent propeller, rudder and stern planes; a layout with a second
-    rudder where the first is (a column parallel to its) takes the SVD at each u. Either way: the definition, to 1e-9."""
+    rudder where the first is (a column parallel to its) takes the SVD at each u. Either way: the definition, to
+    1e-9."""
     rudder = REMUS.fins[0]
     fins = REMUS.fins + ((Fin("rudder2", rudder.position, rudder.normal, 5.0, 0.3, 1.0),) if redundant else ())
     alloc = Allocator(REMUS.thrusters, WEIGHT, fins)
