@@ -260,3 +260,29 @@ def test_kinetic_energy_relative_to_the_water_never_grows_unforced(nu, vc, psi):
         plant.step((0.0,) * 6)
         E.append(m.kinetic_energy(plant.x, cur))
     assert np.all(np.diff(E) <= 1e-9 * max(1.0, E[0]))
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), vehicle=st.sampled_from(["paper", "remus100"]), sinusoid=st.booleans(),
+       fast=st.booleans())
+def test_the_plants_one_call_step_is_the_objects_rk4_bit_for_bit(seed, vehicle, sinusoid, fast):
+    """Plant.step on the 6-DOF model runs kernels/loop.py's plant_advance (numba where installed); with that path
+    off, the objects' RK4 on Fossen6DOFModel.deriv. Ten steps from a random state, wrench, current and fin angles,
+    slow or fast enough for sub-steps: the same states bit for bit and the same sub-step count."""
+    from auv_fsmc.core.disturbances import ConstantDisturbance, Current
+    rng = np.random.default_rng(seed)
+    v = REMUS if vehicle == "remus100" else PAPER
+    x0 = tuple(float(a) for a in np.concatenate([rng.normal(size=3), rng.uniform(-0.4, 0.4, 3),
+                                                  rng.normal(size=6) * (3.0 if fast else 0.5)]))
+    tau = tuple(float(a) for a in rng.normal(size=6) * (5.0 if vehicle == "remus100" else 50.0))
+    dist = SinusoidDisturbance() if sinusoid else ConstantDisturbance(tuple(float(a) for a in rng.normal(size=6)))
+    vc = tuple(float(a) for a in rng.normal(size=3) * 0.3)
+    plants = [Plant(Fossen6DOFModel(v), 0.1, x0, dist, Current(vc)) for _ in range(2)]
+    plants[1]._advance = None                      # the objects' path
+    if v.fins:                                     # the fins' mean angles over the step, as step_thrust sets them
+        plants[0]._delta = plants[1]._delta = tuple(float(a) for a in rng.uniform(-0.2, 0.2, len(v.fins)))
+    for _ in range(10):
+        a, b = plants[0].step(tau), plants[1].step(tau)
+        assert a == b
+    assert plants[0].x == plants[1].x and plants[0].substeps == plants[1].substeps
+    assert plants[0].t == plants[1].t

@@ -31,6 +31,10 @@ class SinusoidDisturbance:
         s = math.sin(arg) if isinstance(arg, float) else np.sin(arg)   # one vehicle, or a batch
         return tuple([a * s for a in self.amplitude])
 
+    def kernel_args(self):
+        """kernels/paper.py's disturbance_at parameters (A, omega, phase, sinusoid)."""
+        return tuple(map(float, self.amplitude)), float(self.omega), float(self.phase), True
+
 
 @dataclass(frozen=True)
 class ConstantDisturbance:
@@ -39,6 +43,10 @@ class ConstantDisturbance:
 
     def __call__(self, t):
         return self.value
+
+    def kernel_args(self):
+        """kernels/paper.py's disturbance_at parameters (A, omega, phase, sinusoid)."""
+        return tuple(map(float, self.value)), 0.0, 0.0, False
 
 
 NO_DISTURBANCE = ConstantDisturbance()

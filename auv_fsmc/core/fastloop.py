@@ -72,11 +72,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     cont = (lambda v: np.array(v, dtype=float)) if compiled else list
     f = float
     # plant
-    d = plant.disturbance
-    if type(d) is SinusoidDisturbance:
-        dist = (tuple(map(f, d.amplitude)), f(d.omega), f(d.phase), True)
-    else:
-        dist = (tuple(map(f, d.value)), 0.0, 0.0, False)
+    dist = plant.disturbance.kernel_args()
     cur, noise = plant.current, plant.noise
     saved = [r.bit_generator.state for r in (cur.rng, noise.rng)]     # restored if the objects must run
     gm_on = cur.sigma > 0.0 and cur.mu > 0.0
@@ -84,12 +80,8 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     normals_c = rows(cur.rng.standard_normal((n, 2)) if gm_on else np.zeros((1, 2)))
     normals_n = rows(noise.rng.standard_normal((n, 12)) if noise.active else np.zeros((1, 12)))
     coefficients = plant.model.coefficients
-    if _model(plant.model) == "six":     # + the step (its stiffness bound asks the tight one per step)
-        coefficients = coefficients + (f(plant.dt),)
-        if compiled:                     # the matrices as arrays under numba
-            arr = lambda c: np.array(c, dtype=float)    # noqa: E731
-            coefficients = (tuple(arr(c) for c in coefficients[:3]) + coefficients[3:9]
-                            + (arr(coefficients[9]), arr(coefficients[10]), coefficients[11]))
+    if _model(plant.model) == "six":     # + the step (its stiffness bound asks the tight one per step), no surfaces
+        coefficients = plant.model.step_params(plant.dt, compiled=compiled)
     plant_args = (tuple(plant.x), f(plant.t), f(plant.dt), coefficients, tuple(map(f, plant.tau_max)),
                   dist, cur.velocity is STILL_WATER)
     current_args = (vc, gm_on, f(cur.mu), f(cur.sigma), tuple(map(f, cur.mean)), normals_c)

@@ -35,8 +35,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernels
 from .errors import ConfigError, check_keys, named_entries, vector3
 from .integrators import first_order_step
+
+_LIFT = kernels.load("python", "six").six_lift
 
 
 @dataclass(frozen=True)
@@ -112,22 +115,9 @@ def surface_table(surfaces):
 
 def lift_wrench(table, nu_r, delta):
     """The generalized FRD wrench (6 floats) of the surfaces `table` (surface_table rows) at the
-    relative velocity nu_r (6) with deflections delta (one per row, 0.0 for the hull)."""
-    u, v, w, p, q, r = nu_r
-    X = Y = Z = K = M = N = 0.0
-    for (x, y, z, nx, ny, nz, L, k), d in zip(table, delta):
-        us = u + k * (q * z - r * y)                # v_s = nu_r + omega x r (k = 0: the CB's velocity)
-        vs = v + k * (r * x - p * z)
-        ws = w + k * (p * y - q * x)
-        F = L * abs(us) * (us * d - (nx * us + ny * vs + nz * ws))
-        fx, fy, fz = F * nx, F * ny, F * nz
-        X += fx
-        Y += fy
-        Z += fz
-        K += y * fz - z * fy
-        M += z * fx - x * fz
-        N += x * fy - y * fx
-    return X, Y, Z, K, M, N
+    relative velocity nu_r (6) with deflections delta (one per row, 0.0 for the hull): kernels/six.py's
+    six_lift, the one source of these equations."""
+    return _LIFT(table, nu_r, delta)
 
 
 def flow_jacobian(surface, r):

@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 from . import kernels
-from .disturbances import NO_DISTURBANCE, ConstantDisturbance, Current, OdometryNoise, stack_disturbances
+from .disturbances import (NO_DISTURBANCE, STILL_WATER, ConstantDisturbance, Current, OdometryNoise,
+                           SinusoidDisturbance, stack_disturbances)
 from .integrators import rk4_step
 from .ops import ArrayOps, ScalarOps
 from .fins import FinBank
@@ -55,6 +56,11 @@ class Plant:
         self.x = x0 if x0 is not None else model.initial_state((0.0,) * 6, (0.0,) * 6)
         self._tau = (0.0,) * 6
         self._deriv = model.deriv
+        # the 6-DOF model's step as one kernel call (kernels/loop.py's plant_advance, the mission loop's own),
+        # numba where installed: its four RK4 stages in CPython were most of a REMUS step
+        sc = getattr(model, "_sc", None) if hasattr(model, "step_params") else None
+        self._advance = sc.plant_advance if sc is not None else None
+        self._compiled = sc is not None and ".bound_numba" in sc.__name__
 
     @classmethod
     def stacked(cls, plants):
@@ -120,6 +126,8 @@ class Plant:
             tau = clipped
         self._tau = tau
         deriv, dist, vc = self._deriv, self.disturbance, self.current.velocity
+        if self._advance is not None and xp is ScalarOps and type(dist) in (SinusoidDisturbance, ConstantDisturbance):
+            return self._step_kernel(tau, dist, vc)
         if self._delta is not None:
             deriv = functools.partial(deriv, delta=self._delta)
         constant = isinstance(dist, ConstantDisturbance)
@@ -154,6 +162,26 @@ class Plant:
         self.current.advance(self.dt)
         self.k += 1
         self.t = self.t0 + self.k * self.dt  # from the step count: no drift over long runs
+        return self.true_nav()
+
+    def _step_kernel(self, tau, dist, vc):
+        """`step` as one call of kernels/loop.py's plant_advance (the same equations, sub-steps and RK4)."""
+        p = self.model.step_params(self.dt, self._delta, self._compiled)
+        x0 = self.x if type(self.x) is tuple else tuple(map(float, self.x))
+        try:
+            x, n = self._advance(self.t, x0, self.dt, tau, dist.kernel_args(), tuple(vc), vc is STILL_WATER, p,
+                                 self.MAX_SUBSTEPS)
+        except (ValueError, OverflowError, ZeroDivisionError):   # math.cos(inf) and the like (CPython binding)
+            x, n = (math.nan,), 1
+        x = np.array(x) if isinstance(self.x, np.ndarray) else tuple(x)     # the state keeps the type it was given
+        if not ScalarOps.all_finite(x):
+            raise PlantDiverged(f"the {self.model.name} model's state is not finite after t = {self.t + self.dt:g} s "
+                                f"(tau {tau}); the state is kept at t = {self.t:g} s")
+        self.substeps += int(n) - 1
+        self.x = x
+        self.current.advance(self.dt)
+        self.k += 1
+        self.t = self.t0 + self.k * self.dt
         return self.true_nav()
 
     def _substeps(self, tau, d):

@@ -22,6 +22,19 @@ MAX_SUBSTEPS = 10_000
 PINF = float("inf")
 
 
+def plant_advance(t, x, dt, tc, dist, vc, still, p, max_substeps):
+    """The model from t to t + dt with the wrench tc held (core/plant.py's step): RK4 in as many equal sub-steps
+    as the model's stiffness bound asks at the held force |tc| + |d(t)| (_substeps). Returns (x, sub-steps)."""
+    d0 = disturbance_at(dist, t)
+    force = (abs(tc[0]) + abs(d0[0]), abs(tc[1]) + abs(d0[1]), abs(tc[2]) + abs(d0[2]),
+             abs(tc[3]) + abs(d0[3]), abs(tc[4]) + abs(d0[4]), abs(tc[5]) + abs(d0[5]))
+    nsub = int(substeps_for(stiffness_bound(x, vc, force, p) * dt, max_substeps))  # noqa: F821  (the model's)
+    h = dt / nsub
+    for j in range(nsub):
+        x = rk4(t + j * h, x, h, (tc, dist, vc, still, p))
+    return x, nsub
+
+
 def mission_loop(n, plant, current, noise, guid, ctrl, logs):
     x, t0, dt, p, tau_max, dist, still0 = plant
     vc, gm_on, mu, sigma_c, mean, normals_c = current
@@ -131,13 +144,7 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
         if tc[0] != tau[0] or tc[1] != tau[1] or tc[2] != tau[2] or tc[3] != tau[3] or tc[4] != tau[4] \
                 or tc[5] != tau[5]:
             clipped += 1
-        d0 = disturbance_at(dist, t)
-        force = (abs(tc[0]) + abs(d0[0]), abs(tc[1]) + abs(d0[1]), abs(tc[2]) + abs(d0[2]),
-                 abs(tc[3]) + abs(d0[3]), abs(tc[4]) + abs(d0[4]), abs(tc[5]) + abs(d0[5]))
-        nsub = int(substeps_for(stiffness_bound(x, vc, force, p) * dt, MAX_SUBSTEPS))  # noqa: F821  (the model's)
-        h = dt / nsub
-        for j in range(nsub):
-            x = rk4(t + j * h, x, h, (tc, dist, vc, still, p))
+        x, nsub = plant_advance(t, x, dt, tc, dist, vc, still, p, MAX_SUBSTEPS)
         substeps += nsub - 1
         if not (isfinite(x[0]) and isfinite(x[1]) and isfinite(x[2]) and isfinite(x[3]) and isfinite(x[4])
                 and isfinite(x[5]) and isfinite(x[6]) and isfinite(x[7])):

@@ -5,10 +5,14 @@ six_rhs and the inverse inertia).
 
 x = (x, y, z, phi, theta, psi, u, v, w, p, q, r) NED/FRD. p = (M_RB, M_A, M^-1 as 6x6 rows,
 D_lin, D_quad, (W, B, x_g, y_g, z_g, x_b, y_b, z_b), the diagonal of M, the restoring
-frequency of roll and pitch, the surfaces' rate per m/s (0 without surfaces)).
+frequency of roll and pitch, the surfaces' rate per m/s (0 without surfaces), G, L J J^T, and for a step:
+dt, the lifting surfaces' rows (core/fins.py's surface_table), their angles, whether there are any
+(NO_SURFACES: none); Fossen6DOFModel.step_params builds it).
 """
 from .paper import disturbance_at, reach
 from .prims import copysign, cos, matrix6, maximum, minimum, sin, wrap_pi
+
+NO_SURFACES = (((0.0,) * 8,), (0.0,), False)     # p[12:15] of a hull without lifting surfaces
 
 
 def cross3(a, b):
@@ -85,9 +89,46 @@ def six_rates(x, tau, d, vc, p):
             nd[0], nd[1], nd[2], nd[3], nd[4], nd[5])
 
 
+def six_lift(table, nur, delta):
+    """The generalized FRD wrench (6) of the lifting surfaces (core/fins.py: F = L |u_s| (u_s delta - n . v_s) n
+    at r, v_s = nu_r + omega x r, moment r x F) with rows `table` (x, y, z, nx, ny, nz, L, k; k = 0 where the
+    flow is the CB's) at the relative velocity nur with deflections `delta` (one per row, 0 for the hull)."""
+    u, v, w, p, q, r = nur[0], nur[1], nur[2], nur[3], nur[4], nur[5]
+    X = Y = Z = K = M = N = 0.0
+    for i in range(len(table)):
+        row = table[i]
+        x, y, z, nx, ny, nz, L, k = row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7]
+        d = delta[i]
+        us = u + k * (q * z - r * y)
+        vs = v + k * (r * x - p * z)
+        ws = w + k * (p * y - q * x)
+        F = L * abs(us) * (us * d - (nx * us + ny * vs + nz * ws))
+        fx, fy, fz = F * nx, F * ny, F * nz
+        X += fx
+        Y += fy
+        Z += fz
+        K += y * fz - z * fy
+        M += z * fx - x * fz
+        N += x * fy - y * fx
+    return X, Y, Z, K, M, N
+
+
+def six_surface_rates(x, tau, d, vc, p, table, delta):
+    """x' of eq. 1-2 with the lifting surfaces' wrench (six_lift) added to the right-hand side."""
+    eta_dot, rhs, nur = six_rhs(x, tau, d, vc, p)
+    lift = six_lift(table, nur, delta)
+    nd = matvec6(p[2], (rhs[0] + lift[0], rhs[1] + lift[1], rhs[2] + lift[2], rhs[3] + lift[3], rhs[4] + lift[4],
+                        rhs[5] + lift[5]))
+    return (eta_dot[0], eta_dot[1], eta_dot[2], eta_dot[3], eta_dot[4], eta_dot[5],
+            nd[0], nd[1], nd[2], nd[3], nd[4], nd[5])
+
+
 def six_deriv(t, x, args):
-    """x' at t with the wrench held and the disturbance at t: args = (tau, dist, vc, still, p)."""
+    """x' at t with the wrench held and the disturbance at t: args = (tau, dist, vc, still, p); with the
+    lifting surfaces of p[12:15] where p[14]."""
     tau, dist, vc, still, p = args
+    if p[14]:
+        return six_surface_rates(x, tau, disturbance_at(dist, t), vc, p, p[12], p[13])
     return six_rates(x, tau, disturbance_at(dist, t), vc, p)
 
 

@@ -26,7 +26,7 @@ import math
 import numpy as np
 
 from .. import kernels
-from ..fins import flow_jacobian, lift_wrench, surface_table
+from ..fins import flow_jacobian, surface_table
 from ..kinematics import euler_rate_matrix, rotation_nb, skew
 from ..nav import NavState
 from ..vehicle import rigid_body_mass
@@ -66,6 +66,7 @@ class Fossen6DOFModel:
                               f"{vehicle.source} has none")
         self.p = vehicle.six
         self._sc = _scalar_six()
+        self._compiled_p = None           # step_params' constant part for the numba binding
         self.M_RB = rigid_body_mass(self.p)
         self.M_A = self.p.M_A
         self.M = self.M_RB + self.M_A
@@ -143,13 +144,29 @@ class Fossen6DOFModel:
         return out
 
     def deriv(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), delta=None):
-        """Eq. 1-2 in plain floats (kernels/six.py, with the surfaces' wrench added here). x: 12
-        components; tau, d: 6 generalized FRD forces; delta: the fins' angles [rad] (None: 0)."""
-        eta_dot, rhs, nur = _PY.six_rhs(x, tau, d, vc_ned, self.coefficients)
+        """Eq. 1-2 in plain floats (kernels/six.py: six_rates, or six_surface_rates with the surfaces'
+        wrench). x: 12 components; tau, d: 6 generalized FRD forces; delta: the fins' angles [rad] (None: 0)."""
         if self._surf:
-            lift = lift_wrench(self._surf, nur, self.surface_angles(delta))
-            rhs = [a + b for a, b in zip(rhs, lift)]
-        return eta_dot + _PY.matvec6(self._Minv, rhs)
+            return _PY.six_surface_rates(x, tau, d, vc_ned, self.coefficients, self._surf, self.surface_angles(delta))
+        return _PY.six_rates(x, tau, d, vc_ned, self.coefficients)
+
+    def step_params(self, dt, delta=None, compiled=False):
+        """kernels/six.py's p for a step of dt [s] with the fins at `delta` [rad] (None: 0): the coefficients, dt,
+        the surfaces' rows, every half's angle and whether there are surfaces; matrices as arrays for the numba
+        binding (`compiled`)."""
+        if not compiled:
+            base = self.coefficients
+            surf = (self._surf, self.surface_angles(delta), True) if self._surf else _PY.NO_SURFACES
+        else:
+            if self._compiled_p is None:
+                arr = lambda c: np.array(c, dtype=float)    # noqa: E731
+                c = self.coefficients
+                table = arr(self._surf) if self._surf else arr(_PY.NO_SURFACES[0])
+                self._compiled_p = (tuple(arr(m) for m in c[:3]) + c[3:9] + (arr(c[9]), arr(c[10])), table)
+            base, table = self._compiled_p
+            surf = ((table, np.array(self.surface_angles(delta), dtype=float), True) if self._surf else
+                    (table, np.zeros(1), False))
+        return base + (float(dt),) + surf
 
     def deriv_matrix(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), delta=None):
         """Eq. 1-2 in matrix form (numpy): the readable reference of `deriv`."""
