@@ -193,6 +193,36 @@ def core_step(model, repeats, mode="fsmc", fast=True, kernel="python"):
     return t / len(res["r"].t) * 1e6, len(res["r"].t)
 
 
+def remus_step(repeats, kernel, previous=False):
+    """us per step of simulate() on the REMUS 100 survey (config/remus_survey.yaml: thrusters and fins through the
+    allocation, the objects' loop): the plant's step as one kernel call in the binding `kernel`, or with
+    `previous` the way before it (the objects' RK4 on the model's deriv, and the allocation's pseudo-inverse by
+    SVD at every step)."""
+    import auv_fsmc.core.simulator as simulator
+    sc = Scenario.from_params_file(ROOT / "config" / "remus_survey.yaml")
+    res, make = {}, simulator.make_allocator
+
+    def svd_each_step(p):
+        a = make(p)
+        a._scaled = None            # the per-step path of a redundant layout: what every fin vehicle took before
+        return a
+    with binding(kernel):
+        objs = [sc.build() for _ in range(repeats + 1)]
+        if previous:
+            for plant, _, _ in objs:
+                plant._advance = None
+            simulator.make_allocator = svd_each_step
+
+        def loop():
+            res["r"] = simulate(sc, objects=objs.pop())
+        try:
+            loop()
+            t = median_time(loop, repeats)
+        finally:
+            simulator.make_allocator = make
+    return t / len(res["r"].t) * 1e6
+
+
 def law_call(kernel, steps=2000):
     """us per controller step (three DOFs of FSMC) with the law in the binding `kernel`, called
     once per step from Python as the nodes call it; the odometry and references of a recorded run."""
@@ -530,6 +560,17 @@ def main(argv=None):
         record("core step, 6-DOF model + guidance + FSMC: the same kernel call, numba binding", us6_nb, "us per step",
                "<= 3 (#16)", us6_nb <= 3, us6, "naive: the CPython binding; set-up of the call and the SimResult "
                "included")
+    R_remus = 3 if a.quick else 5
+    prev = remus_step(R_remus, "python", previous=True)
+    us_r = remus_step(R_remus, "python")
+    record("REMUS 100 survey step (thrusters + fins, the objects' loop), the plant's step as one kernel call, CPython "
+           "binding", us_r, "us per step", "<= 150 (#30)", us_r <= 150, prev, "naive: the previous path, the objects' "
+           "RK4 and a pseudo-inverse by SVD every step")
+    if have_numba:
+        us_rn = remus_step(R_remus, "numba")
+        record("REMUS 100 survey step, the same with the plant's step in numba", us_rn, "us per step", "<= 6 (#30)",
+               us_rn <= 6, prev, "naive: the previous path; the guidance, the controller and the allocation stay "
+               "objects in CPython (issue #30's step functions are not built)")
     sc = Scenario.from_params_file()
     mission = median_time(lambda: simulate(sc), R) * 1e3
     record("core paper mission end to end (build + 161 s simulated)", mission, "ms", "<= 50", mission <= 50)
