@@ -61,6 +61,7 @@ class Plant:
         sc = getattr(model, "_sc", None) if hasattr(model, "step_params") else None
         self._advance = sc.plant_advance if sc is not None else None
         self._compiled = sc is not None and ".bound_numba" in sc.__name__
+        self._advance_model = model       # a model put in its place later (a benchmark's) takes the objects' path
 
     @classmethod
     def stacked(cls, plants):
@@ -126,7 +127,8 @@ class Plant:
             tau = clipped
         self._tau = tau
         deriv, dist, vc = self._deriv, self.disturbance, self.current.velocity
-        if self._advance is not None and xp is ScalarOps and type(dist) in (SinusoidDisturbance, ConstantDisturbance):
+        if (self._advance is not None and xp is ScalarOps and self.model is self._advance_model
+                and type(dist) in (SinusoidDisturbance, ConstantDisturbance)):
             return self._step_kernel(tau, dist, vc)
         if self._delta is not None:
             deriv = functools.partial(deriv, delta=self._delta)
