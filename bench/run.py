@@ -48,6 +48,13 @@ FINDINGS = """## Findings behind the figures
   1e-12 and gave bit-identical REMUS runs; in CPython it costs some 30 us where the cheap bound
   asks for it (every REMUS step). With the compiled loop the study's 6-DOF campaign grew from 20
   to 200 runs per mode (800 missions in 4.8 s; 80 took 19.1 s).
+- The REMUS 100 (thrusters and fins) runs as objects, and until #30 every step took the objects' RK4 in
+  CPython (the 6-DOF right-hand side and the fins' lift at four stages) and a pseudo-inverse by SVD. Its
+  plant step is now one call of kernels/loop.py's plant_advance, the mission loop's own (numba where
+  installed; bit-identical to the objects' RK4 on both surveys), and the pseudo-inverse is computed once per
+  layout. What remains of the step (cProfile, numba): the controller object (about 40 %, its five laws and
+  the pitch reference), the guidance object (about 25 %), the allocation and the thruster and fin lags.
+  The 6 us target needs those as kernels too (#30's step functions).
 - In CPython the same kernels as one call take about 45 us a step, against 70 for the objects
   calling them: the rest is function calls (about 25 a step) and masks (about 100 `where` and
   `clip` calls). 15 us would need the equations inlined by hand into one function.
