@@ -33,11 +33,15 @@ PARAMS = str(config_dir() / "paper.yaml")
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
-def test_lossy_late_odometry_link_in_lockstep(ros):
-    """20 % of odom dropped at random and the rest 50 ms late: lock-step re-sends what was
-    lost, so the paper's route is flown exactly as without faults (the core's series), only slower."""
+def test_lossy_late_odometry_link_in_lockstep(ros, tmp_path):
+    """20 % of odom dropped at random and the rest 50 ms late: lock-step re-sends what was lost, so the
+    paper's route is flown exactly as without faults (the core's series), only slower. The first 80 s of
+    it (three waypoints): each lost message costs a resend period of 0.1 s and each delivered one 50 ms,
+    so the whole route took 160 s of the suite."""
     args = ["--ros-args", "--params-file", PARAMS]
-    plant = PlantSim(context=ros.context, cli_args=args + ["-r", "odom:=odom_raw"])
+    short = tmp_path / "t_max.yaml"          # a params file's node entry wins over -p: the override is a file too
+    short.write_text("plant_sim:\n  ros__parameters:\n    t_max: 80.0\n")
+    plant = PlantSim(context=ros.context, cli_args=args + ["--params-file", str(short), "-r", "odom:=odom_raw"])
     relay = FaultRelay(context=ros.context, cli_args=["--ros-args", "-p", "drop:=0.2", "-p", "delay:=0.05"])
     guid = LosGuidanceNode(context=ros.context, cli_args=args)
     ctrl = FsmcControllerNode(context=ros.context, cli_args=args)
@@ -48,7 +52,7 @@ def test_lossy_late_odometry_link_in_lockstep(ros):
         ex.add_node(n)
     try:
         end = time.monotonic() + 400
-        while not guid.complete and time.monotonic() < end:
+        while not plant.finished and time.monotonic() < end:
             ex.spin_once(timeout_sec=0.05)
         for _ in range(40):
             ex.spin_once(timeout_sec=0.02)
@@ -56,12 +60,13 @@ def test_lossy_late_odometry_link_in_lockstep(ros):
         ex.shutdown()
         for n in nodes:
             n.destroy_node()
-    assert guid.complete
+    assert plant.finished
     assert relay.counts["dropped"] > 0.15 * relay.counts["in"]
     assert plant.stats["resends"] >= relay.counts["dropped"] * 0.5 and plant.stats["timeouts"] == 0
     res = rec.log.to_result()
-    core = simulate(Scenario.from_params_file(PARAMS))
-    assert [k for _, k in res.arrivals] == [1, 2, 3, 4, 5]
+    core = simulate(Scenario.from_params_file(PARAMS, {"plant_sim": {"t_max": 80.0}}))
+    assert [k for _, k in res.arrivals] == [k for _, k in core.arrivals] == [1, 2, 3]
+    assert res.nav.shape == core.nav.shape
     np.testing.assert_allclose(res.nav, core.nav, rtol=0, atol=1e-9)
 
 
