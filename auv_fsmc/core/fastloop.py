@@ -27,7 +27,8 @@ from .refmodel import filter_parameters
 
 def _model(model):
     """The loop's model name for a plant model, or None: the paper model, or the 6-DOF model
-    without lifting surfaces (core/kernels/six.py has no surfaces)."""
+    without lifting surfaces (the mission loop passes no fin angles and is not tested with surfaces;
+    a lifting hull runs as objects, whose plant step is the same kernel, plant_advance)."""
     if type(model) is PaperModel:
         return "paper"
     if type(model) is Fossen6DOFModel and not model.surfaces:

@@ -1,7 +1,6 @@
 """The vectorial 6-DOF model of eq. 1-2 (Fossen 2011; core/models/fossen6dof.py gives the
-derivation, the frames and the current's terms) on explicit state, without lifting surfaces:
-the one source of its per-step equations (Fossen6DOFModel adds the surfaces' wrench between
-six_rhs and the inverse inertia).
+derivation, the frames and the current's terms) on explicit state, with the lifting surfaces'
+wrench (core/fins.py gives their equations; six_lift): the one source of its per-step equations.
 
 x = (x, y, z, phi, theta, psi, u, v, w, p, q, r) NED/FRD. p = (M_RB, M_A, M^-1 as 6x6 rows,
 D_lin, D_quad, (W, B, x_g, y_g, z_g, x_b, y_b, z_b), the diagonal of M, the restoring
