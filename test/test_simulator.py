@@ -107,14 +107,15 @@ MISMATCH = {"over": {"inertia": 1.3, "coriolis": 1.3, "damping": 0.7},
 CURRENT_6DOF = config_dir() / "paper_6dof_current.yaml"     # 0.5 m/s from 45 degrees, from rest
 
 
-def six_dof_in_current(way, observer=True, towards_deg=45.0):
+def six_dof_in_current(way, observer=True, towards_deg=45.0, guidance=None):
     """The paper's route on the 6-DOF vehicle from rest in 0.5 m/s towards `towards_deg` (from north),
-    the law's estimates 30 % off `way`, with the water-relative observer on or off."""
+    the law's estimates 30 % off `way`, with the water-relative observer on or off (and los_guidance
+    overrides `guidance`)."""
     es = {f"estimate_scale.{k}": v for k, v in MISMATCH[way].items()}
     c = math.radians(towards_deg)
     sc = Scenario.from_params_file(CURRENT_6DOF, {
         "plant_sim": {"current_ned": [0.5 * math.cos(c), 0.5 * math.sin(c), 0.0]},
-        "fsmc_controller": {**es, "water.observer": observer}})
+        "los_guidance": dict(guidance or {}), "fsmc_controller": {**es, "water.observer": observer}})
     return sc, simulate(sc)
 
 
@@ -150,9 +151,5 @@ def test_the_slow_heading_reference_or_an_underdamped_ilos_loses_a_sphere_in_the
     """Why the file's guidance settings (a test that fails if either is not what makes the difference): the
     default heading reference misses waypoint 1 at 45 degrees; ILOS sigma = 0.3 misses waypoint 2 at 30."""
     towards, sigma = (45.0, 0.2) if heading else (30.0, 0.3)
-    es = {f"estimate_scale.{k}": v for k, v in MISMATCH["over"].items()}
-    c = math.radians(towards)
-    sc = Scenario.from_params_file(CURRENT_6DOF, {
-        "plant_sim": {"current_ned": [0.5 * math.cos(c), 0.5 * math.sin(c), 0.0]},
-        "los_guidance": {"ilos_sigma": sigma, **heading}, "fsmc_controller": es})
-    assert [i for i, _ in simulate(sc).misses] == ([1] if heading else [2])
+    _, r = six_dof_in_current("over", True, towards, {"ilos_sigma": sigma, **heading})
+    assert [i for i, _ in r.misses] == ([1] if heading else [2])

@@ -156,10 +156,14 @@ class Plant:
                     x = tuple(np.where(i < n_each, a, b) for a, b in zip(xn, x))
         except (ValueError, OverflowError, ZeroDivisionError):   # math.cos(inf) and the like
             x = (math.nan,)
-        if not xp.all_finite(x):     # x: a tuple of floats, or of arrays (N,) for a batch
+        return self._accept(x, tau, n - 1 if n_each is None else int(np.sum(n_each - 1)))
+
+    def _accept(self, x, tau, extra_substeps):
+        """The state x at t + dt made the plant's, or PlantDiverged (the state kept) if it is not finite."""
+        if not self.xp.all_finite(x):     # x: a tuple of floats, or of arrays (N,) for a batch
             raise PlantDiverged(f"the {self.model.name} model's state is not finite after t = {self.t + self.dt:g} s "
                                 f"(tau {tau}); the state is kept at t = {self.t:g} s")
-        self.substeps += n - 1 if n_each is None else int(np.sum(n_each - 1))
+        self.substeps += extra_substeps
         self.x = x
         self.current.advance(self.dt)
         self.k += 1
@@ -176,15 +180,7 @@ class Plant:
         except (ValueError, OverflowError, ZeroDivisionError):   # math.cos(inf) and the like (CPython binding)
             x, n = (math.nan,), 1
         x = np.array(x) if isinstance(self.x, np.ndarray) else tuple(x)     # the state keeps the type it was given
-        if not ScalarOps.all_finite(x):
-            raise PlantDiverged(f"the {self.model.name} model's state is not finite after t = {self.t + self.dt:g} s "
-                                f"(tau {tau}); the state is kept at t = {self.t:g} s")
-        self.substeps += int(n) - 1
-        self.x = x
-        self.current.advance(self.dt)
-        self.k += 1
-        self.t = self.t0 + self.k * self.dt
-        return self.true_nav()
+        return self._accept(x, tau, int(n) - 1)
 
     def _substeps(self, tau, d):
         """(n, n_each): equal RK4 sub-steps for this step, none while dt lam <= 2.75 (RK4 is stable to 2.78 on the
