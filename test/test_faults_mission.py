@@ -226,8 +226,11 @@ def test_realtime_guidance_stopped_for_two_seconds_gives_the_safe_action(tmp_pat
     """Real time at 10 Hz: the odometry stays fresh while the guidance is stopped (SIGSTOP) for 2 s;
     the controller still notices the missing references, gives the safe action, says so on
     diagnostics, and tracks again when the guidance continues."""
+    from nav_msgs.msg import Odometry
     domain = fresh_domain_id()
     lis = ModeListener(domain)
+    heard = []          # wall times the odometry reached this process: a stalled plant shows here
+    lis.node.create_subscription(Odometry, "odom", lambda m: heard.append(time.monotonic()), qos.DATA)
     plant = _spawn("plant_sim", domain, tmp_path, time_mode="realtime", command_timeout=0.5)
     guid = _spawn("los_guidance", domain)
     ctrl = _spawn("fsmc_controller", domain, tmp_path, input_timeout=0.5)
@@ -236,6 +239,7 @@ def test_realtime_guidance_stopped_for_two_seconds_gives_the_safe_action(tmp_pat
         assert lis.spin_until(lambda: lis.modes and lis.modes[-1] == "tracking", 30), lis.modes
         lis.spin_until(lambda: False, 1.0)
         guid.send_signal(signal.SIGSTOP)
+        t_stop = time.monotonic()
         lis.spin_until(lambda: False, 2.0)
         stopped = list(lis.modes)
         guid.send_signal(signal.SIGCONT)
@@ -243,7 +247,10 @@ def test_realtime_guidance_stopped_for_two_seconds_gives_the_safe_action(tmp_pat
     finally:
         outs = _stop(procs)
         lis.close()
-    assert stopped[-1] == "safe", stopped
+    during = [t for t in heard if t >= t_stop - 0.5]
+    gap = max(np.diff(during), default=float("inf"))
+    tails = ["\n".join(o.splitlines()[-4:]) for o in outs]      # the nodes' last words: their stats
+    assert stopped[-1] == "safe", (stopped, f"largest odom gap heard here {gap:.3f} s", tails)
     assert_no_traceback(outs)
 
 
