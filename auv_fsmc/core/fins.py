@@ -37,7 +37,7 @@ import numpy as np
 
 from . import kernels
 from .errors import ConfigError, check_keys, named_entries, vector3
-from .integrators import first_order_step
+from .kernels.actuation import LagParams, lag_bank_step
 
 _LIFT = kernels.load("python", "six").six_lift
 
@@ -152,9 +152,12 @@ class FinBank:
         self.lim = np.array([f.angle_max for f in self.fins])
         self.rate = np.array([f.rate_max for f in self.fins])
         self.T = np.array([f.time_constant for f in self.fins])
+        self.params = LagParams(-self.lim, self.lim, np.zeros(len(self.fins)), self.T, self.rate)
+        lag_bank_step(self.params, self.delta, np.zeros(len(self.delta)), 0.1)   # compiled now, not inside a message
 
     def step(self, delta_cmd, dt):
-        """Advance the angles by dt towards the commands; returns the mean angle over the step."""
-        self.delta, mean = first_order_step(self.delta, np.clip(np.asarray(delta_cmd, dtype=float), -self.lim,
-                                                                self.lim), self.T, self.rate, dt)
+        """Advance the angles by dt towards the commands (clipped to the angle limits: kernels/actuation.py's
+        lag_bank_step); returns the mean angle over the step."""
+        cmd = np.ascontiguousarray(delta_cmd, dtype=float)
+        self.delta, mean = lag_bank_step(self.params, self.delta, cmd, float(dt))
         return mean

@@ -1,10 +1,9 @@
-"""Fixed-step Runge-Kutta 4 (the paper's solver, dt = 0.1 s); inputs are held over the step; and the exact
-step of a rate-limited first-order lag (thrusters, fin servos).
+"""Fixed-step Runge-Kutta 4 (the paper's solver, dt = 0.1 s); inputs are held over the step (the exact step of
+a rate-limited first-order lag, for thrusters and fin servos, is kernels/actuation.py's lag_step).
 
 The state is either a numpy array or a tuple of components (floats, or arrays of many
 vehicles); the same four stages serve both.
 """
-import math
 import types
 
 import numpy as np
@@ -25,27 +24,3 @@ def rk4_step(f, t, x, h):
     if not isinstance(x, np.ndarray):
         return _rk4(t, x, h, f)
     return np.asarray(_rk4(t, x, h, lambda t, x: np.asarray(f(t, np.asarray(x)))))
-
-
-def lag_step(x0, xc, T, rate, dt):
-    """(x at t + dt, mean of x over the step) of x' = (x_c - x) / T with |x'| <= rate, x_c held (floats;
-    T = 0: x follows at once, within the rate limit): the exact response x_c + (x0 - x_c) e^{-t/T}, its
-    change limited to rate dt (a ramp where the lag would be faster)."""
-    if T > 0.0:
-        a = math.exp(-dt / T)
-        x1 = xc + (x0 - xc) * a
-        mean = xc + (x0 - xc) * (T / dt * (1.0 - a))    # the mean of the response over [0, dt]
-    else:
-        x1 = mean = xc
-    lim = rate * dt
-    if abs(x1 - x0) > lim:
-        x1 = x0 + lim if x1 > x0 else x0 - lim
-        mean = x0 + 0.5 * (x1 - x0)
-    return x1, mean
-
-
-def first_order_step(x0, xc, T, rate, dt):
-    """lag_step for each element of the arrays x0, xc, T, rate (a vehicle's thrusters or fins): (x1, mean) arrays.
-    A loop of floats: on a few elements it is several times faster than the same in numpy ufuncs."""
-    out = [lag_step(a, c, t, r, dt) for a, c, t, r in zip(x0.tolist(), xc.tolist(), T.tolist(), rate.tolist())]
-    return np.array([o[0] for o in out]), np.array([o[1] for o in out])

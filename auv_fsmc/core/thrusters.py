@@ -38,7 +38,7 @@ import numpy as np
 from .box_lsq import box_lsq
 from .errors import ConfigError, named_entries, vector3
 from .fins import effectiveness
-from .integrators import first_order_step
+from .kernels.actuation import AllocParams, LagParams, allocate_unbounded, lag_bank_step, wrench_of
 
 
 @dataclass(frozen=True)
@@ -112,6 +112,13 @@ class Allocator:
             self._scaled = self._solver(B0, self._w) if sv[-1] > 1e-9 * sv[0] else None   # full column rank
         self.saturated = 0          # allocations that needed the bounded solver
         self._sane = 1e3 * max(float(np.abs(np.concatenate((self.lo, self.hi))).max()), 1.0)   # see allocate
+        # the layout for kernels/actuation.py's allocate_unbounded (None: fins redundant with other actuators,
+        # whose pseudo-inverse is taken afresh at each u here)
+        self.params = None if (self.fins and self._scaled is None) else AllocParams(
+            self.B, self._fin_cols if self.fins else np.zeros((6, 0)), self._fixed[1],
+            self._scaled[1] if self.fins else np.zeros((len(self.thrusters), 6)), self.lo, self.hi, self._sane)
+        if self.params is not None:   # compiled (or loaded from numba's cache) now, not inside the first message
+            allocate_unbounded(self.params, np.zeros(6), 1.0)
 
     def _solver(self, B, w):
         """(B, weighted pseudo-inverse) of a configuration matrix B with the actuator weights w."""
@@ -146,12 +153,18 @@ class Allocator:
         # a wrench far beyond what the actuators make (1e300 N) is allocated in its direction: scaled
         # into their range first, as the bounded solution of so large a wrench is all saturation and
         # least squares in 1e300 lose every digit (a vertical thruster gave -250 N for pure surge)
-        big = float(np.abs(tau).max()) if tau.size else 0.0
-        if big > self._sane:
-            tau = tau * (self._sane / big)
-        B, f = self._unbounded(tau, u)
-        if np.all(f >= self.lo) and np.all(f <= self.hi):
-            return f, B @ f
+        if self.params is not None:
+            tau, f, made, inside = allocate_unbounded(self.params, np.ascontiguousarray(tau), float(u))
+            if inside:
+                return f, made
+            B = self.matrix(u)
+        else:
+            big = float(np.abs(tau).max()) if tau.size else 0.0
+            if big > self._sane:
+                tau = tau * (self._sane / big)
+            B, f = self._unbounded(tau, u)
+            if np.all(f >= self.lo) and np.all(f <= self.hi):
+                return f, B @ f
         self.saturated += 1
         QB = self._q[:, None] * B
         scale = max(float(np.abs(QB).max()), 1e-12)
@@ -173,10 +186,11 @@ class ThrusterBank:
         self.rate = np.array([t.rate_max for t in self.thrusters])
         self.T = np.array([t.time_constant for t in self.thrusters])
         self.dead_band = np.array([t.dead_band for t in self.thrusters])
+        self.params = LagParams(self.f_min, self.f_max, self.dead_band, self.T, self.rate)
+        wrench_of(self.B, lag_bank_step(self.params, self.f, np.zeros(len(self.f)), 0.1)[1])   # compiled now, not in a message
 
     def step(self, f_cmd, dt):
-        """Advance the thrust by dt towards the commands; returns the mean wrench over the step (6,)."""
-        fc = np.clip(np.asarray(f_cmd, dtype=float), self.f_min, self.f_max)
-        fc = np.where(np.abs(fc) < self.dead_band, 0.0, fc)      # too small a command turns nothing
-        self.f, mean = first_order_step(self.f, fc, self.T, self.rate, dt)
-        return self.B @ mean
+        """Advance the thrust by dt towards the commands (clipped to [f_min, f_max], zero inside the dead band:
+        kernels/actuation.py's lag_bank_step); returns the mean wrench over the step (6,)."""
+        self.f, mean = lag_bank_step(self.params, self.f, np.ascontiguousarray(f_cmd, dtype=float), float(dt))
+        return wrench_of(self.B, mean)

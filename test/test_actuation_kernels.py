@@ -1,0 +1,123 @@
+"""The actuators' step kernels (core/kernels/actuation.py): the lag against its closed form and a quadrature,
+the allocation against the weighted pseudo-inverse of B(u) taken afresh, and the numba binding against the
+same code in CPython, bit for bit."""
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad
+
+from auv_fsmc.core.kernels import actuation as K
+from auv_fsmc.core.kernels.jit import COMPILED
+from auv_fsmc.core.paths import config_dir
+from auv_fsmc.core.thrusters import Allocator
+from auv_fsmc.core.vehicle import load_vehicle
+
+REMUS = load_vehicle(config_dir() / "vehicles/remus100.yaml")
+WEIGHT = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+
+
+@given(x0=st.floats(-50, 50), xc=st.floats(-50, 50), T=st.floats(0.01, 5.0), dt=st.floats(0.001, 1.0))
+@settings(max_examples=200, deadline=None)
+def test_the_lag_without_its_rate_limit_is_the_exact_first_order_response_and_its_mean(x0, xc, T, dt):
+    """x1 = x_c + (x0 - x_c) e^{-dt/T}, and the mean over the step the integral of that response over dt
+    (scipy's quad), when the rate limit does not bind."""
+    x1, mean = K.lag_step(x0, xc, T, 1e9, dt)
+    assert x1 == pytest.approx(xc + (x0 - xc) * math.exp(-dt / T), rel=1e-12, abs=1e-12)
+    integral = quad(lambda t: xc + (x0 - xc) * math.exp(-t / T), 0.0, dt, epsabs=1e-13)[0]
+    assert mean == pytest.approx(integral / dt, rel=1e-9, abs=1e-9)
+
+
+@given(x0=st.floats(-50, 50), xc=st.floats(-50, 50), T=st.floats(0.0, 5.0), rate=st.floats(0.01, 100.0),
+       dt=st.floats(0.001, 1.0))
+@settings(max_examples=200, deadline=None)
+def test_the_lag_never_moves_faster_than_its_rate_and_never_past_its_command(x0, xc, T, rate, dt):
+    x1, mean = K.lag_step(x0, xc, T, rate, dt)
+    assert abs(x1 - x0) <= rate * dt * (1 + 1e-12) + 1e-12
+    assert min(x0, xc) - 1e-12 <= x1 <= max(x0, xc) + 1e-12
+    assert min(x0, x1) - 1e-12 <= mean <= max(x0, x1) + 1e-12
+
+
+def test_a_bank_clips_its_commands_and_a_command_inside_the_dead_band_gives_nothing():
+    lp = K.LagParams(np.array([-10.0, -1.0]), np.array([10.0, 1.0]), np.array([0.5, 0.0]), np.array([0.0, 0.0]),
+                     np.array([1e9, 1e9]))
+    x1, mean = K.lag_bank_step(lp, np.zeros(2), np.array([0.4, 5.0]), 0.1)
+    assert list(x1) == [0.0, 1.0] and list(mean) == [0.0, 1.0]
+    x1, _ = K.lag_bank_step(lp, np.zeros(2), np.array([-99.0, -0.01]), 0.1)
+    assert list(x1) == [-10.0, -0.01]
+
+
+def _pinv_of_B_of_u(a, u):
+    """f = W^-1/2 (Q^1/2 B(u) W^-1/2)^+ Q^1/2 tau's matrix, taken afresh from B(u) (core/thrusters.py)."""
+    q, w = np.sqrt(np.asarray(WEIGHT)), np.ones(a.B.shape[1] + len(a.fins))
+    B = np.hstack((a.B, abs(u) * u * a._fin_cols))
+    return B, np.linalg.pinv(q[:, None] * B / np.sqrt(w)[None, :]) * q[None, :] / np.sqrt(w)[:, None]
+
+
+@given(tau=st.lists(st.floats(-30, 30), min_size=6, max_size=6), u=st.floats(0.2, 2.5))
+@settings(max_examples=100, deadline=None)
+def test_the_remus_allocation_is_the_weighted_pseudo_inverse_of_b_of_u(tau, u):
+    """On the REMUS's propeller, rudder and stern planes: the kernel's f is the pseudo-inverse of B(u) applied to
+    tau (to 1e-9 of its scale), and the wrench it reports is B(u) f."""
+    a = Allocator(REMUS.thrusters, WEIGHT, REMUS.fins)
+    t, f, made, inside = K.allocate_unbounded(a.params, np.array(tau), u)
+    B, P = _pinv_of_B_of_u(a, u)
+    want = P @ np.array(tau)
+    assert np.allclose(f, want, rtol=1e-9, atol=1e-9 * max(1.0, np.abs(want).max()))
+    assert np.allclose(made, B @ f, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(made).max()))
+    assert inside == bool(np.all(f >= a.lo) and np.all(f <= a.hi))
+
+
+def test_without_flow_the_fins_give_nothing_and_the_propeller_answers():
+    """At u = 0 the fins are held at zero and the propeller's f is its own least-squares answer, pinv(B) tau."""
+    a = Allocator(REMUS.thrusters, WEIGHT, REMUS.fins)
+    tau = np.array([5.0, 0.0, 0.0, 0.0, 1.0, 1.0])
+    _, f, made, _ = K.allocate_unbounded(a.params, tau, 0.0)
+    m = len(REMUS.thrusters)
+    assert np.all(f[m:] == 0.0)
+    assert np.allclose(f[:m], np.linalg.pinv(a.B) @ tau, rtol=1e-12)
+    assert np.allclose(made, a.B @ f[:m], rtol=1e-12)
+
+
+def _cases(n=300, seed=4):
+    """Random inputs for the kernels, the same in both processes."""
+    rng = np.random.default_rng(seed)
+    lag = [(rng.uniform(-20, 20, 3).tolist(), rng.uniform(-40, 40, 3).tolist(), float(rng.uniform(0.01, 0.5)))
+           for _ in range(n)]
+    alloc = [(rng.uniform(-40, 40, 6).tolist(), float(rng.uniform(-0.5, 2.5))) for _ in range(n)]
+    return lag, alloc
+
+
+def _outputs():
+    """Every kernel's outputs on _cases, as lists of floats (what the other binding must give bit for bit)."""
+    a = Allocator(REMUS.thrusters, WEIGHT, REMUS.fins)
+    lp = K.LagParams(np.array([-20.0, -1.0, -5.0]), np.array([20.0, 1.0, 5.0]), np.array([0.3, 0.0, 0.0]),
+                     np.array([0.1, 0.0, 0.7]), np.array([50.0, 2.0, 3.0]))
+    lag, alloc = _cases()
+    out = []
+    for x, c, dt in lag:
+        x1, mean = K.lag_bank_step(lp, np.array(x), np.array(c), dt)
+        out.append(x1.tolist() + mean.tolist())
+    for tau, u in alloc:
+        t, f, made, inside = K.allocate_unbounded(a.params, np.array(tau), u)
+        out.append(t.tolist() + f.tolist() + made.tolist() + [float(inside)])
+    return out
+
+
+@pytest.mark.skipif(not COMPILED, reason="numba is not installed: only the CPython binding exists here")
+def test_the_numba_binding_equals_cpython_bit_for_bit():
+    code = "import json, test_actuation_kernels as t; print(json.dumps(t._outputs()))"
+    env = dict(os.environ, AUV_FSMC_KERNELS="python", PYTHONPATH=os.path.dirname(__file__))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
+    assert r.returncode == 0, r.stderr[-2000:]
+    py = json.loads(r.stdout)
+    nb = _outputs()
+    assert len(py) == len(nb)
+    differ = [i for i, (a, b) in enumerate(zip(py, nb)) if a != b]
+    assert not differ, (len(differ), differ[:5], py[differ[0]], nb[differ[0]])
