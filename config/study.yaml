@@ -5,7 +5,8 @@
 #           core  the core simulator (the ROS run equals it to 1e-9: test_nodes_mission.py)
 #           hold  station keeping: plant and controller holding `hold` without guidance
 #   campaign: scenarios per mode drawn around this one (study/campaign.py); 0: none. Only the
-#           paper model runs as a batch; the 6-DOF vehicle's campaign one run at a time (compiled with numba).
+#           paper model runs as a batch; the 6-DOF hull's campaign one run at a time (compiled with numba), the
+#           REMUS's (thrusters and fins) one run at a time through the objects (about 0.4 s a mission).
 # Every mode flies every scenario: pid, smc_sign, smc_tanh, fsmc.
 seed: 1
 scenarios:
@@ -156,10 +157,11 @@ scenarios:
     text: >-
       The same survey under the paper's disturbances scaled to the REMUS's inertia (1.1 N, 2.9 N,
       0.15 N·m), 20 % estimate mismatch and a 0.2 m/s cross current with integral LOS, started in steady
-      flight.
+      flight. The campaign draws around it as around the paper's case: the disturbances' amplitude and phase,
+      a current added to the cross current, the estimate scales, the start, odometry noise.
     params: remus_survey_disturbed.yaml
     runner: core
-    campaign: 0
+    campaign: 200
     overrides: {}
 
   - name: remus_current_from_rest
