@@ -6,6 +6,7 @@ import json
 import os
 import platform
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -52,9 +53,14 @@ FINDINGS = """## Findings behind the figures
   CPython (the 6-DOF right-hand side and the fins' lift at four stages) and a pseudo-inverse by SVD. Its
   plant step is now one call of kernels/loop.py's plant_advance, the mission loop's own (numba where
   installed; bit-identical to the objects' RK4 on both surveys), and the pseudo-inverse is computed once per
-  layout. What remains of the step (cProfile, numba): the controller object (about 40 %, its five laws and
-  the pitch reference), the guidance object (about 25 %), the allocation and the thruster and fin lags.
-  The 6 us target needs those as kernels too (#30's step functions).
+  layout. The thrusters' and fins' lags and the allocation are step kernels on named state now
+  (`kernels/actuation.py`: a NamedTuple of parameters built once, one plain function per step under the
+  `kernel` decorator of `kernels/jit.py`); the allocation went from about 25 to 7 us a call (the row above),
+  the lags from about 20 to 8 us a step together. What remains of the step (timed per object, numba, about
+  200 us): the controller object (about 55 us: five laws called per DOF and the pitch reference), the plant's
+  step (about 40 us, of which the RK4 kernel is 11 and the rest the parameters, angles and state handed
+  across), the guidance object (about 30 us) and the loop's records. The 6 us target needs the controller and
+  guidance as step kernels too, and the mission as one compiled composition of them (#30's step functions).
 - In CPython the same kernels as one call take about 45 us a step, against 70 for the objects
   calling them: the rest is function calls (about 25 a step) and masks (about 100 `where` and
   `clip` calls). 15 us would need the equations inlined by hand into one function.
@@ -211,7 +217,7 @@ def remus_step(repeats, kernel, previous=False):
 
     def svd_each_step(p):
         a = make(p)
-        a._scaled = None            # the per-step path of a redundant layout: what every fin vehicle took before
+        a._scaled = a.params = None     # the per-step path of a redundant layout: what every fin vehicle took before
         return a
     with binding(kernel):
         objs = [sc.build() for _ in range(repeats + 1)]
@@ -228,6 +234,36 @@ def remus_step(repeats, kernel, previous=False):
         finally:
             simulator.make_allocator = make
     return t / len(res["r"].t) * 1e6
+
+
+def remus_step_in(kernel, repeats, previous=False):
+    """remus_step in a fresh interpreter whose AUV_FSMC_KERNELS is `kernel`: the actuators' kernels
+    (core/kernels/jit.py) take their binding at import, so a with-block cannot switch them."""
+    code = f"from bench.run import remus_step; print(remus_step({repeats}, {kernel!r}, {previous!r}))"
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=900,
+                       env=dict(os.environ, AUV_FSMC_KERNELS=kernel))
+    if r.returncode != 0:
+        raise RuntimeError(f"remus_step({kernel}) failed: {r.stderr[-2000:]}")
+    return float(r.stdout.split()[-1])
+
+
+def allocation_call(repeats=5, calls=5000):
+    """(us per allocation with the kernel, the same with the numpy path it replaced) on the REMUS's propeller,
+    rudder and stern planes, a wrench inside the bounds at 1.5 m/s, alternating in one process."""
+    from auv_fsmc.core.thrusters import Allocator
+    from auv_fsmc.core.vehicle import load_vehicle
+    remus = load_vehicle(ROOT / "config" / "vehicles" / "remus100.yaml")
+    new, old = (Allocator(remus.thrusters, (1.0,) * 6, remus.fins) for _ in range(2))
+    old.params = None
+    tau = (3.0, 0.0, 0.0, 0.0, 0.4, -0.3)
+    out = {"new": [], "old": []}
+    for _ in range(repeats):
+        for name, a in (("new", new), ("old", old)):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                a.allocate(tau, 1.5)
+            out[name].append((time.perf_counter() - t0) / calls * 1e6)
+    return statistics.median(out["new"]), statistics.median(out["old"])
 
 
 def law_call(kernel, steps=2000):
@@ -568,16 +604,20 @@ def main(argv=None):
                "<= 3 (#16)", us6_nb <= 3, us6, "naive: the CPython binding; set-up of the call and the SimResult "
                "included")
     R_remus = 3 if a.quick else 5
-    prev = remus_step(R_remus, "python", previous=True)
-    us_r = remus_step(R_remus, "python")
-    record("REMUS 100 survey step (thrusters + fins, the objects' loop), the plant's step as one kernel call, CPython "
-           "binding", us_r, "us per step", "<= 150 (#30)", us_r <= 150, prev, "naive: the previous path, the objects' "
-           "RK4 and a pseudo-inverse by SVD every step")
+    prev = remus_step_in("python", R_remus, previous=True)
+    us_r = remus_step_in("python", R_remus)
+    record("REMUS 100 survey step (thrusters + fins, the objects' loop), the plant's step and the actuators' kernels "
+           "in CPython", us_r, "us per step", "<= 150 (#30)", us_r <= 150, prev,
+           "naive: the previous path, the objects' RK4, the numpy allocation and a pseudo-inverse by SVD every step")
     if have_numba:
-        us_rn = remus_step(R_remus, "numba")
-        record("REMUS 100 survey step, the same with the plant's step in numba", us_rn, "us per step", "<= 6 (#30)",
-               us_rn <= 6, prev, "naive: the previous path; the guidance, the controller and the allocation stay "
-               "objects in CPython (issue #30's step functions are not built)")
+        us_rn = remus_step_in("numba", R_remus)
+        record("REMUS 100 survey step, the same with the plant's step and the actuators' kernels in numba", us_rn,
+               "us per step", "<= 6 (#30)", us_rn <= 6, prev, "naive: the previous path; the guidance and the "
+               "controller stay objects in CPython (issue #30's step functions for them are not built)")
+        al_new, al_old = allocation_call()
+        record("allocation of one wrench, REMUS 100 (propeller, rudder, stern planes), the kernel in numba", al_new,
+               "us per call", "for information", None, al_old, "naive: the numpy path it replaced (alternating in one "
+               "process)")
     sc = Scenario.from_params_file()
     mission = median_time(lambda: simulate(sc), R) * 1e3
     record("core paper mission end to end (build + 161 s simulated)", mission, "ms", "<= 50", mission <= 50)

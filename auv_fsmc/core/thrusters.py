@@ -187,7 +187,8 @@ class ThrusterBank:
         self.T = np.array([t.time_constant for t in self.thrusters])
         self.dead_band = np.array([t.dead_band for t in self.thrusters])
         self.params = LagParams(self.f_min, self.f_max, self.dead_band, self.T, self.rate)
-        wrench_of(self.B, lag_bank_step(self.params, self.f, np.zeros(len(self.f)), 0.1)[1])   # compiled now, not in a message
+        # compiled (or loaded from numba's cache) now, not inside the first message
+        wrench_of(self.B, lag_bank_step(self.params, self.f, np.zeros(len(self.f)), 0.1)[1])
 
     def step(self, f_cmd, dt):
         """Advance the thrust by dt towards the commands (clipped to [f_min, f_max], zero inside the dead band:
