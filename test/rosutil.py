@@ -1,4 +1,5 @@
 """Helpers for tests that create ROS nodes: every test gets its own context and DDS domain."""
+import collections
 import itertools
 import os
 
@@ -17,11 +18,30 @@ def domain_range():
     return parse_domain_range(os.environ.get("AUV_FSMC_TEST_DOMAINS", "1-100"), "AUV_FSMC_TEST_DOMAINS")
 
 
+_leases = collections.deque()
+KEEP = 8        # the domains this process holds at once: its latest ones (a test may take two)
+
+
 def fresh_domain_id():
-    """A domain id for this test alone, within domain_range(): spread by process id so that
-    parallel runs differ."""
+    """A domain id for this test alone, within domain_range(): spread by process id so that parallel runs start
+    apart, and leased (nodes/isolation.py's DomainLease, a flock under its lock directory) so that no other
+    process that leases domains (another test suite, a mission_runner given this range) uses it while this
+    process holds it. A process holds its latest KEEP ids, so it does not take one of those again either."""
+    from auv_fsmc.nodes.isolation import DomainLease, NoFreeDomain
     lo, hi = domain_range()
-    return lo + (os.getpid() * 7 + next(_ids)) % (hi - lo + 1)
+    n = hi - lo + 1
+    start = (os.getpid() * 7 + next(_ids)) % n
+    for k in range(n):
+        d = lo + (start + k) % n
+        try:
+            lease = DomainLease.take(d)
+        except NoFreeDomain:
+            continue
+        _leases.append(lease)
+        while len(_leases) > KEEP:
+            _leases.popleft().release()
+        return d
+    raise NoFreeDomain(f"every test domain {lo}-{hi} is held by another process (AUV_FSMC_TEST_DOMAINS)")
 
 
 class RosContext:

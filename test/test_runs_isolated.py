@@ -261,3 +261,22 @@ def test_a_second_users_run_is_not_blocked_by_the_first_users_lock_files(monkeyp
     finally:
         held.release()
         shutil.rmtree(base, ignore_errors=True)
+
+
+def test_a_test_domain_held_by_another_process_is_never_taken(tmp_path, monkeypatch):
+    """fresh_domain_id leases its domain: one that another holder has is skipped, its own latest ones are not
+    taken again, and with every domain held it says so instead of sharing one."""
+    import rosutil
+    monkeypatch.setenv("AUV_FSMC_LOCK_DIR", str(tmp_path / "locks"))
+    monkeypatch.setenv("AUV_FSMC_TEST_DOMAINS", "228-230")
+    other = DomainLease.take(229)          # another run's lease (a second open file: flock keeps them apart)
+    before = len(rosutil._leases)
+    try:
+        got = {fresh_domain_id(), fresh_domain_id()}
+        assert got == {228, 230}
+        with pytest.raises(NoFreeDomain, match="228-230 is held"):
+            fresh_domain_id()
+    finally:
+        other.release()
+        while len(rosutil._leases) > before:
+            rosutil._leases.pop().release()
