@@ -190,7 +190,7 @@ class Plant:
         stiffness = getattr(self.model, "stiffness", None)
         if stiffness is None:
             return 1, None
-        force = [abs(a) + abs(b) for a, b in zip(tau, d)]
+        force = tuple([abs(a) + abs(b) for a, b in zip(tau, d)])
         if self.xp is ScalarOps:
             lam = stiffness(self.x, self.current.velocity, force)
             if not lam * self.dt > 2.75:      # also when lam is NaN: the divergence check reports it
