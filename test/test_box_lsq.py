@@ -2,7 +2,7 @@
 implementation, on random problems: never a worse residual, always inside the box, the KKT conditions met."""
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import lsq_linear
 
@@ -31,6 +31,8 @@ def kkt_violation(A, b, lo, hi, x):
 
 @given(st.integers(0, 2**32 - 1), st.integers(3, 8), st.integers(1, 6), st.booleans())
 @settings(max_examples=300, deadline=None)
+@example(664987168, 3, 6, False)      # more variables than equations: two exact fits apart
+@example(549354650, 5, 5, False)      # scipy's BVLS out of iterations, a worse residual than ours
 def test_the_residual_is_never_worse_than_scipys_and_the_box_always_holds(seed, n, m, rank_deficient):
     A, b, lo, hi = problem(seed, n, m, rank_deficient)
     x, it = box_lsq(A, b, lo, hi)
@@ -39,8 +41,14 @@ def test_the_residual_is_never_worse_than_scipys_and_the_box_always_holds(seed, 
     r, r_ref = np.linalg.norm(A @ x - b), np.linalg.norm(A @ ref.x - b)
     assert r <= r_ref + 1e-9 * max(np.linalg.norm(b), 1.0)
     assert it < 10 * m + 10                        # ended on the optimality test, not on the iteration cap
-    if not rank_deficient:                         # unique minimiser: the same x
-        np.testing.assert_allclose(x, ref.x, atol=1e-6 * float(np.max(hi - lo)))
+    # Full column rank: one minimiser (with more variables than equations the minimisers are a set: 10 in 20,000
+    # draws had two exact fits apart). Where scipy's BVLS converged it is that x; where it ran out of iterations
+    # (status 0: 1 in 20,000 draws, its KKT violation 0.05, its residual worse) ours must meet the KKT conditions.
+    if not rank_deficient and m <= n:
+        if ref.status > 0:
+            np.testing.assert_allclose(x, ref.x, atol=1e-6 * float(np.max(hi - lo)))
+        else:
+            assert kkt_violation(A, b, lo, hi, x) < 1e-9
 
 
 @given(st.integers(0, 2**32 - 1), st.integers(3, 8), st.integers(1, 6))
