@@ -26,21 +26,28 @@ def fresh_domain_id():
     """A domain id for this test alone, within domain_range(): spread by process id so that parallel runs start
     apart, and leased (nodes/isolation.py's DomainLease, a flock under its lock directory) so that no other
     process that leases domains (another test suite, a mission_runner given this range) uses it while this
-    process holds it. A process holds its latest KEEP ids, so it does not take one of those again either."""
+    process holds it. A process holds its latest KEEP ids and takes one of those again only when every other
+    id of the range is held (a range smaller than KEEP): then its oldest."""
     from auv_fsmc.nodes.isolation import DomainLease, NoFreeDomain
     lo, hi = domain_range()
     n = hi - lo + 1
     start = (os.getpid() * 7 + next(_ids)) % n
-    for k in range(n):
-        d = lo + (start + k) % n
-        try:
-            lease = DomainLease.take(d)
-        except NoFreeDomain:
-            continue
-        _leases.append(lease)
-        while len(_leases) > KEEP:
-            _leases.popleft().release()
-        return d
+    for attempt in range(2):
+        for k in range(n):
+            d = lo + (start + k) % n
+            try:
+                lease = DomainLease.take(d)
+            except NoFreeDomain:
+                continue
+            _leases.append(lease)
+            while len(_leases) > KEEP:
+                _leases.popleft().release()
+            return d
+        mine = [x for x in _leases if lo <= x.domain_id <= hi]
+        if not mine:
+            break
+        _leases.remove(mine[0])       # this process's oldest in the range: free it for the next pass
+        mine[0].release()
     raise NoFreeDomain(f"every test domain {lo}-{hi} is held by another process (AUV_FSMC_TEST_DOMAINS)")
 
 

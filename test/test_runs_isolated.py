@@ -264,19 +264,24 @@ def test_a_second_users_run_is_not_blocked_by_the_first_users_lock_files(monkeyp
 
 
 def test_a_test_domain_held_by_another_process_is_never_taken(tmp_path, monkeypatch):
-    """fresh_domain_id leases its domain: one that another holder has is skipped, its own latest ones are not
-    taken again, and with every domain held it says so instead of sharing one."""
+    """fresh_domain_id leases its domain: one that another holder has is never taken (in a range smaller than
+    the ids a process keeps, it takes its own oldest again), and with every domain held elsewhere it says so
+    instead of sharing one."""
     import rosutil
     monkeypatch.setenv("AUV_FSMC_LOCK_DIR", str(tmp_path / "locks"))
     monkeypatch.setenv("AUV_FSMC_TEST_DOMAINS", "228-230")
-    other = DomainLease.take(229)          # another run's lease (a second open file: flock keeps them apart)
+    others = [DomainLease.take(229)]       # another run's lease (a second open file: flock keeps them apart)
     before = len(rosutil._leases)
     try:
-        got = {fresh_domain_id(), fresh_domain_id()}
-        assert got == {228, 230}
+        got = [fresh_domain_id() for _ in range(5)]
+        assert 229 not in got and set(got) == {228, 230}, got
+        while len(rosutil._leases) > before:
+            rosutil._leases.pop().release()
+        others += [DomainLease.take(228), DomainLease.take(230)]
         with pytest.raises(NoFreeDomain, match="228-230 is held"):
             fresh_domain_id()
     finally:
-        other.release()
+        for o in others:
+            o.release()
         while len(rosutil._leases) > before:
             rosutil._leases.pop().release()
