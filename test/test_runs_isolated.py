@@ -271,17 +271,19 @@ def test_a_test_domain_held_by_another_process_is_never_taken(tmp_path, monkeypa
     monkeypatch.setenv("AUV_FSMC_LOCK_DIR", str(tmp_path / "locks"))
     monkeypatch.setenv("AUV_FSMC_TEST_DOMAINS", "228-230")
     others = [DomainLease.take(229)]       # another run's lease (a second open file: flock keeps them apart)
-    before = len(rosutil._leases)
+
+    def release_mine():                     # the leases this test made (the deque may have dropped older ones)
+        for lease in [x for x in rosutil._leases if 228 <= x.domain_id <= 230]:
+            rosutil._leases.remove(lease)
+            lease.release()
     try:
         got = [fresh_domain_id() for _ in range(5)]
         assert 229 not in got and set(got) == {228, 230}, got
-        while len(rosutil._leases) > before:
-            rosutil._leases.pop().release()
+        release_mine()
         others += [DomainLease.take(228), DomainLease.take(230)]
         with pytest.raises(NoFreeDomain, match="228-230 is held"):
             fresh_domain_id()
     finally:
         for o in others:
             o.release()
-        while len(rosutil._leases) > before:
-            rosutil._leases.pop().release()
+        release_mine()
