@@ -149,10 +149,23 @@ def test_a_recorded_navigation_run_reports_its_navigation_error(ros, tmp_path):
     files = write_report([bag], tmp_path / "report")
     assert files["navigation_error"].stat().st_size > 10_000
     assert "navigation (odometry - true state): horizontal error RMS" in files["markdown"].read_text()
+    # every step's reading recorded: one stamp per reading the core made; a loaded machine's lock-step re-sends
+    # (the plant re-sends an unanswered step, nav_sensors its cached readings) record that stamp again, unchanged
+    topics = ("/imu/data", "/dvl/twist", "/nav_sensors/step", "/usbl/pose")
+    first, resent = {t: {} for t in topics}, []
     with AnyReader([bag.parent]) as reader:
-        counts = {c.topic: c.msgcount for c in reader.connections}
-    assert counts["/imu/data"] == len(core.t) and counts["/dvl/twist"] == core.nav_counts["sensor dvl"][0]
-    assert counts["/nav_sensors/step"] == len(core.t) and counts["/usbl/pose"] == core.nav_counts["sensor usbl"][0]
+        for con, _, raw in reader.messages(connections=[c for c in reader.connections if c.topic in topics]):
+            h = reader.deserialize(raw, con.msgtype)
+            stamp = (h.stamp if con.topic == "/nav_sensors/step" else h.header.stamp)
+            key = (stamp.sec, stamp.nanosec)
+            if key in first[con.topic]:
+                resent.append(first[con.topic][key] == raw)
+            else:
+                first[con.topic][key] = raw
+    assert all(resent), f"{resent.count(False)} re-sent readings differ from the first"
+    assert len(first["/imu/data"]) == len(core.t) and len(first["/dvl/twist"]) == core.nav_counts["sensor dvl"][0]
+    assert len(first["/nav_sensors/step"]) == len(core.t)
+    assert len(first["/usbl/pose"]) == core.nav_counts["sensor usbl"][0]
 
 
 def test_the_remus_on_its_navigation_through_six_nodes_is_the_cores_run(ros):
