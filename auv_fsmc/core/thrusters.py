@@ -133,18 +133,12 @@ class Allocator:
         return np.hstack((self.B, abs(u) * u * self._fin_cols))
 
     def _unbounded(self, tau, u):
-        """(B(u), the weighted pseudo-inverse's f) for tau at u."""
-        if not self.fins:
-            B, pinv = self._fixed
-            return B, pinv @ tau
-        g = abs(u) * u
+        """(B(u), the weighted pseudo-inverse's f) for tau at u, on a layout whose fins are redundant with other
+        actuators (params is None; every other layout is allocate_unbounded's): the pseudo-inverse of B(u) taken
+        afresh; at no flow the fins make nothing, are held at zero, and the thrusters' own pseudo-inverse answers."""
         B = self.matrix(u)
-        if g == 0.0:                   # no flow: the fins make nothing, and are held at zero
+        if abs(u) * u == 0.0:
             return B, np.concatenate((self._fixed[1] @ tau, np.zeros(len(self.fins))))
-        if self._scaled is not None:   # (A_0 S)^+ = S^-1 A_0^+
-            f = self._scaled[1] @ tau
-            f[len(self.thrusters):] /= g
-            return B, f
         return B, self._solver(B, self._w)[1] @ tau
 
     def allocate(self, tau, u=0.0):

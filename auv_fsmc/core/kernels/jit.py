@@ -9,11 +9,12 @@ once, at import), so the compiled one calls compiled code.
 An AUV_FSMC_KERNELS value that names no binding is reported where a run starts (kernels.scalar_name, with
 its allowed values); here it falls back to CPython instead of failing an import.
 """
-import os
+from . import KernelChoiceError, scalar_name
 
-from . import ENV, numba_available
-
-COMPILED = os.environ.get(ENV, "auto").strip().lower() in ("", "auto", "numba") and numba_available()
+try:
+    COMPILED = scalar_name() == "numba"
+except KernelChoiceError:       # reported, with the allowed values, where a run starts
+    COMPILED = False
 
 
 def kernel(f):
