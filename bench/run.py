@@ -206,13 +206,20 @@ def core_step(model, repeats, mode="fsmc", fast=True, kernel="python"):
     return t / len(res["r"].t) * 1e6, len(res["r"].t)
 
 
-def remus_step(repeats, kernel, previous=False):
-    """us per step of simulate() on the REMUS 100 survey (config/remus_survey.yaml: thrusters and fins through the
-    allocation, the objects' loop): the plant's step as one kernel call in the binding `kernel`, or with
-    `previous` the way before it (the objects' RK4 on the model's deriv, and the allocation's pseudo-inverse by
-    SVD at every step)."""
+OBJECT_LOOPS = {       # vehicles that run as objects: (params file under config/, overrides)
+    "remus": ("remus_survey.yaml", None),
+    "paper_thrusters": (None, {"plant_sim": {"actuation": "thrusters"}}),
+}
+
+
+def objects_step(vehicle, repeats, kernel, previous=False):
+    """us per step of simulate() on a vehicle that runs as objects (OBJECT_LOOPS: the REMUS 100 survey with
+    thrusters and fins through the allocation, the paper vehicle on its four thrusters): the plant's step and the
+    actuators' kernels in the binding `kernel`, or with `previous` the way before them (the objects' RK4 on the
+    model's deriv, and the allocation's pseudo-inverse by SVD at every step)."""
     import auv_fsmc.core.simulator as simulator
-    sc = Scenario.from_params_file(ROOT / "config" / "remus_survey.yaml")
+    name, overrides = OBJECT_LOOPS[vehicle]
+    sc = Scenario.from_params_file(ROOT / "config" / name if name else None, overrides)
     res, make = {}, simulator.make_allocator
 
     def svd_each_step(p):
@@ -236,15 +243,23 @@ def remus_step(repeats, kernel, previous=False):
     return t / len(res["r"].t) * 1e6
 
 
-def remus_step_in(kernel, repeats, previous=False):
-    """remus_step in a fresh interpreter whose AUV_FSMC_KERNELS is `kernel`: the actuators' kernels
+def objects_step_in(vehicle, kernel, repeats, previous=False):
+    """objects_step in a fresh interpreter whose AUV_FSMC_KERNELS is `kernel`: the actuators' kernels
     (core/kernels/jit.py) take their binding at import, so a with-block cannot switch them."""
-    code = f"from bench.run import remus_step; print(remus_step({repeats}, {kernel!r}, {previous!r}))"
+    code = f"from bench.run import objects_step; print(objects_step({vehicle!r}, {repeats}, {kernel!r}, {previous!r}))"
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=900,
                        env=dict(os.environ, AUV_FSMC_KERNELS=kernel))
     if r.returncode != 0:
-        raise RuntimeError(f"remus_step({kernel}) failed: {r.stderr[-2000:]}")
+        raise RuntimeError(f"objects_step({vehicle}, {kernel}) failed: {r.stderr[-2000:]}")
     return float(r.stdout.split()[-1])
+
+
+def remus_campaign(per_mode):
+    """(wall seconds, missions) of the study's REMUS campaign (the disturbed survey, paired draws, every mode) cut
+    to `per_mode` draws per mode, on every core."""
+    t0 = time.perf_counter()
+    rows = campaign.run_local(campaign.tasks(per_mode, params_file=ROOT / "config" / "remus_survey_disturbed.yaml"))
+    return time.perf_counter() - t0, len(rows)
 
 
 def allocation_call(repeats=5, calls=5000):
@@ -342,7 +357,7 @@ def batch(n_vehicles, kind, repeats, compiled=False):
     return int(res["r"].steps.sum()) / t, steps_one / (time.perf_counter() - t0)
 
 
-def ros_lockstep(repeats, executor, record=True):
+def ros_lockstep(repeats, executor, record=True, params_file=None):
     import tempfile
 
     import rclpy
@@ -353,7 +368,7 @@ def ros_lockstep(repeats, executor, record=True):
         ctx = rclpy.Context()
         rclpy.init(context=ctx, domain_id=bench_domain())
         with tempfile.TemporaryDirectory() as tmp:
-            m = Mission(None, context=ctx, executor=executor,
+            m = Mission(params_file, context=ctx, executor=executor,
                         record=Path(tmp) / "b" / "b_0.mcap" if record else None)
             try:
                 r = m.run(wall_limit=300)
@@ -604,13 +619,13 @@ def main(argv=None):
                "<= 3 (#16)", us6_nb <= 3, us6, "naive: the CPython binding; set-up of the call and the SimResult "
                "included")
     R_remus = 3 if a.quick else 5
-    prev = remus_step_in("python", R_remus, previous=True)
-    us_r = remus_step_in("python", R_remus)
+    prev = objects_step_in("remus", "python", R_remus, previous=True)
+    us_r = objects_step_in("remus", "python", R_remus)
     record("REMUS 100 survey step (thrusters + fins, the objects' loop), the plant's step and the actuators' kernels "
            "in CPython", us_r, "us per step", "<= 150 (#30)", us_r <= 150, prev,
            "naive: the previous path, the objects' RK4, the numpy allocation and a pseudo-inverse by SVD every step")
     if have_numba:
-        us_rn = remus_step_in("numba", R_remus)
+        us_rn = objects_step_in("remus", "numba", R_remus)
         record("REMUS 100 survey step, the same with the plant's step and the actuators' kernels in numba", us_rn,
                "us per step", "<= 6 (#30)", us_rn <= 6, prev, "naive: the previous path; the guidance and the "
                "controller stay objects in CPython (issue #30's step functions for them are not built)")
@@ -618,6 +633,22 @@ def main(argv=None):
         record("allocation of one wrench, REMUS 100 (propeller, rudder, stern planes), the kernel in numba", al_new,
                "us per call", "for information", None, al_old, "naive: the numpy path it replaced (alternating in one "
                "process)")
+    us_pt = objects_step_in("paper_thrusters", "python", R_remus)
+    if have_numba:
+        us_ptn = objects_step_in("paper_thrusters", "numba", R_remus)
+        record("paper vehicle on its four thrusters (actuation: thrusters, the objects' loop), the actuators' kernels "
+               "in numba", us_ptn, "us per step", "<= 2 (#30)", us_ptn <= 2, us_pt, "naive: the same in CPython; the "
+               "paper model's plant, the guidance and the controller stay objects (the compiled mission loop takes "
+               "the wrench actuation only)")
+    else:
+        record("paper vehicle on its four thrusters (actuation: thrusters, the objects' loop), CPython", us_pt,
+               "us per step", "for information", None)
+    per_mode = 5 if a.quick else 20
+    wall_rc, n_rc = remus_campaign(per_mode)
+    record(f"REMUS campaign, the disturbed survey, {per_mode} draws per mode ({n_rc} missions, 4 modes), 2 processes",
+           wall_rc, "s", f"<= {60 * per_mode / 200:g} (the study's 200 per mode in <= 60 s, #30)",
+           wall_rc <= 60 * per_mode / 200, note=f"{wall_rc / n_rc * 1e3:.0f} ms a mission, worker start-up "
+           f"included; at this rate the study's 800 take about {wall_rc * 200 / per_mode:.0f} s")
     sc = Scenario.from_params_file()
     mission = median_time(lambda: simulate(sc), R) * 1e3
     record("core paper mission end to end (build + 161 s simulated)", mission, "ms", "<= 50", mission <= 50)
@@ -656,6 +687,11 @@ def main(argv=None):
         st = ros_lockstep(1 if a.quick else 2, "single")
         record("three ROS nodes in one process, lock-step, MCAP recording (EventsExecutor)", ev, "x real time",
                ">= 1,000 (#16)", ev >= 1000, note=f"SingleThreadedExecutor: {st:.0f}x, ratio {ev / st:.1f}")
+        rem = ros_lockstep(1 if a.quick else 3, "events", params_file=ROOT / "config" / "remus_survey.yaml")
+        record("four ROS nodes in one process (thruster_allocator added), lock-step, MCAP recording: the REMUS 100 "
+               "survey on thrusters and fins", rem, "x real time", ">= 300 (#30)", rem >= 300,
+               note="the same nodes and recorder as the paper's row; the core's objects on the REMUS take about "
+               "ten times the paper's step")
         nr = ros_lockstep(3, "events", record=False)
         record("the same with --no-record (the in-memory run recorder, raw subscriptions)", nr, "x real time",
                ">= the recording figure", nr >= ev, note=f"ratio to recording {nr / ev:.2f}")
