@@ -37,7 +37,7 @@ scenarios:
     title: "The paper's case, with the reference model"
     text: >-
       The same, with the shipped guidance: the third-order reference model and the route speed
-      profile (README, "Guidance"), so the controllers are handed a reference the vehicle can follow.
+      profile (docs/model.md, "Guidance"), so the controllers are handed a reference the vehicle can follow.
     params: paper_disturbed.yaml
     runner: core
     campaign: 1000

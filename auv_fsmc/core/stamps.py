@@ -20,7 +20,7 @@ not move the time base at all. So:
 
 What this cannot do: tell a restarted source from a forger once the real stream has stopped for
 resync_time. Any publisher on the domain may send odometry; the gate bounds what it can do while
-the real stream flows (nothing is adopted), not after (see README "Time").
+the real stream flows (nothing is adopted), not after (see docs/time.md).
 """
 from enum import Enum
 
