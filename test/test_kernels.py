@@ -213,6 +213,84 @@ def test_the_guidance_agrees_on_all_three_bindings(nav, end, vertical, e_int, re
         _close(np.asarray(a, dtype=float)[..., 0] if np.ndim(a) else a, b)
 
 
+def _track(rng, times, level):
+    """A random odometry track over the short-legged route ROUTE: a walk at about 1 m/s with noise that turns for
+    the next waypoint 0.3-1 m before each (inside or outside its 0.5 m sphere), the heading swinging, and a few far
+    jumps (outliers); times: the stamps (a batch shares them); level: roll and pitch exactly zero."""
+    p, psi, out = np.array(ROUTE[0], dtype=float) + rng.normal(0.0, 0.5, 3), 0.0, []
+    goal, turn_at = 1, rng.uniform(0.3, 1.0, len(ROUTE))     # beyond the 0.5 m sphere: a miss
+    for t in times:
+        d = np.array(ROUTE[goal]) - p
+        if np.linalg.norm(d) < turn_at[goal] and goal + 1 < len(ROUTE):
+            goal += 1
+        step = 0.1 * d / max(np.linalg.norm(d), 1e-9) + rng.normal(0.0, 0.05, 3)
+        p = p + step
+        psi = float(np.arctan2(step[1], step[0]) + rng.normal(0.0, 0.3))
+        shown = p + (rng.normal(0.0, 30.0, 3) if rng.random() < 0.05 else 0.0)
+        att = (0.0, 0.0) if level else tuple(map(float, rng.normal(0.0, 0.05, 2)))
+        out.append((t, *map(float, shown), *att, psi, *map(float, rng.normal([1.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.1))))
+    return out
+
+
+ROUTE = [(0.0, 0.0, 1.0), (3.0, 0.0, 1.0), (3.0, 3.0, 2.0), (3.0, 3.0, 4.0), (0.0, 4.0, 4.0)]
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), ref_on=st.booleans(), profile=st.booleans(), level=st.booleans(),
+       sigma=st.sampled_from([0.0, 0.5]))
+def test_a_guidance_step_agrees_on_all_three_bindings(seed, ref_on, profile, level, sigma):
+    """kernels/los.py's guidance_step (the objects' and the compiled loop's one guidance update) over random tracks:
+    arrivals, misses, outliers, restarts of the time base, vertical legs, the reference model or the raw LOS. numba
+    equals python bit for bit; a batch of three tracks in numpy equals each track's python run to TOL."""
+    from auv_fsmc.core.guidance import LOSGuidance
+    from auv_fsmc.core.refmodel import ReferenceModelConfig
+    from auv_fsmc.core.speed_profile import SpeedProfile
+    rng = np.random.default_rng(seed)
+    times = np.cumsum(np.where(rng.random(120) < 0.05, 0.0, 0.1)).tolist()    # with pauses (dt 0)
+    tracks = [_track(rng, times, level) for _ in range(3)]
+    make = dict(waypoints=ROUTE, acceptance_radius=0.5, lookahead=2.0, ilos_sigma=sigma,
+                reference=ReferenceModelConfig() if ref_on else None, profile=SpeedProfile() if profile else None)
+    K_py, K_nb, K_np = (kernels.load(b) for b in ("python", "numba", "numpy"))
+    runs = []
+    for track in tracks:
+        g = LOSGuidance(**make)
+        gp_nb = g.params._replace(legs=np.array(g.params.legs, dtype=float))
+        gs_py = gs_nb = g.state
+        rec_py = [[math.nan] * len(ROUTE) for _ in range(3)]
+        rec_nb = [np.full(len(ROUTE), math.nan) for _ in range(3)]
+        outs = []
+        for i, nav in enumerate(track):
+            if i == 60:              # a new time base: the outlier filter, dt and the reference model start over
+                gs_py, gs_nb = gs_py._replace(started=False), gs_nb._replace(started=False)
+            flat = nav[4] == 0.0 and nav[5] == 0.0
+            gs_py, out_py = K_py.guidance_step(g.params, gs_py, nav, flat, *rec_py)
+            gs_nb, out_nb = K_nb.guidance_step(gp_nb, gs_nb, nav, flat, *rec_nb)
+            _same(out_nb, out_py)
+            outs.append(out_py)
+        for a, b in zip(gs_nb, gs_py):
+            _same(a, b)
+        for a, b in zip(rec_nb, rec_py):
+            _same(a, b)
+        runs.append((outs, gs_py, rec_py))
+    gb = LOSGuidance(**make, n=3)
+    gs, rec = gb.state, (gb.arrival_t, gb.miss_d, gb.arrival_d)
+    for i in range(len(tracks[0])):
+        if i == 60:
+            gs = gs._replace(started=False)
+        nav = (times[i],) + tuple(np.array([tr[i][j] for tr in tracks]) for j in range(1, 13))
+        gs, out = K_np.guidance_step(gb.params, gs, nav, False, *rec)
+        for j, (outs, _, _) in enumerate(runs):
+            for a, b in zip(out, outs[i]):
+                _close(np.asarray(a, dtype=float)[j] if np.ndim(a) else a, b)
+    for j, (_, gs_py, rec_py) in enumerate(runs):
+        assert int(gs.k[j]) == gs_py.k and bool(gs.complete[j]) == gs_py.complete
+        assert int(gs.outliers[j]) == gs_py.outliers and bool(gs.circling[j]) == gs_py.circling
+        for a, b in zip(rec, rec_py):
+            a, b = np.array([float(v[j]) for v in a]), np.array(b)
+            assert np.array_equal(np.isnan(a), np.isnan(b))
+            _close(a[~np.isnan(a)], b[~np.isnan(b)])
+
+
 def _six_model():
     from auv_fsmc.core.models.fossen6dof import Fossen6DOFModel
     from auv_fsmc.core.paths import config_dir

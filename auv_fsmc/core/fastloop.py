@@ -22,7 +22,6 @@ from .guidance import LOSGuidance
 from .models.fossen6dof import Fossen6DOFModel
 from .models.paper import PaperModel
 from .plant import Plant
-from .refmodel import filter_parameters
 
 
 def _model(model):
@@ -49,7 +48,7 @@ def applies(plant, guidance, controller):
             and _model(plant.model) is not None and plant.bank is None and plant.fin_bank is None
             and plant.k == 0 and plant._delta is None
             and type(plant.disturbance) in (SinusoidDisturbance, ConstantDisturbance)
-            and guidance.n is None and guidance._t_prev is None and guidance.filters is None and guidance.k == 0
+            and guidance.n is None and not guidance.started and guidance.k == 0
             and controller._last is None and cfg.depth_control == "heave"
             and cfg.fin_moment is None and cfg.damping_feedforward == "measured" and cfg.observer is None and not cfg.gain_speed and _fresh(plant.current._normals) and _fresh(plant.noise._normals)
             and all(isinstance(v, float) for v in plant.x))
@@ -87,19 +86,12 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
                   dist, cur.velocity is STILL_WATER)
     current_args = (vc, gm_on, f(cur.mu), f(cur.sigma), tuple(map(f, cur.mean)), normals_c)
     noise_args = (bool(noise.active), tuple(map(f, noise._sd)), normals_n)
-    # guidance
+    # guidance: its own named parameters and state (kernels/los.py), the legs as an array under numba
     g = guidance
-    legs = np.array(g._legs, dtype=float) if compiled else g._legs
-    rc = g.reference_config
-    if rc is not None:
-        ref_gains, hyst, h_max, max_sub = filter_parameters(rc)
-    else:
-        ref_gains, hyst, h_max, max_sub = ((0.0,) * 5,) * 3, 0.0, 1.0, 1
+    gp = g.params._replace(legs=np.array(g._legs, dtype=float)) if compiled else g.params
     nw = len(g.wps)
     arrival_t, miss_d, arrival_d = cont([math.nan] * nw), cont([math.nan] * nw), cont([math.nan] * nw)
-    guid_args = (legs, nw, f(g.R), f(g.delta), g.capture, f(g.sigma), f(g.min_speed), f(g.U), g._profile,
-                 f(g.wps[-1][2]), f(g.wps[-1][0]), f(g.wps[-1][1]), f(g.max_speed), f(g.margin), f(g.circling_angle),
-                 rc is not None, ref_gains, hyst, h_max, max_sub, arrival_t, miss_d, arrival_d)
+    guid_args = (gp, g.state, arrival_t, miss_d, arrival_d)
     # controller: surge, heave, yaw and (attitude_control) roll and pitch
     c = controller
     cfg = c.cfg
@@ -130,7 +122,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     else:
         logs = tuple([None] * n for _ in range(5)) + ([None] * n,)
     try:
-        steps, status, complete, outliers, circling, clipped, substeps, x = K.mission_loop(
+        steps, status, gs, clipped, substeps, x = K.mission_loop(
             n, plant_args, current_args, noise_args, guid_args, ctrl_args, logs)
     except (ArithmeticError, ValueError):     # math.cos(inf) and the like, in the python binding
         status = 1
@@ -143,7 +135,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     plant.t = plant.t0 + plant.k * plant.dt
     plant.clipped, plant.substeps = int(clipped), int(substeps)
     g.arrival_t, g.miss_d, g.arrival_d = (list(map(f, a)) for a in (arrival_t, miss_d, arrival_d))
-    g.complete, g.outliers, g.circling = bool(complete), int(outliers), bool(circling)
+    g.state = gs
     for z, b in zip(fz, B):
         z.B = kernels.container(c._k, list(map(f, b)))
     c.integral = list(map(f, I[:nd]))

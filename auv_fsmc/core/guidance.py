@@ -52,9 +52,10 @@ import numpy as np
 
 from . import kernels
 from .errors import ConfigError
-from .nav import NavState
+from .kernels.los import GuidanceParams, GuidanceState
+from .nav import level
 from .ops import ArrayOps, ScalarOps
-from .refmodel import ReferenceModel
+from .refmodel import filter_parameters
 from .speed_profile import SpeedProfile, leg_speed_caps, waypoint_speeds
 
 _EPS = 1e-9
@@ -168,72 +169,70 @@ class LOSGuidance:
             raise ConfigError(f"arrival_margin = {arrival_margin:g} is not allowed with acceptance_radius = "
                               f"{acceptance_radius:g}: must be >= 0 and smaller")
         self.sphere_radius = float(acceptance_radius)
-        self.delta, self.R, self.U = float(lookahead), float(acceptance_radius) - arrival_margin, float(cruise_speed)
-        self.sigma, self.min_speed = float(ilos_sigma), float(min_speed)
-        self.capture = bool(capture)
         self.reference_config, self.profile = reference, profile
-        self.max_speed, self.margin, self.circling_angle = float(max_speed), float(outlier_margin), circling_angle
         self.n = n
         self.xp = ScalarOps if n is None else ArrayOps
         legs = leg_table(self.wps, profile)
         self._k = kernels.load("python" if n is None else "numpy")      # the equations: kernels/los.py
         self._legs = legs if n is None else np.array(legs).T     # (17, legs) for a batch: one gather per lookup
         p = profile or _HOLD
-        self._profile = (profile is not None, float(p.decel), float(p.min_speed), float(p.hold_gain))
+        if reference is not None:
+            ref_gains, hysteresis, h_max, max_sub = filter_parameters(reference)
+        else:
+            ref_gains, hysteresis, h_max, max_sub = ((0.0,) * 5,) * 3, 0.0, 1.0, 1
+        end = self.wps[-1]
+        self.params = GuidanceParams(
+            self._legs, len(self.wps), float(acceptance_radius) - arrival_margin, float(lookahead), bool(capture),
+            float(ilos_sigma), float(min_speed), float(cruise_speed),
+            (profile is not None, float(p.decel), float(p.min_speed), float(p.hold_gain)), float(end[2]),
+            float(end[0]), float(end[1]), float(max_speed), float(outlier_margin), float(circling_angle),
+            reference is not None, ref_gains, hysteresis, h_max, max_sub)
         self.reset()
 
+    # the settings a run-time parameter may change (los_guidance's lookahead and cruise_speed), and what the
+    # record reads, as attributes over the named parameters and state (kernels/los.py)
+    delta = property(lambda self: self.params.delta,
+                     lambda self, v: setattr(self, "params", self.params._replace(delta=float(v))))
+    U = property(lambda self: self.params.U, lambda self, v: setattr(self, "params", self.params._replace(U=float(v))))
+    R = property(lambda self: self.params.R)
+    circling_angle = property(lambda self: self.params.circling_angle)
+    k = property(lambda self: self.state.k, lambda self, v: setattr(self, "state", self.state._replace(k=v)))
+    complete = property(lambda self: self.state.complete)
+    outliers = property(lambda self: self.state.outliers)
+    circling = property(lambda self: self.state.circling)
+    miss_distance = property(lambda self: self.state.miss_distance)
+    arrival_distance = property(lambda self: self.state.arrival_distance)
+    started = property(lambda self: self.state.started)
+
     def reset(self):
+        """The route from its first leg, nothing recorded, no sample used yet."""
         n, nan, inf = self.n, float("nan"), math.inf
         if n is None:
-            self.k, self.complete, self.e_int = 0, False, 0.0     # active leg: wps[k] -> wps[k+1]
             self.arrival_t = [nan] * len(self.wps)                 # s, when each waypoint was reached
             self.miss_d = [nan] * len(self.wps)                    # m, closest approach to each missed one
             self.arrival_d = [nan] * len(self.wps)                 # m, distance to each as it was reached
-            self.p3_prev, self.d_min, self.turn = inf, inf, 0.0
-            self.outliers, self.circling, self.miss_distance, self.arrival_distance = 0, False, 0.0, 0.0
-            self.repos = False      # a vertical leg: steering back over the waypoint
+            self.state = GuidanceState(False, 0, False, inf, inf, 0.0, 0.0, 0, False, 0.0, 0.0, False, (0.0,) * 13,
+                                       0.0, 0.0, 0.0, (0.0,) * 10)
         else:
-            self.k, self.complete, self.e_int = np.zeros(n, int), np.zeros(n, bool), np.zeros(n)
             self.arrival_t = [np.full(n, nan) for _ in self.wps]
             self.miss_d = [np.full(n, nan) for _ in self.wps]
             self.arrival_d = [np.full(n, nan) for _ in self.wps]
-            self.p3_prev, self.d_min, self.turn = np.full(n, inf), np.full(n, inf), np.zeros(n)
-            self.outliers, self.circling, self.miss_distance = np.zeros(n, int), np.zeros(n, bool), np.zeros(n)
-            self.arrival_distance = np.zeros(n)
-            self.repos = np.zeros(n, bool)
-        self._t_prev = self._last_psi = None
-        self._last = None      # the last plausible odometry (NavState) and its time
-        self.filters = None    # the reference model, started at the first odometry
+            self.state = GuidanceState(False, np.zeros(n, int), np.zeros(n, bool), np.full(n, inf), np.full(n, inf),
+                                       np.zeros(n), np.zeros(n), np.zeros(n, int), np.zeros(n, bool), np.zeros(n),
+                                       np.zeros(n), np.zeros(n, bool), (0.0,) * 13, 0.0, 0.0, 0.0, (0.0,) * 10)
 
     def restart_time(self):
         """The odometry's time base moved (a source with a new clock): the outlier filter, the time
         step and the reference model start over at the next sample; the route state stays."""
-        self._t_prev = self._last_psi = None
-        self._last = None
-        self.filters = None
-
-    _STATE = ("k", "complete", "e_int", "p3_prev", "d_min", "turn", "outliers", "circling", "miss_distance",
-              "arrival_distance", "repos", "_t_prev", "_last", "_last_psi")
+        self.state = self.state._replace(started=False)
 
     def snapshot(self):
         """The route state (one vehicle), for `restore`: an update whose output is rejected undone."""
-        f = self.filters
-        filt = None if f is None else [(m.x, m.v, m.a) for m in (f.heading, f.depth, f.speed)] + [f.heading.turn]
-        return ([getattr(self, a) for a in self._STATE], list(self.arrival_t), list(self.miss_d), list(self.arrival_d),
-                filt)
+        return self.state, list(self.arrival_t), list(self.miss_d), list(self.arrival_d)
 
     def restore(self, snap):
-        vals, arrival_t, miss_d, arrival_d, filt = snap
-        for a, v in zip(self._STATE, vals):
-            setattr(self, a, v)
+        self.state, arrival_t, miss_d, arrival_d = snap
         self.arrival_t, self.miss_d, self.arrival_d = list(arrival_t), list(miss_d), list(arrival_d)
-        if filt is None:
-            self.filters = None
-        else:
-            f = self.filters
-            for m, (x, v, a) in zip((f.heading, f.depth, f.speed), filt[:3]):
-                m.x, m.v, m.a = x, v, a
-            f.heading.turn = filt[3]
 
     # -- the route's record ----------------------------------------------------------------
     @property
@@ -267,61 +266,18 @@ class LOSGuidance:
         return outcome_of(self.complete, len(self.misses))
 
     # -- one update ------------------------------------------------------------------------
-    def _plausible(self, nav):
-        """nav, or for an outlier (a jump beyond max_speed dt + margin) the last plausible sample
-        at nav.t; counts the outliers (kernels/los.py)."""
-        last = self._last
-        if last is None:
-            self._last = (nav, nav.t)
-            return nav
-        kept, t_kept, self.outliers = self._k.los_plausible(nav, last[0], last[1], self.max_speed, self.margin,
-                                                            self.complete, self.outliers)
-        if kept is not nav:
-            kept = NavState(*kept)
-        self._last = (kept, t_kept)
-        return kept
-
-    def _advance(self, nav):
-        """Eq. 7 and the missed-waypoint rule (see the module docstring; kernels/los.py); may pass
-        several waypoints in one call."""
-        (self.k, self.complete, self.d_min, self.p3_prev, self.e_int, self.turn, self.miss_distance,
-         self.arrival_distance) = self._k.los_advance(nav, self.k, self.complete, self.d_min, self.p3_prev, self.e_int,
-                                                      self.turn, self.miss_distance, self.arrival_distance,
-                                                      self.arrival_t, self.miss_d, self.arrival_d, self._legs, self.R,
-                                                      len(self.wps))
-
     def update(self, nav):
-        """Reference for the odometry `nav` (a NavState)."""
+        """Reference for the odometry `nav` (a NavState): kernels/los.py's guidance_step."""
         K = self._k
-        dt = 0.0 if self._t_prev is None else max(nav.t - self._t_prev, 0.0)
-        psi_prev = None if self._t_prev is None else self._last_psi
-        self._t_prev = nav.t
-        nav = self._plausible(nav)
-        self._advance(nav)
-        if psi_prev is not None:          # circling: the net heading change on this leg
-            self.turn, self.circling = K.los_turn(self.turn, self.circling, self.complete, nav.psi, psi_prev,
-                                                  self.circling_angle)
-        self._last_psi = nav.psi
-        k, c = self.k, self.complete
-        leg = K.leg_at(self._legs, k)
-        (psi_set, chi_d_dot, z_set, z_dot_set, u_set, u_dot_set, e, s, beyond, self.e_int,
-         self.repos) = K.los_setpoints(nav, leg, self.e_int, self.repos, c, dt, self.delta, self.capture, self.sigma,
-                                       self.min_speed, self.R, self.U, self._profile, self.wps[-1][2])
-        if self.reference_config is None:           # the paper's raw LOS
-            ff = (psi_set, chi_d_dot, 0.0, z_set, z_dot_set, 0.0, u_set, 0.0)
-        else:
-            if self.filters is None:
-                self.filters = ReferenceModel(self.reference_config, nav, self.xp)
-            ff = self.filters.step(psi_set, z_set, u_set, dt, (chi_d_dot, z_dot_set, u_dot_set))
-        psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d = ff
-        n_wp = len(self.wps)
-        x_aim, y_aim, target, cross, along = K.los_aim(leg, s, e, beyond, c, self.delta, self.capture, self.R, k,
-                                                       n_wp, self.wps[-1][0], self.wps[-1][1])
+        self.state, out = K.guidance_step(self.params, self.state, nav, level(nav.phi, nav.theta), self.arrival_t,
+                                          self.miss_d, self.arrival_d)
+        psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d, x_aim, y_aim, target, cross, along = out
+        st = self.state
         return Reference(nav.t, psi_d, r_d, z_d, z_dot_d, u_d, x_aim, y_aim, r_dot_d, z_ddot_d, u_dot_d,
-                         target=target, cross_track=cross, along_track=along, complete=c,
+                         target=target, cross_track=cross, along_track=along, complete=st.complete,
                          reached=K.recorded(self.arrival_t), missed=K.recorded(self.miss_d),
-                         miss_distance=self.miss_distance, outliers=self.outliers, circling=self.circling,
-                         arrival_distance=self.arrival_distance)
+                         miss_distance=st.miss_distance, outliers=st.outliers, circling=st.circling,
+                         arrival_distance=st.arrival_distance)
 
 
 def outcome_of(complete, n_missed):

@@ -8,18 +8,18 @@ plant does). core/fastloop.py builds the arguments from a Scenario's objects and
 into a SimResult (fastloop.applies says when).
 
 Random streams (odometry noise, a Gauss-Markov current) come in as the rows they would draw.
-Returns (steps, status, complete, outliers, circling, clipped, substeps, x); status 0, or 1 when
-the state or the law went non-finite (the caller then re-runs the objects, which raise).
+guid = (GuidanceParams, GuidanceState, arrival_t, miss_d, arrival_d): the guidance is los.py's guidance_step,
+the objects' own. Returns (steps, status, the GuidanceState, clipped, substeps, x); status 0, or 1 when the state
+or the law went non-finite (the caller then re-runs the objects, which raise).
 """
 from .integrate import rk4
 from .kin import body_wrench
 from .law import FSMC, PID, attitude_errors, eps0_sq, pid_dof, smc_dof, track_errors
-from .los import los_advance, los_aim, los_plausible, los_setpoints, los_turn, refmodel_start, refmodel_step
+from .los import guidance_step
 from .paper import current_step, disturbance_at, noisy_odometry, substeps_for
-from .prims import clip, fresh, isfinite, leg_at, maximum, minimum, put, put_rows, rows
+from .prims import clip, fresh, isfinite, maximum, minimum, put, put_rows, rows
 
 MAX_SUBSTEPS = 10_000
-PINF = float("inf")
 
 
 def plant_advance(t, x, dt, tc, dist, vc, still, p, max_substeps):
@@ -39,16 +39,10 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
     x, t0, dt, p, tau_max, dist, still0 = plant
     vc, gm_on, mu, sigma_c, mean, normals_c = current
     noise_on, sd, normals_n = noise
-    (legs, n_wp, R, delta, capture, sigma, min_speed, U, profile, z_end, x_end, y_end, max_speed, margin,
-     circling_angle, ref_on, ref_gains, hysteresis, h_max, max_ref_sub, arrival_t, miss_d, arrival_d) = guid
+    gp, gs, arrival_t, miss_d, arrival_d = guid        # los.py's GuidanceParams and GuidanceState, the records
     (mode, n_dof, attitude, setpoint, gains, model, limits, leakage, max_adapt_dt, q, l, band, B, E, S, SAT, I, VALID,
      OUT, ROW) = ctrl
     nav_log, true_log, ref_log, tau_log, dof_log, B_log = logs
-    # guidance state
-    k_leg, complete, d_min, p3_prev, e_int, turn = 0, False, PINF, PINF, 0.0, 0.0
-    outliers, circling, miss_distance, arrival_distance, repos = 0, False, 0.0, 0.0, False
-    last, t_last, psi_last, t_prev = (0.0,) * 13, 0.0, 0.0, 0.0
-    filt = (0.0,) * 10
     clipped, substeps, t, t_c = 0, 0, t0, t0
     still = still0
     S_eps0 = eps0_sq(q, l, band, rows(len(q), 0.0))      # pid: fsmc's linearised adaptation gain is theta S_eps0
@@ -58,33 +52,8 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
         nav = noisy_odometry(true, sd, normals_n[k]) if noise_on else true
         level = nav[4] == 0.0 and nav[5] == 0.0
         # -- los_guidance (core/guidance.py's update)
-        dt_g = 0.0 if k == 0 else maximum(t - t_prev, 0.0)
-        if k == 0:
-            nav_g, t_last = nav, t
-        else:
-            nav_g, t_last, outliers = los_plausible(nav, last, t_last, max_speed, margin, complete, outliers)
-        last = nav_g
-        t_prev = t
-        k_leg, complete, d_min, p3_prev, e_int, turn, miss_distance, arrival_distance = los_advance(
-            nav_g, k_leg, complete, d_min, p3_prev, e_int, turn, miss_distance, arrival_distance, arrival_t, miss_d,
-            arrival_d, legs, R, n_wp)
-        if k > 0:
-            turn, circling = los_turn(turn, circling, complete, nav_g[6], psi_last, circling_angle)
-        psi_last = nav_g[6]
-        leg = leg_at(legs, k_leg)
-        psi_set, chi_d_dot, z_set, z_dot_set, u_set, u_dot_set, e, s_al, beyond, e_int, repos = los_setpoints(
-            nav_g, leg, e_int, repos, complete, dt_g, delta, capture, sigma, min_speed, R, U, profile, z_end)
-        if ref_on:
-            if k == 0:      # started at the vehicle's own state (core/refmodel.py's ReferenceModel)
-                filt = refmodel_start(nav_g, nav_g[4] == 0.0 and nav_g[5] == 0.0, ref_gains[0][3], ref_gains[1][3])
-            filt, ff = refmodel_step(filt, psi_set, z_set, u_set, dt_g, chi_d_dot, z_dot_set, u_dot_set,
-                                     ref_gains[0], ref_gains[1], ref_gains[2], hysteresis, h_max, max_ref_sub)
-            psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d = ff
-        else:               # the paper's raw LOS
-            psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d = (psi_set, chi_d_dot, 0.0, z_set, z_dot_set,
-                                                                         0.0, u_set, 0.0)
-        x_aim, y_aim, target, cross, along = los_aim(leg, s_al, e, beyond, complete, delta, capture, R, k_leg, n_wp,
-                                                     x_end, y_end)
+        gs, ref = guidance_step(gp, gs, nav, level, arrival_t, miss_d, arrival_d)
+        psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d, x_aim, y_aim, target, cross, along = ref
         # -- fsmc_controller (core/control.py's step): surge, heave, yaw
         dt_c = 0.0 if k == 0 else minimum(maximum(t - t_c, 0.0), max_adapt_dt)
         t_c = t
@@ -127,7 +96,7 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
                 ROW[4 * i], ROW[4 * i + 1], ROW[4 * i + 2], ROW[4 * i + 3] = err, s, d_hat, 1.0 if sat else 0.0
         tau = body_wrench(level, nav[4], nav[5], OUT[0], OUT[1], OUT[2], OUT[3], OUT[4])       # eq. 3
         if not finite:
-            return k, 1, complete, outliers, circling, clipped, substeps, x
+            return k, 1, gs, clipped, substeps, x
         put(nav_log, k, nav)
         put(true_log, k, true)
         put(ref_log, k, (psi_d, r_d, z_d, z_dot_d, u_d, x_aim, y_aim, cross, along, target * 1.0, r_dot_d, z_ddot_d,
@@ -135,8 +104,8 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
         put(tau_log, k, tau)
         put(dof_log, k, ROW)
         put_rows(B_log, k, B, 3)
-        if complete or k + 1 == n:
-            return k + 1, 0, complete, outliers, circling, clipped, substeps, x
+        if gs.complete or k + 1 == n:
+            return k + 1, 0, gs, clipped, substeps, x
         # -- plant_sim: RK4 to t_{k+1} with the wrench held (core/plant.py's step)
         tc = (clip(tau[0], -tau_max[0], tau_max[0]), clip(tau[1], -tau_max[1], tau_max[1]),
               clip(tau[2], -tau_max[2], tau_max[2]), clip(tau[3], -tau_max[3], tau_max[3]),
@@ -148,10 +117,10 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
         substeps += nsub - 1
         if not (isfinite(x[0]) and isfinite(x[1]) and isfinite(x[2]) and isfinite(x[3]) and isfinite(x[4])
                 and isfinite(x[5]) and isfinite(x[6]) and isfinite(x[7])):
-            return k + 1, 1, complete, outliers, circling, clipped, substeps, x
+            return k + 1, 1, gs, clipped, substeps, x
         if gm_on:           # the current's Gauss-Markov step (core/disturbances.py's Current.advance)
             gc = normals_c[k]
             vc = current_step(vc, mean, mu, sigma_c, dt, True, gc[0], gc[1])
             still = False
         t = t0 + (k + 1) * dt
-    return n, 0, complete, outliers, circling, clipped, substeps, x
+    return n, 0, gs, clipped, substeps, x

@@ -5,13 +5,115 @@ nav is the odometry as a 13-tuple (t, x, y, z, phi, theta, psi, u, v, w, p, q, r
 A leg is a row of 17 numbers (guidance.Leg's fields, in its order); `leg_at(legs, k)` picks
 each vehicle's. Per-waypoint records (arrival times, miss and arrival distances) are
 containers that the kernels write in place.
+
+`guidance_step` is one update of the whole guidance, on named state (GuidanceParams, GuidanceState): the one
+orchestration that core/guidance.py's LOSGuidance.update and kernels/loop.py's mission loop both call.
 """
+from typing import NamedTuple
+
 from .kin import psi_rate, z_rate
 from .prims import (PI, any_, asin, atan, atan2, ceil, clip, cos, leg_at, maximum, minimum, not_, sin, sqrt,
                     where, wrap_pi)
 
 EPS = 1e-9
 INF = float("inf")
+
+
+class GuidanceParams(NamedTuple):
+    """A route and its guidance settings, fixed between updates (core/guidance.py builds them): legs (guidance.Leg
+    rows; an array (legs, 17) under numba, (17, legs) for a batch), n_wp waypoints, R the acceptance radius [m]
+    (eq. 7), delta the look-ahead [m] (eq. 5), capture, sigma (ILOS), min_speed and U [m/s], profile (on, decel,
+    min_speed, hold_gain), the last waypoint's z_end, x_end, y_end [m, NED], the outlier filter's max_speed [m/s]
+    and margin [m], circling_angle [rad], ref_on (the reference model, else the paper's raw LOS) with its
+    filters' ref_gains ((k0, k1, k2, v_max, a_max) for heading, depth, speed), hysteresis [rad], h_max [s] and
+    max_ref_sub."""
+    legs: object
+    n_wp: int
+    R: float
+    delta: float
+    capture: bool
+    sigma: float
+    min_speed: float
+    U: float
+    profile: tuple
+    z_end: float
+    x_end: float
+    y_end: float
+    max_speed: float
+    margin: float
+    circling_angle: float
+    ref_on: bool
+    ref_gains: tuple
+    hysteresis: float
+    h_max: float
+    max_ref_sub: int
+
+
+class GuidanceState(NamedTuple):
+    """The guidance between two updates (floats for one vehicle, arrays (N,) for a batch). started: a sample of
+    this time base has been used (else the next one starts the outlier filter, the time step and the reference
+    model); k the active leg (wps[k] -> wps[k+1]); complete; d_min, p3_prev: the closest approach and the progress
+    on the leg (the missed-waypoint rule); e_int (ILOS); turn: the net heading change on the leg [rad];
+    outliers (count); circling; miss_distance, arrival_distance [m]; repos (a vertical leg: steering back over the
+    waypoint); last, t_last: the last plausible odometry (13-tuple) and its time; psi_last its heading; t_prev the
+    last update's time [s]; filt: the reference model's (heading x, v, a, turn, depth x, v, a, speed x, v, a)."""
+    started: bool
+    k: int
+    complete: bool
+    d_min: float
+    p3_prev: float
+    e_int: float
+    turn: float
+    outliers: int
+    circling: bool
+    miss_distance: float
+    arrival_distance: float
+    repos: bool
+    last: tuple
+    t_last: float
+    psi_last: float
+    t_prev: float
+    filt: tuple
+
+
+def guidance_step(gp, gs, nav, level, arrival_t, miss_d, arrival_d):
+    """One update for the odometry nav (13-tuple; level: its roll and pitch are exactly zero): the outlier filter,
+    eq. 7 and the missed-waypoint rule (writing arrival_t, miss_d, arrival_d), circling, eq. 4-6 and the reference
+    model (third order, started at the vehicle's own state), the aim point. Returns (the new GuidanceState,
+    (psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d, x_aim, y_aim, target, cross_track,
+    along_track))."""
+    t = nav[0]
+    started, complete, outliers = gs.started, gs.complete, gs.outliers
+    dt = maximum(t - gs.t_prev, 0.0) if started else 0.0
+    if started:
+        nav_g, t_last, outliers = los_plausible(nav, gs.last, gs.t_last, gp.max_speed, gp.margin, complete, outliers)
+    else:
+        nav_g, t_last = nav, t
+    k, complete, d_min, p3_prev, e_int, turn, miss_distance, arrival_distance = los_advance(
+        nav_g, gs.k, complete, gs.d_min, gs.p3_prev, gs.e_int, gs.turn, gs.miss_distance, gs.arrival_distance,
+        arrival_t, miss_d, arrival_d, gp.legs, gp.R, gp.n_wp)
+    circling = gs.circling
+    if started:             # circling: the net heading change on this leg
+        turn, circling = los_turn(turn, circling, complete, nav_g[6], gs.psi_last, gp.circling_angle)
+    leg = leg_at(gp.legs, k)
+    psi_set, chi_d_dot, z_set, z_dot_set, u_set, u_dot_set, e, s, beyond, e_int, repos = los_setpoints(
+        nav_g, leg, e_int, gs.repos, complete, dt, gp.delta, gp.capture, gp.sigma, gp.min_speed, gp.R, gp.U,
+        gp.profile, gp.z_end)
+    filt = gs.filt
+    if gp.ref_on:
+        if not started:     # at the vehicle's own state: it starts on its sliding surfaces
+            filt = refmodel_start(nav_g, level, gp.ref_gains[0][3], gp.ref_gains[1][3])
+        filt, ff = refmodel_step(filt, psi_set, z_set, u_set, dt, chi_d_dot, z_dot_set, u_dot_set, gp.ref_gains[0],
+                                 gp.ref_gains[1], gp.ref_gains[2], gp.hysteresis, gp.h_max, gp.max_ref_sub)
+        psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d = ff
+    else:                   # the paper's raw LOS
+        psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d = (psi_set, chi_d_dot, 0.0, z_set, z_dot_set, 0.0,
+                                                                     u_set, 0.0)
+    x_aim, y_aim, target, cross, along = los_aim(leg, s, e, beyond, complete, gp.delta, gp.capture, gp.R, k, gp.n_wp,
+                                                 gp.x_end, gp.y_end)
+    gs = GuidanceState(True, k, complete, d_min, p3_prev, e_int, turn, outliers, circling, miss_distance,
+                       arrival_distance, repos, nav_g, t_last, nav_g[6], t, filt)
+    return gs, (psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d, x_aim, y_aim, target, cross, along)
 
 
 def los_plausible(nav, last, t_last, max_speed, margin, complete, outliers):

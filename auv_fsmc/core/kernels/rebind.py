@@ -5,7 +5,8 @@ The python binding (bound_python.py) is made the same way with prims.py, so the 
 modules are never called directly on a hot path. A binding module calls `bind(globals(), prims_module, wrap)`: every public function of the
 source modules (SOURCES) is re-created on its code object with that module's globals, after
 the primitives of `prims_module` are put there, and passed through `wrap` (numba.njit for the
-compiled binding). So an equation exists once, in its source module; a kernel that calls
+compiled binding); the NamedTuple classes of named state (los.py's GuidanceParams, GuidanceState) go there as
+they are. So an equation exists once, in its source module; a kernel that calls
 another finds the bound one. The globals are a real module's (numba caches only those).
 """
 import types
@@ -31,8 +32,9 @@ def bind(target, prims, wrap=None, model="paper"):
         if not name.startswith("_"):
             target[name] = getattr(prims, name)
     for module in SOURCES:
-        for name, value in vars(module).items():     # constants (S_CLIP, mode numbers)
-            if name.isupper():
+        for name, value in vars(module).items():     # constants (S_CLIP, mode numbers) and named state's classes
+            if name.isupper() or (isinstance(value, type) and issubclass(value, tuple)
+                                  and value.__module__ == module.__name__):
                 target[name] = value
         for name in kernel_names(module):
             f = getattr(module, name)
