@@ -9,7 +9,8 @@ fresh SlidingModeController flying surge, heave and yaw (`applies`); anything el
 whose state or law goes non-finite, runs the objects (core/simulator.py's closed_loop), which
 give the same numbers (test/test_fastloop.py) and raise the errors. After a run the objects hold
 what the object loop would leave in them for the record: the plant's state, time and counters,
-the route's record, the fuzzy weights.
+the route's record and the guidance's whole state (the loop steps the guidance object's own GuidanceParams
+and GuidanceState, kernels/los.py), the fuzzy weights.
 """
 import math
 
@@ -50,7 +51,8 @@ def applies(plant, guidance, controller):
             and type(plant.disturbance) in (SinusoidDisturbance, ConstantDisturbance)
             and guidance.n is None and not guidance.started and guidance.k == 0
             and controller._last is None and cfg.depth_control == "heave"
-            and cfg.fin_moment is None and cfg.damping_feedforward == "measured" and cfg.observer is None and not cfg.gain_speed and _fresh(plant.current._normals) and _fresh(plant.noise._normals)
+            and cfg.fin_moment is None and cfg.damping_feedforward == "measured" and cfg.observer is None
+            and not cfg.gain_speed and _fresh(plant.current._normals) and _fresh(plant.noise._normals)
             and all(isinstance(v, float) for v in plant.x))
 
 
