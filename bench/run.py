@@ -49,27 +49,41 @@ FINDINGS = """## Findings behind the figures
   1e-12 and gave bit-identical REMUS runs; in CPython it costs some 30 us where the cheap bound
   asks for it (every REMUS step). With the compiled loop the study's 6-DOF campaign grew from 20
   to 200 runs per mode (800 missions in 4.8 s; 80 took 19.1 s).
-- The REMUS 100 (thrusters and fins) runs as objects, and until #30 every step took the objects' RK4 in
-  CPython (the 6-DOF right-hand side and the fins' lift at four stages) and a pseudo-inverse by SVD. Its
-  plant step is now one call of kernels/loop.py's plant_advance, the mission loop's own (numba where
-  installed; bit-identical to the objects' RK4 on both surveys), and the pseudo-inverse is computed once per
-  layout. The thrusters' and fins' lags and the allocation are step kernels on named state now
-  (`kernels/actuation.py`: a NamedTuple of parameters built once, one plain function per step under the
-  `kernel` decorator of `kernels/jit.py`); the allocation went from about 25 to 7 us a call (the row above),
-  the lags from about 20 to 8 us a step together. What remains of the step (timed per object, numba, about
-  200 us): the controller object (about 55 us: five laws called per DOF and the pitch reference), the plant's
-  step (about 40 us, of which the RK4 kernel is 11 and the rest the parameters, angles and state handed
-  across), the guidance object (about 30 us) and the loop's records. The 6 us target needs the controller and
-  guidance as step kernels too, and the mission as one compiled composition of them (#30's step functions).
+- The REMUS 100 (thrusters and fins) runs as objects. Its plant step is one call of kernels/loop.py's
+  plant_advance (numba where installed; bit-identical to the objects' RK4), the thrusters' and fins' lags and
+  the allocation are step kernels on named state (`kernels/actuation.py`), and the guidance is one
+  `guidance_step` on named state (kernels/los.py), the compiled loop's own. Where a REMUS step's time goes
+  (cProfile of one disturbed-survey mission, numba, shares of the objects' loop): the controller about a
+  third (five laws called per DOF from Python, the pitch reference, eq. 3), the plant's step with the
+  thrusters' and fins' lags about 30 % (the RK4 kernel itself is a tenth of a step; the rest is the
+  parameters, angles and state handed across), the guidance about a fifth (its update in CPython: the
+  outlier filter, eq. 4-7, the reference model's three filters in sub-steps), the allocation (in the loop's
+  record) about an eighth. One numba call of `guidance_step` from Python costs 8.6 us against 15 us in
+  CPython (the paper's route; unboxing the two NamedTuples is most of
+  it), so calling compiled kernels per component cannot reach the 6 us target: that needs the controller on
+  named state too and the REMUS mission as one compiled composition (the wrench-driven missions' loop plus
+  the actuators), which #30 leaves open.
+- The paper vehicle on its four thrusters (`actuation: thrusters`) runs as objects too: the compiled mission
+  loop takes the wrench actuation only. Its step costs about what the REMUS's does less the fins and the
+  pitch loop; the 2 us target needs the same composition.
+- The REMUS campaign (the study's disturbed survey, cut to 20 draws per mode here) spends its time in the
+  objects' loop above, about 1,900-2,100 steps a mission; building the scenario (4 ms), the guidance's geometry
+  check (36 ms a mission) and the metrics (5 ms) are under a tenth. At that rate the study's 800 missions take
+  about four minutes on two cores, against the 60 s target.
+- Four nodes in lock-step on the REMUS (thruster_allocator between the controller and the plant, thruster
+  and fin commands as JointState) run at about half the paper's rate. A profile of one survey (cProfile,
+  2,082 steps): 23 `spin_once` a step against the paper's 14 (the allocator's hop and its two outputs), the
+  nodes' callbacks about half of the loop (adapters and core alike: the plant, guidance, controller and
+  allocator callbacks each about a tenth, the recorder another), the core's objects about a sixth, and
+  rclpy and DDS the rest. The 300x target needs the core compiled per message and fewer hops per step.
 - In CPython the same kernels as one call take about 45 us a step, against 70 for the objects
   calling them: the rest is function calls (about 25 a step) and masks (about 100 `where` and
   `clip` calls). 15 us would need the equations inlined by hand into one function.
-- numba's on-disk cache refuses a kernel that takes a function as a value (RK4's derivative is
-  therefore a global of the binding, not an argument), and it does not notice that a kernel
-  called from another file changed: a cached loop kept an edited guidance kernel's old code
-  (found as a 1-ulp difference). The cache is stamped with a hash of every kernel source and
-  cleared when it changes. A cold compile of the loops on both models takes about 16 s, a start from the cache 0.4 s;
-  `make` warms it at install.
+- numba's on-disk cache refuses a kernel that takes a function as a value (RK4's derivative is therefore a
+  global of the binding, not an argument), and it does not notice that a kernel called from another file
+  changed: a cached loop kept an edited guidance kernel's old code (found as a 1-ulp difference). The cache is
+  stamped with a hash of every kernel source and cleared when it changes. A cold compile of the loops on both
+  models takes about 16 s, a start from the cache 0.4 s; `make` warms it at install.
 - The compiled batch runs the vehicles one by one. Fresh log pages cost as much as the steps on
   this VM (the first write to a page costs 2-9 us): with one set of log buffers reused from
   vehicle to vehicle it went from 0.39 to 0.66 million vehicle-steps per second on 200 vehicles.

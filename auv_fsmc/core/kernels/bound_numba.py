@@ -39,5 +39,17 @@ def stamp_cache():
 
 
 JIT = numba.njit(cache=True)
+# guidance_step is inlined into its callers (the mission loop): called as a function it passes its two named
+# tuples by value every step, which cost about 10 % of the compiled paper mission's step (1.53 against 1.39 us,
+# alternating runs); inlined about 5 % (1.40-1.49 against 1.32-1.46)
+_INLINED = ("guidance_step",)
+_INLINE = numba.njit(cache=True, inline="always")
+
+
+def wrap(f):
+    """The numba binding of one kernel (kernels/rebind.py's `wrap`)."""
+    return _INLINE(f) if f.__name__ in _INLINED else JIT(f)
+
+
 stamp_cache()
-bind(globals(), prims_numba, JIT)
+bind(globals(), prims_numba, wrap)
