@@ -25,8 +25,10 @@ filter's state by the shortest turn, except within `hysteresis` of a half turn, 
 direction already taken is kept (or, for a fresh reversal, a turn to starboard: positive yaw
 rate in NED), so that a tiny cross-track error cannot flip the direction of a reversal.
 
-The equations are kernels/los.py's (third_order_step, heading_target), bound to floats for one
-vehicle and to numpy arrays for a batch; this module holds the filters' state.
+The equations are kernels/los.py's (third_order_step, heading_target, refmodel_start, refmodel_step),
+bound to floats for one vehicle and to numpy arrays for a batch. LOSGuidance keeps the three filters' state
+in its GuidanceState (kernels/los.py's guidance_step); the classes here hold it for a reference model used
+on its own.
 """
 import math
 from dataclasses import dataclass
