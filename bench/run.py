@@ -611,10 +611,13 @@ def main(argv=None):
         record("core step, paper model + guidance + FSMC, one vehicle: the same kernel call, numba binding", us_nb,
                "us per step", "<= 1 (#16)", us_nb <= 1, us, "naive: the CPython binding; set-up of the call and "
                "the SimResult included")
-    us_t, _ = core_step("paper", R, mode="smc_tanh", fast=False)
+    pairs = [(core_step("paper", 3, fast=False)[0], core_step("paper", 3, mode="smc_tanh", fast=False)[0])
+             for _ in range(max(3, R // 2))]       # alternating: this machine's speed moves within minutes
+    us_f, us_t = (statistics.median(v) for v in zip(*pairs))
     record("core step, paper model + guidance + SMC tanh (no fuzzy estimate), one vehicle: the objects' loop", us_t,
-           "us per step", "for information", None, note=f"so the fuzzy estimate of the three DOFs costs "
-           f"{us_obj - us_t:.0f} us of the objects' FSMC step")
+           "us per step", "for information", None, us_f, f"naive: FSMC, the two alternating; so the fuzzy estimate "
+           f"of the three DOFs costs {statistics.median(f - t for f, t in pairs):.0f} us of the objects' FSMC step "
+           "(median of the paired differences)")
     if have_numba:
         lp, lnb = law_call("python"), law_call("numba")
         record("controller step (FSMC, three DOFs) called once per message as the nodes call it: the law in the numba "
@@ -641,8 +644,8 @@ def main(argv=None):
     if have_numba:
         us_rn = objects_step_in("remus", "numba", R_remus)
         record("REMUS 100 survey step, the same with the plant's step and the actuators' kernels in numba", us_rn,
-               "us per step", "<= 6 (#30)", us_rn <= 6, prev, "naive: the previous path; the guidance and the "
-               "controller stay objects in CPython (issue #30's step functions for them are not built)")
+               "us per step", "<= 6 (#30)", us_rn <= 6, prev, "naive: the previous path; the guidance (one step "
+               "on named state) and the controller run in CPython, called once per step from Python")
         al_new, al_old = allocation_call()
         record("allocation of one wrench, REMUS 100 (propeller, rudder, stern planes), the kernel in numba", al_new,
                "us per call", "for information", None, al_old, "naive: the numpy path it replaced (alternating in one "
