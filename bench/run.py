@@ -112,7 +112,17 @@ FINDINGS = """## Findings behind the figures
   a run with one miss the slowest reply was 18.6 ms (inside the 20 ms period) while the longest
   odometry gap was 43 ms: the miss followed a stall of the plant process itself, not a slow
   chain. This machine's speed swings from one hour to the next: ratios within one run hold;
-  absolute figures move."""
+  absolute figures move.
+- The run of 2026-12-24 was on a slow hour, and the machine slowed further during it: rows shared with the
+  run of 2026-12-21 took 1.2-3x longer (the paper's objects' loop 128 against 99 us, the controller latency
+  0.40 against 0.13 ms, the recorder 7,000 against 20,000 messages a second, 8 missed real-time steps against
+  none). Alternating this session's code and its starting code (90b98f6): the objects' loop 103-105 against
+  99-105 us, the lock-step with recording 65-104x against 88-116x over four pairs in which the machine
+  itself drifted by a third. The compiled paper step is the one figure the change moved: about 5 % (1.40-1.49
+  against 1.32-1.46 us, alternating), with guidance_step inlined into the loop (10 % as a call). The peak
+  RSS of the 20,000 s mission was 297-306 MiB in three runs today, and 283 MiB (this code) against 287 MiB
+  (the starting code) at 6,000 s, against 230 MiB on 2026-12-21: not from this change, not explained.
+"""
 
 
 _LEASE = []
