@@ -4,8 +4,8 @@ names (and each other) resolved in the binding module's own globals.
 The python binding (bound_python.py) is made the same way with prims.py, so the source
 modules are never called directly on a hot path. A binding module calls `bind(globals(), prims_module, wrap)`: every public function of the
 source modules (SOURCES) is re-created on its code object with that module's globals, after
-the primitives of `prims_module` are put there, and passed through `wrap` (numba.njit for the
-compiled binding); the NamedTuple classes of named state (los.py's GuidanceParams, GuidanceState) go there as
+the primitives of `prims_module` are put there, and passed through `wrap` (bound_numba.py's: numba.njit,
+inlined into its callers for guidance_step); the NamedTuple classes of named state (los.py's GuidanceParams, GuidanceState) go there as
 they are. So an equation exists once, in its source module; a kernel that calls
 another finds the bound one. The globals are a real module's (numba caches only those).
 """
