@@ -212,14 +212,14 @@ class LOSGuidance:
             self.miss_d = [nan] * len(self.wps)                    # m, closest approach to each missed one
             self.arrival_d = [nan] * len(self.wps)                 # m, distance to each as it was reached
             self.state = GuidanceState(False, 0, False, inf, inf, 0.0, 0.0, 0, False, 0.0, 0.0, False, (0.0,) * 13,
-                                       0.0, 0.0, 0.0, (0.0,) * 10)
+                                       0.0, 0.0, (0.0,) * 10)
         else:
             self.arrival_t = [np.full(n, nan) for _ in self.wps]
             self.miss_d = [np.full(n, nan) for _ in self.wps]
             self.arrival_d = [np.full(n, nan) for _ in self.wps]
             self.state = GuidanceState(False, np.zeros(n, int), np.zeros(n, bool), np.full(n, inf), np.full(n, inf),
                                        np.zeros(n), np.zeros(n), np.zeros(n, int), np.zeros(n, bool), np.zeros(n),
-                                       np.zeros(n), np.zeros(n, bool), (0.0,) * 13, 0.0, 0.0, 0.0, (0.0,) * 10)
+                                       np.zeros(n), np.zeros(n, bool), (0.0,) * 13, 0.0, 0.0, (0.0,) * 10)
 
     def restart_time(self):
         """The odometry's time base moved (a source with a new clock): the outlier filter, the time

@@ -55,8 +55,8 @@ class GuidanceState(NamedTuple):
     model); k the active leg (wps[k] -> wps[k+1]); complete; d_min, p3_prev: the closest approach and the progress
     on the leg (the missed-waypoint rule); e_int (ILOS); turn: the net heading change on the leg [rad];
     outliers (count); circling; miss_distance, arrival_distance [m]; repos (a vertical leg: steering back over the
-    waypoint); last, t_last: the last plausible odometry (13-tuple) and its time; psi_last its heading; t_prev the
-    last update's time [s]; filt: the reference model's (heading x, v, a, turn, depth x, v, a, speed x, v, a)."""
+    waypoint); last, t_last: the last plausible odometry (13-tuple) and its time; t_prev the last update's time
+    [s]; filt: the reference model's (heading x, v, a, turn, depth x, v, a, speed x, v, a)."""
     started: bool
     k: int
     complete: bool
@@ -71,7 +71,6 @@ class GuidanceState(NamedTuple):
     repos: bool
     last: tuple
     t_last: float
-    psi_last: float
     t_prev: float
     filt: tuple
 
@@ -94,7 +93,7 @@ def guidance_step(gp, gs, nav, level, arrival_t, miss_d, arrival_d):
         arrival_t, miss_d, arrival_d, gp.legs, gp.R, gp.n_wp)
     circling = gs.circling
     if started:             # circling: the net heading change on this leg
-        turn, circling = los_turn(turn, circling, complete, nav_g[6], gs.psi_last, gp.circling_angle)
+        turn, circling = los_turn(turn, circling, complete, nav_g[6], gs.last[6], gp.circling_angle)
     leg = leg_at(gp.legs, k)
     psi_set, chi_d_dot, z_set, z_dot_set, u_set, u_dot_set, e, s, beyond, e_int, repos = los_setpoints(
         nav_g, leg, e_int, gs.repos, complete, dt, gp.delta, gp.capture, gp.sigma, gp.min_speed, gp.R, gp.U,
@@ -112,7 +111,7 @@ def guidance_step(gp, gs, nav, level, arrival_t, miss_d, arrival_d):
     x_aim, y_aim, target, cross, along = los_aim(leg, s, e, beyond, complete, gp.delta, gp.capture, gp.R, k, gp.n_wp,
                                                  gp.x_end, gp.y_end)
     gs = GuidanceState(True, k, complete, d_min, p3_prev, e_int, turn, outliers, circling, miss_distance,
-                       arrival_distance, repos, nav_g, t_last, nav_g[6], t, filt)
+                       arrival_distance, repos, nav_g, t_last, t, filt)
     return gs, (psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d, x_aim, y_aim, target, cross, along)
 
 
