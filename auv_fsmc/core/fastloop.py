@@ -90,7 +90,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     noise_args = (bool(noise.active), tuple(map(f, noise._sd)), normals_n)
     # guidance: its own named parameters and state (kernels/los.py), the legs as an array under numba
     g = guidance
-    gp = g.params._replace(legs=np.array(g._legs, dtype=float)) if compiled else g.params
+    gp = g.params._replace(legs=np.array(g.params.legs, dtype=float)) if compiled else g.params
     nw = len(g.wps)
     arrival_t, miss_d, arrival_d = cont([math.nan] * nw), cont([math.nan] * nw), cont([math.nan] * nw)
     guid_args = (gp, g.state, arrival_t, miss_d, arrival_d)

@@ -174,7 +174,7 @@ class LOSGuidance:
         self.xp = ScalarOps if n is None else ArrayOps
         legs = leg_table(self.wps, profile)
         self._k = kernels.load("python" if n is None else "numpy")      # the equations: kernels/los.py
-        self._legs = legs if n is None else np.array(legs).T     # (17, legs) for a batch: one gather per lookup
+        legs = legs if n is None else np.array(legs).T     # (17, legs) for a batch: one gather per lookup
         p = profile or _HOLD
         if reference is not None:
             ref_gains, hysteresis, h_max, max_sub = filter_parameters(reference)
@@ -182,7 +182,7 @@ class LOSGuidance:
             ref_gains, hysteresis, h_max, max_sub = ((0.0,) * 5,) * 3, 0.0, 1.0, 1
         end = self.wps[-1]
         self.params = GuidanceParams(
-            self._legs, len(self.wps), float(acceptance_radius) - arrival_margin, float(lookahead), bool(capture),
+            legs, len(self.wps), float(acceptance_radius) - arrival_margin, float(lookahead), bool(capture),
             float(ilos_sigma), float(min_speed), float(cruise_speed),
             (profile is not None, float(p.decel), float(p.min_speed), float(p.hold_gain)), float(end[2]),
             float(end[0]), float(end[1]), float(max_speed), float(outlier_margin), float(circling_angle),
