@@ -60,9 +60,16 @@ FINDINGS = """## Findings behind the figures
   outlier filter, eq. 4-7, the reference model's three filters in sub-steps), the allocation (in the loop's
   record) about an eighth. One numba call of `guidance_step` from Python costs 8.6 us against 15 us in
   CPython (the paper's route; unboxing the two NamedTuples is most of
-  it), so calling compiled kernels per component cannot reach the 6 us target: that needs the controller on
-  named state too and the REMUS mission as one compiled composition (the wrench-driven missions' loop plus
-  the actuators), which #30 leaves open.
+  it), so calling compiled kernels per component cannot reach the 6 us target: that needs the REMUS mission
+  as one compiled composition (the wrench-driven missions' loop plus the actuators and the bounded
+  allocation), which #30 leaves open.
+- The controller is one `control_step` on named state (kernels/controller.py). Measured by hand beside the
+  code before it (2026-12-24, alternating processes, ten pairs): the compiled paper mission 1.34 against 1.27
+  us a step (median ratio 1.066), the CPython controller step about unchanged (paper 33 against 30-33 us,
+  REMUS 45-47 against 48-53 us). A numba call of `control_step` from Python costs about 18 us (unboxing its
+  two named tuples; the step itself is 0.6 us), so the nodes stay on the CPython binding. Two numbers of two
+  copies loaded in one process are not comparable: whichever copy ran second was about 1.6x slower, whichever
+  it was.
 - The paper vehicle on its four thrusters (`actuation: thrusters`) runs as objects too: the compiled mission
   loop takes the wrench actuation only. Its step costs about what the REMUS's does less the fins and the
   pitch loop; the 2 us target needs the same composition.

@@ -80,8 +80,8 @@ def test_restore_undoes_an_update_whole():
     obs = CurrentObserver(SEMI, thrust=(-2.0, 10.0, 1.0))
     obs.update(1.0, 0.1, 0.0, 0.3, 0.0, 0.0, 0.1)
     obs.update(1.1, 0.1, 0.0, 0.3, 4.0, 0.0, 0.1)
-    before = obs.state()
+    before = obs.state
     obs.update(1.2, 0.2, 0.05, 0.3, 8.0, 0.0, 0.1)
-    assert obs.state() != before
+    assert obs.state != before
     obs.restore(before)
-    assert obs.state() == before
+    assert obs.state == before

@@ -221,7 +221,7 @@ def test_the_pitch_reference_never_leaves_its_limit_and_is_continuous():
     ref = Reference(t=0.0, psi_d=0.0, r_d=0.0, z_d=4.0, z_dot_d=0.0, u_d=1.5)
 
     def theta_d(z):
-        return -c._pitch_reference(nav_at(z), ref, 1.5)[0]
+        return -c.pitch_reference(nav_at(z), ref, 1.5)[0]
     zs = np.linspace(-200.0, 200.0, 4001)
     th = np.array([theta_d(4.0 + dz) for dz in zs])
     assert np.abs(th).max() <= L + 1e-12 and np.abs(th).max() > 0.99 * L
@@ -266,6 +266,30 @@ def test_moment_limits_fins_follow_the_speed_squared():
     out = pitch_controller(fin_moment=(1.46, 1.46)).step(nav_at(14.0, u=2.0), ref)    # 5.8 N m allowed: not binding
     assert out.dofs["pitch"].tau == free.dofs["pitch"].tau and not out.dofs["pitch"].saturated
 
+
+
+def test_with_roll_and_pitch_stabilised_the_fins_bound_pitch_and_yaw_and_not_roll():
+    """attitude_control (surge, heave, yaw, roll, pitch) with moment_limits fins and gain_speed: pitch takes the
+    stern planes' limit c u^2, yaw the rudder's, roll its own tau_max (the fins make no roll moment), and only yaw
+    and pitch have their k scheduled with the speed (the controller once picked these by DOF position, which gave
+    roll the stern planes' limit and pitch the rudder's)."""
+    g = DofGains(lam=1.0, k=6.0, phi=0.106, theta=13.1, tau_max=3.3, d_max=3.0)
+    dofs = ("surge", "heave", "yaw", "roll", "pitch")
+    model = {d: DofModel(10.0, 1.0) for d in dofs}
+
+    def ctl(**kw):
+        return SlidingModeController(ControllerConfig(mode="smc_tanh", gains=dict.fromkeys(dofs, g), model=model,
+                                                      attitude=True, **kw))
+    nav = NavState(0.0, 0.0, 0.0, 4.0, 0.4, -0.3, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0)    # rolled and pitched, slow
+    ref = Reference(t=0.0, psi_d=1.0, r_d=0.0, z_d=4.0, z_dot_d=0.0, u_d=1.5)
+    out = ctl(fin_moment=(0.5, 2.0), gain_speed=1.5).step(nav, ref).dofs
+    free = ctl().step(nav, ref).dofs
+    assert abs(out["pitch"].tau) == pytest.approx(0.5 * 0.25) and out["pitch"].saturated
+    assert abs(out["yaw"].tau) == pytest.approx(2.0 * 0.25) and out["yaw"].saturated
+    assert abs(free["roll"].tau) == pytest.approx(3.3) and out["roll"].tau == free["roll"].tau
+    mild = NavState(0.0, 0.0, 0.0, 4.0, 0.01, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0)   # inside the boundary layer
+    sched = ctl(gain_speed=1.5).step(mild, ref).dofs
+    assert sched["roll"].tau == ctl().step(mild, ref).dofs["roll"].tau      # roll's k is not scheduled
 
 def run(name, **ov):
     sc = Scenario.from_params_file(config_dir() / name, ov)

@@ -208,12 +208,12 @@ def test_a_non_finite_law_output_leaves_the_weights_as_they_were():
     ref = Reference(0.0, 0.0, 0.0, 1.0, 0.0, 1.0)
     for k in range(20):
         ctrl.step(nav(t=0.1 * k, z=0.5, u=0.5), ref._replace(t=0.1 * k))
-    B = {d: list(f.B) for d, f in ctrl.fuzzy.items()}
+    B = {d: list(B) for d, B in ctrl.weights.items()}
     with pytest.raises(NonFiniteLaw):     # s = inf - inf in yaw, u v r overflow in surge
         ctrl.step(nav(t=2.0, u=1.7e308, v=-1.7e308, r=1e308), ref._replace(t=2.0, r_d=1e308))
-    assert {d: list(f.B) for d, f in ctrl.fuzzy.items()} == B
+    assert {d: list(B) for d, B in ctrl.weights.items()} == B
     out = ctrl.step(nav(t=2.1, z=0.5, u=0.5), ref._replace(t=2.1))
-    assert all(map(math.isfinite, out.tau)) and all(math.isfinite(b) for f in ctrl.fuzzy.values() for b in f.B)
+    assert all(map(math.isfinite, out.tau)) and all(math.isfinite(b) for B in ctrl.weights.values() for b in B)
 
 
 # -- configuration typos ------------------------------------------------------------------

@@ -129,10 +129,10 @@ def test_a_restarted_source_is_adopted_after_ten_consistent_stamps_over_a_second
 @pytest.mark.parametrize("kw", [dict(u=1.7e308), dict(u=1.7e308, v=-1.7e308), dict(r=1e300), dict(x=1e300)])
 def test_absurd_but_finite_odometry_is_rejected_and_nothing_non_finite_leaves(cap, kw):
     _fly(cap, 1, 5)
-    B = {d: list(f.B) for d, f in cap.c.ctrl.fuzzy.items()}
+    B = {d: list(B) for d, B in cap.c.ctrl.weights.items()}
     cmds, refs = cap.step(5 * NS // 10, nav=_nav(5 * NS // 10, **kw))
     assert refs == [] and [wrench_to_tau(c) for c in cmds] == [ZERO] and cap.of("controller/state") == []
-    assert {d: list(f.B) for d, f in cap.c.ctrl.fuzzy.items()} == B
+    assert {d: list(B) for d, B in cap.c.ctrl.weights.items()} == B
     _fly(cap, 6, 10)
     assert all(math.isfinite(v) for m in cap.of("controller/state") for v in m.position)
 
@@ -143,11 +143,11 @@ def test_a_law_that_overflows_answers_zero_and_learns_nothing(ros):
     cap = Capture(ros, **{"yaw.lam": 1e308})
     try:
         cap.step(NS // 10)
-        B = {d: list(f.B) for d, f in cap.c.ctrl.fuzzy.items()}
+        B = {d: list(B) for d, B in cap.c.ctrl.weights.items()}
         cmds, _ = cap.step(2 * NS // 10, nav=_nav(2 * NS // 10, psi=3.0))
         assert [wrench_to_tau(c) for c in cmds] == [ZERO] and cap.c.stats["non_finite_law"] >= 1
-        assert {d: list(f.B) for d, f in cap.c.ctrl.fuzzy.items()} == B
-        assert all(math.isfinite(b) for f in cap.c.ctrl.fuzzy.values() for b in f.B)
+        assert {d: list(B) for d, B in cap.c.ctrl.weights.items()} == B
+        assert all(math.isfinite(b) for B in cap.c.ctrl.weights.values() for b in B)
     finally:
         cap.close()
 

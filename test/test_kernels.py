@@ -325,3 +325,78 @@ def test_the_six_dof_kernels_agree_on_python_and_numba(x, tau, vc, force):
         + speeds[:3].max() * arr(p[10])
     ref = np.abs(arr(p[2]) @ J).sum(axis=1).max() + p[7]
     assert tight == pytest.approx(ref, rel=1e-12)
+
+
+def _control_inputs(rng, times, level):
+    """Random (nav, reference) pairs at `times` of a vehicle flying about: large errors now and then
+    (saturation), rates and attitudes near what the vehicles see."""
+    out = []
+    for t in times:
+        big = 20.0 if rng.random() < 0.1 else 1.0
+        att = (0.0, 0.0) if level else tuple(map(float, rng.normal(0.0, 0.1, 2)))
+        nav = (t, *map(float, rng.normal(0.0, 5.0, 3)), *att, float(rng.uniform(-3.0, 3.0)),
+               float(rng.uniform(0.0, 2.0)), *map(float, rng.normal(0.0, 0.1 * big, 5)))
+        ref = tuple(map(float, rng.normal(0.0, big, 8)))
+        out.append((nav, (ref[0], ref[1], nav[3] + ref[2], ref[3], 1.5 + 0.2 * ref[4], *ref[5:])))
+    return out
+
+
+CONTROL_CASES = [("paper.yaml", {}), ("paper_6dof_current.yaml", {"roll.setpoint": 0.05}),
+                 ("remus_survey.yaml", {}), ("remus_survey.yaml", {"water.surge": "water"}),
+                 ("remus_survey.yaml", {"damping_feedforward": "reference", "water.observer": False})]
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), mode=st.sampled_from(MODES), case=st.sampled_from(range(len(CONTROL_CASES))),
+       level=st.booleans())
+def test_a_control_step_agrees_on_all_three_bindings(seed, mode, case, level):
+    """kernels/controller.py's control_step (the objects', the nodes' and the compiled loop's one control update)
+    over random odometry and references: the paper vehicle, the 6-DOF hull with roll and pitch stabilised, the
+    REMUS through pitch with its fins' limits, gain schedule and current observer. numba equals python bit for
+    bit; a batch of three in numpy (the paper vehicle: the batch has no observer nor fins) equals each
+    vehicle's python run to TOL."""
+    from auv_fsmc.core.batch import stack_configs
+    from auv_fsmc.core.control import SlidingModeController
+    from auv_fsmc.core.fastloop import numba_args
+    from auv_fsmc.core.ops import ArrayOps
+    from auv_fsmc.core.paths import config_dir
+    from auv_fsmc.core.scenario import Scenario
+    name, over = CONTROL_CASES[case]
+    sc = Scenario.from_params_file(config_dir() / name, {"fsmc_controller": {"mode": mode, **over}})
+    c = sc.build()[2]
+    rng = np.random.default_rng(seed)
+    K_py, K_nb, K_np = (kernels.load(b) for b in ("python", "numba", "numpy"))
+    times = np.cumsum(np.where(rng.random(80) < 0.05, 0.0, 0.1)).tolist()    # with pauses (dt 0)
+    runs = []
+    for _ in range(3 if name == "paper.yaml" else 1):
+        inputs = _control_inputs(rng, times, level and name != "paper.yaml")
+        c.reset()
+        cp_nb, cs_nb = numba_args(c.params, c.state)
+        cs_py = c.state
+        outs = []
+        for nav, ref in inputs:
+            flat = nav[4] == 0.0 and nav[5] == 0.0
+            cs_py, tau_py, out_py = K_py.control_step(c.params, cs_py, nav, flat, *ref)
+            cs_nb, tau_nb, out_nb = K_nb.control_step(cp_nb, cs_nb, nav, flat, *ref)
+            _same(tau_nb, tau_py)
+            _same(out_nb, out_py)
+            outs.append((tau_py, out_py))
+        for a, b in zip(cs_nb, cs_py):
+            _same(a, b) if not isinstance(b, tuple) or not hasattr(b, "_fields") else _same(tuple(a), tuple(b))
+        runs.append((inputs, outs))
+    if name != "paper.yaml":
+        return
+    cb = SlidingModeController(stack_configs([c.cfg] * 3), xp=ArrayOps)
+    cs = cb.state
+    for i in range(len(runs[0][0])):
+        nav = (runs[0][0][i][0][0],) + tuple(np.array([r[0][i][0][j] for r in runs]) for j in range(1, 13))
+        ref = tuple(np.array([r[0][i][1][j] for r in runs]) for j in range(8))
+        cs, tau, out = K_np.control_step(cb.params, cs, nav, False, *ref)
+        for j, (_, outs) in enumerate(runs):
+            _close([_of(v, j) for v in tau], outs[i][0])
+            _close([[_of(v, j) for v in row] for row in out], outs[i][1])
+
+
+def _of(v, j):
+    """Vehicle j's value of a batch quantity (an array (N,), or a float all vehicles share)."""
+    return float(np.broadcast_to(np.asarray(v, dtype=float), (3,))[j])

@@ -45,7 +45,8 @@ from . import kernels
 from .current_observer import CurrentObserver
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA, FuzzyEstimator
 from .gains import sum_eps0_sq
-from .kinematics import body_wrench_from_eta
+from .kernels.controller import ControlParams, ControlState
+from .kernels.observer import NO_OBSERVER
 from .nav import level
 from .ops import ScalarOps
 
@@ -57,9 +58,9 @@ EFFORT_COLUMNS = {"heave": (0, 2, 5), "pitch": (0, 4, 5)}
 
 
 def scheduled_k(k, u, gain_speed):
-    """The fin DOFs' switching gain at the speed through the water u: k max(u, 0.5) / gain_speed (gain_speed 0:
-    k itself)."""
-    return k * max(u, 0.5) / gain_speed if gain_speed > 0.0 else k
+    """The fin DOFs' switching gain at the speed through the water u: kernels/controller.py's scheduled_gain,
+    k max(u, 0.5) / gain_speed (gain_speed 0: k itself)."""
+    return kernels.load("python").scheduled_gain(k, u, gain_speed) if gain_speed > 0.0 else k
 
 
 def effort_components(columns):
@@ -141,28 +142,29 @@ class NonFiniteLaw(ArithmeticError):
 class SlidingModeController:
     """The law of eq. 13 for one vehicle (floats), or for a batch of vehicles stepped together:
     pass NavState and Reference fields as arrays (N,) and `xp=ArrayOps`; model estimates and
-    gains may then be arrays too (one value per vehicle). The law itself is kernels/law.py's, in
-    the binding `binding` (default: python for one vehicle, numpy for a batch; called once per DOF
-    and step, numba's binding is no faster: its call overhead is what the law costs, docs/benchmarks.md).
-    core/fastloop.py runs whole missions compiled."""
+    gains may then be arrays too (one value per vehicle). Its settings and state are the named tuples of
+    kernels/controller.py (`params`, `state`), and a step is that file's control_step, in the binding
+    `binding` (default: python for one vehicle, numpy for a batch). core/fastloop.py runs whole missions
+    compiled, with the same step."""
 
     def __init__(self, config: ControllerConfig, xp=ScalarOps, binding=None):
         self.xp = xp
         self.binding = binding or ("python" if xp is ScalarOps else "numpy")
         self._k = kernels.load(self.binding)
-        self.fuzzy = {d: FuzzyEstimator(config.centres, config.sigma, xp=xp, binding=self.binding)
-                      for d in config.dofs}
-        self.integral = [0.0] * len(config.dofs)   # pid: int x~ dt per DOF
-        self._S_eps0 = sum_eps0_sq(config.centres, config.sigma)   # pid: its gains match fsmc's linearised loop
-        self.observer = None
-        if config.observer is not None:
-            if xp is not ScalarOps:
-                raise ValueError("the current observer runs for one vehicle, not a batch")
-            self.observer = CurrentObserver(*config.observer)
+        if xp is not ScalarOps and (config.observer is not None or config.fin_moment is not None):
+            raise ValueError("the current observer and fin-limited moments run for one vehicle, not a batch")
+        self._fuzzy = FuzzyEstimator(config.centres, config.sigma)      # the sets' exponent lines, band, B0
+        self._observer = None if config.observer is None else CurrentObserver(*config.observer)
         self.cfg = config
-        self._last = None  # (t, [(s, eps or x~, saturated) per DOF]) of the previous step
-        self._tau_prev = (0.0,) * 6      # the last command (the observer's model input)
-        self.water = None               # (u_r, v_r): the observer's water-relative velocity (None: ground's)
+        self.reset()
+
+    def reset(self):
+        """The state before the first step: weights zero (B0), no memory, the observer not started."""
+        n, n_sets = len(self.dofs), len(self._fuzzy.q)
+        self.state = ControlState(False, 0.0, [False] * n, [0.0] * n, [False] * n, [0.0] * n,
+                                  [[0.0] * n_sets for _ in range(n)], [list(self._fuzzy.B) for _ in range(n)],
+                                  [0.0] * n, [[0.0] * 4 for _ in range(n)], (0.0,) * 6,
+                                  CurrentObserver.START)
 
     @property
     def cfg(self):
@@ -170,157 +172,86 @@ class SlidingModeController:
 
     @cfg.setter
     def cfg(self, config):
-        """A new configuration (gains changed at run time); the fuzzy weights are kept."""
+        """A new configuration (gains changed at run time); the state (fuzzy weights, memory) is kept."""
+        if hasattr(self, "_cfg") and config.dofs != self._cfg.dofs:
+            raise ValueError(f"a controller flying {self._cfg.dofs} cannot be given a configuration for {config.dofs}")
         self._cfg = config
-        self._fsmc = config.mode == "fsmc"
-        self._drag_on_reference = config.damping_feedforward == "reference"
-        self._pid = config.mode == "pid"
-        self._mode = MODES.index(config.mode)      # kernels/law.py's mode numbers
-        scalar = self.xp is ScalarOps     # one vehicle: plain floats (numba compiles one signature)
-        num = float if scalar else (lambda v: v)
-        self._per_dof = [(config.gains[d], self.fuzzy[d],
-                          tuple(num(getattr(config.gains[d], f)) for f in ("lam", "k", "phi", "theta", "d_max")),
-                          tuple(num(getattr(config.model[d], f)) for f in ("m", "X", "c"))) for d in config.dofs]
+        self.params = control_params(config, self._fuzzy, self._observer, self.xp is ScalarOps)
 
     @property
     def dofs(self):
         return self._cfg.dofs
 
+    @property
+    def weights(self):
+        """dof -> its fuzzy weights B (eq. 17) as a tuple."""
+        return {d: tuple(B) for d, B in zip(self.dofs, self.state.B)}
+
+    @property
+    def integral(self):
+        """The PID baseline's int x~ dt per DOF."""
+        return list(self.state.integral)
+
+    @property
+    def observer(self):
+        """The current observer (None without one), holding the state the controller's last step left."""
+        if self._observer is not None:
+            self._observer.state = self.state.obs
+        return self._observer
+
+    @property
+    def water(self):
+        """(u_r, v_r) [m/s]: the observer's water-relative velocity (None: no observer, or no step yet)."""
+        obs = self.state.obs
+        return (obs.u_r, obs.v_r) if self._observer is not None and obs.started else None
+
     def step(self, nav, ref):
         """Command for the odometry `nav` and reference `ref` (both at time nav.t)."""
-        cfg, xp = self._cfg, self.xp
-        prev = self._last
-        saved = [fz.B for fz in self.fuzzy.values()]   # adapt() rebinds B: these are the old weights
-        obs = self.observer
-        saved_obs = None if obs is None else (obs.state(), self.water)
-        saved_integral = list(self.integral)
-        dt = 0.0
-        if prev is not None:
-            dt = min(max(nav.t - prev[0], 0.0), cfg.max_adapt_dt)
-        errs = self._k.track_errors(nav, level(nav.phi, nav.theta), ref.psi_d, ref.r_d, ref.z_d, ref.z_dot_d, ref.u_d,
-                                    ref.r_dot_d, ref.z_ddot_d, ref.u_dot_d)     # kernels/law.py
-        u_w = nav.u                 # the speed through the water: the fins' flow, the Munk moment's u
-        if self.observer is not None:        # c_hat's couplings and the drag on nu_r; a floor on the water's speed
-            u_w, v_w = self.observer.update(nav.u, nav.v, nav.r, nav.psi, self._tau_prev[0], self._tau_prev[1], dt)
-            self.water = (u_w, v_w)
-            if cfg.surge_through_water:       # u_d is the speed through the water (a torpedo AUV's speed loop)
-                surge = (u_w - ref.u_d, 0.0, u_w, ref.u_dot_d, -v_w * nav.r)
-            else:   # over ground, but never slower through the water than the floor (a start from rest still ramps)
-                u_t = max(ref.u_d, nav.u - u_w + min(cfg.min_water_speed, ref.u_d))
-                surge = (nav.u - u_t, 0.0, u_w, ref.u_dot_d, -v_w * nav.r)
-            errs = (surge, errs[1], errs[2][:4] + (u_w * v_w,)) + tuple(errs[3:])
-        if cfg.depth_control == "pitch":
-            errs += (self._pitch_reference(nav, ref, u_w),)
-        elif cfg.attitude:       # roll and pitch towards their set-points, in eta (Euler rates)
-            if level(nav.phi, nav.theta) and cfg.attitude_setpoint == (0.0, 0.0):
-                errs += (None, None)     # nothing to stabilise: the laws would give exactly zero
-            else:
-                errs += self._k.attitude_errors(nav, level(nav.phi, nav.theta), *cfg.attitude_setpoint)
-        states, memo = [], []
-        via_pitch = cfg.depth_control == "pitch"
-        fin_lim = cfg.fin_moment if xp is ScalarOps else None
-        for i, (e, (g, fz, gk, mk)) in enumerate(zip(errs, self._per_dof)):
-            if via_pitch and i == 1:     # heave: no force; its error is reported, its actuator is pitch's
-                states.append(None)
-                memo.append((0.0, None, False))
-                continue
-            if e is None:
-                states.append(DofState(0.0, 0.0, 0.0, tuple(fz.B), 0.0, False))
-                memo.append((0.0, None, False))
-                continue
-            limit = g.tau_max
-            if fin_lim is not None and i >= 2:        # yaw (2) and pitch (3): what the fins can make at u
-                limit = min(limit, fin_lim[3 - i] * u_w * u_w)
-            if cfg.gain_speed > 0.0 and i >= 2:       # the fin DOFs' k with the speed (their plant's rates go with u)
-                gk = (gk[0], scheduled_k(gk[1], u_w, cfg.gain_speed)) + gk[2:]
-            st, mem = self._law(i, e, gk, mk, fz, prev, dt, limit)
-            states.append(st)
-            memo.append(mem)
-        if via_pitch:
-            states[1] = DofState(errs[1][0], 0.0, 0.0, tuple(self.fuzzy["heave"].B), 0.0, states[3].saturated)
-        if xp is ScalarOps and not xp.all_finite([v for st in states for v in (st.s, st.d_hat, st.tau, *st.B)]):
-            for fz, B in zip(self.fuzzy.values(), saved):   # the step never happened: no NaN is learnt
-                fz.B = B
-            self.integral = saved_integral
-            if obs is not None:
-                obs.restore(saved_obs[0])
-                self.water = saved_obs[1]
-            raise NonFiniteLaw(f"non-finite control law output at t = {nav.t}")
-        if via_pitch:
-            att = (0.0, states[3].tau)
-        elif cfg.attitude:
-            att = (states[3].tau, states[4].tau)
-        else:
-            att = (0.0, 0.0)
-        self._last = (nav.t, memo)
-        tau = self._tau_prev = body_wrench_from_eta(xp, nav.phi, nav.theta, states[0].tau, states[1].tau, states[2].tau, *att)  # eq. 3
-        return ControlOutput(nav.t, tau, dict(zip(cfg.dofs, states)))
-
-    # the share of the stern planes' moment the pitch reference may spend on holding the pitch against the
-    # restoring moment; the rest is left to the law (docs/control.md, "Depth through pitch")
-    HOLD_SHARE = 0.7
-    KNEE = 0.7      # the pitch reference follows the line of sight exactly up to KNEE theta_L
+        cs, tau, out = self._k.control_step(self.params, self.state, nav, level(nav.phi, nav.theta), ref.psi_d,
+                                            ref.r_d, ref.z_d, ref.z_dot_d, ref.u_d, ref.r_dot_d, ref.z_ddot_d,
+                                            ref.u_dot_d)           # kernels/controller.py
+        states = [DofState(o[0], o[1], o[2], tuple(B), o[3], sat) for o, B, sat in zip(out, cs.B, cs.sat)]
+        if self.xp is ScalarOps and not self.xp.all_finite([v for st in states for v in (st.s, st.d_hat, st.tau,
+                                                                                         *st.B)]):
+            raise NonFiniteLaw(f"non-finite control law output at t = {nav.t}")   # the state is as before it
+        self.state = cs
+        return ControlOutput(nav.t, tau, dict(zip(self.dofs, states)))
 
     def pitch_limit(self, u):
         """theta_L [rad], the largest pitch reference at surge speed u: theta_max less the law's boundary-layer
         bound phi / lam (so the pitch itself stays inside theta_max), and with fin_moment no more than the
-        stern planes can hold against the restoring moment with HOLD_SHARE of their moment,
+        stern planes can hold against the restoring moment with HOLD_SHARE of their moment (kernels/controller.py),
         c_g sin(theta_L) <= HOLD_SHARE c_fin u^2 (c_g = (z_g W - z_b B), the law's c_hat of pitch)."""
-        cfg, xp = self._cfg, self.xp
-        g = cfg.gains["pitch"]
-        lim = cfg.pitch_max - min(g.phi / g.lam, 0.5 * cfg.pitch_max)
-        c_g = cfg.model["pitch"].c
-        if cfg.fin_moment is not None and c_g > 0.0:
-            hold = xp.asin(xp.minimum(1.0, self.HOLD_SHARE * cfg.fin_moment[0] * u * u / c_g))
-            lim = xp.maximum(xp.minimum(lim, hold), 0.01)
-        return lim
+        return self._k.pitch_limit(self.params, u)
 
-    def _pitch_reference(self, nav, ref, u_w):
-        """The depth loop of `depth_control: pitch` (module docstring): the pitch DOF's error tuple. The line of
-        sight's command theta_c is shaped smoothly into +-theta_L (pitch_limit, at the speed through the water u_w):
-        theta_d = theta_c up to the knee a = KNEE theta_L, beyond it a + (theta_L - a) tanh((|theta_c| - a) /
-        (theta_L - a)) with theta_c's sign, so theta_d' is continuous where a clip would jump."""
-        cfg, xp = self._cfg, self.xp
-        D = cfg.depth_lookahead
-        U = xp.maximum(nav.u, cfg.depth_min_speed)         # the climb rate is over ground: U is the ground speed
-        z_err, z_err_dot = nav.z - ref.z_d, nav.z_dot - ref.z_dot_d
-        ratio = xp.clip(ref.z_dot_d / U, -0.9, 0.9)
-        theta_c = xp.atan(z_err / D) - xp.asin(ratio)                    # the vertical line of sight
-        theta_c_dot = (D * z_err_dot / (D * D + z_err * z_err)
-                       - xp.where(abs(ref.z_dot_d / U) < 0.9, ref.z_ddot_d / (U * xp.sqrt(1.0 - ratio * ratio)), 0.0))
-        th_lim = self.pitch_limit(u_w)                      # what the fins can hold: the water's speed
-        knee = self.KNEE * th_lim                     # linear to the knee, then a tanh into +-theta_L
-        over = xp.maximum(abs(theta_c) - knee, 0.0)
-        band = th_lim - knee
-        th = xp.tanh(over / band)
-        theta_d = xp.where(over > 0.0, xp.sign(theta_c) * (knee + band * th), theta_c)
-        theta_d_dot = xp.where(over > 0.0, (1.0 - th * th) * theta_c_dot, theta_c_dot)
-        theta_dot = nav.theta_dot
-        return (nav.theta - theta_d, theta_dot - theta_d_dot, theta_dot, 0.0, xp.sin(nav.theta))
+    def pitch_reference(self, nav, ref, u_w):
+        """The depth loop of `depth_control: pitch` (module docstring): the pitch DOF's law inputs (theta~,
+        theta~', theta', 0, sin theta). The line of sight's command theta_c is shaped smoothly into +-theta_L
+        (pitch_limit, at the speed through the water u_w): theta_d = theta_c up to the knee a = KNEE theta_L,
+        beyond it a + (theta_L - a) tanh((|theta_c| - a) / (theta_L - a)) with theta_c's sign, so theta_d' is
+        continuous where a clip would jump."""
+        return self._k.pitch_errors(self.params, nav, level(nav.phi, nav.theta), ref.z_d, ref.z_dot_d, ref.z_ddot_d,
+                                    u_w)
 
-    def _law(self, i, e, gk, mk, fz, prev, dt, limit):
-        """Eq. 9-18 for DOF i (kernels/law.py): e = (x~, x~' (unused for surge, first order), x',
-        x_d'', the coupling input of c_hat); gk = (lam, k, phi, theta, d_max), mk = (m_hat, X_hat, c_hat);
-        limit: this step's actuator limit (tau_max, or less: what the fins make at the speed now)."""
-        K = self._k
-        err, err_dot, xd, acc_d, coupling = e
-        first = i == 0            # surge: first order, s = u - u_d
-        if self._drag_on_reference:       # the drag term on x_d' = x' - x~' (surge: u_d = u - u~)
-            xd = xd - (err if first else err_dot)
-        lam, k, phi, theta, d_max = gk
-        m, X, c = mk
-        p = None if prev is None else prev[1][i]      # (s, eps or x~, saturated) of the last step
-        has = p is not None and p[1] is not None
-        if self._pid:
-            s, d_hat, tau, sat, I = K.pid_dof(first, err, err_dot, xd, acc_d, coupling, limit, lam, k, phi,
-                                              theta * self._S_eps0, d_max, m, X, c, dt, has,
-                                              p[1] if has else 0.0, p[2] if has else False, self.integral[i])
-            self.integral[i] = I
-            return DofState(err, s, d_hat, tuple(fz.B), tau, sat), (s, err, sat)
-        has = has and self._fsmc
-        s, d_hat, tau, sat, eps, B = K.smc_dof(self._mode, first, err, err_dot, xd, acc_d, coupling, limit, lam, k,
-                                               phi, theta, d_max, m, X, c, self._cfg.leakage, dt, has,
-                                               p[0] if has else 0.0, p[1] if has else fz.B, p[2] if has else False,
-                                               fz.B, fz.q, fz.l, fz.band, K.rows(len(fz.B), err), K.rows(len(fz.q), err))
-        fz.B = B
-        return DofState(err, s, d_hat, tuple(B), tau, sat), (s, eps if self._fsmc else None, sat)
+
+def control_params(cfg, fuzzy, observer, scalar):
+    """kernels/controller.py's ControlParams for `cfg`: per DOF in cfg.dofs' order, as floats for one vehicle
+    (`scalar`: numba then compiles one signature), or as given (arrays for a batch). fuzzy: a FuzzyEstimator of
+    cfg's sets; observer: cfg's CurrentObserver or None. The fins bound yaw and pitch (not roll), gain_speed
+    schedules the same two."""
+    num = float if scalar else (lambda v: v)
+    dofs = cfg.dofs
+    fin = {"pitch": 0.0, "yaw": 0.0} if cfg.fin_moment is None else {"pitch": cfg.fin_moment[0],
+                                                                      "yaw": cfg.fin_moment[1]}
+    op = observer.params if observer is not None else NO_OBSERVER
+    return ControlParams(
+        MODES.index(cfg.mode), len(dofs),
+        tuple(tuple(num(getattr(cfg.gains[d], f)) for f in ("lam", "k", "phi", "theta", "d_max")) for d in dofs),
+        tuple(tuple(num(getattr(cfg.model[d], f)) for f in ("m", "X", "c")) for d in dofs),
+        tuple(num(cfg.gains[d].tau_max) for d in dofs), tuple(float(fin.get(d, 0.0)) for d in dofs),
+        tuple(cfg.gain_speed > 0.0 and d in fin for d in dofs), float(cfg.leakage), float(cfg.max_adapt_dt),
+        fuzzy.q, fuzzy.l, float(fuzzy.band), sum_eps0_sq(cfg.centres, cfg.sigma), bool(cfg.attitude),
+        tuple(map(float, cfg.attitude_setpoint)), cfg.depth_control == "pitch", float(cfg.depth_lookahead),
+        float(cfg.pitch_max), float(cfg.depth_min_speed), float(fin["pitch"]), float(cfg.gain_speed),
+        cfg.damping_feedforward == "reference", observer is not None, op, bool(cfg.surge_through_water),
+        float(cfg.min_water_speed))

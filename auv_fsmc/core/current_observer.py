@@ -24,9 +24,15 @@ as good as the drag model; across the hull (v_r -> 0 in straight flight for any 
 """
 import math
 
+from . import kernels
+from .kernels.observer import ObserverParams, ObserverState
+
+_STEP = kernels.load("python").observer_step      # kernels/observer.py: the one source of the step
+
 
 class CurrentObserver:
-    """One vehicle's relative velocity (u_r, v_r) [m/s, FRD] and current (V_N, V_E) [m/s, NED] estimates."""
+    """One vehicle's relative velocity (u_r, v_r) [m/s, FRD] and current (V_N, V_E) [m/s, NED] estimates: its
+    parameters and state are kernels/observer.py's named tuples (`params`, `state`), stepped by its kernel."""
 
     def __init__(self, semi, gain=0.1, sway_floor=0.2, sway_lift=0.0, thrust=(-math.inf, math.inf, 0.0), v_max=3.0):
         """semi: the controller's SemiDecoupled estimates (m_u, m_v, c_u, c_v, d_u, d_v); gain: L_c [1/s];
@@ -34,49 +40,43 @@ class CurrentObserver:
         T [s]): the surge force the thrusters can give and their lag, so the model is driven by the force
         the vehicle gets, not by a command beyond it; v_max: a bound on the current estimate [m/s] (a
         current faster than this is not believed)."""
-        self.m_u, self.m_v = float(semi.m_u), float(semi.m_v)
-        self.c_u, self.c_v, self.d_u, self.d_v = float(semi.c_u), float(semi.c_v), float(semi.d_u), float(semi.d_v)
-        self.gain, self.k_v, self.l_v = float(gain), float(sway_floor), float(sway_lift) / self.m_v
-        self.v_max = float(v_max)
-        self.x_min, self.x_max, self.lag = (float(a) for a in thrust)
-        self.X = 0.0                        # the surge force the model applies [N]
-        self.u_r = self.v_r = None          # None until the first odometry
-        self.current = (0.0, 0.0)
+        m_v = float(semi.m_v)
+        self.params = ObserverParams(float(semi.m_u), m_v, float(semi.c_u), float(semi.c_v), float(semi.d_u),
+                                     float(semi.d_v), float(gain), float(sway_floor), float(sway_lift) / m_v,
+                                     float(v_max), *(float(a) for a in thrust))
+        self.reset()
+
+    START = ObserverState(False, 0.0, 0.0, 0.0, 0.0, 0.0)
 
     def reset(self):
-        self.u_r = self.v_r = None
-        self.current, self.X = (0.0, 0.0), 0.0
+        self.state = self.START
 
-    def state(self):
-        """Everything `update` changes, for `restore` (a step that did not happen)."""
-        return self.u_r, self.v_r, self.current, self.X
+    @property
+    def u_r(self):
+        """The relative surge velocity [m/s] (None until the first odometry)."""
+        return self.state.u_r if self.state.started else None
+
+    @property
+    def v_r(self):
+        return self.state.v_r if self.state.started else None
+
+    @property
+    def current(self):
+        """(V_N, V_E) [m/s, NED]."""
+        return self.state.V_N, self.state.V_E
+
+    @property
+    def X(self):
+        """The surge force the model applies [N]."""
+        return self.state.X
 
     def restore(self, state):
-        self.u_r, self.v_r, self.current, self.X = state
+        """Back to `state` (a step that did not happen)."""
+        self.state = state
 
     def update(self, u, v, r, psi, X, Y, dt):
         """One step of dt [s] with the ground velocity (u, v) [m/s] and yaw rate r [rad/s] of the odometry,
         the heading psi [rad] and the surge and sway force (X, Y) [N] commanded over the step; returns
         (u_r, v_r)."""
-        c, s = math.cos(psi), math.sin(psi)
-        if self.u_r is None:                 # start at the ground velocity less the current believed so far
-            self.u_r = u - (c * self.current[0] + s * self.current[1])
-            self.v_r = v - (-s * self.current[0] + c * self.current[1])
-            return self.u_r, self.v_r
-        ur, vr = self.u_r, self.v_r
-        X = min(max(X, self.x_min), self.x_max)              # what the thrusters can give, after their lag
-        self.X = X if self.lag <= dt else self.X + dt / self.lag * (X - self.X)
-        X = self.X
-        du = (X + self.c_u * vr * r - self.d_u * abs(ur) * ur) / self.m_u
-        dv = ((Y - self.c_v * ur * r - self.d_v * abs(vr) * vr) / self.m_v - (self.k_v + self.l_v * abs(ur)) * vr)
-        VN, VE = self.current
-        uc, vc = c * VN + s * VE, -s * VN + c * VE          # R_z(psi)^T V_c
-        eu, ev = u - ur - uc, v - vr - vc                    # the innovation, in the body
-        VN += dt * self.gain * (c * eu - s * ev)             # R_z(psi) e
-        VE += dt * self.gain * (s * eu + c * ev)
-        norm = math.hypot(VN, VE)
-        if norm > self.v_max:
-            VN, VE = VN * self.v_max / norm, VE * self.v_max / norm
-        self.current = (VN, VE)
-        self.u_r, self.v_r = ur + dt * du, vr + dt * dv
-        return self.u_r, self.v_r
+        self.state, u_r, v_r = _STEP(self.params, self.state, u, v, r, psi, X, Y, dt)
+        return u_r, v_r

@@ -3,14 +3,13 @@
 about 1 us a step; else the same kernels in CPython).
 
 It applies to a fresh Plant (the paper model or the 6-DOF model without lifting surfaces, driven
-by the wrench, disturbance a sinusoid or a
-constant, noise and current streams not yet drawn from), a fresh one-vehicle LOSGuidance and a
-fresh SlidingModeController flying surge, heave and yaw (`applies`); anything else, or a run
-whose state or law goes non-finite, runs the objects (core/simulator.py's closed_loop), which
-give the same numbers (test/test_fastloop.py) and raise the errors. After a run the objects hold
-what the object loop would leave in them for the record: the plant's state, time and counters,
-the route's record and the guidance's whole state (the loop steps the guidance object's own GuidanceParams
-and GuidanceState, kernels/los.py), the fuzzy weights.
+by the wrench, disturbance a sinusoid or a constant, noise and current streams not yet drawn from), a
+fresh one-vehicle LOSGuidance and a fresh SlidingModeController without the current observer (`applies`);
+anything else, or a run whose state or law goes non-finite, runs the objects (core/simulator.py's
+closed_loop), which give the same numbers (test/test_fastloop.py) and raise the errors. The loop steps the
+guidance's and the controller's own named parameters and state (kernels/los.py, kernels/controller.py) and
+hands their states back whole; the plant's state, time and counters and the route's record are written
+back as the objects' loop would leave them.
 """
 import math
 
@@ -50,10 +49,28 @@ def applies(plant, guidance, controller):
             and plant.k == 0 and plant._delta is None
             and type(plant.disturbance) in (SinusoidDisturbance, ConstantDisturbance)
             and guidance.n is None and not guidance.started and guidance.k == 0
-            and controller._last is None and cfg.depth_control == "heave"
-            and cfg.fin_moment is None and cfg.damping_feedforward == "measured" and cfg.observer is None
-            and not cfg.gain_speed and _fresh(plant.current._normals) and _fresh(plant.noise._normals)
+            and not controller.state.started and cfg.observer is None    # its hypot: numba's may differ by an ulp
+            and _fresh(plant.current._normals) and _fresh(plant.noise._normals)
             and all(isinstance(v, float) for v in plant.x))
+
+
+MAX_DOFS = 5
+
+
+def numba_args(cp, cs):
+    """ControlParams and ControlState for the numba binding: the per-DOF settings as tuples of five DOFs (one
+    compiled signature for three, four or five; the step reads the first n_dof: tuples, not arrays, as the
+    compiled paper step was 3-4 % faster so), every list of the state as an array, a copy (compiled steps
+    write it in place); a field added to either tuple needs nothing here."""
+    pad = MAX_DOFS - cp.n_dof
+    filler = {"gains": (1.0,) * 5, "model": (1.0, 0.0, 0.0), "tau_max": 1.0, "fin_c": 0.0, "scheduled": False}
+    cp = cp._replace(**{f: getattr(cp, f) + (v,) * pad for f, v in filler.items()})
+    return cp, cs._replace(**{f: np.array(v) for f, v in zip(cs._fields, cs) if isinstance(v, list)})
+
+
+def _lists(cs):
+    """A compiled run's ControlState as the objects hold it: its arrays as lists of Python floats and bools."""
+    return cs._replace(**{f: v.tolist() for f, v in zip(cs._fields, cs) if isinstance(v, np.ndarray)})
 
 
 def log_buffers(n, nsets=5):
@@ -94,37 +111,17 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     nw = len(g.wps)
     arrival_t, miss_d, arrival_d = cont([math.nan] * nw), cont([math.nan] * nw), cont([math.nan] * nw)
     guid_args = (gp, g.state, arrival_t, miss_d, arrival_d)
-    # controller: surge, heave, yaw and (attitude_control) roll and pitch
+    # controller: its own named parameters and state (kernels/controller.py), as arrays under numba
     c = controller
-    cfg = c.cfg
-    dofs = cfg.dofs
-    nd = len(dofs)
-    pad = 5 - nd
-    per = c._per_dof
-    fz = [c.fuzzy[dof] for dof in dofs]
-    nsets = len(fz[0].q)
-    weights = [list(map(f, z.B)) for z in fz] + [[0.0] * nsets] * pad
-    if compiled:
-        B, E = np.array(weights, dtype=float), np.zeros((5, nsets))
-        S, SAT, I, VALID = np.zeros(5), np.zeros(5, dtype=bool), np.zeros(5), np.zeros(5, dtype=bool)
-        I[:nd] = c.integral
-        OUT, ROW = np.zeros(5), np.zeros(12)
-    else:
-        B, E = weights, [[0.0] * nsets for _ in range(5)]
-        S, SAT, I, VALID = [0.0] * 5, [False] * 5, list(map(f, c.integral)) + [0.0] * pad, [False] * 5
-        OUT, ROW = [0.0] * 5, [0.0] * 12
-    ctrl_args = (c._mode, nd, bool(cfg.attitude), tuple(map(f, cfg.attitude_setpoint)),
-                 tuple(gk for _, _, gk, _ in per) + ((1.0,) * 5,) * pad,
-                 tuple(mk for _, _, _, mk in per) + ((1.0, 0.0, 0.0),) * pad,
-                 tuple(f(cfg.gains[dof].tau_max) for dof in dofs) + (1.0,) * pad, f(cfg.leakage),
-                 f(cfg.max_adapt_dt), fz[0].q, fz[0].l, f(fz[0].band), B, E, S, SAT, I, VALID, OUT, ROW)
+    nsets = len(c.params.q)
+    ctrl_args = numba_args(c.params, c.state) if compiled else (c.params, c.state)
     if compiled:
         fits = buffers is not None and len(buffers[0]) >= n and buffers[5].shape[2] == nsets
         logs = buffers if fits else log_buffers(n, nsets)
     else:
         logs = tuple([None] * n for _ in range(5)) + ([None] * n,)
     try:
-        steps, status, gs, clipped, substeps, x = K.mission_loop(
+        steps, status, gs, cs, clipped, substeps, x = K.mission_loop(
             n, plant_args, current_args, noise_args, guid_args, ctrl_args, logs)
     except (ArithmeticError, ValueError):     # math.cos(inf) and the like, in the python binding
         status = 1
@@ -138,9 +135,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     plant.clipped, plant.substeps = int(clipped), int(substeps)
     g.arrival_t, g.miss_d, g.arrival_d = (list(map(f, a)) for a in (arrival_t, miss_d, arrival_d))
     g.state = gs
-    for z, b in zip(fz, B):
-        z.B = kernels.container(c._k, list(map(f, b)))
-    c.integral = list(map(f, I[:nd]))
+    c.state = _lists(cs) if compiled else cs
     if compiled:
         return tuple(lg[:steps] for lg in logs)
     return tuple(np.asarray(lg[:steps], dtype=float) for lg in logs)

@@ -42,7 +42,7 @@ JIT = numba.njit(cache=True)
 # guidance_step is inlined into its callers (the mission loop): called as a function it passes its two named
 # tuples by value every step, which cost about 10 % of the compiled paper mission's step (1.53 against 1.39 us,
 # alternating runs); inlined about 5 % (1.40-1.49 against 1.32-1.46)
-_INLINED = ("guidance_step",)
+_INLINED = ("guidance_step", "control_step")
 _INLINE = numba.njit(cache=True, inline="always")
 
 

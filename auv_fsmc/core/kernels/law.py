@@ -2,8 +2,9 @@
 baseline, as module-level functions on explicit state: the one source of these equations.
 
 kernels/bound_python.py binds these code objects to plain floats (prims.py), bound_numpy.py to
-numpy arrays (N,) for a batch, bound_numba.py compiles them with numba. core/control.py and core/fuzzy.py hold the state and call these; the docstrings there
-give the derivations.
+numpy arrays (N,) for a batch, bound_numba.py compiles them with numba. controller.py's control_step calls
+them per DOF on its named state (core/fuzzy.py's estimator for a lone estimate); core/control.py's and
+core/fuzzy.py's docstrings give the derivations.
 
 Containers of fuzzy components (B, eps) are lists of floats here, arrays (n_sets, N) for a
 batch and arrays (n_sets,) under numba; `rows` makes a fresh one.

@@ -9,15 +9,15 @@ into a SimResult (fastloop.applies says when).
 
 Random streams (odometry noise, a Gauss-Markov current) come in as the rows they would draw.
 guid = (GuidanceParams, GuidanceState, arrival_t, miss_d, arrival_d): the guidance is los.py's guidance_step,
-the objects' own. Returns (steps, status, the GuidanceState, clipped, substeps, x); status 0, or 1 when the state
-or the law went non-finite (the caller then re-runs the objects, which raise).
+ctrl = (ControlParams, ControlState): the controller is controller.py's control_step, both the objects' own.
+Returns (steps, status, the GuidanceState, the ControlState, clipped, substeps, x); status 0, or 1 when the
+state or the law went non-finite (the caller then re-runs the objects, which raise).
 """
 from .integrate import rk4
-from .kin import body_wrench
-from .law import FSMC, PID, attitude_errors, eps0_sq, pid_dof, smc_dof, track_errors
+from .controller import control_step
 from .los import guidance_step
 from .paper import current_step, disturbance_at, noisy_odometry, substeps_for
-from .prims import clip, fresh, isfinite, maximum, minimum, put, put_rows, rows
+from .prims import clip, isfinite, put, put_rows, rows
 
 MAX_SUBSTEPS = 10_000
 
@@ -40,12 +40,11 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
     vc, gm_on, mu, sigma_c, mean, normals_c = current
     noise_on, sd, normals_n = noise
     gp, gs, arrival_t, miss_d, arrival_d = guid        # los.py's GuidanceParams and GuidanceState, the records
-    (mode, n_dof, attitude, setpoint, gains, model, limits, leakage, max_adapt_dt, q, l, band, B, E, S, SAT, I, VALID,
-     OUT, ROW) = ctrl
+    cp, cs = ctrl                   # controller.py's ControlParams and ControlState
     nav_log, true_log, ref_log, tau_log, dof_log, B_log = logs
-    clipped, substeps, t, t_c = 0, 0, t0, t0
+    clipped, substeps, t = 0, 0, t0
     still = still0
-    S_eps0 = eps0_sq(q, l, band, rows(len(q), 0.0))      # pid: fsmc's linearised adaptation gain is theta S_eps0
+    ROW = rows(12, 0.0)
     for k in range(n):
         # -- plant_sim: the odometry at t_k (core/plant.py, core/disturbances.py's OdometryNoise)
         true = odometry(t, x)  # noqa: F821  (the binding's model)
@@ -54,58 +53,25 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
         # -- los_guidance (core/guidance.py's update)
         gs, ref = guidance_step(gp, gs, nav, level, arrival_t, miss_d, arrival_d)
         psi_d, r_d, r_dot_d, z_d, z_dot_d, z_ddot_d, u_d, u_dot_d, x_aim, y_aim, target, cross, along = ref
-        # -- fsmc_controller (core/control.py's step): surge, heave, yaw
-        dt_c = 0.0 if k == 0 else minimum(maximum(t - t_c, 0.0), max_adapt_dt)
-        t_c = t
-        errs = track_errors(nav, level, psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_ddot_d, u_dot_d)
-        att_on = attitude and not (level and setpoint[0] == 0.0 and setpoint[1] == 0.0)
-        att = attitude_errors(nav, level, setpoint[0], setpoint[1]) if att_on else ((0.0,) * 5, (0.0,) * 5)
-        for i in range(5):
-            OUT[i] = 0.0
+        # -- fsmc_controller (core/control.py's step)
+        cs, tau, out = control_step(cp, cs, nav, level, psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_ddot_d, u_dot_d)
         finite = True
-        for i in range(n_dof):
-            if i < 3:
-                err, err_dot, xd, acc_d, coupling = errs[i]
-            elif att_on:
-                err, err_dot, xd, acc_d, coupling = att[i - 3]
-            else:                   # level, set-points zero: nothing to stabilise, the laws would give zero
-                VALID[i] = False
-                continue
-            lam, kk, phi, theta, d_max = gains[i]
-            m, X, c = model[i]
-            limit = limits[i]
-            if mode == PID:
-                s, d_hat, tau_i, sat, I_i = pid_dof(i == 0, err, err_dot, xd, acc_d, coupling, limit, lam, kk, phi,
-                                                    theta * S_eps0, d_max, m, X, c, dt_c, VALID[i], E[i][0],
-                                                    SAT[i], I[i])
-                I[i] = I_i
-                E[i][0] = err
-            else:
-                s, d_hat, tau_i, sat, eps, B_i = smc_dof(mode, i == 0, err, err_dot, xd, acc_d, coupling, limit, lam,
-                                                         kk, phi, theta, d_max, m, X, c, leakage, dt_c,
-                                                         VALID[i] and mode == FSMC, S[i], E[i], SAT[i], B[i], q, l,
-                                                         band, fresh(B[i]), fresh(E[i]))
-                B[i] = B_i
-                E[i] = eps
-            S[i] = s
-            SAT[i] = sat
-            VALID[i] = True
-            finite = finite and isfinite(s) and isfinite(d_hat) and isfinite(tau_i)
-            OUT[i] = tau_i
-            if i < 3:                       # the logged DOFs: (x~, s, d_hat, saturated) each
-                ROW[4 * i], ROW[4 * i + 1], ROW[4 * i + 2], ROW[4 * i + 3] = err, s, d_hat, 1.0 if sat else 0.0
-        tau = body_wrench(level, nav[4], nav[5], OUT[0], OUT[1], OUT[2], OUT[3], OUT[4])       # eq. 3
+        for i in range(cp.n_dof):
+            finite = finite and isfinite(out[i][1]) and isfinite(out[i][2]) and isfinite(out[i][3])
+        for i in range(3):                  # the logged DOFs: (x~, s, d_hat, saturated) each
+            ROW[4 * i], ROW[4 * i + 1], ROW[4 * i + 2] = out[i][0], out[i][1], out[i][2]
+            ROW[4 * i + 3] = 1.0 if cs.sat[i] else 0.0
         if not finite:
-            return k, 1, gs, clipped, substeps, x
+            return k, 1, gs, cs, clipped, substeps, x
         put(nav_log, k, nav)
         put(true_log, k, true)
         put(ref_log, k, (psi_d, r_d, z_d, z_dot_d, u_d, x_aim, y_aim, cross, along, target * 1.0, r_dot_d, z_ddot_d,
                          u_dot_d))
         put(tau_log, k, tau)
         put(dof_log, k, ROW)
-        put_rows(B_log, k, B, 3)
+        put_rows(B_log, k, cs.B, 3)
         if gs.complete or k + 1 == n:
-            return k + 1, 0, gs, clipped, substeps, x
+            return k + 1, 0, gs, cs, clipped, substeps, x
         # -- plant_sim: RK4 to t_{k+1} with the wrench held (core/plant.py's step)
         tc = (clip(tau[0], -tau_max[0], tau_max[0]), clip(tau[1], -tau_max[1], tau_max[1]),
               clip(tau[2], -tau_max[2], tau_max[2]), clip(tau[3], -tau_max[3], tau_max[3]),
@@ -117,10 +83,10 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
         substeps += nsub - 1
         if not (isfinite(x[0]) and isfinite(x[1]) and isfinite(x[2]) and isfinite(x[3]) and isfinite(x[4])
                 and isfinite(x[5]) and isfinite(x[6]) and isfinite(x[7])):
-            return k + 1, 1, gs, clipped, substeps, x
+            return k + 1, 1, gs, cs, clipped, substeps, x
         if gm_on:           # the current's Gauss-Markov step (core/disturbances.py's Current.advance)
             gc = normals_c[k]
             vc = current_step(vc, mean, mu, sigma_c, dt, True, gc[0], gc[1])
             still = False
         t = t0 + (k + 1) * dt
-    return n, 0, gs, clipped, substeps, x
+    return n, 0, gs, cs, clipped, substeps, x

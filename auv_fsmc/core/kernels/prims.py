@@ -106,3 +106,18 @@ copysign = math.copysign
 def matrix6():
     """A 6x6 container of zeros (rows of a list here)."""
     return [[0.0] * 6 for _ in range(6)]
+
+
+def writable(c):
+    """A per-DOF container a step writes its new state into: a copy here, so its input is left as it was."""
+    return list(c)
+
+
+def out_row(row, n, like):
+    """Where a step writes the new value of `row` (n components, shaped like `like`): a fresh list here."""
+    return [0.0] * n
+
+
+def fresh_matrix(buf):
+    """A new matrix of zeros shaped like `buf` (rows of lists here: the old one is left as it was)."""
+    return [[0.0] * len(r) for r in buf]

@@ -142,3 +142,21 @@ copysign = math.copysign
 @numba.njit(cache=True)
 def matrix6():
     return np.zeros((6, 6))
+
+
+@numba.njit(cache=True)
+def writable(c):
+    """The container itself: compiled steps write their state in place."""
+    return c
+
+
+@numba.njit(cache=True)
+def out_row(row, n, like):
+    """The row itself (written in place)."""
+    return row
+
+
+@numba.njit(cache=True)
+def fresh_matrix(buf):
+    """The buffer itself: compiled steps write in place (no allocation per step)."""
+    return buf

@@ -47,3 +47,18 @@ def every(c):
 def rows(n, like):
     """n components of the shape of `like`: an array (n, N)."""
     return np.zeros((n,) + np.shape(like))
+
+
+def writable(c):
+    """A per-DOF container a step writes into: a copy of the list (its arrays are replaced, not written)."""
+    return list(c)
+
+
+def out_row(row, n, like):
+    """Where a step writes the new value of `row`: a fresh array (n, N)."""
+    return rows(n, like)
+
+
+def fresh_matrix(buf):
+    """New rows of zeros (lists, each entry then a float or an array (N,))."""
+    return [[0.0] * len(r) for r in buf]

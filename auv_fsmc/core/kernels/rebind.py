@@ -11,9 +11,9 @@ another finds the bound one. The globals are a real module's (numba caches only 
 """
 import types
 
-from . import integrate, kin, law, loop, los, paper, six
+from . import controller, integrate, kin, law, loop, los, observer, paper, six
 
-SOURCES = (law, integrate, paper, six, los, kin, loop)
+SOURCES = (law, observer, controller, integrate, paper, six, los, kin, loop)
 # what the loop integrates, per model: (deriv, odometry, the stiffness bound the plant splits steps by)
 MODELS = {"paper": ("paper_deriv", "paper_odometry", "paper_stiffness"),
           "six": ("six_deriv", "six_odometry", "six_stiffness_bound")}
