@@ -63,14 +63,13 @@ def test_every_paper_study_scenario_flies_the_objects_mission(binding, mode):
 
 @pytest.mark.parametrize("mode", MODES)
 def test_the_controller_options_fly_the_objects_mission(binding, mode):
-    """The 6-DOF hull in a current with depth through pitch, the drag feed-forward on the reference and the
-    gains scheduled with the speed (not the current observer, which the compiled loop leaves to the objects):
-    the compiled loop's controller is the objects' step, so it flies the same mission."""
+    """The 6-DOF hull in a current with its current observer, depth through pitch, the drag feed-forward on the
+    reference and the gains scheduled with the speed: the compiled loop's controller is the objects' step, so
+    it flies the same mission."""
     sc = Scenario.from_params_file(config_dir() / "paper_6dof_current.yaml", {"fsmc_controller": {
-        "mode": mode, "depth_control": "pitch", "damping_feedforward": "reference", "gain_speed": 1.0,
-        "water.observer": False}})
+        "mode": mode, "depth_control": "pitch", "damping_feedforward": "reference", "gain_speed": 1.0}})
     objs, slow_objs = sc.build(), sc.build()
-    assert fastloop.applies(*objs) and objs[2].cfg.depth_control == "pitch"
+    assert fastloop.applies(*objs) and objs[2].cfg.depth_control == "pitch" and objs[2].cfg.observer is not None
     fast, slow = simulate(sc, objects=objs), simulate(sc, objects=slow_objs, fast=False)
     same(fast, slow)
     assert objs[2].state == slow_objs[2].state and len(fast.t) > 100

@@ -4,7 +4,7 @@ about 1 us a step; else the same kernels in CPython).
 
 It applies to a fresh Plant (the paper model or the 6-DOF model without lifting surfaces, driven
 by the wrench, disturbance a sinusoid or a constant, noise and current streams not yet drawn from), a
-fresh one-vehicle LOSGuidance and a fresh SlidingModeController without the current observer (`applies`);
+fresh one-vehicle LOSGuidance and a fresh SlidingModeController (`applies`);
 anything else, or a run whose state or law goes non-finite, runs the objects (core/simulator.py's
 closed_loop), which give the same numbers (test/test_fastloop.py) and raise the errors. The loop steps the
 guidance's and the controller's own named parameters and state (kernels/los.py, kernels/controller.py) and
@@ -49,7 +49,7 @@ def applies(plant, guidance, controller):
             and plant.k == 0 and plant._delta is None
             and type(plant.disturbance) in (SinusoidDisturbance, ConstantDisturbance)
             and guidance.n is None and not guidance.started and guidance.k == 0
-            and not controller.state.started and cfg.observer is None    # its hypot: numba's may differ by an ulp
+            and not controller.state.started
             and _fresh(plant.current._normals) and _fresh(plant.noise._normals)
             and all(isinstance(v, float) for v in plant.x))
 

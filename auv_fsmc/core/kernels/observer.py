@@ -6,7 +6,7 @@ so its numpy binding is never called (a batch has no observer, core/control.py r
 """
 from typing import NamedTuple
 
-from .prims import cos, hypot, maximum, minimum, sin
+from .prims import cos, maximum, minimum, sin, sqrt
 
 
 class ObserverParams(NamedTuple):
@@ -59,7 +59,7 @@ def observer_step(op, os_, u, v, r, psi, X, Y, dt):
     eu, ev = u - ur - uc, v - vr - vc                    # the innovation, in the body
     VN += dt * op.gain * (c * eu - s * ev)               # R_z(psi) e
     VE += dt * op.gain * (s * eu + c * ev)
-    norm = hypot(VN, VE)
+    norm = sqrt(VN * VN + VE * VE)     # not hypot: numba's may round differently (docs/kernels.md)
     if norm > op.v_max:
         VN, VE = VN * op.v_max / norm, VE * op.v_max / norm
     u_r, v_r = ur + dt * du, vr + dt * dv
