@@ -216,6 +216,24 @@ def test_a_non_finite_law_output_leaves_the_weights_as_they_were():
     assert all(map(math.isfinite, out.tau)) and all(math.isfinite(b) for B in ctrl.weights.values() for b in B)
 
 
+@pytest.mark.parametrize("mode", ["fsmc", "pid"])
+def test_a_non_finite_law_output_leaves_the_whole_controller_state_as_it_was(mode):
+    """The REMUS's controller (current observer, depth through pitch, fin limits, gain schedule): a step whose
+    law is not finite changes nothing of its state: weights, the PID's integral, the per-DOF memory, the
+    observer's relative velocity, current and thrust lag, the last wrench."""
+    ctrl = Scenario.from_params_file(config_dir() / "remus_survey.yaml",
+                                     {"fsmc_controller": {"mode": mode}}).build()[2]
+    ref = Reference(0.0, 0.0, 0.0, 3.0, 0.0, 1.5)
+    for k in range(20):
+        ctrl.step(nav(t=0.1 * k, z=2.5, u=1.2), ref._replace(t=0.1 * k))
+    before = ctrl.state
+    with pytest.raises(NonFiniteLaw):
+        ctrl.step(nav(t=2.0, u=1.7e308, v=-1.7e308, r=1e308), ref._replace(t=2.0, r_d=1e308))
+    assert ctrl.state == before and ctrl.observer.current == (before.obs.V_N, before.obs.V_E)
+    out = ctrl.step(nav(t=2.1, z=2.5, u=1.2), ref._replace(t=2.1))
+    assert all(map(math.isfinite, out.tau)) and ctrl.state.t_last == 2.1
+
+
 # -- configuration typos ------------------------------------------------------------------
 
 @pytest.mark.parametrize("node,values,message", [
