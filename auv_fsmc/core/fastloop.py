@@ -8,8 +8,9 @@ fresh one-vehicle LOSGuidance and a fresh SlidingModeController (`applies`);
 anything else, or a run whose state or law goes non-finite, runs the objects (core/simulator.py's
 closed_loop), which give the same numbers (test/test_fastloop.py) and raise the errors. The loop steps the
 guidance's and the controller's own named parameters and state (kernels/los.py, kernels/controller.py) and
-hands their states back whole; the plant's state, time and counters and the route's record are written
-back as the objects' loop would leave them.
+hands their states back whole; the plant's (kernels/loop.py's PlantParams, PlantState) are built here from
+the Plant, and its state, time and counters and the route's record written back as the objects' loop would
+leave them.
 """
 import math
 
@@ -19,6 +20,7 @@ from . import kernels
 from .control import SlidingModeController
 from .disturbances import STILL_WATER, ConstantDisturbance, SinusoidDisturbance
 from .guidance import LOSGuidance
+from .kernels.loop import PlantParams, PlantState
 from .models.fossen6dof import Fossen6DOFModel
 from .models.paper import PaperModel
 from .plant import Plant
@@ -41,7 +43,6 @@ def _fresh(stream):
 
 def applies(plant, guidance, controller):
     """Whether kernels/loop.py flies this triple exactly as the objects would."""
-    cfg = getattr(controller, "cfg", None)
     return (type(plant) is Plant and type(guidance) is LOSGuidance and type(controller) is SlidingModeController
             and not ({"measure", "step", "true_nav"} & set(vars(plant)))
             and not ({"update"} & set(vars(guidance))) and not ({"step"} & set(vars(controller)))
@@ -90,21 +91,20 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     rows = (lambda a: a) if compiled else (lambda a: a.tolist())
     cont = (lambda v: np.array(v, dtype=float)) if compiled else list
     f = float
-    # plant
-    dist = plant.disturbance.kernel_args()
+    # plant: its parameters and state (kernels/loop.py's PlantParams, PlantState), the random rows it would draw
     cur, noise = plant.current, plant.noise
     saved = [r.bit_generator.state for r in (cur.rng, noise.rng)]     # restored if the objects must run
     gm_on = cur.sigma > 0.0 and cur.mu > 0.0
-    vc = tuple(map(f, cur.velocity))
     normals_c = rows(cur.rng.standard_normal((n, 2)) if gm_on else np.zeros((1, 2)))
     normals_n = rows(noise.rng.standard_normal((n, 12)) if noise.active else np.zeros((1, 12)))
     coefficients = plant.model.coefficients
     if _model(plant.model) == "six":     # + the step (its stiffness bound asks the tight one per step), no surfaces
         coefficients = plant.model.step_params(plant.dt, compiled=compiled)
-    plant_args = (tuple(plant.x), f(plant.t), f(plant.dt), coefficients, tuple(map(f, plant.tau_max)),
-                  dist, cur.velocity is STILL_WATER)
-    current_args = (vc, gm_on, f(cur.mu), f(cur.sigma), tuple(map(f, cur.mean)), normals_c)
-    noise_args = (bool(noise.active), tuple(map(f, noise._sd)), normals_n)
+    pp = PlantParams(f(plant.dt), coefficients, tuple(map(f, plant.tau_max)), plant.disturbance.kernel_args(),
+                     gm_on, f(cur.mu), f(cur.sigma), tuple(map(f, cur.mean)), bool(noise.active),
+                     tuple(map(f, noise._sd)))
+    ps = PlantState(f(plant.t0), int(plant.k), f(plant.t), tuple(plant.x), tuple(map(f, cur.velocity)),
+                    cur.velocity is STILL_WATER, int(plant.clipped), int(plant.substeps))
     # guidance: its own named parameters and state (kernels/los.py), the legs as an array under numba
     g = guidance
     gp = g.params._replace(legs=np.array(g.params.legs, dtype=float)) if compiled else g.params
@@ -121,8 +121,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     else:
         logs = tuple([None] * n for _ in range(5)) + ([None] * n,)
     try:
-        steps, status, gs, cs, clipped, substeps, x = K.mission_loop(
-            n, plant_args, current_args, noise_args, guid_args, ctrl_args, logs)
+        steps, status, ps, gs, cs = K.mission_loop(n, pp, ps, normals_c, normals_n, guid_args, ctrl_args, logs)
     except (ArithmeticError, ValueError):     # math.cos(inf) and the like, in the python binding
         status = 1
     if status != 0:
@@ -130,9 +129,8 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
             r.bit_generator.state = st
         return None
     # what the objects would hold now (the run's record)
-    plant.x, plant.k = tuple(map(f, x)), steps - 1
-    plant.t = plant.t0 + plant.k * plant.dt
-    plant.clipped, plant.substeps = int(clipped), int(substeps)
+    plant.x, plant.k, plant.t = tuple(map(f, ps.x)), int(ps.k), f(ps.t)
+    plant.clipped, plant.substeps = int(ps.clipped), int(ps.substeps)
     g.arrival_t, g.miss_d, g.arrival_d = (list(map(f, a)) for a in (arrival_t, miss_d, arrival_d))
     g.state = gs
     c.state = _lists(cs) if compiled else cs

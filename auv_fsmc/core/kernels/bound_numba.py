@@ -39,10 +39,11 @@ def stamp_cache():
 
 
 JIT = numba.njit(cache=True)
-# guidance_step is inlined into its callers (the mission loop): called as a function it passes its two named
-# tuples by value every step, which cost about 10 % of the compiled paper mission's step (1.53 against 1.39 us,
-# alternating runs); inlined about 5 % (1.40-1.49 against 1.32-1.46)
-_INLINED = ("guidance_step", "control_step")
+# the components' steps on named state are inlined into their caller (the mission loop): called as functions
+# they pass their named tuples by value every step. guidance_step so cost about 10 % of the compiled paper
+# mission's step (1.53 against 1.39 us, alternating runs), inlined about 5 %; control_step 1.87x called against
+# 1.67x inlined (before the skip of law-less DOFs was moved first); plant_step 13 % called, about nothing inlined
+_INLINED = ("guidance_step", "control_step", "plant_measure", "plant_step")
 _INLINE = numba.njit(cache=True, inline="always")
 
 

@@ -7,14 +7,18 @@ explicit state instead of objects. The model is the binding's (kernels/rebind.py
 plant does). core/fastloop.py builds the arguments from a Scenario's objects and turns the logs
 into a SimResult (fastloop.applies says when).
 
-Random streams (odometry noise, a Gauss-Markov current) come in as the rows they would draw.
-guid = (GuidanceParams, GuidanceState, arrival_t, miss_d, arrival_d): the guidance is los.py's guidance_step,
-ctrl = (ControlParams, ControlState): the controller is controller.py's control_step, both the objects' own.
-Returns (steps, status, the GuidanceState, the ControlState, clipped, substeps, x); status 0, or 1 when the
-state or the law went non-finite (the caller then re-runs the objects, which raise).
+The mission loop is a composition of the components' steps on named state: plant_measure and plant_step
+(PlantParams, PlantState, below), los.py's guidance_step (GuidanceParams, GuidanceState, with the route's
+record arrays arrival_t, miss_d, arrival_d written in place) and controller.py's control_step (ControlParams,
+ControlState), the latter two the objects' own. Random streams (odometry noise, a Gauss-Markov current) come
+in as the rows they would draw (normals_n (n, 12), normals_c (n, 2); one row when off). Returns (steps, status,
+PlantState, GuidanceState, ControlState); status 0, or 1 when the state or the law went non-finite (the caller
+then re-runs the objects, which raise).
 """
-from .integrate import rk4
+from typing import NamedTuple
+
 from .controller import control_step
+from .integrate import rk4
 from .los import guidance_step
 from .paper import current_step, disturbance_at, noisy_odometry, substeps_for
 from .prims import clip, isfinite, put, put_rows, rows
@@ -35,20 +39,77 @@ def plant_advance(t, x, dt, tc, dist, vc, still, p, max_substeps):
     return x, nsub
 
 
-def mission_loop(n, plant, current, noise, guid, ctrl, logs):
-    x, t0, dt, p, tau_max, dist, still0 = plant
-    vc, gm_on, mu, sigma_c, mean, normals_c = current
-    noise_on, sd, normals_n = noise
+class PlantParams(NamedTuple):
+    """A wrench-driven plant's settings (core/fastloop.py builds them from a Plant): dt [s]; p, the model's
+    coefficients (the 6-DOF model's with its step's); tau_max (6,), the actuator limits [N, N m]; dist, the
+    disturbance's kernel arguments; the Gauss-Markov current's gm_on, mu [1/s], sigma_c [m/s] and mean (3,)
+    [m/s, NED]; the odometry noise's noise_on and sd (12,)."""
+    dt: float
+    p: object
+    tau_max: tuple
+    dist: tuple
+    gm_on: bool
+    mu: float
+    sigma_c: float
+    mean: tuple
+    noise_on: bool
+    sd: tuple
+
+
+class PlantState(NamedTuple):
+    """t0 and t = t0 + k dt [s] (from the step count k: no drift), x the model's state, vc the current (3,)
+    [m/s, NED], still (the current is exactly still water), clipped (steps whose wrench was clipped) and
+    substeps (the extra RK4 sub-steps taken)."""
+    t0: float
+    k: int
+    t: float
+    x: tuple
+    vc: tuple
+    still: bool
+    clipped: int
+    substeps: int
+
+
+def plant_measure(pp, ps, normals):
+    """(true, measured) odometry 13-tuples at ps.t (core/plant.py's true_nav and measure; normals: this step's
+    12 draws of the noise, core/disturbances.py's OdometryNoise)."""
+    true = odometry(ps.t, ps.x)  # noqa: F821  (the binding's model)
+    if pp.noise_on:
+        return true, noisy_odometry(true, pp.sd, normals)
+    return true, true
+
+
+def plant_step(pp, ps, tau, normals_c):
+    """The plant from t to t + dt with the wrench tau held (core/plant.py's step): clipped to tau_max (and
+    counted), RK4 in sub-steps (plant_advance), then the current's Gauss-Markov step with this step's two
+    draws normals_c (core/disturbances.py's Current.advance). Returns (state, finite): a state that is not
+    finite comes back as it is, for the caller to refuse."""
+    tm = pp.tau_max
+    tc = (clip(tau[0], -tm[0], tm[0]), clip(tau[1], -tm[1], tm[1]), clip(tau[2], -tm[2], tm[2]),
+          clip(tau[3], -tm[3], tm[3]), clip(tau[4], -tm[4], tm[4]), clip(tau[5], -tm[5], tm[5]))
+    clipped = ps.clipped
+    if tc[0] != tau[0] or tc[1] != tau[1] or tc[2] != tau[2] or tc[3] != tau[3] or tc[4] != tau[4] \
+            or tc[5] != tau[5]:
+        clipped += 1
+    x, nsub = plant_advance(ps.t, ps.x, pp.dt, tc, pp.dist, ps.vc, ps.still, pp.p, MAX_SUBSTEPS)
+    finite = (isfinite(x[0]) and isfinite(x[1]) and isfinite(x[2]) and isfinite(x[3]) and isfinite(x[4])
+              and isfinite(x[5]) and isfinite(x[6]) and isfinite(x[7]))
+    vc, still = ps.vc, ps.still
+    if finite and pp.gm_on:
+        vc = current_step(vc, pp.mean, pp.mu, pp.sigma_c, pp.dt, True, normals_c[0], normals_c[1])
+        still = False
+    k = ps.k + 1
+    return PlantState(ps.t0, k, ps.t0 + k * pp.dt, x, vc, still, clipped, ps.substeps + nsub - 1), finite
+
+
+def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, logs):
     gp, gs, arrival_t, miss_d, arrival_d = guid        # los.py's GuidanceParams and GuidanceState, the records
     cp, cs = ctrl                   # controller.py's ControlParams and ControlState
     nav_log, true_log, ref_log, tau_log, dof_log, B_log = logs
-    clipped, substeps, t = 0, 0, t0
-    still = still0
     ROW = rows(12, 0.0)
     for k in range(n):
-        # -- plant_sim: the odometry at t_k (core/plant.py, core/disturbances.py's OdometryNoise)
-        true = odometry(t, x)  # noqa: F821  (the binding's model)
-        nav = noisy_odometry(true, sd, normals_n[k]) if noise_on else true
+        # -- plant_sim: the odometry at t_k
+        true, nav = plant_measure(pp, ps, normals_n[k] if pp.noise_on else normals_n[0])
         level = nav[4] == 0.0 and nav[5] == 0.0
         # -- los_guidance (core/guidance.py's update)
         gs, ref = guidance_step(gp, gs, nav, level, arrival_t, miss_d, arrival_d)
@@ -62,7 +123,7 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
             ROW[4 * i], ROW[4 * i + 1], ROW[4 * i + 2] = out[i][0], out[i][1], out[i][2]
             ROW[4 * i + 3] = 1.0 if cs.sat[i] else 0.0
         if not finite:
-            return k, 1, gs, cs, clipped, substeps, x
+            return k, 1, ps, gs, cs
         put(nav_log, k, nav)
         put(true_log, k, true)
         put(ref_log, k, (psi_d, r_d, z_d, z_dot_d, u_d, x_aim, y_aim, cross, along, target * 1.0, r_dot_d, z_ddot_d,
@@ -71,22 +132,9 @@ def mission_loop(n, plant, current, noise, guid, ctrl, logs):
         put(dof_log, k, ROW)
         put_rows(B_log, k, cs.B, 3)
         if gs.complete or k + 1 == n:
-            return k + 1, 0, gs, cs, clipped, substeps, x
+            return k + 1, 0, ps, gs, cs
         # -- plant_sim: RK4 to t_{k+1} with the wrench held (core/plant.py's step)
-        tc = (clip(tau[0], -tau_max[0], tau_max[0]), clip(tau[1], -tau_max[1], tau_max[1]),
-              clip(tau[2], -tau_max[2], tau_max[2]), clip(tau[3], -tau_max[3], tau_max[3]),
-              clip(tau[4], -tau_max[4], tau_max[4]), clip(tau[5], -tau_max[5], tau_max[5]))
-        if tc[0] != tau[0] or tc[1] != tau[1] or tc[2] != tau[2] or tc[3] != tau[3] or tc[4] != tau[4] \
-                or tc[5] != tau[5]:
-            clipped += 1
-        x, nsub = plant_advance(t, x, dt, tc, dist, vc, still, p, MAX_SUBSTEPS)
-        substeps += nsub - 1
-        if not (isfinite(x[0]) and isfinite(x[1]) and isfinite(x[2]) and isfinite(x[3]) and isfinite(x[4])
-                and isfinite(x[5]) and isfinite(x[6]) and isfinite(x[7])):
-            return k + 1, 1, gs, cs, clipped, substeps, x
-        if gm_on:           # the current's Gauss-Markov step (core/disturbances.py's Current.advance)
-            gc = normals_c[k]
-            vc = current_step(vc, mean, mu, sigma_c, dt, True, gc[0], gc[1])
-            still = False
-        t = t0 + (k + 1) * dt
-    return n, 0, gs, cs, clipped, substeps, x
+        ps, ok = plant_step(pp, ps, tau, normals_c[k] if pp.gm_on else normals_c[0])
+        if not ok:
+            return k + 1, 1, ps, gs, cs
+    return n, 0, ps, gs, cs
