@@ -161,10 +161,9 @@ class SlidingModeController:
     def reset(self):
         """The state before the first step: weights zero (B0), no memory, the observer not started."""
         n, n_sets = len(self.dofs), len(self._fuzzy.q)
-        self.state = ControlState(False, 0.0, [False] * n, [0.0] * n, [False] * n, [0.0] * n,
-                                  [[0.0] * n_sets for _ in range(n)], [list(self._fuzzy.B) for _ in range(n)],
-                                  [0.0] * n, [[0.0] * 4 for _ in range(n)], (0.0,) * 6,
-                                  CurrentObserver.START)
+        self.state = ControlState(False, 0.0, [False] * n, [False] * n, [[0.0] * n_sets for _ in range(n)],
+                                  [list(self._fuzzy.B) for _ in range(n)], [0.0] * n, [[0.0] * 4 for _ in range(n)],
+                                  (0.0,) * 6, CurrentObserver.START)
 
     @property
     def cfg(self):

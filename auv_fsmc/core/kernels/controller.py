@@ -66,17 +66,15 @@ class ControlParams(NamedTuple):
 
 class ControlState(NamedTuple):
     """The controller between two steps. started: a step has been taken (t_last [s] is its time); per DOF: ran
-    (the law ran on it: its s, sat, eps, err are the last period's, which the adaptation and the PID's integral
-    use), s, sat (saturated; heave through pitch: pitch's, its actuator), err (x~, the PID's held error), eps
-    (the fuzzy basis, n_sets each), B (the fuzzy weights, n_sets each), integral (the PID's int x~ dt), out
-    (the step's outputs x~, s, d_hat, tau_dof); tau: the last body wrench (the observer's input); obs:
-    observer.py's ObserverState."""
+    (the law ran on it: its outputs, sat and eps are the last period's, which the adaptation and the PID's
+    integral use), sat (saturated; heave through pitch: pitch's, its actuator), eps (the fuzzy basis, n_sets
+    each; fsmc), B (the fuzzy weights, n_sets each), integral (the PID's int x~ dt), out (the step's outputs
+    x~, s, d_hat, tau_dof; x~ is the PID's held error, s the adaptation's); tau: the last body wrench (the
+    observer's input); obs: observer.py's ObserverState."""
     started: bool
     t_last: float
     ran: object
-    s: object
     sat: object
-    err: object
     eps: object
     B: object
     integral: object
@@ -153,13 +151,14 @@ def control_step(cp, cs, nav, level, psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_d
         if not skip:
             extra = attitude_errors(nav, level, cp.setpoint[0], cp.setpoint[1])
     errs = (e_surge, e_heave, e_yaw, extra[0], extra[1])       # per DOF: the law's inputs
-    ran, s_, sat_, err_ = writable(cs.ran), writable(cs.s), writable(cs.sat), writable(cs.err)
-    eps_, B_, I_ = writable(cs.eps), writable(cs.B), writable(cs.integral)
+    ran, sat_, eps_ = writable(cs.ran), writable(cs.sat), writable(cs.eps)
+    B_, I_ = writable(cs.B), writable(cs.integral)
     n_sets = len(cp.q)
+    last = cs.out           # read row i before row i is written (under numba `out` is this very buffer)
     out = fresh_matrix(cs.out)
     for i in range(cp.n_dof):
         if (skip and i >= 3) or (cp.via_pitch and i == 1):    # no law: attitude with nothing to stabilise, or
-            ran[i], s_[i], sat_[i] = False, 0.0, False      # heave through pitch (no force; its error reported)
+            ran[i], sat_[i] = False, False                  # heave through pitch (no force; its error reported)
             out[i][0], out[i][1], out[i][2], out[i][3] = errs[1][0] if i == 1 else 0.0, 0.0, 0.0, 0.0
             continue
         e = errs[i]
@@ -177,18 +176,20 @@ def control_step(cp, cs, nav, level, psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_d
             xd = xd - (err if first else err_dot)
         if cp.mode == PID:
             s, d_hat, tau_i, sat, I = pid_dof(first, err, err_dot, xd, acc_d, coupling, limit, lam, k, phi,
-                                              theta * cp.S_eps0, d_max, m, X, c, dt, ran[i], err_[i], sat_[i], I_[i])
+                                              theta * cp.S_eps0, d_max, m, X, c, dt, ran[i], last[i][0], sat_[i],
+                                              I_[i])
             I_[i] = I
         else:
             has = ran[i] and cp.mode == FSMC
             s, d_hat, tau_i, sat, eps, Bi = smc_dof(cp.mode, first, err, err_dot, xd, acc_d, coupling, limit, lam, k,
                                                     phi, theta, d_max, m, X, c, cp.leakage, dt, has,
-                                                    s_[i] if has else 0.0, eps_[i] if has else B_[i],
+                                                    last[i][1] if has else 0.0, eps_[i] if has else B_[i],
                                                     sat_[i] if has else False, B_[i], cp.q, cp.l, cp.band,
                                                     out_row(B_[i], n_sets, err), out_row(eps_[i], n_sets, err))
             B_[i] = Bi
-            eps_[i] = eps
-        ran[i], s_[i], sat_[i], err_[i] = True, s, sat, err
+            if cp.mode == FSMC:      # the basis is only computed (and only read back) by the fuzzy estimate
+                eps_[i] = eps
+        ran[i], sat_[i] = True, sat
         out[i][0], out[i][1], out[i][2], out[i][3] = err, s, d_hat, tau_i
     M_phi, M_theta = 0.0, 0.0
     if cp.via_pitch:
@@ -197,4 +198,4 @@ def control_step(cp, cs, nav, level, psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_d
     elif cp.attitude:
         M_phi, M_theta = out[3][3], out[4][3]
     tau = body_wrench(level, nav[4], nav[5], out[0][3], out[1][3], out[2][3], M_phi, M_theta)       # eq. 3
-    return ControlState(True, nav[0], ran, s_, sat_, err_, eps_, B_, I_, out, tau, obs), tau, out
+    return ControlState(True, nav[0], ran, sat_, eps_, B_, I_, out, tau, obs), tau, out
