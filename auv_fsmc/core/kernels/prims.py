@@ -90,11 +90,6 @@ def put_rows(log, k, rows_, n):
     log[k] = rows_[:n]
 
 
-def fresh(buf):
-    """A new container like `buf` (a list: the logs keep references to the old one)."""
-    return [0.0] * len(buf)
-
-
 def ceil_each(x):
     """The ceiling as a float (an array's elementwise)."""
     return float(math.ceil(x))

@@ -126,12 +126,6 @@ def put_rows(log, k, rows_, n):
 
 
 @numba.njit(cache=True)
-def fresh(buf):
-    """The buffer itself: compiled kernels write the fuzzy components in place."""
-    return buf
-
-
-@numba.njit(cache=True)
 def ceil_each(x):
     return float(math.ceil(x))
 

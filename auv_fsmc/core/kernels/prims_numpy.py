@@ -33,10 +33,6 @@ def leg_at(legs, k):
     return legs[:, k]
 
 
-def fresh(buf):
-    return np.zeros(np.shape(buf))
-
-
 ceil_each = np.ceil
 
 
