@@ -91,6 +91,7 @@ def _cases(n=300, seed=4):
     lag = [(rng.uniform(-20, 20, 3).tolist(), rng.uniform(-40, 40, 3).tolist(), float(rng.uniform(0.01, 0.5)))
            for _ in range(n)]
     alloc = [(rng.uniform(-40, 40, 6).tolist(), float(rng.uniform(-0.5, 2.5))) for _ in range(n)]
+    alloc += [(rng.uniform(-2, 2, 6).tolist(), float(rng.uniform(1.0, 2.5))) for _ in range(n)]    # within bounds
     return lag, alloc
 
 
@@ -107,6 +108,9 @@ def _outputs():
     for tau, u in alloc:
         t, f, made, inside = K.allocate_unbounded(a.params, np.array(tau), u)
         out.append(t.tolist() + f.tolist() + made.tolist() + [float(inside)])
+        f, made, saturated = K.allocate(a.params, np.array(tau), u)      # the bounded solver where it is needed
+        out.append(f.tolist() + made.tolist() + [float(saturated)])
+    assert 0.2 < np.mean([o[-1] for o in out[len(lag) + 1::2]]) < 0.9   # both the bounded and the unbounded case
     return out
 
 

@@ -1,5 +1,6 @@
-"""The bounded least squares of the allocation (core/box_lsq.py) against scipy's lsq_linear, an independent
-implementation, on random problems: never a worse residual, always inside the box, the KKT conditions met."""
+"""The bounded least squares of the allocation (kernels/box_lsq.py, through core/box_lsq.py) against scipy's
+lsq_linear, an independent implementation, on random problems: never a worse residual, always inside the box,
+the KKT conditions met."""
 import numpy as np
 import pytest
 from hypothesis import example, given, settings

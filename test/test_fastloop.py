@@ -92,11 +92,81 @@ def test_campaign_draws_fly_the_objects_mission(index, mode, model):
     same(simulate(sc, objects=objs), simulate(sc, fast=False))
 
 
+ACTUATED = {       # vehicles behind the thruster allocator: (params file, overrides)
+    "remus_disturbed": ("remus_survey_disturbed.yaml", {}),
+    "remus_from_rest_in_a_current": ("remus_survey.yaml", {     # the study's: from rest, observer, 2 m/s
+        "los_guidance": {"waypoints": [0.0, 0.0, 3.0, 80.0, 0.0, 10.0, 80.0, 30.0, 10.0, 0.0, 30.0, 3.0],
+                         "cruise_speed": 2.0, "acceptance_radius": 5.0, "ilos_sigma": 0.3},
+        "plant_sim": {"current_ned": [-0.212, 0.212, 0.0], "initial_velocity": [0.0] * 6}}),
+    "paper_on_thrusters": (None, {"plant_sim": {"actuation": "thrusters"}}),
+}
+ACTUATOR_FIELDS = ("thrust_cmd", "fin_cmd", "fin_angle", "tau_achieved")
+
+
+def fly_both(sc, monkeypatch):
+    """(compiled SimResult, objects' SimResult, the compiled run's objects and allocator, the objects' own)."""
+    import auv_fsmc.core.simulator as simulator
+    made, make = [], simulator.make_allocator
+    monkeypatch.setattr(simulator, "make_allocator", lambda p: made.append(make(p)) or made[-1])
+    objs, slow_objs = sc.build(), sc.build()
+    fast, slow = simulate(sc, objects=objs), simulate(sc, objects=slow_objs, fast=False)
+    return fast, slow, objs, slow_objs, made
+
+
+def same_actuated(fast, slow, objs, slow_objs, allocators):
+    same(fast, slow)
+    for f in ACTUATOR_FIELDS:
+        a, b = getattr(fast, f), getattr(slow, f)
+        assert (a is None and b is None) or np.array_equal(a, b), f
+    (p, _, c), (q, _, d) = objs, slow_objs
+    assert p.x == q.x and (p.k, p.t, p.clipped, p.substeps) == (q.k, q.t, q.clipped, q.substeps)
+    assert np.array_equal(p.bank.f, q.bank.f) and c.state == d.state
+    if q.fin_bank is not None:
+        assert np.array_equal(p.fin_bank.delta, q.fin_bank.delta) and p._delta == q._delta
+    assert allocators[0].saturated == allocators[1].saturated
+
+
+@pytest.mark.parametrize("vehicle,mode,kernel", [(v, m, "numba") for v in ACTUATED for m in MODES]
+                         + [(v, "fsmc", "python") for v in ACTUATED])
+def test_the_vehicles_on_thrusters_and_fins_fly_the_objects_mission(vehicle, mode, kernel, monkeypatch):
+    """Behind the allocator (thrusters, and fins whose angles enter the model's lift): the REMUS's disturbed
+    survey, its survey from rest in a current with the water observer, the paper vehicle on its four thrusters.
+    The compiled loop allocates, steps the thruster and fin banks and the plant as the objects do (the same
+    kernels), so the two runs are one: every log, the commands, the fins' angles, the wrench made, the banks'
+    states and the allocator's count of saturated allocations."""
+    monkeypatch.setenv(kernels.ENV, kernel)
+    name, overrides = ACTUATED[vehicle]
+    sc = Scenario.from_params_file(config_dir() / name if name else None,
+                                   {**overrides, "fsmc_controller": {"mode": mode}})
+    fast, slow, objs, slow_objs, allocators = fly_both(sc, monkeypatch)
+    assert fastloop.applies(*sc.build(), allocators[0]) and len(fast.t) > 500 and fast.thrust_cmd is not None
+    same_actuated(fast, slow, objs, slow_objs, allocators)
+    assert (fast.fin_cmd is not None) == vehicle.startswith("remus")
+
+
+@pytest.mark.parametrize("index", [3, 11])
+def test_remus_campaign_draws_fly_the_objects_mission(index, monkeypatch):
+    """The REMUS campaign's draws (odometry noise, a Gauss-Markov current, mismatch, offsets) compiled and as
+    objects: one run."""
+    sc = campaign.scenario(config_dir() / "remus_survey_disturbed.yaml", 1, index, "fsmc")
+    assert sc.plant["noise_position"] > 0.0 and sc.plant["current_sigma"] > 0.0
+    same_actuated(*fly_both(sc, monkeypatch))
+
+
 def test_where_it_does_not_apply_the_objects_fly():
-    """A vehicle with lifting surfaces and thrusters (the REMUS), a plant whose measure was
-    replaced, a guidance already used, a plant already stepped."""
+    """A vehicle with thrusters but no allocator, or one for other actuators, or a layout whose fins are
+    redundant with other actuators; a plant whose measure was replaced, a guidance already used, a plant
+    already stepped."""
+    from auv_fsmc.core.scenario import make_allocator
     remus = Scenario.from_params_file(config_dir() / "remus_survey.yaml")
     assert not fastloop.applies(*remus.build())
+    alloc = make_allocator(remus.allocator)
+    assert fastloop.applies(*remus.build(), alloc)
+    redundant = make_allocator(remus.allocator)
+    redundant.params = redundant.params._replace(redundant=True)
+    assert not fastloop.applies(*remus.build(), redundant)
+    propeller_only = make_allocator({**remus.allocator, "actuation": "thrusters"})
+    assert not fastloop.applies(*remus.build(), propeller_only)
     sc = Scenario.from_params_file()
     p, g, c = sc.build()
     p.measure = p.measure

@@ -201,7 +201,7 @@ def test_a_saturated_allocation_imports_nothing_and_needs_no_scipy():
     """scipy.optimize takes about a second to import (seconds under load): imported inside the first
     saturated allocation it stalled a real-time thruster_allocator (odom -> thrust reply 0.53 s idle,
     0.76 s beside two CPU hogs, against 15 ms). The bounded solver is the project's own now
-    (core/box_lsq.py): a fresh interpreter makes the REMUS's allocator and saturates it without
+    (kernels/box_lsq.py): a fresh interpreter makes the REMUS's allocator and saturates it without
     scipy.optimize being imported and without any new module in the first saturated call."""
     import subprocess
     import sys

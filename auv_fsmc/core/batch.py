@@ -210,7 +210,7 @@ def _one_by_one(scenarios, t_max, full):
         if logs is None:            # non-finite: the objects' run raises what it always raised
             simulate(sc, t_max, objects=sc.build(), fast=False)
             raise ArithmeticError(f"scenario {j}: the compiled run went non-finite, the objects' did not")
-        nav, nav_true, ref, tau6, dof, B = logs
+        nav, nav_true, ref, tau6, dof, B = logs[:6]
         K = steps[j] = len(nav)
         if K > longest:                 # every vehicle's clock is the same: the longest run's is the batch's
             t[:K], longest = nav[:, 0], K

@@ -20,19 +20,20 @@ from . import kernels
 from .control import SlidingModeController
 from .disturbances import STILL_WATER, ConstantDisturbance, SinusoidDisturbance
 from .guidance import LOSGuidance
-from .kernels.loop import PlantParams, PlantState
+from .kernels.actuation import AllocParams, LagParams, lag_bank_step
+from .kernels.loop import ActuationParams, ActuationState, PlantParams, PlantState
 from .models.fossen6dof import Fossen6DOFModel
 from .models.paper import PaperModel
 from .plant import Plant
+from .thrusters import Allocator
 
 
 def _model(model):
-    """The loop's model name for a plant model, or None: the paper model, or the 6-DOF model
-    without lifting surfaces (the mission loop passes no fin angles and is not tested with surfaces;
-    a lifting hull runs as objects, whose plant step is the same kernel, plant_advance)."""
+    """The loop's model name for a plant model, or None: the paper model, or the 6-DOF model (with its lifting
+    surfaces, if any: the hull's lift and the fins at the angles their servos hold)."""
     if type(model) is PaperModel:
         return "paper"
-    if type(model) is Fossen6DOFModel and not model.surfaces:
+    if type(model) is Fossen6DOFModel:
         return "six"
     return None
 
@@ -41,12 +42,25 @@ def _fresh(stream):
     return stream._i >= len(stream._rows) and not stream._rows
 
 
-def applies(plant, guidance, controller):
-    """Whether kernels/loop.py flies this triple exactly as the objects would."""
+def _actuated(plant, alloc):
+    """Whether the plant's actuators and the allocator (None: the wrench drives the plant) are a pair the loop
+    flies: none of either, or thrusters (and fins) and a layout that is not redundant, for the same actuators."""
+    if alloc is None:
+        return plant.bank is None
+    fins = plant.fin_bank.fins if plant.fin_bank is not None else ()
+    return (type(alloc) is Allocator and plant.bank is not None and not alloc.params.redundant
+            and alloc.thrusters == plant.bank.thrusters and alloc.fins == fins
+            and tuple(plant.model.fins if _model(plant.model) == "six" else ()) == fins
+            and not ({"step_thrust"} & set(vars(plant))))
+
+
+def applies(plant, guidance, controller, alloc=None):
+    """Whether kernels/loop.py flies this triple (behind the allocator alloc, if the plant has thrusters) exactly
+    as the objects would."""
     return (type(plant) is Plant and type(guidance) is LOSGuidance and type(controller) is SlidingModeController
             and not ({"measure", "step", "true_nav"} & set(vars(plant)))
             and not ({"update"} & set(vars(guidance))) and not ({"step"} & set(vars(controller)))
-            and _model(plant.model) is not None and plant.bank is None and plant.fin_bank is None
+            and _model(plant.model) is not None and _actuated(plant, alloc)
             and plant.k == 0 and plant._delta is None
             and type(plant.disturbance) in (SinusoidDisturbance, ConstantDisturbance)
             and guidance.n is None and not guidance.started and guidance.k == 0
@@ -74,18 +88,46 @@ def _lists(cs):
     return cs._replace(**{f: v.tolist() for f, v in zip(cs._fields, cs) if isinstance(v, np.ndarray)})
 
 
-def log_buffers(n, nsets=5):
+def log_buffers(n, nsets=5, n_cmd=0, n_fins=0):
     """Logs for `run` (numba binding) of up to n steps, to be reused run after run: on this VM
-    the first write to a fresh page costs microseconds, as much as a step (docs/benchmarks.md)."""
+    the first write to a fresh page costs microseconds, as much as a step (docs/benchmarks.md). n_cmd, n_fins:
+    the actuators' commands and the fins (none: the wrench drives the plant)."""
     return (np.zeros((n, 13)), np.zeros((n, 13)), np.zeros((n, 13)), np.zeros((n, 6)), np.zeros((n, 12)),
-            np.zeros((n, 3, nsets)))
+            np.zeros((n, 3, nsets)), np.zeros((n if n_cmd else 1, n_cmd)), np.zeros((n if n_cmd else 1, 6)),
+            np.zeros((n if n_cmd else 1, n_fins)))
 
 
-def run(plant, guidance, controller, n, binding=None, buffers=None):
+def _c(a):
+    return np.ascontiguousarray(a, dtype=float)
+
+
+def actuation_args(plant, alloc):
+    """kernels/loop.py's ActuationParams and ActuationState of a plant's thruster and fin banks behind alloc, or
+    the loop's 'off' pair (empty arrays, so that one compiled signature serves both) without one."""
+    none = np.zeros(0)
+    if alloc is None:
+        lag = LagParams(none, none, none, none, none)
+        ap = AllocParams(np.zeros((6, 0)), np.zeros((6, 0)), np.zeros((0, 6)), np.zeros((0, 6)), none, none, 1.0,
+                         np.ones(6), none, False)
+        return ActuationParams(False, ap, lag, lag, np.zeros(0, dtype=np.int64)), ActuationState(none, none, 0)
+    ap = alloc.params
+    ap = AllocParams(*(_c(v) if isinstance(v, np.ndarray) else v for v in ap))
+    fins = plant.fin_bank
+    lag = lambda lp: LagParams(*map(_c, lp))        # noqa: E731
+    fin_lag = lag(fins.params) if fins is not None else LagParams(none, none, none, none, none)
+    half_fin = (np.array(plant.model.surface_fins(), dtype=np.int64) if fins is not None
+                else np.zeros(0, dtype=np.int64))
+    pa = ActuationParams(True, ap, lag(plant.bank.params), fin_lag, half_fin)
+    return pa, ActuationState(_c(plant.bank.f).copy(), _c(fins.delta).copy() if fins is not None else none,
+                              int(alloc.saturated))
+
+
+def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
     """Fly n steps at most (until the route completes); returns the logs as arrays
-    (nav, nav_true, ref, tau, dof, B) cut to the steps taken, or None when the objects must run.
-    buffers (numba binding): log_buffers of at least n steps, reused; the logs returned are then
-    views into them, valid until the next run."""
+    (nav, nav_true, ref, tau, dof, B, commands, achieved wrench, fin angles) cut to the steps taken, or None when
+    the objects must run. alloc: the Allocator between the controller and a plant with thrusters (its count of
+    saturated allocations and the banks' states are written back). buffers (numba binding): log_buffers of at
+    least n steps, reused; the logs returned are then views into them, valid until the next run."""
     K = kernels.load(binding or kernels.scalar_name(), _model(plant.model))
     compiled = ".bound_numba" in K.__name__
     rows = (lambda a: a) if compiled else (lambda a: a.tolist())
@@ -100,7 +142,8 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     coefficients = plant.model.coefficients
     if _model(plant.model) == "six":     # + the step (its stiffness bound asks the tight one per step), no surfaces
         coefficients = plant.model.step_params(plant.dt, compiled=compiled)
-    pp = PlantParams(f(plant.dt), coefficients, tuple(map(f, plant.tau_max)), plant.disturbance.kernel_args(),
+    tau_max = (math.inf,) * 6 if alloc is not None else tuple(map(f, plant.tau_max))     # thrusters: their own limits
+    pp = PlantParams(f(plant.dt), coefficients, tau_max, plant.disturbance.kernel_args(),
                      gm_on, f(cur.mu), f(cur.sigma), tuple(map(f, cur.mean)), bool(noise.active),
                      tuple(map(f, noise._sd)))
     ps = PlantState(f(plant.t0), int(plant.k), f(plant.t), tuple(plant.x), tuple(map(f, cur.velocity)),
@@ -115,13 +158,18 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     c = controller
     nsets = len(c.params.q)
     ctrl_args = numba_args(c.params, c.state) if compiled else (c.params, c.state)
+    # actuators: the thruster and fin banks' parameters and state, the allocation's layout
+    act_args = actuation_args(plant, alloc)
+    n_cmd, n_fins = act_args[1].f.shape[0] + act_args[1].delta.shape[0], act_args[1].delta.shape[0]
     if compiled:
-        fits = buffers is not None and len(buffers[0]) >= n and buffers[5].shape[2] == nsets
-        logs = buffers if fits else log_buffers(n, nsets)
+        fits = (buffers is not None and len(buffers[0]) >= n and buffers[5].shape[2] == nsets
+                and buffers[6].shape[1] == n_cmd and buffers[8].shape[1] == n_fins)
+        logs = buffers if fits else log_buffers(n, nsets, n_cmd, n_fins)
     else:
-        logs = tuple([None] * n for _ in range(5)) + ([None] * n,)
+        logs = tuple([None] * n for _ in range(9))
     try:
-        steps, status, ps, gs, cs = K.mission_loop(n, pp, ps, normals_c, normals_n, guid_args, ctrl_args, logs)
+        steps, status, ps, gs, cs, ast = K.mission_loop(n, pp, ps, normals_c, normals_n, guid_args, ctrl_args,
+                                                        act_args, logs)
     except (ArithmeticError, ValueError):     # math.cos(inf) and the like, in the python binding
         status = 1
     if status != 0:
@@ -134,6 +182,22 @@ def run(plant, guidance, controller, n, binding=None, buffers=None):
     g.arrival_t, g.miss_d, g.arrival_d = (list(map(f, a)) for a in (arrival_t, miss_d, arrival_d))
     g.state = gs
     c.state = _lists(cs) if compiled else cs
-    if compiled:
-        return tuple(lg[:steps] for lg in logs)
-    return tuple(np.asarray(lg[:steps], dtype=float) for lg in logs)
+    if alloc is not None:
+        plant.bank.f, alloc.saturated = np.array(ast.f, dtype=float), int(ast.saturated)
+        if plant.fin_bank is not None:
+            plant.fin_bank.delta = np.array(ast.delta, dtype=float)
+            plant._delta = _fin_means(plant, logs, steps)
+    out = tuple(lg[:steps] for lg in logs) if compiled else tuple(np.asarray(lg[:steps], dtype=float) for lg in logs)
+    if alloc is None:
+        return out[:6] + (None, None, None)
+    return out[:6] + (out[6], out[7], out[8] if plant.fin_bank is not None else None)
+
+
+def _fin_means(plant, logs, steps):
+    """plant._delta as the objects leave it: the fins' mean angles over the last step flown (from the sample
+    before the last: the run ends on a sample), None if none was."""
+    if steps < 2:
+        return None
+    m = len(plant.bank.thrusters)
+    cmd, angle = np.asarray(logs[6][steps - 2][m:], dtype=float), np.asarray(logs[8][steps - 2], dtype=float)
+    return tuple(float(a) for a in lag_bank_step(plant.fin_bank.params, angle, cmd, plant.dt)[1])

@@ -100,15 +100,17 @@ def simulate(scenario: Scenario | None = None, t_max=None, objects=None, fast=Tr
     t_max = scenario.plant["t_max"] if t_max is None else t_max
     n = int(math.floor(t_max / plant.dt + 1e-9)) + 1
     navigator = scenario.navigator(plant)
-    if fast and navigator is None and fastloop.applies(plant, guidance, controller):
-        logs = fastloop.run(plant, guidance, controller, n)
+    alloc = make_allocator(scenario.allocator) if plant.bank is not None else None   # thruster_allocator's
+    if fast and navigator is None and fastloop.applies(plant, guidance, controller, alloc):
+        logs = fastloop.run(plant, guidance, controller, n, alloc=alloc)
         if logs is not None:         # else a non-finite state or law: the objects run and raise
-            return _fast_result(logs, guidance)
+            res = _fast_result(logs, guidance)
+            res.effort_columns = EFFORT_COLUMNS[controller.cfg.depth_control]
+            return res
     # preallocated row logs (plain lists: a row store is ~50 ns, a numpy row assignment ~1 us)
     navs, trues, refs, outs = [None] * n, [None] * n, [None] * n, [None] * n
     noisy = plant.noise.active
     variances = [None] * n
-    alloc = make_allocator(scenario.allocator) if plant.bank is not None else None
     allocs = [None] * n
 
     def record(k, nav, ref, out):
@@ -144,13 +146,20 @@ def simulate(scenario: Scenario | None = None, t_max=None, objects=None, fast=Tr
 
 
 def _fast_result(logs, guidance):
-    """A SimResult from core/fastloop.py's logs."""
-    nav, nav_true, ref, tau, dof, B = logs
-    return SimResult(t=nav[:, 0].copy(), nav=nav, nav_true=nav_true, ref=ref, tau=tau, error=dof[:, 0::4].copy(),
-                     s=dof[:, 1::4].copy(), d_hat=dof[:, 2::4].copy(), B=B, saturated=dof[:, 3::4] > 0.5,
-                     arrivals=list(guidance.arrivals), complete=guidance.complete, misses=list(guidance.misses),
-                     outliers=int(guidance.outliers), circling=bool(guidance.circling),
-                     arrival_distances=list(guidance.arrival_distances), route=route_of(guidance))
+    """A SimResult from core/fastloop.py's logs (with thrusters: the commands, the wrench they make, and with
+    fins their angles, as the objects' loop records them)."""
+    nav, nav_true, ref, tau, dof, B, cmd, made, angle = logs
+    res = SimResult(t=nav[:, 0].copy(), nav=nav, nav_true=nav_true, ref=ref, tau=tau, error=dof[:, 0::4].copy(),
+                    s=dof[:, 1::4].copy(), d_hat=dof[:, 2::4].copy(), B=B, saturated=dof[:, 3::4] > 0.5,
+                    arrivals=list(guidance.arrivals), complete=guidance.complete, misses=list(guidance.misses),
+                    outliers=int(guidance.outliers), circling=bool(guidance.circling),
+                    arrival_distances=list(guidance.arrival_distances), route=route_of(guidance))
+    if cmd is not None:
+        m = cmd.shape[1] - (0 if angle is None else angle.shape[1])
+        res.thrust_cmd, res.tau_achieved = cmd[:, :m].copy(), made
+        if angle is not None:
+            res.fin_cmd, res.fin_angle = cmd[:, m:].copy(), angle
+    return res
 
 
 def route_of(guidance):

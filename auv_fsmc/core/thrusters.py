@@ -19,7 +19,7 @@ Allocation (`allocate`): the weighted pseudo-inverse f = W^-1/2 (Q^1/2 B W^-1/2)
 least thrust (in the W-norm) among the best wrenches in the Q-norm (for Q = I and tau in the range
 of B: W^-1 B^T (B W^-1 B^T)^+ tau, the least thrust that makes tau exactly); if it breaks a thruster's bounds, the
 bounded least-squares problem min |Q^(1/2) (B f - tau)|^2 + eps |W^(1/2) f|^2, f_min <= f <= f_max,
-is solved (core/box_lsq.py, BVLS): Q (`wrench_weight`, diagonal) says which wrench components are given up
+is solved (kernels/box_lsq.py, BVLS): Q (`wrench_weight`, diagonal) says which wrench components are given up
 last, and eps (1e-9 of the problem's scale) only picks the least thrust among the best wrenches.
 Components of tau that no thruster can make (outside the range of B) are left out either way; the
 achieved wrench B f says what was made.
@@ -35,10 +35,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .box_lsq import box_lsq
 from .errors import ConfigError, named_entries, vector3
 from .fins import effectiveness
-from .kernels.actuation import AllocParams, LagParams, allocate_unbounded, lag_bank_step, wrench_of
+from .kernels.actuation import AllocParams, LagParams, allocate, allocate_bounded, lag_bank_step, wrench_of
 
 
 @dataclass(frozen=True)
@@ -112,13 +111,18 @@ class Allocator:
             self._scaled = self._solver(B0, self._w) if sv[-1] > 1e-9 * sv[0] else None   # full column rank
         self.saturated = 0          # allocations that needed the bounded solver
         self._sane = 1e3 * max(float(np.abs(np.concatenate((self.lo, self.hi))).max()), 1.0)   # see allocate
-        # the layout for kernels/actuation.py's allocate_unbounded (None: fins redundant with other actuators,
-        # whose pseudo-inverse is taken afresh at each u here)
-        self.params = None if (self.fins and self._scaled is None) else AllocParams(
+        # the layout for kernels/actuation.py's allocate (redundant: fins redundant with other actuators, whose
+        # pseudo-inverse is taken afresh at each u here, the bounded case still the kernel's)
+        redundant = bool(self.fins) and self._scaled is None
+        k = len(self.fins)
+        self.params = AllocParams(
             self.B, self._fin_cols if self.fins else np.zeros((6, 0)), self._fixed[1],
-            self._scaled[1] if self.fins else np.zeros((len(self.thrusters), 6)), self.lo, self.hi, self._sane)
-        if self.params is not None:   # compiled (or loaded from numba's cache) now, not inside the first message
-            allocate_unbounded(self.params, np.zeros(6), 1.0)
+            self._scaled[1] if self.fins and not redundant else np.zeros((len(self.thrusters) + k, 6)), self.lo,
+            self.hi, self._sane, self._q.copy(), self._w.copy(), redundant)
+        # compiled (or loaded from numba's cache) now, not inside the first message
+        allocate_bounded(self.params, np.zeros(6), np.zeros(len(self.lo)), 1.0)
+        if not redundant:
+            allocate(self.params, np.zeros(6), 1.0)
 
     def _solver(self, B, w):
         """(B, weighted pseudo-inverse) of a configuration matrix B with the actuator weights w."""
@@ -134,8 +138,9 @@ class Allocator:
 
     def _unbounded(self, tau, u):
         """(B(u), the weighted pseudo-inverse's f) for tau at u, on a layout whose fins are redundant with other
-        actuators (params is None; every other layout is allocate_unbounded's): the pseudo-inverse of B(u) taken
-        afresh; at no flow the fins make nothing, are held at zero, and the thrusters' own pseudo-inverse answers."""
+        actuators (params.redundant; every other layout is kernels/actuation.py's allocate): the pseudo-inverse of
+        B(u) taken afresh; at no flow the fins make nothing, are held at zero, and the thrusters' own
+        pseudo-inverse answers."""
         B = self.matrix(u)
         if abs(u) * u == 0.0:
             return B, np.concatenate((self._fixed[1] @ tau, np.zeros(len(self.fins))))
@@ -143,29 +148,22 @@ class Allocator:
 
     def allocate(self, tau, u=0.0):
         """(commands: thrusts [N] then fin angles [rad], achieved wrench B f); u [m/s] only matters with fins."""
-        tau = np.asarray(tau, dtype=float).reshape(6)
+        tau = np.ascontiguousarray(tau, dtype=float).reshape(6)
+        if not self.params.redundant:                 # kernels/actuation.py's allocate: one call
+            f, made, saturated = allocate(self.params, tau, float(u))
+            self.saturated += bool(saturated)
+            return f, made
         # a wrench far beyond what the actuators make (1e300 N) is allocated in its direction: scaled
         # into their range first, as the bounded solution of so large a wrench is all saturation and
         # least squares in 1e300 lose every digit (a vertical thruster gave -250 N for pure surge)
-        if self.params is not None:
-            tau, f, made, inside = allocate_unbounded(self.params, np.ascontiguousarray(tau), float(u))
-            if inside:
-                return f, made
-            B = self.matrix(u)
-        else:
-            big = float(np.abs(tau).max()) if tau.size else 0.0
-            if big > self._sane:
-                tau = tau * (self._sane / big)
-            B, f = self._unbounded(tau, u)
-            if np.all(f >= self.lo) and np.all(f <= self.hi):
-                return f, B @ f
+        big = float(np.abs(tau).max()) if tau.size else 0.0
+        if big > self._sane:
+            tau = tau * (self._sane / big)
+        B, f = self._unbounded(tau, u)
+        if np.all(f >= self.lo) and np.all(f <= self.hi):
+            return f, B @ f
         self.saturated += 1
-        QB = self._q[:, None] * B
-        scale = max(float(np.abs(QB).max()), 1e-12)
-        A = np.vstack((QB, math.sqrt(1e-9) * scale * np.diag(np.sqrt(self._w))))
-        b = np.concatenate((self._q * tau, np.zeros(len(f))))
-        f = np.clip(box_lsq(A, b, self.lo, self.hi, x0=f)[0], self.lo, self.hi)
-        return f, B @ f
+        return allocate_bounded(self.params, tau, np.ascontiguousarray(f), float(u))
 
 
 class ThrusterBank:

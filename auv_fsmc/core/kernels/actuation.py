@@ -12,6 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .box_lsq import box_lsq
 from .jit import kernel
 
 
@@ -74,7 +75,10 @@ class AllocParams(NamedTuple):
     """An Allocator's layout, fixed per vehicle: B (6, m) the thrusters' configuration matrix; fin_cols
     (6, k) the fins' columns per unit |u| u (k = 0: no fins); pinv_fixed (m, 6) the thrusters' weighted
     pseudo-inverse; pinv_scaled (m + k, 6) that of [B fin_cols] (rows of zeros without fins); lo, hi
-    (m + k,) the bounds; sane [N] the wrench beyond which tau is scaled down first."""
+    (m + k,) the bounds; sane [N] the wrench beyond which tau is scaled down first; q (6,) the square roots of
+    the wrench's weights Q, w (m + k,) the actuators' weights W; redundant: the fins are redundant with other
+    actuators, so pinv_scaled does not apply (core/thrusters.py then takes the pseudo-inverse of B(u) afresh and
+    only allocate_bounded is this file's)."""
     B: np.ndarray
     fin_cols: np.ndarray
     pinv_fixed: np.ndarray
@@ -82,6 +86,9 @@ class AllocParams(NamedTuple):
     lo: np.ndarray
     hi: np.ndarray
     sane: float
+    q: np.ndarray
+    w: np.ndarray
+    redundant: bool
 
 
 @kernel
@@ -122,3 +129,57 @@ def allocate_unbounded(ap, tau, u):
         for i in range(6):
             made[i] += g * ap.fin_cols[i, j] * f[m + j]
     return t, f, made, inside
+
+
+@kernel
+def allocate_bounded(ap, t, f0, u):
+    """(f, B(u) f) for a wrench t whose unbounded answer f0 breaks a bound (core/thrusters.py): the bounded least
+    squares min |Q^1/2 (B(u) f - t)|^2 + eps |W^1/2 f|^2 within [lo, hi] (box_lsq from f0), eps = 1e-9 of the
+    problem's scale squared, which only picks the least thrust among the best wrenches."""
+    m = ap.B.shape[1]
+    k = ap.fin_cols.shape[1]
+    nv = m + k
+    g = abs(u) * u
+    A = np.zeros((6 + nv, nv))
+    b = np.zeros(6 + nv)
+    scale = 0.0
+    for j in range(nv):
+        for i in range(6):
+            A[i, j] = ap.q[i] * (ap.B[i, j] if j < m else g * ap.fin_cols[i, j - m])
+            scale = max(scale, abs(A[i, j]))
+    eps = math.sqrt(1e-9) * max(scale, 1e-12)
+    for j in range(nv):
+        A[6 + j, j] = eps * math.sqrt(ap.w[j])
+    for i in range(6):
+        b[i] = ap.q[i] * t[i]
+    f, _ = box_lsq(A, b, ap.lo, ap.hi, f0, 0)
+    for j in range(nv):
+        f[j] = min(max(f[j], ap.lo[j]), ap.hi[j])
+    made = wrench_of(ap.B, f[:m])
+    for j in range(k):
+        for i in range(6):
+            made[i] += g * ap.fin_cols[i, j] * f[m + j]
+    return f, made
+
+
+@kernel
+def allocate(ap, tau, u):
+    """(f, B(u) f, saturated) for the wrench tau (6,) at surge speed u through the water [m/s] (a layout that is
+    not redundant): the weighted pseudo-inverse's f where it is within bounds (allocate_unbounded), else the
+    bounded least squares (allocate_bounded; saturated True)."""
+    t, f, made, inside = allocate_unbounded(ap, tau, u)
+    if inside:
+        return f, made, False
+    f, made = allocate_bounded(ap, t, f, u)
+    return f, made, True
+
+
+@kernel
+def actuators_step(thrusters, fins, B, f, delta, cmd, dt):
+    """(f, delta at t + dt, the thrusters' mean wrench B f_mean (6,), the fins' mean angles (k,)) of the thruster
+    and fin banks at f (m,) and delta (k,) driven for dt by cmd (m + k,: thrusts, then angles; core/plant.py's
+    step_thrust: lag_bank_step on each bank)."""
+    m = f.shape[0]
+    f1, f_mean = lag_bank_step(thrusters, f, cmd[:m], dt)
+    d1, d_mean = lag_bank_step(fins, delta, cmd[m:], dt)
+    return f1, d1, wrench_of(B, f_mean), d_mean

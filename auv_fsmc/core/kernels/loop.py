@@ -11,12 +11,17 @@ The mission loop is a composition of the components' steps on named state: plant
 (PlantParams, PlantState, below), los.py's guidance_step (GuidanceParams, GuidanceState, with the route's
 record arrays arrival_t, miss_d, arrival_d written in place) and controller.py's control_step (ControlParams,
 ControlState), the latter two the objects' own. Random streams (odometry noise, a Gauss-Markov current) come
-in as the rows they would draw (normals_n (n, 12), normals_c (n, 2); one row when off). Returns (steps, status,
-PlantState, GuidanceState, ControlState); status 0, or 1 when the state or the law went non-finite (the caller
-then re-runs the objects, which raise).
+in as the rows they would draw (normals_n (n, 12), normals_c (n, 2); one row when off). Behind actuators
+(ActuationParams.on) the wrench is allocated (actuation.py's allocate) and the thrusters' and fins' banks step
+(actuators_step) before the plant, as the thruster_allocator node and plant_sim's step_thrust do. Returns (steps,
+status, PlantState, GuidanceState, ControlState, ActuationState); status 0, or 1 when the state or the law went
+non-finite (the caller then re-runs the objects, which raise).
 """
 from typing import NamedTuple
 
+import numpy as np
+
+from .actuation import AllocParams, LagParams, actuators_step, allocate
 from .controller import control_step
 from .integrate import rk4
 from .los import guidance_step
@@ -79,11 +84,12 @@ def plant_measure(pp, ps, normals):
     return true, true
 
 
-def plant_step(pp, ps, tau, normals_c):
+def plant_step(pp, ps, tau, normals_c, p):
     """The plant from t to t + dt with the wrench tau held (core/plant.py's step): clipped to tau_max (and
-    counted), RK4 in sub-steps (plant_advance), then the current's Gauss-Markov step with this step's two
-    draws normals_c (core/disturbances.py's Current.advance). Returns (state, finite): a state that is not
-    finite comes back as it is, for the caller to refuse."""
+    counted), RK4 in sub-steps (plant_advance) on the model's coefficients p (pp.p, or pp.p with this step's fin
+    angles), then the current's Gauss-Markov step with this step's two draws normals_c (core/disturbances.py's
+    Current.advance). Returns (state, finite): a state that is not finite comes back as it is, for the caller to
+    refuse."""
     tm = pp.tau_max
     tc = (clip(tau[0], -tm[0], tm[0]), clip(tau[1], -tm[1], tm[1]), clip(tau[2], -tm[2], tm[2]),
           clip(tau[3], -tm[3], tm[3]), clip(tau[4], -tm[4], tm[4]), clip(tau[5], -tm[5], tm[5]))
@@ -91,7 +97,7 @@ def plant_step(pp, ps, tau, normals_c):
     if tc[0] != tau[0] or tc[1] != tau[1] or tc[2] != tau[2] or tc[3] != tau[3] or tc[4] != tau[4] \
             or tc[5] != tau[5]:
         clipped += 1
-    x, nsub = plant_advance(ps.t, ps.x, pp.dt, tc, pp.dist, ps.vc, ps.still, pp.p, MAX_SUBSTEPS)
+    x, nsub = plant_advance(ps.t, ps.x, pp.dt, tc, pp.dist, ps.vc, ps.still, p, MAX_SUBSTEPS)
     finite = (isfinite(x[0]) and isfinite(x[1]) and isfinite(x[2]) and isfinite(x[3]) and isfinite(x[4])
               and isfinite(x[5]) and isfinite(x[6]) and isfinite(x[7]))
     vc, still = ps.vc, ps.still
@@ -102,11 +108,35 @@ def plant_step(pp, ps, tau, normals_c):
     return PlantState(ps.t0, k, ps.t0 + k * pp.dt, x, vc, still, clipped, ps.substeps + nsub - 1), finite
 
 
-def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, logs):
+class ActuationParams(NamedTuple):
+    """The actuators between the controller and the plant (actuation: thrusters, thrusters_and_fins; the
+    thruster_allocator node, core/thrusters.py, core/fins.py): on (False: the wrench drives the plant and the rest
+    is not read); alloc, the allocation's layout (actuation.py's AllocParams, not redundant); thrusters and fins,
+    their banks' LagParams (k = 0 fins: empty); half_fin (h,), per lifting half of the model the fin it belongs
+    to (-1: the hull's)."""
+    on: bool
+    alloc: AllocParams
+    thrusters: LagParams
+    fins: LagParams
+    half_fin: np.ndarray
+
+
+class ActuationState(NamedTuple):
+    """f (m,) the thrusts now [N], delta (k,) the fins' angles now [rad], saturated: the allocations that needed
+    the bounded solver."""
+    f: np.ndarray
+    delta: np.ndarray
+    saturated: int
+
+
+def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, act, logs):
     gp, gs, arrival_t, miss_d, arrival_d = guid        # los.py's GuidanceParams and GuidanceState, the records
     cp, cs = ctrl                   # controller.py's ControlParams and ControlState
-    nav_log, true_log, ref_log, tau_log, dof_log, B_log = logs
+    pa, ast = act                   # ActuationParams and ActuationState (pa.on False: the wrench drives the plant)
+    nav_log, true_log, ref_log, tau_log, dof_log, B_log, cmd_log, made_log, angle_log = logs
     ROW = rows(12, 0.0)
+    TAU = np.zeros(6)
+    cmd = np.zeros(ast.f.shape[0] + ast.delta.shape[0])
     for k in range(n):
         # -- plant_sim: the odometry at t_k
         true, nav = plant_measure(pp, ps, normals_n[k] if pp.noise_on else normals_n[0])
@@ -123,7 +153,7 @@ def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, logs):
             ROW[4 * i], ROW[4 * i + 1], ROW[4 * i + 2] = out[i][0], out[i][1], out[i][2]
             ROW[4 * i + 3] = 1.0 if cs.sat[i] else 0.0
         if not finite:
-            return k, 1, ps, gs, cs
+            return k, 1, ps, gs, cs, ast
         put(nav_log, k, nav)
         put(true_log, k, true)
         put(ref_log, k, (psi_d, r_d, z_d, z_dot_d, u_d, x_aim, y_aim, cross, along, target * 1.0, r_dot_d, z_ddot_d,
@@ -131,10 +161,28 @@ def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, logs):
         put(tau_log, k, tau)
         put(dof_log, k, ROW)
         put_rows(B_log, k, cs.B, 3)
+        if pa.on:
+            # -- thruster_allocator: the wrench as thrusts and fin angles at the odometry's surge speed
+            for i in range(6):
+                TAU[i] = tau[i]
+            cmd, made, sat = allocate(pa.alloc, TAU, nav[7])
+            ast = ActuationState(ast.f, ast.delta, ast.saturated + (1 if sat else 0))
+            put(cmd_log, k, cmd)
+            put(made_log, k, made)
+            put(angle_log, k, ast.delta)
         if gs.complete or k + 1 == n:
-            return k + 1, 0, ps, gs, cs
-        # -- plant_sim: RK4 to t_{k+1} with the wrench held (core/plant.py's step)
-        ps, ok = plant_step(pp, ps, tau, normals_c[k] if pp.gm_on else normals_c[0])
+            return k + 1, 0, ps, gs, cs, ast
+        # -- plant_sim: RK4 to t_{k+1} with the wrench held (core/plant.py's step; step_thrust behind actuators)
+        nc = normals_c[k] if pp.gm_on else normals_c[0]
+        if pa.on:
+            f, delta, w, mean = actuators_step(pa.thrusters, pa.fins, pa.alloc.B, ast.f, ast.delta, cmd, pp.dt)
+            ast = ActuationState(f, delta, ast.saturated)
+            p = surface_angles(pp.p, pa.half_fin, mean) if mean.shape[0] > 0 else pp.p  # noqa: F821  (the model's)
+            # floats, not numpy's scalars: the CPython binding's RK4 would run on those at a third of the speed
+            ps, ok = plant_step(pp, ps, (float(w[0]), float(w[1]), float(w[2]), float(w[3]), float(w[4]),
+                                         float(w[5])), nc, p)
+        else:
+            ps, ok = plant_step(pp, ps, tau, nc, pp.p)
         if not ok:
-            return k + 1, 1, ps, gs, cs
-    return n, 0, ps, gs, cs
+            return k + 1, 1, ps, gs, cs, ast
+    return n, 0, ps, gs, cs, ast

@@ -108,6 +108,11 @@ def noisy_odometry(nav, sd, g):
             nav[10] + sd[9] * g[9], nav[11] + sd[10] * g[10], nav[12] + sd[11] * g[11])
 
 
+def paper_surface_angles(p, half_fin, delta):
+    """p itself: the paper model has no lifting surfaces (six.py's six_surface_angles)."""
+    return p
+
+
 def paper_odometry(t, x):
     """The odometry 13-tuple of the paper model's state (roll and pitch zero, heading wrapped)."""
     return (t, x[0], x[1], x[2], 0.0, 0.0, wrap_pi(x[3]), x[4], x[5], x[6], 0.0, 0.0, x[7])

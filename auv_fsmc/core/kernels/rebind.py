@@ -11,18 +11,24 @@ another finds the bound one. The globals are a real module's (numba caches only 
 """
 import types
 
-from . import controller, integrate, kin, law, loop, los, observer, paper, six
+from . import actuation, box_lsq, controller, integrate, kin, law, loop, los, observer, paper, six
 
-SOURCES = (law, observer, controller, integrate, paper, six, los, kin, loop)
-# what the loop integrates, per model: (deriv, odometry, the stiffness bound the plant splits steps by)
-MODELS = {"paper": ("paper_deriv", "paper_odometry", "paper_stiffness"),
-          "six": ("six_deriv", "six_odometry", "six_stiffness_bound")}
+SOURCES = (law, observer, controller, integrate, paper, six, los, kin, box_lsq, actuation, loop)
+# what the loop integrates, per model: (deriv, odometry, the stiffness bound the plant splits steps by, the
+# lifting surfaces' angles put into the model's coefficients)
+MODELS = {"paper": ("paper_deriv", "paper_odometry", "paper_stiffness", "paper_surface_angles"),
+          "six": ("six_deriv", "six_odometry", "six_stiffness_bound", "six_surface_angles")}
+
+
+def _source(f):
+    """The Python function of a kernel: itself, or what a numba dispatcher (kernels/jit.py's `kernel`) compiled."""
+    return getattr(f, "py_func", f)
 
 
 def kernel_names(module):
     """The functions defined in a source module (not the primitives it imports)."""
-    return [n for n, f in vars(module).items()
-            if isinstance(f, types.FunctionType) and f.__module__ == module.__name__ and not n.startswith("_")]
+    return [n for n, f in vars(module).items() if isinstance(_source(f), types.FunctionType)
+            and _source(f).__module__ == module.__name__ and not n.startswith("_")]
 
 
 def bind(target, prims, wrap=None, model="paper"):
@@ -36,11 +42,15 @@ def bind(target, prims, wrap=None, model="paper"):
             if name.isupper() or (isinstance(value, type) and issubclass(value, tuple)
                                   and value.__module__ == module.__name__):
                 target[name] = value
+        for name, value in vars(module).items():     # the libraries a source imports (math, numpy), if not a prim
+            if isinstance(value, types.ModuleType) and name not in target:
+                target[name] = value
         for name in kernel_names(module):
-            f = getattr(module, name)
+            f = _source(getattr(module, name))
             g = types.FunctionType(f.__code__, target, name, f.__defaults__)
             g.__doc__, g.__qualname__ = f.__doc__, f.__qualname__
             target[name] = wrap(g) if wrap else g
-    deriv, odometry, stiffness = MODELS[model]
+    deriv, odometry, stiffness, angles = MODELS[model]
     target["deriv"] = target[deriv]               # what integrate.rk4 integrates
     target["odometry"], target["stiffness_bound"] = target[odometry], target[stiffness]
+    target["surface_angles"] = target[angles]

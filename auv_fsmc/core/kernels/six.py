@@ -9,7 +9,7 @@ dt, the lifting surfaces' rows (core/fins.py's surface_table), their angles, whe
 (NO_SURFACES: none); Fossen6DOFModel.step_params builds it).
 """
 from .paper import disturbance_at, reach
-from .prims import copysign, cos, matrix6, maximum, minimum, sin, wrap_pi
+from .prims import copysign, cos, matrix6, maximum, minimum, rows, sin, wrap_pi
 
 NO_SURFACES = (((0.0,) * 8,), (0.0,), False)     # p[12:15] of a hull without lifting surfaces
 
@@ -129,6 +129,16 @@ def six_deriv(t, x, args):
     if p[14]:
         return six_surface_rates(x, tau, disturbance_at(dist, t), vc, p, p[12], p[13])
     return six_rates(x, tau, disturbance_at(dist, t), vc, p)
+
+
+def six_surface_angles(p, half_fin, delta):
+    """p with the lifting halves' deflections of this step (p[13]): half i takes the fin angle delta[half_fin[i]]
+    [rad], the hull's halves (half_fin -1) none (core/models/fossen6dof.py's surface_angles)."""
+    angles = rows(half_fin.shape[0], 0.0)
+    for i in range(half_fin.shape[0]):
+        if half_fin[i] >= 0:
+            angles[i] = float(delta[half_fin[i]])     # a float, not numpy's scalar (CPython)
+    return (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], angles, p[14])
 
 
 def six_odometry(t, x):

@@ -143,6 +143,12 @@ class Fossen6DOFModel:
             self._angles = (delta, out)
         return out
 
+    def surface_fins(self):
+        """Per lifting half (surface_table's rows) the index of the fin it belongs to, -1 for the hull's: the
+        map surface_angles applies (kernels/six.py's six_surface_angles takes it)."""
+        fins = self._rows[len(self._rows) - len(self.fins):] if self.fins else ()
+        return (-1,) * self._n_hull + tuple(j for j, k in enumerate(fins) for _ in range(k))
+
     def deriv(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), delta=None):
         """Eq. 1-2 in plain floats (kernels/six.py: six_rates, or six_surface_rates with the surfaces'
         wrench). x: 12 components; tau, d: 6 generalized FRD forces; delta: the fins' angles [rad] (None: 0)."""
