@@ -243,11 +243,12 @@ OBJECT_LOOPS = {       # vehicles that run as objects: (params file under config
 }
 
 
-def objects_step(vehicle, repeats, kernel, previous=False):
-    """us per step of simulate() on a vehicle that runs as objects (OBJECT_LOOPS: the REMUS 100 survey with
-    thrusters and fins through the allocation, the paper vehicle on its four thrusters): the plant's step and the
-    actuators' kernels in the binding `kernel`, or with `previous` the way before them (the objects' RK4 on the
-    model's deriv, and the allocation's pseudo-inverse by SVD at every step)."""
+def objects_step(vehicle, repeats, kernel, previous=False, fast=False):
+    """us per step of simulate() on a vehicle behind the thruster allocator (OBJECT_LOOPS: the REMUS 100 survey
+    with thrusters and fins, the paper vehicle on its four thrusters): the objects' loop with the plant's step
+    and the actuators' kernels in the binding `kernel`, or with `previous` the way before them (the objects' RK4
+    on the model's deriv, and the allocation's pseudo-inverse by SVD at every step), or with `fast` the mission
+    as one kernel call of that binding (core/fastloop.py; its set-up and the SimResult included)."""
     import auv_fsmc.core.simulator as simulator
     name, overrides = OBJECT_LOOPS[vehicle]
     sc = Scenario.from_params_file(ROOT / "config" / name if name else None, overrides)
@@ -255,7 +256,7 @@ def objects_step(vehicle, repeats, kernel, previous=False):
 
     def svd_each_step(p):
         a = make(p)
-        a._scaled = a.params = None     # the per-step path of a redundant layout: what every fin vehicle took before
+        a.params = a.params._replace(redundant=True)    # the per-step pseudo-inverse every fin vehicle took before
         return a
     with binding(kernel):
         objs = [sc.build() for _ in range(repeats + 1)]
@@ -265,7 +266,7 @@ def objects_step(vehicle, repeats, kernel, previous=False):
             simulator.make_allocator = svd_each_step
 
         def loop():
-            res["r"] = simulate(sc, objects=objs.pop())
+            res["r"] = simulate(sc, objects=objs.pop(), fast=fast)
         try:
             loop()
             t = median_time(loop, repeats)
@@ -274,10 +275,11 @@ def objects_step(vehicle, repeats, kernel, previous=False):
     return t / len(res["r"].t) * 1e6
 
 
-def objects_step_in(vehicle, kernel, repeats, previous=False):
+def objects_step_in(vehicle, kernel, repeats, previous=False, fast=False):
     """objects_step in a fresh interpreter whose AUV_FSMC_KERNELS is `kernel`: the actuators' kernels
     (core/kernels/jit.py) take their binding at import, so a with-block cannot switch them."""
-    code = f"from bench.run import objects_step; print(objects_step({vehicle!r}, {repeats}, {kernel!r}, {previous!r}))"
+    code = (f"from bench.run import objects_step; "
+            f"print(objects_step({vehicle!r}, {repeats}, {kernel!r}, {previous!r}, {fast!r}))")
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=900,
                        env=dict(os.environ, AUV_FSMC_KERNELS=kernel))
     if r.returncode != 0:
@@ -300,7 +302,7 @@ def allocation_call(repeats=5, calls=5000):
     from auv_fsmc.core.vehicle import load_vehicle
     remus = load_vehicle(ROOT / "config" / "vehicles" / "remus100.yaml")
     new, old = (Allocator(remus.thrusters, (1.0,) * 6, remus.fins) for _ in range(2))
-    old.params = None
+    old.params = old.params._replace(redundant=True)      # the numpy pseudo-inverse of B(u) taken afresh
     tau = (3.0, 0.0, 0.0, 0.0, 0.4, -0.3)
     out = {"new": [], "old": []}
     for _ in range(repeats):
@@ -658,25 +660,32 @@ def main(argv=None):
     record("REMUS 100 survey step (thrusters + fins, the objects' loop), the plant's step and the actuators' kernels "
            "in CPython", us_r, "us per step", "<= 150 (#30)", us_r <= 150, prev,
            "naive: the previous path, the objects' RK4, the numpy allocation and a pseudo-inverse by SVD every step")
+    us_rf = objects_step_in("remus", "python", R_remus, fast=True)
+    record("REMUS 100 survey step, the mission as one kernel call (core/fastloop.py), CPython binding", us_rf,
+           "us per step", "for information", None, us_r, "naive: the objects' loop in CPython; the same kernels, "
+           "bit for bit")
     if have_numba:
         us_rn = objects_step_in("remus", "numba", R_remus)
-        record("REMUS 100 survey step, the same with the plant's step and the actuators' kernels in numba", us_rn,
-               "us per step", "<= 6 (#30)", us_rn <= 6, prev, "naive: the previous path; the guidance (one step "
-               "on named state) and the controller run in CPython, called once per step from Python")
+        record("REMUS 100 survey step, the objects' loop with the plant's step and the actuators' kernels in numba",
+               us_rn, "us per step", "for information", None, prev, "naive: the previous path; the guidance and "
+               "the controller run in CPython, called once per step from Python")
+        us_rfn = objects_step_in("remus", "numba", R_remus, fast=True)
+        record("REMUS 100 survey step, the mission as one kernel call, numba binding", us_rfn, "us per step",
+               "<= 6 (#30)", us_rfn <= 6, us_rn, "naive: the objects' loop with numba kernels; set-up of the call "
+               "and the SimResult included")
         al_new, al_old = allocation_call()
         record("allocation of one wrench, REMUS 100 (propeller, rudder, stern planes), the kernel in numba", al_new,
                "us per call", "for information", None, al_old, "naive: the numpy path it replaced (alternating in one "
                "process)")
     us_pt = objects_step_in("paper_thrusters", "python", R_remus)
+    record("paper vehicle on its four thrusters (actuation: thrusters), the objects' loop in CPython", us_pt,
+           "us per step", "for information", None)
     if have_numba:
         us_ptn = objects_step_in("paper_thrusters", "numba", R_remus)
-        record("paper vehicle on its four thrusters (actuation: thrusters, the objects' loop), the actuators' kernels "
-               "in numba", us_ptn, "us per step", "<= 2 (#30)", us_ptn <= 2, us_pt, "naive: the same in CPython; the "
-               "paper model's plant, the guidance and the controller stay objects (the compiled mission loop takes "
-               "the wrench actuation only)")
-    else:
-        record("paper vehicle on its four thrusters (actuation: thrusters, the objects' loop), CPython", us_pt,
-               "us per step", "for information", None)
+        us_ptf = objects_step_in("paper_thrusters", "numba", R_remus, fast=True)
+        record("paper vehicle on its four thrusters, the mission as one kernel call, numba binding", us_ptf,
+               "us per step", "<= 2 (#30)", us_ptf <= 2, us_ptn, "naive: the objects' loop with the actuators' "
+               "kernels in numba; set-up of the call and the SimResult included")
     per_mode = 5 if a.quick else 20
     wall_rc, n_rc = remus_campaign(per_mode)
     record(f"REMUS campaign, the disturbed survey, {per_mode} draws per mode ({n_rc} missions, 4 modes), 2 processes",

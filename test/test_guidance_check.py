@@ -33,7 +33,7 @@ def test_eq5_on_a_leg_shorter_than_the_lookahead_passes_the_waypoint_off_its_sph
     assert reference_misses([_short(True), _short(True, initial_position_ned=on_track)]) == ([[], []], [True, True])
 
 
-def test_the_check_runs_a_batch_whose_rows_are_the_single_runs():
+def test_the_check_of_many_scenarios_is_each_ones_own_check():
     starts = ([0.0, 1.0, 0.0], [0.0, -0.2, 0.5], [-1.0, 0.6, 0.0])
     scs = [_short(False, initial_position_ned=p) for p in starts]
     assert reference_misses(scs)[0] == [reference_misses([sc])[0][0] for sc in scs]

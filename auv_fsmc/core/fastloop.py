@@ -1,16 +1,16 @@
 """The closed loop of one vehicle as one kernel call (kernels/loop.py): what
 `simulate` runs when it can, in the binding of kernels.scalar_name() (numba when installed:
-about 1 us a step; else the same kernels in CPython).
+about 1 us a step on the paper model, 4-8 on the REMUS; else the same kernels in CPython).
 
-It applies to a fresh Plant (the paper model or the 6-DOF model without lifting surfaces, driven
-by the wrench, disturbance a sinusoid or a constant, noise and current streams not yet drawn from), a
-fresh one-vehicle LOSGuidance and a fresh SlidingModeController (`applies`);
-anything else, or a run whose state or law goes non-finite, runs the objects (core/simulator.py's
+It applies to a fresh Plant (the paper model or the 6-DOF model, lifting surfaces included, driven by the
+wrench or by thrusters and fins behind an Allocator of theirs, disturbance a sinusoid or a constant, noise and
+current streams not yet drawn from), a fresh one-vehicle LOSGuidance and a fresh SlidingModeController
+(`applies`); anything else, or a run whose state or law goes non-finite, runs the objects (core/simulator.py's
 closed_loop), which give the same numbers (test/test_fastloop.py) and raise the errors. The loop steps the
 guidance's and the controller's own named parameters and state (kernels/los.py, kernels/controller.py) and
-hands their states back whole; the plant's (kernels/loop.py's PlantParams, PlantState) are built here from
-the Plant, and its state, time and counters and the route's record written back as the objects' loop would
-leave them.
+hands their states back whole; the plant's and the actuators' (kernels/loop.py's PlantParams, PlantState,
+ActuationParams, ActuationState) are built here from the Plant and the Allocator, and their states, time and
+counters and the route's record written back as the objects' loop would leave them.
 """
 import math
 
@@ -131,7 +131,6 @@ def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
     K = kernels.load(binding or kernels.scalar_name(), _model(plant.model))
     compiled = ".bound_numba" in K.__name__
     rows = (lambda a: a) if compiled else (lambda a: a.tolist())
-    cont = (lambda v: np.array(v, dtype=float)) if compiled else list
     f = float
     # plant: its parameters and state (kernels/loop.py's PlantParams, PlantState), the random rows it would draw
     cur, noise = plant.current, plant.noise
@@ -140,7 +139,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
     normals_c = rows(cur.rng.standard_normal((n, 2)) if gm_on else np.zeros((1, 2)))
     normals_n = rows(noise.rng.standard_normal((n, 12)) if noise.active else np.zeros((1, 12)))
     coefficients = plant.model.coefficients
-    if _model(plant.model) == "six":     # + the step (its stiffness bound asks the tight one per step), no surfaces
+    if _model(plant.model) == "six":     # + the step (its stiffness bound asks the tight one per step), the surfaces
         coefficients = plant.model.step_params(plant.dt, compiled=compiled)
     tau_max = (math.inf,) * 6 if alloc is not None else tuple(map(f, plant.tau_max))     # thrusters: their own limits
     pp = PlantParams(f(plant.dt), coefficients, tau_max, plant.disturbance.kernel_args(),
@@ -150,10 +149,8 @@ def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
                     cur.velocity is STILL_WATER, int(plant.clipped), int(plant.substeps))
     # guidance: its own named parameters and state (kernels/los.py), the legs as an array under numba
     g = guidance
-    gp = g.params._replace(legs=np.array(g.params.legs, dtype=float)) if compiled else g.params
-    nw = len(g.wps)
-    arrival_t, miss_d, arrival_d = cont([math.nan] * nw), cont([math.nan] * nw), cont([math.nan] * nw)
-    guid_args = (gp, g.state, arrival_t, miss_d, arrival_d)
+    gp, records = _guidance_args(g, compiled)
+    guid_args = (gp, g.state) + records
     # controller: its own named parameters and state (kernels/controller.py), as arrays under numba
     c = controller
     nsets = len(c.params.q)
@@ -179,18 +176,45 @@ def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
     # what the objects would hold now (the run's record)
     plant.x, plant.k, plant.t = tuple(map(f, ps.x)), int(ps.k), f(ps.t)
     plant.clipped, plant.substeps = int(ps.clipped), int(ps.substeps)
-    g.arrival_t, g.miss_d, g.arrival_d = (list(map(f, a)) for a in (arrival_t, miss_d, arrival_d))
-    g.state = gs
+    _guidance_back(g, gs, records)
     c.state = _lists(cs) if compiled else cs
     if alloc is not None:
         plant.bank.f, alloc.saturated = np.array(ast.f, dtype=float), int(ast.saturated)
         if plant.fin_bank is not None:
             plant.fin_bank.delta = np.array(ast.delta, dtype=float)
             plant._delta = _fin_means(plant, logs, steps)
-    out = tuple(lg[:steps] for lg in logs) if compiled else tuple(np.asarray(lg[:steps], dtype=float) for lg in logs)
+    cut = (lambda lg: lg[:steps]) if compiled else (lambda lg: np.asarray(lg[:steps], dtype=float))  # noqa: E731
+    out = tuple(cut(lg) for lg in logs[:6])
     if alloc is None:
-        return out[:6] + (None, None, None)
-    return out[:6] + (out[6], out[7], out[8] if plant.fin_bank is not None else None)
+        return out + (None, None, None)
+    return out + (cut(logs[6]), cut(logs[7]), cut(logs[8]) if plant.fin_bank is not None else None)
+
+
+def _guidance_args(g, compiled):
+    """A fresh one-vehicle LOSGuidance's parameters for the loops (the legs as an array under numba) and its
+    route's records (arrival_t, miss_d, arrival_d: NaN each, arrays under numba)."""
+    gp = g.params._replace(legs=np.array(g.params.legs, dtype=float)) if compiled else g.params
+    nan = [math.nan] * len(g.wps)
+    return gp, tuple(np.array(nan) if compiled else list(nan) for _ in range(3))
+
+
+def _guidance_back(g, gs, records):
+    """The guidance's state and the route's records as the objects would hold them after the run."""
+    g.arrival_t, g.miss_d, g.arrival_d = (list(map(float, a)) for a in records)
+    g.state = gs
+
+
+def fly_reference(guidance, start, dt, n, binding=None):
+    """kernels/loop.py's reference_loop on a fresh one-vehicle LOSGuidance (core/guidance_check.py's ideal
+    vehicle): at most n steps of dt [s] from start (x, y, z [m, NED], psi [rad], u [m/s]), in the binding of
+    kernels.scalar_name() unless given; the guidance is left as the objects would leave it."""
+    if guidance.n is not None or guidance.started or type(guidance) is not LOSGuidance:
+        raise ValueError("fly_reference needs a fresh one-vehicle LOSGuidance")
+    K = kernels.load(binding or kernels.scalar_name())
+    gp, records = _guidance_args(guidance, ".bound_numba" in K.__name__)
+    gs = K.reference_loop(int(n), float(dt), gp, guidance.state, tuple(map(float, start)), records)
+    _guidance_back(guidance, gs, records)
+    return guidance
 
 
 def _fin_means(plant, logs, steps):

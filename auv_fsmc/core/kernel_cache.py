@@ -22,7 +22,9 @@ def main(argv=None):
         fastloop.run(*Scenario.from_params_file(None, {"plant_sim": {"model": model}}).build(), 20, binding="numba")
     from .paths import config_dir
     from .simulator import simulate
-    simulate(Scenario.from_params_file(config_dir() / "remus_survey.yaml"), t_max=1.0)   # the actuators' kernels
+    simulate(Scenario.from_params_file(config_dir() / "remus_survey.yaml"), t_max=1.0)   # behind the allocator
+    from .guidance_check import reference_misses
+    reference_misses([Scenario.from_params_file()], t_max=1.0)        # the ideal vehicle's loop
     hits = sum(bound_numba.mission_loop.stats.cache_hits.values())
     print(f"numba kernels {'loaded from the cache' if hits else 'compiled and cached'} in "
           f"{time.perf_counter() - t0:.1f} s ({bound_numba.mission_loop.stats.cache_path})")

@@ -26,7 +26,7 @@ from .controller import control_step
 from .integrate import rk4
 from .los import guidance_step
 from .paper import current_step, disturbance_at, noisy_odometry, substeps_for
-from .prims import clip, isfinite, put, put_rows, rows
+from .prims import clip, cos, isfinite, put, put_rows, rows, sin
 
 MAX_SUBSTEPS = 10_000
 
@@ -186,3 +186,25 @@ def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, act, logs):
         if not ok:
             return k + 1, 1, ps, gs, cs, ast
     return n, 0, ps, gs, cs, ast
+
+
+def reference_loop(n, dt, gp, gs, start, records):
+    """The guidance flown by a vehicle that follows its reference exactly (core/guidance_check.py): per step of
+    dt the odometry of a level vehicle at (x, y, z) with heading psi, surge speed u, heave w and yaw rate r, the
+    guidance's answer (guidance_step), and the vehicle given this step's reference (psi_d, u_d, z_d, z_dot_d,
+    r_d) and moved over ground by u_d along psi_d for dt. start: (x, y, z, psi, u) [m, m, m, rad, m/s; NED];
+    records: the route's (arrival_t, miss_d, arrival_d), written in place. Returns the GuidanceState at the end
+    (the route complete, or n steps flown)."""
+    arrival_t, miss_d, arrival_d = records
+    x, y, z, psi, u = start
+    w = 0.0
+    r = 0.0
+    for k in range(n):
+        nav = (k * dt, x, y, z, 0.0, 0.0, psi, u, 0.0, w, 0.0, 0.0, r)
+        gs, ref = guidance_step(gp, gs, nav, True, arrival_t, miss_d, arrival_d)
+        if gs.complete:
+            return gs
+        psi, u, z, w, r = ref[0], ref[6], ref[3], ref[4], ref[1]
+        x = x + dt * u * cos(psi)
+        y = y + dt * u * sin(psi)
+    return gs
