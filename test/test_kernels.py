@@ -357,7 +357,7 @@ def test_a_control_step_agrees_on_all_three_bindings(seed, mode, case, level):
     vehicle's python run to TOL."""
     from auv_fsmc.core.batch import stack_configs
     from auv_fsmc.core.control import SlidingModeController
-    from auv_fsmc.core.fastloop import numba_args
+    from auv_fsmc.core.control import numba_args
     from auv_fsmc.core.ops import ArrayOps
     from auv_fsmc.core.paths import config_dir
     from auv_fsmc.core.scenario import Scenario
@@ -396,6 +396,36 @@ def test_a_control_step_agrees_on_all_three_bindings(seed, mode, case, level):
             _close([_of(v, j) for v in tau], outs[i][0])
             _close([[_of(v, j) for v in row] for row in out], outs[i][1])
 
+
+
+@pytest.mark.parametrize("case", range(len(CONTROL_CASES)))
+def test_a_controller_object_on_the_numba_binding_steps_as_on_cpython(case):
+    """SlidingModeController(binding="numba") (the bench's per-message row) hands its tuples to the compiled
+    control_step as numba_args makes them and takes the state back as lists: every output and the whole state
+    after a run equal the CPython object's, bit for bit."""
+    from auv_fsmc.core.control import NonFiniteLaw, SlidingModeController
+    from auv_fsmc.core.guidance import Reference
+    from auv_fsmc.core.nav import NavState
+    from auv_fsmc.core.paths import config_dir
+    from auv_fsmc.core.scenario import Scenario
+    name, over = CONTROL_CASES[case]
+    cfg = Scenario.from_params_file(config_dir() / name, {"fsmc_controller": over}).build()[2].cfg
+    py, nb = SlidingModeController(cfg), SlidingModeController(cfg, binding="numba")
+    rng = np.random.default_rng(case)
+    for nav, ref in _control_inputs(rng, (0.1 * np.arange(40)).tolist(), False):
+        psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_ddot_d, u_dot_d = ref
+        r = Reference(nav[0], psi_d=psi_d, r_d=r_d, z_d=z_d, z_dot_d=z_dot_d, u_d=u_d, r_dot_d=r_dot_d,
+                      z_ddot_d=z_ddot_d, u_dot_d=u_dot_d)
+        out = []
+        for c in (py, nb):
+            try:
+                out.append(c.step(NavState(*nav), r))
+            except NonFiniteLaw:        # random inputs: the water speed's law can go non-finite; both refuse
+                out.append(None)
+        a, b = out
+        assert (a is None) == (b is None)
+        assert a is None or (a.tau == b.tau and a.dofs == b.dofs)
+        assert py.state == nb.state
 
 def _of(v, j):
     """Vehicle j's value of a batch quantity (an array (N,), or a float all vehicles share)."""

@@ -41,6 +41,8 @@ disturbance bound d_max of each DOF (core/fuzzy.py, docs/control.md).
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
+import numpy as np
+
 from . import kernels
 from .current_observer import CurrentObserver
 from .fuzzy import PAPER_CENTRES, PAPER_SIGMA, FuzzyEstimator
@@ -139,6 +141,26 @@ class NonFiniteLaw(ArithmeticError):
     """The law gave a non-finite value for this input; the controller's state is as before it."""
 
 
+MAX_DOFS = 5
+
+
+def numba_args(cp, cs):
+    """ControlParams and ControlState for the numba binding: the per-DOF settings as tuples of five DOFs (one
+    compiled signature for three, four or five; the step reads the first n_dof: tuples, not arrays, as the
+    compiled paper step was 3-4 % faster so), every list of the state as an array, a copy (compiled steps
+    write it in place); a field added to either tuple needs nothing here."""
+    pad = MAX_DOFS - cp.n_dof
+    filler = {"gains": (1.0,) * 5, "model": (1.0, 0.0, 0.0), "tau_max": 1.0, "fin_c": 0.0, "scheduled": False}
+    cp = cp._replace(**{f: getattr(cp, f) + (v,) * pad for f, v in filler.items()})
+    return cp, cs._replace(**{f: np.array(v) for f, v in zip(cs._fields, cs) if isinstance(v, list)})
+
+
+def state_lists(cs):
+    """A compiled run's ControlState as the objects hold it: its arrays as lists of Python floats and bools."""
+    return cs._replace(**{f: v.tolist() for f, v in zip(cs._fields, cs) if isinstance(v, np.ndarray)})
+
+
+
 class SlidingModeController:
     """The law of eq. 13 for one vehicle (floats), or for a batch of vehicles stepped together:
     pass NavState and Reference fields as arrays (N,) and `xp=ArrayOps`; model estimates and
@@ -206,9 +228,13 @@ class SlidingModeController:
 
     def step(self, nav, ref):
         """Command for the odometry `nav` and reference `ref` (both at time nav.t)."""
-        cs, tau, out = self._k.control_step(self.params, self.state, nav, level(nav.phi, nav.theta), ref.psi_d,
-                                            ref.r_d, ref.z_d, ref.z_dot_d, ref.u_d, ref.r_dot_d, ref.z_ddot_d,
+        compiled = ".bound_numba" in self._k.__name__       # its tuples as numba_args makes them, and back
+        cp, cs = numba_args(self.params, self.state) if compiled else (self.params, self.state)
+        cs, tau, out = self._k.control_step(cp, cs, nav, level(nav.phi, nav.theta), ref.psi_d, ref.r_d, ref.z_d,
+                                            ref.z_dot_d, ref.u_d, ref.r_dot_d, ref.z_ddot_d,
                                             ref.u_dot_d)           # kernels/controller.py
+        if compiled:
+            cs = state_lists(cs)
         states = [DofState(o[0], o[1], o[2], tuple(B), o[3], sat) for o, B, sat in zip(out, cs.B, cs.sat)]
         if self.xp is ScalarOps and not self.xp.all_finite([v for st in states for v in (st.s, st.d_hat, st.tau,
                                                                                          *st.B)]):

@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from . import kernels
-from .control import SlidingModeController
+from .control import SlidingModeController, numba_args, state_lists
 from .disturbances import STILL_WATER, ConstantDisturbance, SinusoidDisturbance
 from .guidance import LOSGuidance
 from .kernels.actuation import AllocParams, LagParams, lag_bank_step
@@ -67,25 +67,6 @@ def applies(plant, guidance, controller, alloc=None):
             and not controller.state.started
             and _fresh(plant.current._normals) and _fresh(plant.noise._normals)
             and all(isinstance(v, float) for v in plant.x))
-
-
-MAX_DOFS = 5
-
-
-def numba_args(cp, cs):
-    """ControlParams and ControlState for the numba binding: the per-DOF settings as tuples of five DOFs (one
-    compiled signature for three, four or five; the step reads the first n_dof: tuples, not arrays, as the
-    compiled paper step was 3-4 % faster so), every list of the state as an array, a copy (compiled steps
-    write it in place); a field added to either tuple needs nothing here."""
-    pad = MAX_DOFS - cp.n_dof
-    filler = {"gains": (1.0,) * 5, "model": (1.0, 0.0, 0.0), "tau_max": 1.0, "fin_c": 0.0, "scheduled": False}
-    cp = cp._replace(**{f: getattr(cp, f) + (v,) * pad for f, v in filler.items()})
-    return cp, cs._replace(**{f: np.array(v) for f, v in zip(cs._fields, cs) if isinstance(v, list)})
-
-
-def _lists(cs):
-    """A compiled run's ControlState as the objects hold it: its arrays as lists of Python floats and bools."""
-    return cs._replace(**{f: v.tolist() for f, v in zip(cs._fields, cs) if isinstance(v, np.ndarray)})
 
 
 def log_buffers(n, nsets=5, n_cmd=0, n_fins=0):
@@ -177,7 +158,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
     plant.x, plant.k, plant.t = tuple(map(f, ps.x)), int(ps.k), f(ps.t)
     plant.clipped, plant.substeps = int(ps.clipped), int(ps.substeps)
     _guidance_back(g, gs, records)
-    c.state = _lists(cs) if compiled else cs
+    c.state = state_lists(cs) if compiled else cs
     if alloc is not None:
         plant.bank.f, alloc.saturated = np.array(ast.f, dtype=float), int(ast.saturated)
         if plant.fin_bank is not None:
