@@ -641,7 +641,8 @@ def main(argv=None):
         lp, lnb = law_call("python"), law_call("numba")
         record("controller step (FSMC, three DOFs) called once per message as the nodes call it: the law in the numba "
                "binding", lnb, "us per step", "for information", None, lp, "naive: the CPython binding; the nodes use "
-               "CPython: called from Python per DOF, numba costs about what the law does")
+               "CPython: one numba call of control_step from Python, its tuples converted each way, costs more "
+               "than the step in CPython")
     us6_obj, _ = core_step("fossen6dof", R, fast=False)
     naive6 = naive_step("fossen6dof", max(3, R // 2))
     record("core step, 6-DOF model + guidance + FSMC: the objects' loop", us6_obj, "us per step", "for information",

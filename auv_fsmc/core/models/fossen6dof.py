@@ -87,6 +87,8 @@ class Fossen6DOFModel:
         self._surf, self._rows = surface_table(self.surfaces)
         self._no_delta = (0.0,) * len(self._surf)
         self._n_hull = sum(self._rows[:len(vehicle.hull_lift)])
+        fin_rows = self._rows[len(self._rows) - len(self.fins):] if self.fins else ()
+        self._half_fin = (-1,) * self._n_hull + tuple(j for j, k in enumerate(fin_rows) for _ in range(k))
         self._angles = (None, self._no_delta)       # (fins' angles, every half's) of the last call
         # the surfaces' rate per m/s of flow: their Jacobian is -L |u| J J^T with J = [n; r x n], and the largest
         # eigenvalue of M^-1 times a sum of such terms is at most its trace, sum L J^T M^-1 J
@@ -137,17 +139,15 @@ class Fossen6DOFModel:
             return self._no_delta
         if delta is self._angles[0]:     # the same tuple (immutable) as last time
             return self._angles[1]
-        out = (0.0,) * self._n_hull + tuple(float(a) for a, k in zip(delta, self._rows[-len(self.fins):])
-                                            for _ in range(k))
+        out = tuple(0.0 if j < 0 else float(delta[j]) for j in self.surface_fins())
         if type(delta) is tuple:
             self._angles = (delta, out)
         return out
 
     def surface_fins(self):
         """Per lifting half (surface_table's rows) the index of the fin it belongs to, -1 for the hull's: the
-        map surface_angles applies (kernels/six.py's six_surface_angles takes it)."""
-        fins = self._rows[len(self._rows) - len(self.fins):] if self.fins else ()
-        return (-1,) * self._n_hull + tuple(j for j, k in enumerate(fins) for _ in range(k))
+        map that surface_angles and kernels/six.py's six_surface_angles apply."""
+        return self._half_fin
 
     def deriv(self, t, x, tau, d, vc_ned=(0.0, 0.0, 0.0), delta=None):
         """Eq. 1-2 in plain floats (kernels/six.py: six_rates, or six_surface_rates with the surfaces'
