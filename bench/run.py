@@ -49,20 +49,23 @@ FINDINGS = """## Findings behind the figures
   1e-12 and gave bit-identical REMUS runs; in CPython it costs some 30 us where the cheap bound
   asks for it (every REMUS step). With the compiled loop the study's 6-DOF campaign grew from 20
   to 200 runs per mode (800 missions in 4.8 s; 80 took 19.1 s).
-- The REMUS 100 (thrusters and fins) runs as objects. Its plant step is one call of kernels/loop.py's
-  plant_advance (numba where installed; bit-identical to the objects' RK4), the thrusters' and fins' lags and
-  the allocation are step kernels on named state (`kernels/actuation.py`), and the guidance is one
-  `guidance_step` on named state (kernels/los.py), the compiled loop's own. Where a REMUS step's time goes
-  (cProfile of one disturbed-survey mission, numba, shares of the objects' loop): the controller about a
-  third (five laws called per DOF from Python, the pitch reference, eq. 3), the plant's step with the
-  thrusters' and fins' lags about 30 % (the RK4 kernel itself is a tenth of a step; the rest is the
-  parameters, angles and state handed across), the guidance about a fifth (its update in CPython: the
-  outlier filter, eq. 4-7, the reference model's three filters in sub-steps), the allocation (in the loop's
-  record) about an eighth. One numba call of `guidance_step` from Python costs 8.6 us against 15 us in
-  CPython (the paper's route; unboxing the two NamedTuples is most of
-  it), so calling compiled kernels per component cannot reach the 6 us target: that needs the REMUS mission
-  as one compiled composition (the wrench-driven missions' loop plus the actuators and the bounded
-  allocation), which #30 leaves open.
+- The REMUS 100 (thrusters and fins) and the paper vehicle on its thrusters fly the compiled mission loop
+  (kernels/loop.py behind the allocator: `allocate`, `actuators_step`, the fins' mean angles put into the
+  model's coefficients, `plant_step`), bit for bit as the objects on both bindings. For it the allocation's
+  bounded case became a kernel (kernels/box_lsq.py, BVLS on Householder QR with column pivoting, in place of
+  numpy's SVD least squares; no number of the study's page moved). The objects' loop keeps its earlier
+  profile (cProfile of one disturbed survey, numba kernels: the controller about a third, the plant's step
+  with the lags about 30 %, the guidance a fifth, the allocation an eighth); one numba call of a component's
+  step from Python costs 8-18 us of unboxing, which is why the mission is one call.
+  The REMUS row (15.0 us a step in this run, on a slow stretch of it: two re-runs of the row right after it gave
+  6.5 and 7.9 us, the paper vehicle on thrusters 3.3 and 7.5) includes the call's set-up, fresh log pages and
+  the SimResult. With the log buffers reused (as the batch does) the loop itself took, by hand right after this
+  run (median of seven, set-up of 0.3-0.4 ms subtracted): REMUS FSMC 5.5 us a step, PID 4.8, SMC-tanh 4.9 (68,
+  70 and 28 of about 2,080 allocations saturated); the paper vehicle on thrusters 2.5 against 1.4 on the wrench;
+  the paper hull's 6-DOF model 3.6. So the REMUS's lifting surfaces, allocation and lags cost about 2 us over
+  the 6-DOF paper hull, and the paper vehicle's allocation and four lags about 1 us: the actuators' kernels
+  allocate their outputs (about ten small arrays a step); writing into buffers kept in the actuators' state is
+  what the 2 us target needs.
 - The controller is one `control_step` on named state (kernels/controller.py). Measured by hand beside the
   code before it (2026-12-24, alternating processes, ten pairs): the compiled paper mission 1.34 against 1.27
   us a step (median ratio 1.066), the CPython controller step about unchanged (paper 33 against 30-33 us,
@@ -70,13 +73,11 @@ FINDINGS = """## Findings behind the figures
   two named tuples; the step itself is 0.6 us), so the nodes stay on the CPython binding. Two numbers of two
   copies loaded in one process are not comparable: whichever copy ran second was about 1.6x slower, whichever
   it was.
-- The paper vehicle on its four thrusters (`actuation: thrusters`) runs as objects too: the compiled mission
-  loop takes the wrench actuation only. Its step costs about what the REMUS's does less the fins and the
-  pitch loop; the 2 us target needs the same composition.
-- The REMUS campaign (the study's disturbed survey, cut to 20 draws per mode here) spends its time in the
-  objects' loop above, about 1,900-2,100 steps a mission; building the scenario (4 ms), the guidance's geometry
-  check (36 ms a mission) and the metrics (5 ms) are under a tenth. At that rate the study's 800 missions take
-  about four minutes on two cores, against the 60 s target.
+- The REMUS campaign (the study's disturbed survey, cut to 20 draws per mode here) runs each mission through
+  the compiled loop; the guidance geometry check that every campaign batch runs first flies each draw as one
+  kernel call too (kernels/loop.py's reference_loop: 200 REMUS draws in 0.4 s against 2.2 s for the numpy
+  batch of the guidance it replaced, the same misses). `make study` flew the 800 missions in 21.6 s (258.9 s
+  as objects, the page before).
 - Four nodes in lock-step on the REMUS (thruster_allocator between the controller and the plant, thruster
   and fin commands as JointState) run at about half the paper's rate. A profile of one survey (cProfile,
   2,082 steps): 23 `spin_once` a step against the paper's 14 (the allocator's hop and its two outputs), the
@@ -120,15 +121,10 @@ FINDINGS = """## Findings behind the figures
   odometry gap was 43 ms: the miss followed a stall of the plant process itself, not a slow
   chain. This machine's speed swings from one hour to the next: ratios within one run hold;
   absolute figures move.
-- The run of 2026-12-24 was on a slow hour, and the machine slowed further during it: rows shared with the
-  run of 2026-12-21 took 1.2-3x longer (the paper's objects' loop 128 against 99 us, the controller latency
-  0.40 against 0.13 ms, the recorder 7,000 against 20,000 messages a second, 8 missed real-time steps against
-  none). Alternating this session's code and its starting code (90b98f6): the objects' loop 103-105 against
-  99-105 us, the lock-step with recording 65-104x against 88-116x over four pairs in which the machine
-  itself drifted by a third. The compiled paper step is the one figure the change moved: about 5 % (1.40-1.49
-  against 1.32-1.46 us, alternating), with guidance_step inlined into the loop (10 % as a call). The peak
-  RSS of the 20,000 s mission was 297-306 MiB in three runs today, and 283 MiB (this code) against 287 MiB
-  (the starting code) at 6,000 s, against 230 MiB on 2026-12-21: not from this change, not explained.
+- This run (2026-12-24, evening) moved with the machine as the others did: the 6-DOF loop compiled 5.1 us
+  against 3.7 in the morning's run of the same code path, the REMUS row 15.0 us and 6.5-7.9 in re-runs
+  minutes later, the recorder 12,400 messages a second against 7,000, the peak RSS of the 20,000 s mission
+  229 MiB against 297 (not explained either way). Ratios within a run hold; absolute figures move.
 """
 
 
