@@ -157,3 +157,35 @@ def test_paired_ratios_leave_out_failed_references_and_zero_references():
         rows.append({"mode": "pid", "index": i, "succeeded": i != 3, "surge.rms_steady": other[i]})
     (r,) = S.paired_ratios(rows, metrics=("surge.rms_steady",))
     assert r["n"] == 2 and r["median"] == pytest.approx(3.0)
+
+
+@pytest.mark.parametrize("params,overrides", [(None, {}), ("remus_survey_disturbed.yaml", {}), ("paper_nav.yaml", {}),
+                                              (None, {"plant_sim": {"model": "fossen6dof"}})])
+def test_a_campaign_draw_is_the_scenario_its_overrides_make_from_the_file(params, overrides):
+    """campaign.scenario builds each draw from the base Scenario (Scenario.replaced: only the sections the draw
+    touches validated again): every parameter of every node equals the Scenario read from the params file with
+    the base's and the draw's overrides, over many draws (the sensors' and the filter's too, with navigation)."""
+    path = config_dir() / params if params else None
+    for mode in ("fsmc", "pid"):
+        base = Scenario.from_params_file(path, C._overrides(overrides, mode))
+        for i in range(12):
+            ov = C._overrides(overrides, mode)
+            for node, v in C.draw(5, i, base).items():
+                ov.setdefault(node, {}).update(v)
+            assert C.scenario(path, 5, i, mode, overrides, base) == Scenario.from_params_file(path, ov)
+
+
+def test_a_replaced_scenario_validates_what_it_replaces():
+    """An override out of range, of a parameter that does not exist or of a node that does not exist is refused,
+    naming it; two nodes that only fail together (the allocator on another vehicle) too."""
+    sc = Scenario.from_params_file()
+    with pytest.raises(ConfigError, match="dt"):
+        sc.replaced({"plant_sim": {"dt": -1.0}})
+    with pytest.raises(ConfigError, match="lookahed"):
+        sc.replaced({"los_guidance": {"lookahed": 3.0}})
+    with pytest.raises(ConfigError, match="plant_simm"):
+        sc.replaced({"plant_simm": {"dt": 0.1}})
+    remus = Scenario.from_params_file(config_dir() / "remus_survey.yaml")
+    with pytest.raises(ConfigError, match="vehicle_file"):
+        remus.replaced({"thruster_allocator": {"vehicle_file": "vehicles/paper.yaml"}})
+    assert sc.replaced({"plant_sim": {"dt": 0.05}}).plant["dt"] == 0.05 and sc.plant["dt"] == 0.1

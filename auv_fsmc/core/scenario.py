@@ -210,13 +210,29 @@ class Scenario:
         for node, schema in P.SCHEMAS.items():
             merged = {**sections.get(node, {}), **overrides.get(node, {})}
             vals[node] = P.validate(schema, merged, node)
+        return cls._checked(vals)
+
+    @classmethod
+    def _checked(cls, vals):
+        """The Scenario of validated sections ({node: parameters}), once the checks of two nodes pass."""
         act, alloc = vals["plant_sim"]["actuation"], vals["thruster_allocator"]["actuation"]
         if act != "wrench" and act != alloc:
             raise ConfigError(f"plant_sim.actuation = {act!r} and thruster_allocator.actuation = {alloc!r} must "
                               "agree: the allocator commands the actuators the plant has")
         check_together(vals)
-        return cls(vals["plant_sim"], vals["los_guidance"], vals["fsmc_controller"], vals["thruster_allocator"],
-                   vals["nav_sensors"], vals["nav_filter"])
+        return cls(*(vals[node] for node in P.SCHEMAS))
+
+    def replaced(self, overrides):
+        """This scenario with overrides ({node: {param: value}}) on top, as from_params_file would give it with
+        them added: the sections they touch validated again (their validated values with the overrides), the
+        others kept, the checks of two nodes run again. A campaign's draws (core: 8 ms a draw from the file)."""
+        vals = dict(zip(P.SCHEMAS, (self.plant, self.guidance, self.controller, self.allocator, self.sensors,
+                                    self.nav_filter)))
+        for node, ov in overrides.items():
+            if node not in P.SCHEMAS:
+                raise ConfigError(f"overrides name node {node!r}: not one of {', '.join(P.SCHEMAS)}")
+            vals[node] = P.validate(P.SCHEMAS[node], {**vals[node], **ov}, node)
+        return self._checked(vals)
 
     @classmethod
     def defaults(cls):

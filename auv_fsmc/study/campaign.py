@@ -132,11 +132,8 @@ def _overrides(base_overrides, mode):
 def scenario(params_file, seed, index, mode, base_overrides=None, base=None):
     """Scenario `index` of a campaign around params_file + base_overrides ({node: {name: value}});
     base: that Scenario, if already built."""
-    ov = _overrides(base_overrides, mode)
-    base = base or Scenario.from_params_file(params_file, ov)
-    for node, v in draw(seed, index, base).items():
-        ov.setdefault(node, {}).update(v)
-    return Scenario.from_params_file(params_file, ov)
+    base = base or Scenario.from_params_file(params_file, _overrides(base_overrides, mode))
+    return base.replaced(draw(seed, index, base))
 
 
 def run_batch(task):
