@@ -18,7 +18,7 @@ from auv_fsmc.study import campaign, scenarios
 
 numba = pytest.importorskip("numba", reason="the fast extra (numba) is not installed: `make test` installs it")
 FIELDS = ("nav", "nav_true", "ref", "tau", "error", "s", "d_hat", "B", "saturated")
-RECORD = ("arrivals", "misses", "complete", "outliers", "circling", "arrival_distances")
+RECORD = ("arrivals", "misses", "complete", "outliers", "circling", "arrival_distances", "effort_columns")
 
 
 def same(a, b):

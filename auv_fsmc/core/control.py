@@ -160,7 +160,6 @@ def state_lists(cs):
     return cs._replace(**{f: v.tolist() for f, v in zip(cs._fields, cs) if isinstance(v, np.ndarray)})
 
 
-
 class SlidingModeController:
     """The law of eq. 13 for one vehicle (floats), or for a batch of vehicles stepped together:
     pass NavState and Reference fields as arrays (N,) and `xp=ArrayOps`; model estimates and
