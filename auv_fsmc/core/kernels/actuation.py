@@ -1,6 +1,8 @@
 """The actuators' step kernels on named state: thrusters and fin servos (clip, dead band, first-order lag
-with a rate limit) and the allocation's unbounded solution with its bounds check (the equations are
-core/thrusters.py's and core/fins.py's; their objects build the parameters once and call these).
+with a rate limit), the banks' step together (actuators_step) and the allocation: the weighted
+pseudo-inverse's solution with its bounds check, and the bounded least squares where it breaks a bound
+(box_lsq.py) (the equations are core/thrusters.py's and core/fins.py's; their objects build the parameters
+once and call these, and kernels/loop.py's mission loop calls the same).
 
 Each component is a NamedTuple of parameters, built once from the vehicle file, its state an array, and one
 function per step (issue #30's pattern), decorated with kernels/jit.py's `kernel`: compiled by numba where
