@@ -105,3 +105,17 @@ def test_a_ratio_over_a_few_of_many_draws_gets_no_verdict():
             for i in range(20) for m in ("fsmc", "pid")]
     r = stats.paired_ratios(rows, metrics=("x",))[0]
     assert (r["n"], r["draws"], r["verdict"]) == (4, 20, "too few pairs") and math.isclose(r["median"], 2.0)
+
+
+def test_the_ideal_flight_is_one_guidance_s_first_flight_only():
+    """fastloop.fly_reference flies a fresh guidance (the check's answer: waypoint 1 missed, the route done) and
+    refuses one that has flown, whose state would carry into the flight."""
+    from auv_fsmc.core.fastloop import fly_reference
+    from auv_fsmc.core.scenario import make_guidance
+    sc = _short(False)
+    p = sc.plant
+    start = (*p["initial_position_ned"], p["initial_euler"][2], p["initial_velocity"][0])
+    g = fly_reference(make_guidance(sc.guidance), start, p["dt"], 601)
+    assert g.complete and [i for i, _ in g.misses] == [1]
+    with pytest.raises(ValueError, match="fresh"):
+        fly_reference(g, start, p["dt"], 601)
