@@ -1,13 +1,20 @@
-"""The bounded least squares of the allocation (kernels/box_lsq.py, through core/box_lsq.py) against scipy's
-lsq_linear, an independent implementation, on random problems: never a worse residual, always inside the box,
-the KKT conditions met."""
+"""The bounded least squares of the allocation (kernels/box_lsq.py) against scipy's lsq_linear, an independent
+implementation, on random problems: never a worse residual, always inside the box, the KKT conditions met."""
 import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import lsq_linear
 
-from auv_fsmc.core.box_lsq import box_lsq
+from auv_fsmc.core.kernels.box_lsq import box_lsq as _box_lsq
+
+
+def box_lsq(A, b, lo, hi, x0=None):
+    """The kernel on lists or arrays of any kind (it takes contiguous float arrays); x0 None: zeros."""
+    A = np.ascontiguousarray(A, dtype=float)
+    arr = lambda v: np.ascontiguousarray(v, dtype=float).reshape(-1)     # noqa: E731
+    x, it = _box_lsq(A, arr(b), arr(lo), arr(hi), np.zeros(A.shape[1]) if x0 is None else arr(x0), 0)
+    return x, int(it)
 
 
 def problem(seed, n, m, rank_deficient):
