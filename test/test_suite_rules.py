@@ -11,11 +11,20 @@ TEST = Path(__file__).parent
 
 
 def test_domain_ids_stay_in_the_callers_range(monkeypatch):
+    """Fifty ids from a range of four are those four. The range is this process's own block of 101-212 (apart
+    from the suite's 1-100 and the runs' 215-232), and its leases are given back after: a fixed 140-143, kept
+    leased by a suite's process after the test, left a second suite started beside it no free id there."""
     pytest.importorskip("rclpy", exc_type=ImportError)
     import rosutil
-    monkeypatch.setenv("AUV_FSMC_TEST_DOMAINS", "140-143")
-    ids = {rosutil.fresh_domain_id() for _ in range(50)}
-    assert ids == {140, 141, 142, 143}
+    lo = 101 + 4 * (os.getpid() % 28)
+    monkeypatch.setenv("AUV_FSMC_TEST_DOMAINS", f"{lo}-{lo + 3}")
+    try:
+        ids = {rosutil.fresh_domain_id() for _ in range(50)}
+    finally:
+        for lease in [x for x in rosutil._leases if lo <= x.domain_id <= lo + 3]:
+            rosutil._leases.remove(lease)
+            lease.release()
+    assert ids == set(range(lo, lo + 4))
     monkeypatch.setenv("AUV_FSMC_TEST_DOMAINS", "200-300")
     with pytest.raises(ValueError, match="0 <= lo <= hi <= 232"):
         rosutil.fresh_domain_id()
