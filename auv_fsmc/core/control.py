@@ -172,6 +172,7 @@ class SlidingModeController:
         self.xp = xp
         self.binding = binding or ("python" if xp is ScalarOps else "numpy")
         self._k = kernels.load(self.binding)
+        self._compiled = ".bound_numba" in self._k.__name__      # step hands numba its tuples as numba_args makes them
         if xp is not ScalarOps and (config.observer is not None or config.fin_moment is not None):
             raise ValueError("the current observer and fin-limited moments run for one vehicle, not a batch")
         self._fuzzy = FuzzyEstimator(config.centres, config.sigma)      # the sets' exponent lines, band, B0
@@ -227,7 +228,7 @@ class SlidingModeController:
 
     def step(self, nav, ref):
         """Command for the odometry `nav` and reference `ref` (both at time nav.t)."""
-        compiled = ".bound_numba" in self._k.__name__       # its tuples as numba_args makes them, and back
+        compiled = self._compiled
         cp, cs = numba_args(self.params, self.state) if compiled else (self.params, self.state)
         cs, tau, out = self._k.control_step(cp, cs, nav, level(nav.phi, nav.theta), ref.psi_d, ref.r_d, ref.z_d,
                                             ref.z_dot_d, ref.u_d, ref.r_dot_d, ref.z_ddot_d,

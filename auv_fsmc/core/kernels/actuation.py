@@ -73,6 +73,18 @@ def wrench_of(B, f):
     return out
 
 
+@kernel
+def made_by(ap, f, g):
+    """B(u) f (6,): the wrench that thrusts and fin angles f (m + k,) make at g = |u| u [m^2/s^2] (the fins' columns
+    scale with it)."""
+    m = ap.B.shape[1]
+    made = wrench_of(ap.B, f[:m])
+    for j in range(ap.fin_cols.shape[1]):
+        for i in range(6):
+            made[i] += g * ap.fin_cols[i, j] * f[m + j]
+    return made
+
+
 class AllocParams(NamedTuple):
     """An Allocator's layout, fixed per vehicle: B (6, m) the thrusters' configuration matrix; fin_cols
     (6, k) the fins' columns per unit |u| u (k = 0: no fins); pinv_fixed (m, 6) the thrusters' weighted
@@ -126,11 +138,7 @@ def allocate_unbounded(ap, tau, u):
     for j in range(m + k):
         if not (ap.lo[j] <= f[j] <= ap.hi[j]):
             inside = False
-    made = wrench_of(ap.B, f[:m])
-    for j in range(k):
-        for i in range(6):
-            made[i] += g * ap.fin_cols[i, j] * f[m + j]
-    return t, f, made, inside
+    return t, f, made_by(ap, f, g), inside
 
 
 @kernel
@@ -157,11 +165,7 @@ def allocate_bounded(ap, t, f0, u):
     f, _ = box_lsq(A, b, ap.lo, ap.hi, f0, 0)
     for j in range(nv):
         f[j] = min(max(f[j], ap.lo[j]), ap.hi[j])
-    made = wrench_of(ap.B, f[:m])
-    for j in range(k):
-        for i in range(6):
-            made[i] += g * ap.fin_cols[i, j] * f[m + j]
-    return f, made
+    return f, made_by(ap, f, g)
 
 
 @kernel
