@@ -85,6 +85,35 @@ def test_without_flow_the_fins_give_nothing_and_the_propeller_answers():
     assert np.allclose(made, a.B @ f[:m], rtol=1e-12)
 
 
+def test_the_in_place_steps_on_reused_buffers_equal_the_steps_on_new_arrays():
+    """What the mission loop runs (allocate_into, actuators_step: buffers written step after step, the banks'
+    states in place) equals allocate and lag_bank_step on new arrays at every step of a random sequence, the
+    buffers NaN at the start, no flow (the fins' slots then zero, not last step's) and saturation within it."""
+    a = Allocator(REMUS.thrusters, WEIGHT, REMUS.fins)
+    ap, m, k = a.params, len(REMUS.thrusters), len(REMUS.fins)
+    lp = K.LagParams(np.full(m, -20.0), np.full(m, 20.0), np.zeros(m), np.full(m, 0.2), np.full(m, 50.0))
+    fp = K.LagParams(np.full(k, -0.3), np.full(k, 0.3), np.zeros(k), np.full(k, 0.05), np.full(k, 2.0))
+    t, cmd, made, w, f_mean, d_mean = (np.full(n, np.nan) for n in (6, m + k, 6, 6, m, k))
+    f, delta = np.zeros(m), np.zeros(k)
+    f_new, delta_new = f.copy(), delta.copy()
+    rng = np.random.default_rng(11)
+    saturated = 0
+    for i in range(400):
+        tau = rng.uniform(-40, 40, 6) * (1.0 if i % 2 else 0.02)
+        u = 0.0 if i % 7 == 0 else float(rng.uniform(-0.5, 2.5))
+        sat = K.allocate_into(ap, tau, u, t, cmd, made)
+        want_cmd, want_made, want_sat = K.allocate(ap, tau, u)
+        assert (sat, cmd.tolist(), made.tolist()) == (want_sat, want_cmd.tolist(), want_made.tolist()), i
+        saturated += sat
+        K.actuators_step(lp, fp, ap.B, f, delta, cmd, 0.1, f_mean, w, d_mean)
+        f_new, want_f_mean = K.lag_bank_step(lp, f_new, cmd[:m], 0.1)
+        delta_new, want_d_mean = K.lag_bank_step(fp, delta_new, cmd[m:], 0.1)
+        assert f.tolist() == f_new.tolist() and delta.tolist() == delta_new.tolist(), i
+        assert f_mean.tolist() == want_f_mean.tolist() and d_mean.tolist() == want_d_mean.tolist(), i
+        assert w.tolist() == K.wrench_of(ap.B, want_f_mean).tolist(), i
+    assert 40 < saturated < 360
+
+
 def _cases(n=300, seed=4):
     """Random inputs for the kernels, the same in both processes."""
     rng = np.random.default_rng(seed)

@@ -7,7 +7,9 @@ once and call these, and kernels/loop.py's mission loop calls the same).
 Each component is a NamedTuple of parameters, built once from the vehicle file, its state an array, and one
 function per step (issue #30's pattern), decorated with kernels/jit.py's `kernel`: compiled by numba where
 installed, else the same code in CPython. Small loops rather than numpy calls: on three to five actuators a
-numpy call costs more than its arithmetic.
+numpy call costs more than its arithmetic. Each step is written once, into arrays its caller holds (the `_into`
+kernels and actuators_step: the mission loop allocates them once a run); the forms that return new arrays
+(lag_bank_step, wrench_of, made_by, allocate_unbounded, allocate) wrap them for the objects.
 """
 import math
 from typing import NamedTuple
@@ -48,40 +50,61 @@ def lag_step(x0, xc, T, rate, dt):
 
 
 @kernel
-def lag_bank_step(lp, x, cmd, dt):
-    """(x at t + dt, mean over the step) of a bank of actuators at x driven by the commands cmd held for dt:
-    each command clipped to [lo, hi], zero inside the dead band, then followed by lag_step."""
-    n = x.shape[0]
-    x1 = np.empty(n)
-    mean = np.empty(n)
-    for i in range(n):
+def lag_bank_into(lp, x, cmd, dt, mean):
+    """A bank of actuators at x (n,) driven by the commands cmd held for dt, in place: x becomes x at t + dt and
+    mean (n,) the mean over the step; each command clipped to [lo, hi], zero inside the dead band, then followed
+    by lag_step."""
+    for i in range(x.shape[0]):
         c = min(max(cmd[i], lp.lo[i]), lp.hi[i])
         if abs(c) < lp.dead_band[i]:        # too small a command turns nothing
             c = 0.0
-        x1[i], mean[i] = lag_step(x[i], c, lp.T[i], lp.rate[i], dt)
+        x[i], mean[i] = lag_step(x[i], c, lp.T[i], lp.rate[i], dt)
+
+
+@kernel
+def lag_bank_step(lp, x, cmd, dt):
+    """(x at t + dt, mean over the step): lag_bank_into on new arrays (x is left as it is)."""
+    x1 = x.copy()
+    mean = np.empty(x.shape[0])
+    lag_bank_into(lp, x1, cmd, dt, mean)
     return x1, mean
 
 
 @kernel
-def wrench_of(B, f):
-    """B f: the wrench (6,) that actuator values f make through the configuration matrix B (6, m)."""
-    out = np.zeros(6)
+def wrench_into(B, f, out):
+    """out (6,) = B f: the wrench that actuator values f (m,) make through the configuration matrix B (6, m)."""
+    for i in range(6):
+        out[i] = 0.0
     for j in range(f.shape[0]):
         fj = f[j]
         for i in range(6):
             out[i] += B[i, j] * fj
+
+
+@kernel
+def wrench_of(B, f):
+    """B f (6,), a new array (wrench_into)."""
+    out = np.empty(6)
+    wrench_into(B, f, out)
     return out
 
 
 @kernel
-def made_by(ap, f, g):
-    """B(u) f (6,): the wrench that thrusts and fin angles f (m + k,) make at g = |u| u [m^2/s^2] (the fins' columns
-    scale with it)."""
+def made_into(ap, f, g, made):
+    """made (6,) = B(u) f: the wrench that thrusts and fin angles f (m + k,) make at g = |u| u [m^2/s^2] (the
+    fins' columns scale with it)."""
     m = ap.B.shape[1]
-    made = wrench_of(ap.B, f[:m])
+    wrench_into(ap.B, f[:m], made)
     for j in range(ap.fin_cols.shape[1]):
         for i in range(6):
             made[i] += g * ap.fin_cols[i, j] * f[m + j]
+
+
+@kernel
+def made_by(ap, f, g):
+    """B(u) f (6,), a new array (made_into)."""
+    made = np.empty(6)
+    made_into(ap, f, g, made)
     return made
 
 
@@ -106,27 +129,26 @@ class AllocParams(NamedTuple):
 
 
 @kernel
-def allocate_unbounded(ap, tau, u):
-    """(tau as allocated, f, B(u) f, within bounds) for the wrench tau (6,) at surge speed u through the water
-    [m/s]: tau scaled into the actuators' range if it is beyond `sane` (its direction kept), then the weighted
-    pseudo-inverse's f (core/thrusters.py: with fins (A_0 S)^+ = S^-1 A_0^+, so a fin's angle is the fixed
-    solution over |u| u; at no flow the fins give nothing and the thrusters' own pseudo-inverse answers)."""
+def allocate_unbounded_into(ap, tau, u, t, f, made):
+    """Whether the weighted pseudo-inverse's answer for the wrench tau (6,) at surge speed u through the water
+    [m/s] is within bounds, written into t (6,: tau as allocated), f (m + k,) and made (6,: B(u) f): tau scaled
+    into the actuators' range if it is beyond `sane` (its direction kept), then the pseudo-inverse's f
+    (core/thrusters.py: with fins (A_0 S)^+ = S^-1 A_0^+, so a fin's angle is the fixed solution over |u| u; at
+    no flow the fins give nothing and the thrusters' own pseudo-inverse answers)."""
     m = ap.B.shape[1]
     k = ap.fin_cols.shape[1]
     big = 0.0
     for i in range(6):
         big = max(big, abs(tau[i]))
-    t = tau.copy()
-    if big > ap.sane:
-        for i in range(6):
-            t[i] = tau[i] * (ap.sane / big)
+    for i in range(6):
+        t[i] = tau[i] * (ap.sane / big) if big > ap.sane else tau[i]
     g = abs(u) * u
-    f = np.zeros(m + k)
     if k == 0 or g == 0.0:
-        for j in range(m):
+        for j in range(m + k):
             s = 0.0
-            for i in range(6):
-                s += ap.pinv_fixed[j, i] * t[i]
+            if j < m:
+                for i in range(6):
+                    s += ap.pinv_fixed[j, i] * t[i]
             f[j] = s
     else:
         for j in range(m + k):
@@ -138,7 +160,16 @@ def allocate_unbounded(ap, tau, u):
     for j in range(m + k):
         if not (ap.lo[j] <= f[j] <= ap.hi[j]):
             inside = False
-    return t, f, made_by(ap, f, g), inside
+    made_into(ap, f, g, made)
+    return inside
+
+
+@kernel
+def allocate_unbounded(ap, tau, u):
+    """(tau as allocated, f, B(u) f, within bounds): allocate_unbounded_into on new arrays."""
+    t, f, made = np.empty(6), np.empty(ap.lo.shape[0]), np.empty(6)
+    inside = allocate_unbounded_into(ap, tau, u, t, f, made)
+    return t, f, made, inside
 
 
 @kernel
@@ -169,23 +200,36 @@ def allocate_bounded(ap, t, f0, u):
 
 
 @kernel
-def allocate(ap, tau, u):
-    """(f, B(u) f, saturated) for the wrench tau (6,) at surge speed u through the water [m/s] (a layout that is
-    not redundant): the weighted pseudo-inverse's f where it is within bounds (allocate_unbounded), else the
-    bounded least squares (allocate_bounded; saturated True)."""
-    t, f, made, inside = allocate_unbounded(ap, tau, u)
-    if inside:
-        return f, made, False
-    f, made = allocate_bounded(ap, t, f, u)
-    return f, made, True
+def allocate_into(ap, tau, u, t, f, made):
+    """Whether the wrench tau (6,) at surge speed u through the water [m/s] saturated the actuators (a layout
+    that is not redundant), its f (m + k,) and B(u) f (6,) written into f and made (t (6,): work space, tau as
+    allocated): the weighted pseudo-inverse's f where it is within bounds (allocate_unbounded_into), else the
+    bounded least squares (allocate_bounded)."""
+    if allocate_unbounded_into(ap, tau, u, t, f, made):
+        return False
+    fb, mb = allocate_bounded(ap, t, f, u)
+    for j in range(f.shape[0]):
+        f[j] = fb[j]
+    for i in range(6):
+        made[i] = mb[i]
+    return True
 
 
 @kernel
-def actuators_step(thrusters, fins, B, f, delta, cmd, dt):
-    """(f, delta at t + dt, the thrusters' mean wrench B f_mean (6,), the fins' mean angles (k,)) of the thruster
-    and fin banks at f (m,) and delta (k,) driven for dt by cmd (m + k,: thrusts, then angles; core/plant.py's
-    step_thrust: lag_bank_step on each bank)."""
+def allocate(ap, tau, u):
+    """(f, B(u) f, saturated): allocate_into on new arrays."""
+    t, f, made = np.empty(6), np.empty(ap.lo.shape[0]), np.empty(6)
+    saturated = allocate_into(ap, tau, u, t, f, made)
+    return f, made, saturated
+
+
+@kernel
+def actuators_step(thrusters, fins, B, f, delta, cmd, dt, f_mean, w, d_mean):
+    """The thruster and fin banks at f (m,) and delta (k,) driven for dt by cmd (m + k,: thrusts, then angles;
+    core/plant.py's step_thrust: lag_bank_into on each bank), in place: f and delta become their values at
+    t + dt, f_mean (m,) and d_mean (k,) their means over the step and w (6,) the thrusters' mean wrench
+    B f_mean."""
     m = f.shape[0]
-    f1, f_mean = lag_bank_step(thrusters, f, cmd[:m], dt)
-    d1, d_mean = lag_bank_step(fins, delta, cmd[m:], dt)
-    return f1, d1, wrench_of(B, f_mean), d_mean
+    lag_bank_into(thrusters, f, cmd[:m], dt, f_mean)
+    lag_bank_into(fins, delta, cmd[m:], dt, d_mean)
+    wrench_into(B, f_mean, w)

@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .actuation import AllocParams, LagParams, actuators_step, allocate
+from .actuation import AllocParams, LagParams, actuators_step, allocate_into
 from .controller import control_step
 from .integrate import rk4
 from .los import guidance_step
@@ -122,8 +122,8 @@ class ActuationParams(NamedTuple):
 
 
 class ActuationState(NamedTuple):
-    """f (m,) the thrusts now [N], delta (k,) the fins' angles now [rad], saturated: the allocations that needed
-    the bounded solver."""
+    """f (m,) the thrusts now [N], delta (k,) the fins' angles now [rad] (both stepped in place by the mission
+    loop), saturated: the allocations that needed the bounded solver."""
     f: np.ndarray
     delta: np.ndarray
     saturated: int
@@ -135,8 +135,11 @@ def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, act, logs):
     pa, ast = act                   # ActuationParams and ActuationState (pa.on False: the wrench drives the plant)
     nav_log, true_log, ref_log, tau_log, dof_log, B_log, cmd_log, made_log, angle_log = logs
     ROW = rows(12, 0.0)
-    TAU = np.zeros(6)
-    cmd = np.zeros(ast.f.shape[0] + ast.delta.shape[0])
+    # the actuators' work space, written in place step after step (ast.f and ast.delta too): a new small array
+    # a step costs about as much as its arithmetic under numba
+    m, nf = ast.f.shape[0], ast.delta.shape[0]
+    TAU, T6, cmd, made, w = np.zeros(6), np.zeros(6), np.zeros(m + nf), np.zeros(6), np.zeros(6)
+    f_mean, d_mean = np.zeros(m), np.zeros(nf)
     for k in range(n):
         # -- plant_sim: the odometry at t_k
         true, nav = plant_measure(pp, ps, normals_n[k] if pp.noise_on else normals_n[0])
@@ -165,8 +168,8 @@ def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, act, logs):
             # -- thruster_allocator: the wrench as thrusts and fin angles at the odometry's surge speed
             for i in range(6):
                 TAU[i] = tau[i]
-            cmd, made, sat = allocate(pa.alloc, TAU, nav[7])
-            ast = ActuationState(ast.f, ast.delta, ast.saturated + (1 if sat else 0))
+            if allocate_into(pa.alloc, TAU, nav[7], T6, cmd, made):
+                ast = ActuationState(ast.f, ast.delta, ast.saturated + 1)
             put(cmd_log, k, cmd)
             put(made_log, k, made)
             put(angle_log, k, ast.delta)
@@ -175,9 +178,8 @@ def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, act, logs):
         # -- plant_sim: RK4 to t_{k+1} with the wrench held (core/plant.py's step; step_thrust behind actuators)
         nc = normals_c[k] if pp.gm_on else normals_c[0]
         if pa.on:
-            f, delta, w, mean = actuators_step(pa.thrusters, pa.fins, pa.alloc.B, ast.f, ast.delta, cmd, pp.dt)
-            ast = ActuationState(f, delta, ast.saturated)
-            p = surface_angles(pp.p, pa.half_fin, mean) if mean.shape[0] > 0 else pp.p  # noqa: F821  (the model's)
+            actuators_step(pa.thrusters, pa.fins, pa.alloc.B, ast.f, ast.delta, cmd, pp.dt, f_mean, w, d_mean)
+            p = surface_angles(pp.p, pa.half_fin, d_mean) if nf > 0 else pp.p  # noqa: F821  (the model's)
             # floats, not numpy's scalars: the CPython binding's RK4 would run on those at a third of the speed
             ps, ok = plant_step(pp, ps, (float(w[0]), float(w[1]), float(w[2]), float(w[3]), float(w[4]),
                                          float(w[5])), nc, p)
