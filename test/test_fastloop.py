@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from auv_fsmc.core import fastloop, kernels
 from auv_fsmc.core.control import MODES
+from auv_fsmc.core.disturbances import STILL_WATER
 from auv_fsmc.core.paths import config_dir
 from auv_fsmc.core.plant import PlantDiverged
 from auv_fsmc.core.scenario import Scenario
@@ -120,6 +121,8 @@ def same_actuated(fast, slow, objs, slow_objs, allocators):
         assert (a is None and b is None) or np.array_equal(a, b), f
     (p, _, c), (q, _, d) = objs, slow_objs
     assert p.x == q.x and (p.k, p.t, p.clipped, p.substeps) == (q.k, q.t, q.clipped, q.substeps)
+    assert p.current.velocity == q.current.velocity and (p.current.velocity is STILL_WATER) == (
+        q.current.velocity is STILL_WATER)
     assert np.array_equal(p.bank.f, q.bank.f) and c.state == d.state
     if q.fin_bank is not None:
         assert np.array_equal(p.fin_bank.delta, q.fin_bank.delta) and p._delta == q._delta

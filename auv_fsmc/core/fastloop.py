@@ -9,8 +9,10 @@ current streams not yet drawn from), a fresh one-vehicle LOSGuidance and a fresh
 closed_loop), which give the same numbers (test/test_fastloop.py) and raise the errors. The loop steps the
 guidance's and the controller's own named parameters and state (kernels/los.py, kernels/controller.py) and
 hands their states back whole; the plant's and the actuators' (kernels/loop.py's PlantParams, PlantState,
-ActuationParams, ActuationState) are built here from the Plant and the Allocator, and their states, time and
-counters and the route's record written back as the objects' loop would leave them.
+ActuationParams, ActuationState) are built here from the Plant and the Allocator, and their states (the
+current's velocity too), time and counters and the route's record written back as the objects' loop would
+leave them. Not the random streams: the run draws all the rows it may need at its start, so after it a
+stream's generator is further on than the objects' would be (the objects' loop draws per step).
 """
 import math
 
@@ -157,6 +159,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
     # what the objects would hold now (the run's record)
     plant.x, plant.k, plant.t = tuple(map(f, ps.x)), int(ps.k), f(ps.t)
     plant.clipped, plant.substeps = int(ps.clipped), int(ps.substeps)
+    cur.velocity = STILL_WATER if ps.still else tuple(map(f, ps.vc))
     _guidance_back(g, gs, records)
     c.state = state_lists(cs) if compiled else cs
     if alloc is not None:
