@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from auv_fsmc.core import fastloop, kernels
 from auv_fsmc.core.control import MODES
 from auv_fsmc.core.disturbances import STILL_WATER
+from auv_fsmc.core.kernels.loop import PlantState
 from auv_fsmc.core.paths import config_dir
 from auv_fsmc.core.plant import PlantDiverged
 from auv_fsmc.core.scenario import Scenario
@@ -57,8 +58,7 @@ def test_every_paper_study_scenario_flies_the_objects_mission(binding, mode):
         slow_objs = sc.build()
         slow = simulate(sc, objects=slow_objs, fast=False)
         same(fast, slow)
-        assert (objs[0].clipped, objs[0].substeps) == (slow_objs[0].clipped, slow_objs[0].substeps)
-        assert objs[0].x == slow_objs[0].x and objs[0].t == slow_objs[0].t and objs[0].k == slow_objs[0].k
+        assert objs[0].state == slow_objs[0].state      # the plant's: time, x, the current, the counters
         assert objs[2].state == slow_objs[2].state      # the controller's whole state: weights, memory, outputs
 
 
@@ -90,7 +90,9 @@ def test_campaign_draws_fly_the_objects_mission(index, mode, model):
     sc = campaign.scenario(None, 7, index, mode, {"plant_sim": {"model": model}})
     p, g, c = objs = sc.build()
     assert fastloop.applies(*objs)
-    same(simulate(sc, objects=objs), simulate(sc, fast=False))
+    slow_objs = sc.build()
+    same(simulate(sc, objects=objs), simulate(sc, objects=slow_objs, fast=False))
+    assert p.state == slow_objs[0].state and p.current.velocity != p.current.mean    # the current has moved
 
 
 ACTUATED = {       # vehicles behind the thruster allocator: (params file, overrides)
@@ -120,9 +122,7 @@ def same_actuated(fast, slow, objs, slow_objs, allocators):
         a, b = getattr(fast, f), getattr(slow, f)
         assert (a is None and b is None) or np.array_equal(a, b), f
     (p, _, c), (q, _, d) = objs, slow_objs
-    assert p.x == q.x and (p.k, p.t, p.clipped, p.substeps) == (q.k, q.t, q.clipped, q.substeps)
-    assert p.current.velocity == q.current.velocity and (p.current.velocity is STILL_WATER) == (
-        q.current.velocity is STILL_WATER)
+    assert p.state == q.state and (p.current.velocity is STILL_WATER) == (q.current.velocity is STILL_WATER)
     assert np.array_equal(p.bank.f, q.bank.f) and c.state == d.state
     if q.fin_bank is not None:
         assert np.array_equal(p.fin_bank.delta, q.fin_bank.delta) and p._delta == q._delta
@@ -180,6 +180,23 @@ def test_where_it_does_not_apply_the_objects_fly():
     p, g, c = sc.build()
     p.step((0.0,) * 6)
     assert not fastloop.applies(p, g, c)
+
+
+def test_a_plant_takes_the_state_it_reports():
+    """Plant.state: a PlantState of the plant's own time, state, current and counters, and set, the plant's."""
+    p = Scenario.from_params_file(config_dir() / "paper_6dof_current.yaml").build()[0]
+    for _ in range(3):
+        p.step((10.0, 0.0, 5.0, 0.0, 0.0, 1.0))
+    ps = p.state
+    assert (ps.t0, ps.k, ps.t, ps.x, ps.vc) == (p.t0, 3, p.t, tuple(p.x), tuple(p.current.velocity))
+    q = Scenario.from_params_file(config_dir() / "paper_6dof_current.yaml").build()[0]
+    q.state = ps
+    assert q.state == ps and q.step((1.0,) * 6) == p.step((1.0,) * 6)
+    moved = PlantState(1.0, 2, 1.2, ps.x, (0.1, 0.2, 0.0), False, 5, 7)
+    q.state = moved
+    assert q.state == moved and (q.t0, q.k, q.t, q.clipped, q.substeps) == (1.0, 2, 1.2, 5, 7)
+    q.state = moved._replace(vc=(0.0, 0.0, 0.0), still=True)
+    assert q.current.velocity is STILL_WATER
 
 
 def test_a_run_that_diverges_falls_back_to_the_objects_which_raise(binding):

@@ -7,11 +7,11 @@ wrench or by thrusters and fins behind an Allocator of theirs, disturbance a sin
 current streams not yet drawn from), a fresh one-vehicle LOSGuidance and a fresh SlidingModeController
 (`applies`); anything else, or a run whose state or law goes non-finite, runs the objects (core/simulator.py's
 closed_loop), which give the same numbers (test/test_fastloop.py) and raise the errors. The loop steps the
-guidance's and the controller's own named parameters and state (kernels/los.py, kernels/controller.py) and
-hands their states back whole; the plant's and the actuators' (kernels/loop.py's PlantParams, PlantState,
-ActuationParams, ActuationState) are built here from the Plant and the Allocator, and their states (the
-current's velocity too), time and counters and the route's record written back as the objects' loop would
-leave them. Not the random streams: the run draws all the rows it may need at its start, so after it a
+guidance's, the controller's and the plant's own named parameters and state (kernels/los.py,
+kernels/controller.py; the Plant's kernel_params and state, kernels/loop.py's PlantParams and PlantState) and
+hands their states back whole; the actuators' (ActuationParams, ActuationState) are built here from the
+Plant's banks and the Allocator, and their states and the route's record written back as the objects' loop
+would leave them. Not the random streams: the run draws all the rows it may need at its start, so after it a
 stream's generator is further on than the objects' would be (the objects' loop draws per step).
 """
 import math
@@ -20,10 +20,10 @@ import numpy as np
 
 from . import kernels
 from .control import SlidingModeController, numba_args, state_lists
-from .disturbances import STILL_WATER, ConstantDisturbance, SinusoidDisturbance
+from .disturbances import ConstantDisturbance, SinusoidDisturbance
 from .guidance import LOSGuidance
 from .kernels.actuation import AllocParams, LagParams, lag_bank_step
-from .kernels.loop import ActuationParams, ActuationState, PlantParams, PlantState
+from .kernels.loop import ActuationParams, ActuationState
 from .models.fossen6dof import Fossen6DOFModel
 from .models.paper import PaperModel
 from .plant import Plant
@@ -114,22 +114,12 @@ def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
     K = kernels.load(binding or kernels.scalar_name(), _model(plant.model))
     compiled = ".bound_numba" in K.__name__
     rows = (lambda a: a) if compiled else (lambda a: a.tolist())
-    f = float
-    # plant: its parameters and state (kernels/loop.py's PlantParams, PlantState), the random rows it would draw
+    # plant: its own parameters and state (kernels/loop.py's PlantParams, PlantState), the random rows it would draw
+    pp, ps = plant.kernel_params(compiled), plant.state
     cur, noise = plant.current, plant.noise
     saved = [r.bit_generator.state for r in (cur.rng, noise.rng)]     # restored if the objects must run
-    gm_on = cur.sigma > 0.0 and cur.mu > 0.0
-    normals_c = rows(cur.rng.standard_normal((n, 2)) if gm_on else np.zeros((1, 2)))
-    normals_n = rows(noise.rng.standard_normal((n, 12)) if noise.active else np.zeros((1, 12)))
-    coefficients = plant.model.coefficients
-    if _model(plant.model) == "six":     # + the step (its stiffness bound asks the tight one per step), the surfaces
-        coefficients = plant.model.step_params(plant.dt, compiled=compiled)
-    tau_max = (math.inf,) * 6 if alloc is not None else tuple(map(f, plant.tau_max))     # thrusters: their own limits
-    pp = PlantParams(f(plant.dt), coefficients, tau_max, plant.disturbance.kernel_args(),
-                     gm_on, f(cur.mu), f(cur.sigma), tuple(map(f, cur.mean)), bool(noise.active),
-                     tuple(map(f, noise._sd)))
-    ps = PlantState(f(plant.t0), int(plant.k), f(plant.t), tuple(plant.x), tuple(map(f, cur.velocity)),
-                    cur.velocity is STILL_WATER, int(plant.clipped), int(plant.substeps))
+    normals_c = rows(cur.rng.standard_normal((n, 2)) if pp.gm_on else np.zeros((1, 2)))
+    normals_n = rows(noise.rng.standard_normal((n, 12)) if pp.noise_on else np.zeros((1, 12)))
     # guidance: its own named parameters and state (kernels/los.py), the legs as an array under numba
     g = guidance
     gp, records = _guidance_args(g, compiled)
@@ -157,9 +147,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
             r.bit_generator.state = st
         return None
     # what the objects would hold now (the run's record)
-    plant.x, plant.k, plant.t = tuple(map(f, ps.x)), int(ps.k), f(ps.t)
-    plant.clipped, plant.substeps = int(ps.clipped), int(ps.substeps)
-    cur.velocity = STILL_WATER if ps.still else tuple(map(f, ps.vc))
+    plant.state = ps
     _guidance_back(g, gs, records)
     c.state = state_lists(cs) if compiled else cs
     if alloc is not None:

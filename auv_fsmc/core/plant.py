@@ -16,6 +16,7 @@ from . import kernels
 from .disturbances import (NO_DISTURBANCE, STILL_WATER, ConstantDisturbance, Current, OdometryNoise,
                            SinusoidDisturbance, stack_disturbances)
 from .integrators import rk4_step
+from .kernels.loop import PlantParams, PlantState
 from .ops import ArrayOps, ScalarOps
 from .fins import FinBank
 from .thrusters import ThrusterBank
@@ -77,6 +78,37 @@ class Plant:
         b.xp = ArrayOps
         b._deriv = functools.partial(p0.model.deriv, xp=ArrayOps)
         return b
+
+    @property
+    def state(self):
+        """The plant's state as kernels/loop.py's PlantState (one vehicle): t0, step count k, t [s], x, the
+        current's velocity [m/s, NED] and whether it is still water, the clipped steps and extra sub-steps.
+        Set: the plant takes a PlantState as its own (what a compiled run leaves)."""
+        vc = self.current.velocity
+        return PlantState(self.t0, self.k, self.t, tuple(self.x), tuple(map(float, vc)), vc is STILL_WATER,
+                          self.clipped, self.substeps)
+
+    @state.setter
+    def state(self, ps):
+        self.t0, self.k, self.t = float(ps.t0), int(ps.k), float(ps.t)
+        self.x = tuple(map(float, ps.x))
+        self.current.velocity = STILL_WATER if ps.still else tuple(map(float, ps.vc))
+        self.clipped, self.substeps = int(ps.clipped), int(ps.substeps)
+
+    def kernel_params(self, compiled=False):
+        """kernels/loop.py's PlantParams of this plant (one vehicle, a sinusoid or constant disturbance): dt, the
+        model's coefficients (the 6-DOF model's with its step's; arrays for the numba binding, `compiled`), the
+        wrench's limits (none behind thrusters: their own bound them, as in step_thrust), the disturbance's, the
+        Gauss-Markov current's and the odometry noise's settings."""
+        f = float
+        cur, noise = self.current, self.noise
+        p = self.model.coefficients
+        if hasattr(self.model, "step_params"):     # the 6-DOF model: + the step (its tight stiffness bound), the fins
+            p = self.model.step_params(self.dt, compiled=compiled)
+        tau_max = (math.inf,) * 6 if self.bank is not None else tuple(map(f, self.tau_max))
+        return PlantParams(f(self.dt), p, tau_max, self.disturbance.kernel_args(), cur.sigma > 0.0 and cur.mu > 0.0,
+                           f(cur.mu), f(cur.sigma), tuple(map(f, cur.mean)), bool(noise.active),
+                           tuple(map(f, noise._sd)))
 
     @property
     def actuators(self):
