@@ -22,7 +22,7 @@ from . import kernels
 from .control import SlidingModeController, numba_args, state_lists
 from .disturbances import ConstantDisturbance, SinusoidDisturbance
 from .guidance import LOSGuidance
-from .kernels.actuation import AllocParams, LagParams, lag_bank_step
+from .kernels.actuation import AllocParams, LagParams
 from .kernels.loop import ActuationParams, ActuationState
 from .models.fossen6dof import Fossen6DOFModel
 from .models.paper import PaperModel
@@ -92,7 +92,7 @@ def actuation_args(plant, alloc):
         lag = LagParams(none, none, none, none, none)
         ap = AllocParams(np.zeros((6, 0)), np.zeros((6, 0)), np.zeros((0, 6)), np.zeros((0, 6)), none, none, 1.0,
                          np.ones(6), none, False)
-        return ActuationParams(False, ap, lag, lag, np.zeros(0, dtype=np.int64)), ActuationState(none, none, 0)
+        return ActuationParams(False, ap, lag, lag, np.zeros(0, dtype=np.int64)), ActuationState(none, none, none, 0)
     ap = alloc.params
     ap = AllocParams(*(_c(v) if isinstance(v, np.ndarray) else v for v in ap))
     fins = plant.fin_bank
@@ -101,8 +101,9 @@ def actuation_args(plant, alloc):
     half_fin = (np.array(plant.model.surface_fins(), dtype=np.int64) if fins is not None
                 else np.zeros(0, dtype=np.int64))
     pa = ActuationParams(True, ap, lag(plant.bank.params), fin_lag, half_fin)
+    k = len(fins.delta) if fins is not None else 0
     return pa, ActuationState(_c(plant.bank.f).copy(), _c(fins.delta).copy() if fins is not None else none,
-                              int(alloc.saturated))
+                              np.zeros(k), int(alloc.saturated))
 
 
 def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
@@ -154,7 +155,7 @@ def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
         plant.bank.f, alloc.saturated = np.array(ast.f, dtype=float), int(ast.saturated)
         if plant.fin_bank is not None:
             plant.fin_bank.delta = np.array(ast.delta, dtype=float)
-            plant._delta = _fin_means(plant, logs, steps)
+            plant._delta = tuple(map(float, ast.delta_mean)) if steps >= 2 else None   # the last step flown's
     cut = (lambda lg: lg[:steps]) if compiled else (lambda lg: np.asarray(lg[:steps], dtype=float))  # noqa: E731
     out = tuple(cut(lg) for lg in logs[:6])
     if alloc is None:
@@ -187,13 +188,3 @@ def fly_reference(guidance, start, dt, n, binding=None):
     gs = K.reference_loop(int(n), float(dt), gp, guidance.state, tuple(map(float, start)), records)
     _guidance_back(guidance, gs, records)
     return guidance
-
-
-def _fin_means(plant, logs, steps):
-    """plant._delta as the objects leave it: the fins' mean angles over the last step flown (from the sample
-    before the last: the run ends on a sample), None if none was."""
-    if steps < 2:
-        return None
-    m = len(plant.bank.thrusters)
-    cmd, angle = np.asarray(logs[6][steps - 2][m:], dtype=float), np.asarray(logs[8][steps - 2], dtype=float)
-    return tuple(float(a) for a in lag_bank_step(plant.fin_bank.params, angle, cmd, plant.dt)[1])

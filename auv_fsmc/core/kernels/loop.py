@@ -122,10 +122,12 @@ class ActuationParams(NamedTuple):
 
 
 class ActuationState(NamedTuple):
-    """f (m,) the thrusts now [N], delta (k,) the fins' angles now [rad] (both stepped in place by the mission
-    loop), saturated: the allocations that needed the bounded solver."""
+    """f (m,) the thrusts now [N], delta (k,) the fins' angles now [rad], delta_mean (k,) the fins' mean angles
+    over the last step [rad] (the three stepped in place by the mission loop), saturated: the allocations that
+    needed the bounded solver."""
     f: np.ndarray
     delta: np.ndarray
+    delta_mean: np.ndarray
     saturated: int
 
 
@@ -139,7 +141,7 @@ def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, act, logs):
     # a step costs about as much as its arithmetic under numba
     m, nf = ast.f.shape[0], ast.delta.shape[0]
     TAU, T6, cmd, made, w = np.zeros(6), np.zeros(6), np.zeros(m + nf), np.zeros(6), np.zeros(6)
-    f_mean, d_mean = np.zeros(m), np.zeros(nf)
+    f_mean, d_mean = np.zeros(m), ast.delta_mean
     for k in range(n):
         # -- plant_sim: the odometry at t_k
         true, nav = plant_measure(pp, ps, normals_n[k] if pp.noise_on else normals_n[0])
@@ -169,7 +171,7 @@ def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, act, logs):
             for i in range(6):
                 TAU[i] = tau[i]
             if allocate_into(pa.alloc, TAU, nav[7], T6, cmd, made):
-                ast = ActuationState(ast.f, ast.delta, ast.saturated + 1)
+                ast = ActuationState(ast.f, ast.delta, ast.delta_mean, ast.saturated + 1)
             put(cmd_log, k, cmd)
             put(made_log, k, made)
             put(angle_log, k, ast.delta)
