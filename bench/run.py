@@ -409,6 +409,25 @@ def ros_lockstep(repeats, executor, record=True, params_file=None):
     return statistics.median(rates)
 
 
+def skeleton(repeats, steps=1944):
+    """Median x real time of bench/skeleton.py's lock-step (recorded to MCAP), the paper mission's step count."""
+    import tempfile
+
+    import rclpy
+
+    from bench.skeleton import skeleton_lockstep
+    rates = []
+    for _ in range(repeats):
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx, domain_id=bench_domain())
+        try:
+            with tempfile.TemporaryDirectory() as tmp:
+                rates.append(skeleton_lockstep(ctx, steps, Path(tmp) / "s" / "s_0.mcap"))
+        finally:
+            rclpy.try_shutdown(context=ctx)
+    return statistics.median(rates)
+
+
 def controller_latency(n):
     """odom published -> cmd_wrench received, one process, controller node only (plus a probe)."""
     import rclpy
@@ -723,10 +742,17 @@ def main(argv=None):
            note=f"{len(rows)} missions, from scenario draw to metrics, worker start-up included; naive: the numpy "
            "batch")
     try:
-        ev = ros_lockstep(3, "events")
+        pairs = [(ros_lockstep(1, "events"), skeleton(1)) for _ in range(3)]     # alternating: the machine moves
+        ev, sk = (statistics.median(v) for v in zip(*pairs))
         st = ros_lockstep(1 if a.quick else 2, "single")
         record("three ROS nodes in one process, lock-step, MCAP recording (EventsExecutor)", ev, "x real time",
                ">= 1,000 (#16)", ev >= 1000, note=f"SingleThreadedExecutor: {st:.0f}x, ratio {ev / st:.1f}")
+        record("the same topic graph without the nodes' computation (bench/skeleton.py: three raw-byte nodes with "
+               "the nodes' topics, types, QoS and /clock, the same recorder), lock-step, 1,944 steps", sk,
+               "x real time", "for information", None,
+               note=f"the floor of the row above (rclpy, DDS, the recorder), alternating with it: the nodes' "
+               f"adapters and core take {1 - ev / sk:.0%} of their lock-step ({(1 / ev - 1 / sk) * 1e5:.0f} of "
+               f"{1e5 / ev:.0f} us a step)")
         rem = ros_lockstep(1 if a.quick else 3, "events", params_file=ROOT / "config" / "remus_survey.yaml")
         record("four ROS nodes in one process (thruster_allocator added), lock-step, MCAP recording: the REMUS 100 "
                "survey on thrusters and fins", rem, "x real time", ">= 300 (#30)", rem >= 300,
