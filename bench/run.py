@@ -428,11 +428,16 @@ def skeleton(repeats, steps=1944):
     return statistics.median(rates)
 
 
-def controller_latency(n):
-    """odom published -> cmd_wrench received, one process, controller node only (plus a probe)."""
+def controller_latency(n, raw=True, echo=False):
+    """(p50, p99) [ms] of odom published -> cmd_wrench received, one process, the controller node only and a
+    probe. raw: the probe publishes the odometry as bytes serialized before the clock starts and takes the wrench
+    as bytes (else typed: rclpy's serialization of the Odometry and deserialization of the wrench inside the
+    timing, as this row measured before 2026-12-25). echo: a raw-byte node that answers each odometry with a
+    fixed wrench in the controller's place (the floor: rclpy and DDS for the two hops)."""
     import rclpy
     from geometry_msgs.msg import WrenchStamped
     from nav_msgs.msg import Odometry
+    from rclpy.serialization import serialize_message
 
     from auv_fsmc.core.guidance import Reference
     from auv_fsmc.core.nav import NavState
@@ -442,10 +447,18 @@ def controller_latency(n):
     from auv_fsmc.nodes.runtime import make_executor
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=bench_domain())
-    ctrl = FsmcControllerNode(context=ctx)
+    if echo:
+        ctrl = rclpy.create_node("echo", context=ctx)
+        answer = serialize_message(WrenchStamped())
+        cmd = ctrl.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
+        ctrl.create_subscription(Odometry, "odom", lambda m: cmd.publish(answer), qos.DATA, raw=True)
+        ctrl.create_subscription(Odometry, "guidance/reference", lambda m: None, qos.DATA, raw=True)
+    else:
+        ctrl = FsmcControllerNode(context=ctx)
     probe = rclpy.create_node("probe", context=ctx)
     got = []
-    probe.create_subscription(WrenchStamped, "cmd_wrench", lambda m: got.append(time.perf_counter()), qos.DATA)
+    probe.create_subscription(WrenchStamped, "cmd_wrench", lambda m: got.append(time.perf_counter()), qos.DATA,
+                              raw=raw)
     po = probe.create_publisher(Odometry, "odom", qos.DATA)
     pr = probe.create_publisher(Odometry, "guidance/reference", qos.DATA)
     ex = make_executor(context=ctx)
@@ -462,9 +475,10 @@ def controller_latency(n):
         fill_odometry(o, NavState(ns * 1e-9, 0, 0, 1.5, 0, 0, 0.1, 0.8, 0, 0, 0, 0, 0), ns, "world", "base_link")
         pr.publish(rmsg)
         ex.spin_once(timeout_sec=0.01)
+        msg = serialize_message(o) if raw else o
         before = len(got)
         t0 = time.perf_counter()
-        po.publish(o)
+        po.publish(msg)
         while len(got) == before:
             ex.spin_once(timeout_sec=0.01)
         lat.append((got[-1] - t0) * 1e3)
@@ -761,9 +775,16 @@ def main(argv=None):
         nr = ros_lockstep(3, "events", record=False)
         record("the same with --no-record (the in-memory run recorder, raw subscriptions)", nr, "x real time",
                ">= the recording figure", nr >= ev, note=f"ratio to recording {nr / ev:.2f}")
-        p50, p99 = controller_latency(500 if a.quick else 2000)
-        record("controller latency odom -> cmd_wrench, p50", p50, "ms", "<= 0.06 (#16)", p50 <= 0.06)
-        record("controller latency odom -> cmd_wrench, p99", p99, "ms", "<= 0.2 (#16)", p99 <= 0.2)
+        nl = 500 if a.quick else 2000
+        p50, p99 = controller_latency(nl)
+        t50, t99 = controller_latency(nl, raw=False)
+        e50, e99 = controller_latency(nl, echo=True)
+        floor = f"the floor, a raw-byte echo node in the controller's place: p50 {e50:.3f}, p99 {e99:.3f} ms"
+        record("controller latency odom -> cmd_wrench, p50", p50, "ms", "<= 0.06 (#16)", p50 <= 0.06, t50,
+               note="the probe sends and takes bytes; naive: the probe typed (its rclpy serialization inside the "
+               f"timing, as before 2026-12-25); {floor}")
+        record("controller latency odom -> cmd_wrench, p99", p99, "ms", "<= 0.2 (#16)", p99 <= 0.2, t99,
+               note="as the p50 row")
         t_long = 2000.0 if a.quick else 20000.0
         rss, wall_l, steps_l, done_l, tail = long_mission_memory(t_long)
         record(f"mission_runner: a {t_long:.0f} s simulated mission recorded and reported, peak RSS", rss, "MiB",
