@@ -57,15 +57,21 @@ FINDINGS = """## Findings behind the figures
   profile (cProfile of one disturbed survey, numba kernels: the controller about a third, the plant's step
   with the lags about 30 %, the guidance a fifth, the allocation an eighth); one numba call of a component's
   step from Python costs 8-18 us of unboxing, which is why the mission is one call.
-  The REMUS row (15.0 us a step in this run, on a slow stretch of it: two re-runs of the row right after it gave
-  6.5 and 7.9 us, the paper vehicle on thrusters 3.3 and 7.5) includes the call's set-up, fresh log pages and
-  the SimResult. With the log buffers reused (as the batch does) the loop itself took, by hand right after this
-  run (median of seven, set-up of 0.3-0.4 ms subtracted): REMUS FSMC 5.5 us a step, PID 4.8, SMC-tanh 4.9 (68,
-  70 and 28 of about 2,080 allocations saturated); the paper vehicle on thrusters 2.5 against 1.4 on the wrench;
-  the paper hull's 6-DOF model 3.6. So the REMUS's lifting surfaces, allocation and lags cost about 2 us over
-  the 6-DOF paper hull, and the paper vehicle's allocation and four lags about 1 us: the actuators' kernels
-  allocate their outputs (about ten small arrays a step); writing into buffers kept in the actuators' state is
-  what the 2 us target needs.
+  The actuators' steps now write into arrays the loop allocates once a run (`allocate_into`, `actuators_step`)
+  and numba inlines them into the loop (bound_numba.py's `_INLINED`). What they cost was less the arrays than
+  the calls: each passed its named tuples of arrays by value, every array incref'd and decref'd; the paper
+  vehicle's allocation and four lags took 0.65 us a step called, 0.32 inlined (a numba loop of 1e5 steps).
+  By hand after the change, alternating trees (min of 15 runs, log buffers reused): the paper vehicle on
+  thrusters 1.9-2.1 us a step against 2.7 before, the REMUS 4.8-5.2 against 5.4-5.9; in one process,
+  alternating twelve times (medians): the REMUS's loop 5.0 us with the logs reused, 5.3 with fresh logs, 5.7
+  through `simulate` (its allocator, set-up and SimResult included; what the row times). The rows of this run
+  (REMUS 11.2 us, paper on thrusters 2.9) fell on a slow stretch: the allocation row beside them took 10.7 us a
+  call against 6.1 yesterday, and three re-runs of the two rows minutes later gave 6.4-11.3 and 2.8-5.2 us.
+  So the 6 us target holds in one process and not in this row; the 2 us target is not met either way (the
+  paper vehicle's RK4, guidance and law are 1.4 us of its step; its four lags' exp and the allocation the
+  rest). Inlining plant_advance, RK4 and the model's deriv as well, or the controller's smc_dof and pitch
+  kernels, moved nothing measurable (the REMUS 0.3 us faster, the paper vehicle 0.2 slower; tried and left);
+  inlining every kernel made the loop's cold compile take over ten minutes.
 - The controller is one `control_step` on named state (kernels/controller.py). Measured by hand beside the
   code before it (2026-12-24, alternating processes, ten pairs): the compiled paper mission 1.34 against 1.27
   us a step (median ratio 1.066), the CPython controller step about unchanged (paper 33 against 30-33 us,
@@ -103,15 +109,33 @@ FINDINGS = """## Findings behind the figures
   0.5-1.5 us whatever it computes: the call count, not the arithmetic, sets the rate. Per-vehicle
   random streams add about 0.2 us per vehicle-step in the campaign (14 normals, drawn in blocks
   of 32 rows and transposed so the vehicle index is fastest).
-- The ROS lock-step: per step the rclpy/DDS hops, the node adapters and the core share the time;
-  at dt 0.1 s the 1,000x target leaves 100 us a step, about what rclpy and DDS alone take for the
-  three hops here. The in-memory run recorder subscribes raw and decodes with the nodes' own
-  translation, and a JointState whose frame and names repeat a recent one is read from its
-  positions on (the 30-name controller/state in 2 us instead of 16). The `/clock` subscriptions
-  that `use_sim_time` gives each node cost about 16 %: three runs alternating, without recording,
-  median 197x with sim time and 228x with `use_sim_time: false` for the three nodes (their
-  diagnostics would then be stamped in wall time, so the runs keep sim time). In the profiled
-  loop each lock-step takes 14 `spin_once` calls of about 9 us inside rclpy.
+- The ROS lock-step: per step the rclpy/DDS hops, the node adapters and the core share the time. The
+  skeleton row (bench/skeleton.py: the three nodes' topic graph with their names, types, QoS, /clock
+  subscriptions and the same MCAP recorder, fixed messages, no computation), alternating with the nodes, is
+  the floor on this machine in this run: 277x, 361 us a step, against the nodes' 102x, 980 us; so the nodes'
+  adapters and core take 619 us of a step (63 %), and the 1,000x and 450x targets lie beyond the floor
+  itself. Earlier runs gave 213-294x for the three nodes (2026-12-12/13) and 61-121x since 2026-12-20: the
+  machine, not the code; the commit of the 222x run (8954cc6), run beside today's code, alternating three
+  times on 2026-12-25, gave 97, 74, 115x against 107, 89, 116x. Of the callbacks' time in a cProfile of one
+  recorded run (which inflates Python): the three cores' steps (guidance update, control step, plant step) a
+  quarter, the recorder's MCAP writes a fifth (the skeleton pays those too), the rest the adapters: the CDR
+  packing and unpacking, the ENU/NED conversion, stamps, health and the publishes, no one of them over a
+  tenth. The in-memory run recorder subscribes raw and decodes
+  with the nodes' own translation, and a JointState whose frame and names repeat a recent one is read from its
+  positions on (the 30-name controller/state in 2 us instead of 16). The `/clock` subscriptions that
+  `use_sim_time` gives each node cost about 16 %: three runs alternating, without recording, median 197x with
+  sim time and 228x with `use_sim_time: false` for the three nodes (their diagnostics would then be stamped in
+  wall time, so the runs keep sim time). In the profiled loop each lock-step takes 14 `spin_once` calls of
+  about 9 us inside rclpy.
+- The controller's latency is measured with a probe that sends and takes bytes (from 2026-12-25; the typed
+  probe before it put rclpy's serialization of the Odometry and deserialization of the wrench inside the
+  timing: 0.25 against 0.19 ms p50 in this run). Its floor, a raw-byte node answering in the controller's
+  place, is 0.043 ms p50 here, so the controller node adds about 0.15 ms: its CPython law (34 us a step
+  through the object in this run's row above), the CDR of its three messages, the stamps' checks, its health and
+  its state message. A numba call of `control_step` with its arguments already in numba's form takes 16 us
+  (nearly all of it unboxing the two named tuples; the step 0.6-1 us); the object converts the state each way
+  on top (the row above: 59 against 34 us). The 0.06 ms target needs the law compiled on state kept in numba's
+  form between messages and the node's adapters at a few microseconds: not done.
 - `np.clip` on (N,) arrays is several times slower than `np.minimum(np.maximum(...))`; numpy's
   float64 sine and cosine cost about 5 ns per element here, 10 times a multiplication.
 - Real time: a step counts as missed when the reply to the previous odometry is late. Over
@@ -121,10 +145,9 @@ FINDINGS = """## Findings behind the figures
   odometry gap was 43 ms: the miss followed a stall of the plant process itself, not a slow
   chain. This machine's speed swings from one hour to the next: ratios within one run hold;
   absolute figures move.
-- This run (2026-12-24, evening) moved with the machine as the others did: the 6-DOF loop compiled 5.1 us
-  against 3.7 in the morning's run of the same code path, the REMUS row 15.0 us and 6.5-7.9 in re-runs
-  minutes later, the recorder 12,400 messages a second against 7,000, the peak RSS of the 20,000 s mission
-  229 MiB against 297 (not explained either way). Ratios within a run hold; absolute figures move.
+- This run (2026-12-25, morning) moved with the machine as the others did: the REMUS row 11.2 us and 6.4-11.3
+  in re-runs minutes later, the allocation row 10.7 us a call against 6.1 the evening before, the 20,000 s
+  mission 259 s wall against 297. Ratios within a run hold; absolute figures move.
 """
 
 

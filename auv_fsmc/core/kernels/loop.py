@@ -137,8 +137,8 @@ def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, act, logs):
     pa, ast = act                   # ActuationParams and ActuationState (pa.on False: the wrench drives the plant)
     nav_log, true_log, ref_log, tau_log, dof_log, B_log, cmd_log, made_log, angle_log = logs
     ROW = rows(12, 0.0)
-    # the actuators' work space, written in place step after step (ast.f and ast.delta too): a new small array
-    # a step costs about as much as its arithmetic under numba
+    # the actuators' work space, allocated once and written in place step after step (as ast.f, ast.delta and
+    # ast.delta_mean are): no new array a step
     m, nf = ast.f.shape[0], ast.delta.shape[0]
     TAU, T6, cmd, made, w = np.zeros(6), np.zeros(6), np.zeros(m + nf), np.zeros(6), np.zeros(6)
     f_mean, d_mean = np.zeros(m), ast.delta_mean
