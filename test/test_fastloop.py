@@ -199,6 +199,23 @@ def test_a_plant_takes_the_state_it_reports():
     assert q.current.velocity is STILL_WATER
 
 
+def test_a_plant_on_thrusters_and_fins_takes_the_actuation_state_it_reports():
+    """Plant.actuation: the banks' thrusts, fin angles and the fins' mean over the last step as copies (the
+    compiled loop writes into them in place), and set, the banks'."""
+    p = Scenario.from_params_file(config_dir() / "remus_survey.yaml").build()[0]
+    m, k = len(p.bank.thrusters), len(p.fin_bank.fins)
+    p.step_thrust((20.0,) * m + (0.1,) * k)
+    a = p.actuation
+    assert a.f.tolist() == p.bank.f.tolist() and a.delta.tolist() == p.fin_bank.delta.tolist()
+    assert tuple(a.delta_mean) == p._delta and a.saturated == 0
+    a.f[0], a.delta[0], a.delta_mean[0] = 99.0, 0.3, 0.2
+    assert p.bank.f[0] != 99.0 and p.fin_bank.delta[0] != 0.3 and p._delta[0] != 0.2
+    q = Scenario.from_params_file(config_dir() / "remus_survey.yaml").build()[0]
+    q.actuation = a
+    assert q.bank.f.tolist() == a.f.tolist() and q.fin_bank.delta.tolist() == a.delta.tolist()
+    assert q._delta == tuple(a.delta_mean)
+
+
 def test_a_run_that_diverges_falls_back_to_the_objects_which_raise(binding):
     """A state no step can integrate: the kernel reports it, the random streams are put back,
     and the objects raise PlantDiverged as they always did."""

@@ -7,11 +7,10 @@ wrench or by thrusters and fins behind an Allocator of theirs, disturbance a sin
 current streams not yet drawn from), a fresh one-vehicle LOSGuidance and a fresh SlidingModeController
 (`applies`); anything else, or a run whose state or law goes non-finite, runs the objects (core/simulator.py's
 closed_loop), which give the same numbers (test/test_fastloop.py) and raise the errors. The loop steps the
-guidance's, the controller's and the plant's own named parameters and state (kernels/los.py,
-kernels/controller.py; the Plant's kernel_params and state, kernels/loop.py's PlantParams and PlantState) and
-hands their states back whole; the actuators' (ActuationParams, ActuationState) are built here from the
-Plant's banks and the Allocator, and their states and the route's record written back as the objects' loop
-would leave them. Not the random streams: the run draws all the rows it may need at its start, so after it a
+guidance's, the controller's, the plant's and its actuators' own named parameters and state (kernels/los.py,
+kernels/controller.py; the Plant's kernel_params and state, actuation_params and actuation: kernels/loop.py's
+PlantParams, PlantState, ActuationParams and ActuationState) and hands their states back whole, and the
+route's record and the allocator's count as the objects' loop would leave them. Not the random streams: the run draws all the rows it may need at its start, so after it a
 stream's generator is further on than the objects' would be (the objects' loop draws per step).
 """
 import math
@@ -80,30 +79,17 @@ def log_buffers(n, nsets=5, n_cmd=0, n_fins=0):
             np.zeros((n if n_cmd else 1, n_fins)))
 
 
-def _c(a):
-    return np.ascontiguousarray(a, dtype=float)
-
-
 def actuation_args(plant, alloc):
-    """kernels/loop.py's ActuationParams and ActuationState of a plant's thruster and fin banks behind alloc, or
-    the loop's 'off' pair (empty arrays, so that one compiled signature serves both) without one."""
+    """kernels/loop.py's ActuationParams and ActuationState of a plant's thruster and fin banks behind alloc (the
+    Plant's own, with the allocator's saturated count), or the loop's 'off' pair (empty arrays, so that one
+    compiled signature serves both) without one."""
+    if alloc is not None:
+        return plant.actuation_params(alloc.params), plant.actuation._replace(saturated=int(alloc.saturated))
     none = np.zeros(0)
-    if alloc is None:
-        lag = LagParams(none, none, none, none, none)
-        ap = AllocParams(np.zeros((6, 0)), np.zeros((6, 0)), np.zeros((0, 6)), np.zeros((0, 6)), none, none, 1.0,
-                         np.ones(6), none, False)
-        return ActuationParams(False, ap, lag, lag, np.zeros(0, dtype=np.int64)), ActuationState(none, none, none, 0)
-    ap = alloc.params
-    ap = AllocParams(*(_c(v) if isinstance(v, np.ndarray) else v for v in ap))
-    fins = plant.fin_bank
-    lag = lambda lp: LagParams(*map(_c, lp))        # noqa: E731
-    fin_lag = lag(fins.params) if fins is not None else LagParams(none, none, none, none, none)
-    half_fin = (np.array(plant.model.surface_fins(), dtype=np.int64) if fins is not None
-                else np.zeros(0, dtype=np.int64))
-    pa = ActuationParams(True, ap, lag(plant.bank.params), fin_lag, half_fin)
-    k = len(fins.delta) if fins is not None else 0
-    return pa, ActuationState(_c(plant.bank.f).copy(), _c(fins.delta).copy() if fins is not None else none,
-                              np.zeros(k), int(alloc.saturated))
+    lag = LagParams(none, none, none, none, none)
+    ap = AllocParams(np.zeros((6, 0)), np.zeros((6, 0)), np.zeros((0, 6)), np.zeros((0, 6)), none, none, 1.0,
+                     np.ones(6), none, False)
+    return ActuationParams(False, ap, lag, lag, np.zeros(0, dtype=np.int64)), ActuationState(none, none, none, 0)
 
 
 def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
@@ -152,10 +138,9 @@ def run(plant, guidance, controller, n, binding=None, buffers=None, alloc=None):
     _guidance_back(g, gs, records)
     c.state = state_lists(cs) if compiled else cs
     if alloc is not None:
-        plant.bank.f, alloc.saturated = np.array(ast.f, dtype=float), int(ast.saturated)
-        if plant.fin_bank is not None:
-            plant.fin_bank.delta = np.array(ast.delta, dtype=float)
-            plant._delta = tuple(map(float, ast.delta_mean)) if steps >= 2 else None   # the last step flown's
+        alloc.saturated = int(ast.saturated)
+        if steps >= 2:          # the banks stepped (the run ends on a sample: its last one has no step after it)
+            plant.actuation = ast
     cut = (lambda lg: lg[:steps]) if compiled else (lambda lg: np.asarray(lg[:steps], dtype=float))  # noqa: E731
     out = tuple(cut(lg) for lg in logs[:6])
     if alloc is None:

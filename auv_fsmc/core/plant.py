@@ -16,7 +16,8 @@ from . import kernels
 from .disturbances import (NO_DISTURBANCE, STILL_WATER, ConstantDisturbance, Current, OdometryNoise,
                            SinusoidDisturbance, stack_disturbances)
 from .integrators import rk4_step
-from .kernels.loop import PlantParams, PlantState
+from .kernels.actuation import AllocParams, LagParams
+from .kernels.loop import ActuationParams, ActuationState, PlantParams, PlantState
 from .ops import ArrayOps, ScalarOps
 from .fins import FinBank
 from .thrusters import ThrusterBank
@@ -109,6 +110,35 @@ class Plant:
         return PlantParams(f(self.dt), p, tau_max, self.disturbance.kernel_args(), cur.sigma > 0.0 and cur.mu > 0.0,
                            f(cur.mu), f(cur.sigma), tuple(map(f, cur.mean)), bool(noise.active),
                            tuple(map(f, noise._sd)))
+
+    def actuation_params(self, alloc_params):
+        """kernels/loop.py's ActuationParams of this plant's thruster (and fin) banks behind an allocation of the
+        layout alloc_params (an Allocator's AllocParams, not redundant): the banks' LagParams and, per lifting
+        half of the model, the fin it belongs to. Arrays contiguous floats, as numba compiles one signature."""
+        c = lambda a: np.ascontiguousarray(a, dtype=float)        # noqa: E731
+        ap = AllocParams(*(c(v) if isinstance(v, np.ndarray) else v for v in alloc_params))
+        fins = self.fin_bank
+        none = np.zeros(0)
+        fin_lag = LagParams(*map(c, fins.params)) if fins is not None else LagParams(none, none, none, none, none)
+        half_fin = np.array(self.model.surface_fins() if fins is not None else (), dtype=np.int64)
+        return ActuationParams(True, ap, LagParams(*map(c, self.bank.params)), fin_lag, half_fin)
+
+    @property
+    def actuation(self):
+        """The banks' state as kernels/loop.py's ActuationState (copies; saturated 0, the allocator's count): the
+        thrusts [N], the fins' angles [rad] and their mean over the last step (zeros before one). Set: the banks
+        take it as theirs, and the fins' mean is the one the next step's lift starts from."""
+        k = len(self.fin_bank.delta) if self.fin_bank is not None else 0
+        mean = np.zeros(k) if self._delta is None else np.array(self._delta, dtype=float)
+        delta = self.fin_bank.delta.astype(float) if self.fin_bank is not None else np.zeros(0)
+        return ActuationState(self.bank.f.astype(float), delta, mean, 0)
+
+    @actuation.setter
+    def actuation(self, ast):
+        self.bank.f = np.array(ast.f, dtype=float)
+        if self.fin_bank is not None:
+            self.fin_bank.delta = np.array(ast.delta, dtype=float)
+            self._delta = tuple(map(float, ast.delta_mean))
 
     @property
     def actuators(self):
