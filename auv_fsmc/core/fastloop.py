@@ -10,8 +10,9 @@ closed_loop), which give the same numbers (test/test_fastloop.py) and raise the 
 guidance's, the controller's, the plant's and its actuators' own named parameters and state (kernels/los.py,
 kernels/controller.py; the Plant's kernel_params and state, actuation_params and actuation: kernels/loop.py's
 PlantParams, PlantState, ActuationParams and ActuationState) and hands their states back whole, and the
-route's record and the allocator's count as the objects' loop would leave them. Not the random streams: the run draws all the rows it may need at its start, so after it a
-stream's generator is further on than the objects' would be (the objects' loop draws per step).
+route's record and the allocator's count as the objects' loop would leave them. Not the random streams: the
+run draws all the rows it may need at its start, so after it a stream's generator is further on than the
+objects' would be (the objects' loop draws per step).
 """
 import math
 
