@@ -97,7 +97,9 @@ FINDINGS = """## Findings behind the figures
   global of the binding, not an argument), and it does not notice that a kernel called from another file
   changed: a cached loop kept an edited guidance kernel's old code (found as a 1-ulp difference). The cache is
   stamped with a hash of every kernel source and cleared when it changes. A cold compile of the loops on both
-  models takes about 16 s, a start from the cache 0.4 s; `make` warms it at install.
+  models took about 16 s; with the REMUS's and the actuators' kernels in them about 60 s (58 s at 387b982,
+  62 with the actuators' steps inlined, 2026-12-25, idle), a start from the cache 0.4 s; `make` warms it at
+  install.
 - The compiled batch runs the vehicles one by one. Fresh log pages cost as much as the steps on
   this VM (the first write to a page costs 2-9 us): with one set of log buffers reused from
   vehicle to vehicle it went from 0.39 to 0.66 million vehicle-steps per second on 200 vehicles.
