@@ -95,12 +95,26 @@ def start_nodes(names, domain, *ros_args):
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) for n in names}
 
 
+def output_or_stacks(p, timeout):
+    """A stopped process's output; one still running after timeout [s] fails with every thread's stack: SIGABRT,
+    on which faulthandler (the EventsExecutor enables it in the nodes) prints them without needing the GIL."""
+    import signal
+    import subprocess
+    try:
+        return p.communicate(timeout=timeout)[0]
+    except subprocess.TimeoutExpired:
+        p.send_signal(signal.SIGABRT)
+        out = p.communicate(timeout=30)[0] or ""
+        raise AssertionError(f"{p.args[0]} still running {timeout:g} s after SIGINT; its stacks on SIGABRT:\n"
+                             f"{out[-8000:]}") from None
+
+
 def stop_nodes(procs, timeout=60):
     """SIGINT each process and collect its output: {name: output}; each must exit 0, no traceback."""
     import signal
     for p in procs.values():
         p.send_signal(signal.SIGINT)
-    outs = {n: p.communicate(timeout=timeout)[0] for n, p in procs.items()}
+    outs = {n: output_or_stacks(p, timeout) for n, p in procs.items()}
     for n, p in procs.items():
         assert p.returncode == 0 and "Traceback" not in outs[n], (n, outs[n][-2000:])
     return outs

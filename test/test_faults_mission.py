@@ -26,7 +26,7 @@ from auv_fsmc.nodes.los_guidance import LosGuidanceNode  # noqa: E402
 from auv_fsmc.nodes.plant_sim import PlantSim  # noqa: E402
 from auv_fsmc.apps.run_recorder import RunRecorder  # noqa: E402
 from auv_fsmc.nodes.runtime import make_executor  # noqa: E402
-from rosutil import fresh_domain_id  # noqa: E402
+from rosutil import fresh_domain_id, output_or_stacks  # noqa: E402
 
 BIN = Path(sys.executable).parent
 PARAMS = str(config_dir() / "paper.yaml")
@@ -121,7 +121,7 @@ def _stop(procs):
     for p in procs:
         if p.poll() is None:
             p.send_signal(signal.SIGINT)
-    return [p.communicate(timeout=30)[0] for p in procs]
+    return [output_or_stacks(p, 30) for p in procs]
 
 
 def test_controller_killed_and_restarted_mid_mission(tmp_path):
