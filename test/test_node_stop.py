@@ -56,3 +56,23 @@ def test_a_process_that_hangs_after_the_signal_prints_its_stacks_and_exits_1():
     assert p.returncode == 1, err
     assert "SIGINT: stopping" in err and "Timeout (0:00:00.500000)!" in err
     assert 'File "<string>", line 1' in err        # the main thread's stack, where it hangs
+
+
+def test_a_node_started_with_the_stop_signals_blocked_still_stops_on_them():
+    """A blocked signal mask survives exec: a node started by a parent that blocks SIGINT and SIGTERM (a
+    supervisor, or a fork from a thread that had them blocked) would never see them. The node unblocks them."""
+    stops = {signal.SIGINT, signal.SIGTERM}
+    p = subprocess.Popen([str(BIN / "fsmc_controller")], env=_env(), stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True,
+                         preexec_fn=lambda: signal.pthread_sigmask(signal.SIG_BLOCK, stops))
+    try:
+        time.sleep(3.0)
+        assert p.poll() is None
+        p.send_signal(signal.SIGINT)
+        out = p.communicate(timeout=30)[0]
+    finally:
+        if p.poll() is None:
+            p.kill()
+            out = p.communicate()[0]
+    assert p.returncode == 0, out[-2000:]
+    assert "[fsmc_controller] stopped: " in out and "Traceback" not in out

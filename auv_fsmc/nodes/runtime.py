@@ -102,6 +102,10 @@ def stop_on_signals(grace=None):
     signal.set_wakeup_fd(w.fileno(), warn_on_full_buffer=False)
     for sig in STOP_SIGNALS:        # the C-level handler must be installed; the Python-level one has nothing to do
         signal.signal(sig, lambda _signum, _frame: None)
+    # a blocked signal mask survives exec: a node started by a parent that blocks them (a supervisor, a fork from a
+    # thread that had them blocked) would never receive them (seen: a restarted controller that ignored SIGINT in
+    # a CI run); the threads started after this (DDS's, the signal thread) inherit the unblocked mask
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
 
     def wait():
         got = r.recv(1)
