@@ -103,10 +103,25 @@ def output_or_stacks(p, timeout):
     try:
         return p.communicate(timeout=timeout)[0]
     except subprocess.TimeoutExpired:
+        masks = _signal_masks(p.pid)
         p.send_signal(signal.SIGABRT)
         out = p.communicate(timeout=30)[0] or ""
-        raise AssertionError(f"{p.args[0]} still running {timeout:g} s after SIGINT; its stacks on SIGABRT:\n"
-                             f"{out[-8000:]}") from None
+        raise AssertionError(f"{p.args[0]} still running {timeout:g} s after SIGINT; its threads' signal masks "
+                             f"(/proc):\n{masks}\nits stacks on SIGABRT:\n{out[-8000:]}") from None
+
+
+def _signal_masks(pid):
+    """Per thread of process pid: its name and its blocked, ignored, caught and pending signals (hex masks)."""
+    import glob
+    lines = []
+    for status in sorted(glob.glob(f"/proc/{pid}/task/*/status")):
+        try:
+            fields = dict(line.split(":", 1) for line in open(status) if ":" in line)
+        except OSError:
+            continue
+        lines.append(" ".join(f"{k}={fields.get(k, '?').strip()}" for k in ("Name", "SigBlk", "SigIgn", "SigCgt",
+                                                                            "SigPnd", "ShdPnd")))
+    return "\n".join(lines) or "(none readable)"
 
 
 def stop_nodes(procs, timeout=60):
