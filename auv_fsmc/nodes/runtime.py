@@ -100,12 +100,7 @@ def stop_on_signals(grace=None):
     w.setblocking(False)
     _WAKEUP.extend((r, w))          # kept open for the process's life
     signal.set_wakeup_fd(w.fileno(), warn_on_full_buffer=False)
-    for sig in STOP_SIGNALS:        # the C-level handler must be installed; the Python-level one has nothing to do
-        signal.signal(sig, lambda _signum, _frame: None)
-    # a blocked signal mask survives exec: a node started by a parent that blocks them (a supervisor, a fork from a
-    # thread that had them blocked) would never receive them (seen: a restarted controller that ignored SIGINT in
-    # a CI run); the threads started after this (DDS's, the signal thread) inherit the unblocked mask
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+    hold_stop_signals()
 
     def wait():
         got = r.recv(1)
@@ -120,6 +115,22 @@ def stop_on_signals(grace=None):
 
 
 _WAKEUP = []
+
+
+def hold_stop_signals():
+    """Python's C-level handler on SIGINT and SIGTERM (its Python-level part has nothing to do: the wakeup socket
+    carries the signal), and both unblocked in this thread. A blocked mask survives exec, so a node started by a
+    parent that blocks them (a supervisor, a fork from a thread that had them blocked) would never receive them;
+    and a library may install its own handler later. main_for's loop calls this again once a second (seen: a
+    restarted controller deaf to SIGINT in CI runs, its signal thread never woken, cause not found). Main thread
+    only."""
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, _ignore)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+
+
+def _ignore(_signum, _frame):
+    pass
 
 
 def main_for(node_cls, prog, args=None, stop_grace=10.0):
@@ -151,7 +162,11 @@ def main_for(node_cls, prog, args=None, stop_grace=10.0):
             # spin_once in a loop, not spin(): this rclpy's EventsExecutor.spin() neither fires
             # steady-clock timers nor returns on SIGINT; the loop ends when the signal thread
             # (stop_on_signals) shuts the context down.
+            held = time.monotonic()
             while rclpy.ok():
+                if time.monotonic() - held > 1.0:
+                    held = time.monotonic()
+                    hold_stop_signals()
                 try:
                     executor.spin_once(timeout_sec=0.1)
                 except Exception:
