@@ -76,3 +76,22 @@ def test_a_node_started_with_the_stop_signals_blocked_still_stops_on_them():
             out = p.communicate()[0]
     assert p.returncode == 0, out[-2000:]
     assert "[fsmc_controller] stopped: " in out and "Traceback" not in out
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_node_whose_output_no_one_reads_any_more_still_stops_with_code_0(sig):
+    """Its supervisor's or terminal's end of the output pipe is gone (a `| head`, a log reader that died): the
+    node's last lines raise BrokenPipeError; the node stops anyway, with code 0 (it used to run on forever: its
+    signal thread died on its "stopping" line before it shut rclpy down)."""
+    p = subprocess.Popen([str(BIN / "fsmc_controller")], env=_env(), stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT)
+    try:
+        assert b"mode fsmc" in p.stdout.readline()      # up: its first line
+        p.stdout.close()                                 # no one reads its output any more
+        p.send_signal(sig)
+        p.wait(timeout=30)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    assert p.returncode == 0

@@ -21,7 +21,6 @@ The timeouts run on the node's clock: sim time with use_sim_time (lock-step: a s
 long on a loaded machine changes nothing, only the loop's own progress counts), the steady
 clock without it (real time on a vehicle).
 """
-import sys
 import time
 from collections import Counter
 
@@ -56,7 +55,7 @@ from ..wire.messages import (
 from .health import ERROR, OK, WARN, Health
 from .inputs import Input
 from .ros_params import check_update, declare_schema
-from .runtime import main_for, publish
+from .runtime import main_for, publish, say
 from .clock_guard import guard_clock
 
 ZERO = (0.0,) * 6
@@ -302,7 +301,7 @@ class FsmcControllerNode(Node):
 
     def on_exit(self):
         # after SIGINT the context is down and /rosout unusable: plain stderr
-        print(f"[{self.get_name()}] stopped: {self.stats}", file=sys.stderr)
+        say(f"[{self.get_name()}] stopped: {self.stats}")
 
 
 def main(args=None):

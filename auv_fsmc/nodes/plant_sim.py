@@ -20,7 +20,6 @@ has come when the command times out it is applied with the fins held at their la
 (counted as missing_fin_cmd); the zero command is zero thrust with the fins centred.
 """
 import math
-import sys
 import time
 from collections import Counter
 
@@ -41,7 +40,7 @@ from ..wire.messages import BadMessage, fill_odometry, odometry_bytes, wrench_by
 from .health import ERROR, OK, WARN, Health
 from .inputs import Input
 from .ros_params import declare_schema
-from .runtime import main_for, publish
+from .runtime import main_for, publish, say
 from .tf import TfBroadcaster
 from .clock_guard import guard_clock
 
@@ -309,7 +308,7 @@ class PlantSim(Node):
 
     def on_exit(self):
         # after SIGINT the context is down and /rosout unusable: plain stderr
-        print(f"[{self.get_name()}] stopped at t = {self.plant.t:.1f} s: {self.stats}", file=sys.stderr)
+        say(f"[{self.get_name()}] stopped at t = {self.plant.t:.1f} s: {self.stats}")
 
 
 def main(args=None):

@@ -103,14 +103,18 @@ def stop_on_signals(grace=None):
     hold_stop_signals()
 
     def wait():
-        got = r.recv(1)
-        sig = got[0] if got else signal.SIGINT
-        if grace is not None:
-            import faulthandler
-            print(f"[{os.path.basename(sys.argv[0])}] {signal.Signals(sig).name}: stopping (stacks and exit code 1 "
-                  f"if still running in {grace:g} s)", file=sys.__stderr__, flush=True)
-            faulthandler.dump_traceback_later(grace, exit=True, file=sys.__stderr__)
-        rclpy.try_shutdown()
+        try:
+            got = r.recv(1)
+            sig = got[0] if got else signal.SIGINT
+            if grace is not None:
+                import faulthandler
+                faulthandler.dump_traceback_later(grace, exit=True, file=sys.__stderr__)
+                say(f"[{os.path.basename(sys.argv[0])}] {signal.Signals(sig).name}: stopping (stacks and exit code 1 "
+                    f"if still running in {grace:g} s)")
+        finally:
+            # whatever happened above (a reader of our output that is gone: the print raised BrokenPipeError, and
+            # the node never stopped, seen), the node stops
+            rclpy.try_shutdown()
     threading.Thread(target=wait, daemon=True, name="stop-signals").start()
 
 
@@ -131,6 +135,15 @@ def hold_stop_signals():
 
 def _ignore(_signum, _frame):
     pass
+
+
+def say(text):
+    """text as a line on stderr, flushed; nothing when no one reads it any more (the pipe to a supervisor or a
+    terminal that has gone: BrokenPipeError), as a node that stops must not fail on its last words."""
+    try:
+        print(text, file=sys.__stderr__, flush=True)
+    except (BrokenPipeError, ValueError):    # ValueError: stderr closed
+        pass
 
 
 def main_for(node_cls, prog, args=None, stop_grace=10.0):
@@ -199,8 +212,11 @@ def exit_without_teardown(code):
     Node.destroy_node's rcl_node_fini, busy-waiting with the GIL held (the "node not exiting within 30 s"
     of about one CI run in five). Peers drop the node by its DDS lease, as after a kill."""
     import ctypes
-    sys.stdout.flush()
-    sys.stderr.flush()
+    for f in (sys.stdout, sys.stderr):
+        try:
+            f.flush()
+        except (BrokenPipeError, ValueError):   # no one reads our output any more: nothing to flush it to
+            pass
     try:
         ctypes.CDLL(None).fflush(None)      # rcutils' log lines, when they go to a buffered C stdout
     except (OSError, AttributeError):
