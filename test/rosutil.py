@@ -96,18 +96,49 @@ def start_nodes(names, domain, *ros_args):
 
 
 def output_or_stacks(p, timeout):
-    """A stopped process's output; one still running after timeout [s] fails with every thread's stack: SIGABRT,
-    on which faulthandler (the EventsExecutor enables it in the nodes) prints them without needing the GIL."""
+    """A stopped process's output; one still running after timeout [s] fails with what says why: its threads'
+    signal masks, its unix sockets' queues (the nodes' signal wakeup socket among them: a byte queued there is a
+    signal that came), every thread's native stack (gdb, where installed: a thread blocked in C with the GIL held
+    shows there) and every Python stack (SIGABRT, on which faulthandler, which the EventsExecutor enables in the
+    nodes, prints them without needing the GIL)."""
     import signal
     import subprocess
     try:
         return p.communicate(timeout=timeout)[0]
     except subprocess.TimeoutExpired:
-        masks = _signal_masks(p.pid)
+        masks, queues, native = _signal_masks(p.pid), _unix_queues(p.pid), _native_stacks(p.pid)
         p.send_signal(signal.SIGABRT)
         out = p.communicate(timeout=30)[0] or ""
         raise AssertionError(f"{p.args[0]} still running {timeout:g} s after SIGINT; its threads' signal masks "
-                             f"(/proc):\n{masks}\nits stacks on SIGABRT:\n{out[-8000:]}") from None
+                             f"(/proc):\n{masks}\nits unix sockets (ss: state, receive and send queues):\n{queues}"
+                             f"\nits native stacks (gdb):\n{native}\nits stacks on SIGABRT:\n{out[-8000:]}") from None
+
+
+def _unix_queues(pid):
+    """The unix sockets of process pid with their receive and send queues (`ss -xp`), or why not."""
+    import subprocess
+    try:
+        out = subprocess.run(["ss", "-xp"], capture_output=True, text=True, timeout=20).stdout
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return f"(ss: {exc})"
+    return "\n".join(" ".join(line.split()[:4]) + " " + line.split()[-1] for line in out.splitlines()
+                     if f"pid={pid}," in line) or "(none)"
+
+
+def _native_stacks(pid, frames=12, limit=12000):
+    """Every thread's innermost native frames of process pid (gdb attached in batch mode), or why not."""
+    import shutil
+    import subprocess
+    if not shutil.which("gdb"):
+        return "(no gdb)"
+    try:
+        out = subprocess.run(["gdb", "-p", str(pid), "-batch", "-nx", "-ex", "set pagination off",
+                              "-ex", f"thread apply all bt {frames}"], capture_output=True, text=True,
+                             timeout=90).stdout
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return f"(gdb: {exc})"
+    lines = [line[:200] for line in out.splitlines() if line.startswith(("Thread ", "#"))]
+    return "\n".join(lines)[:limit] or "(gdb printed no stack)"
 
 
 def _signal_masks(pid):

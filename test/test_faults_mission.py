@@ -117,11 +117,18 @@ def assert_no_traceback(outs):
     assert not bad, "\n----\n".join(bad)
 
 
-def _stop(procs):
+def _stop(procs, state=None):
+    """SIGINT the processes still running and collect every output; a process that does not stop fails, its
+    message led by state() (what the test had seen: a stop that fails must not hide how the run went)."""
     for p in procs:
         if p.poll() is None:
             p.send_signal(signal.SIGINT)
-    return [output_or_stacks(p, 30) for p in procs]
+    try:
+        return [output_or_stacks(p, 30) for p in procs]
+    except AssertionError as exc:
+        if state is None:
+            raise
+        raise AssertionError(f"{state()}\n{exc}") from None
 
 
 def test_controller_killed_and_restarted_mid_mission(tmp_path):
@@ -142,7 +149,9 @@ def test_controller_killed_and_restarted_mid_mission(tmp_path):
         procs.append(ctrl2)
         assert lis.spin_until(lambda: lis.status and lis.status[-1][3] > 0.5, 180), "mission not completed"
     finally:
-        outs = _stop(procs)
+        outs = _stop(procs, lambda: f"last route status {lis.status[-1:]}; plant diagnostics "
+                                    f"{lis.diag.get('/plant_sim')}; controller diagnostics "
+                                    f"{lis.diag.get('/fsmc_controller')}")
         lis.close()
     targets = [int(s[0]) for s in lis.status]
     assert targets == sorted(targets) and targets[-1] == 6
