@@ -182,6 +182,27 @@ def test_where_it_does_not_apply_the_objects_fly():
     assert not fastloop.applies(p, g, c)
 
 
+@pytest.mark.parametrize("touch", ["noise", "current", "fins"])
+def test_a_plant_whose_streams_or_fins_were_touched_is_flown_by_the_objects(touch):
+    """A plant is fresh (Plant.fresh) only as made: its noise's or current's generator drawn from (the compiled
+    run draws its rows from where the generator is, and the objects' stream would start from its block), or its
+    fins' angles set, and the objects fly it."""
+    from auv_fsmc.core.scenario import make_allocator
+    sc = campaign.scenario(config_dir() / "remus_survey_disturbed.yaml", 1, 3, "fsmc")
+    p, g, c = sc.build()
+    alloc = make_allocator(sc.allocator)
+    assert p.fresh and fastloop.applies(p, g, c, alloc)
+    if touch == "noise":
+        p.noise.apply(p.true_nav())
+        assert p.noise.drawn
+    elif touch == "current":
+        p.current.advance(p.dt)
+        assert p.current.drawn
+    else:
+        p.actuation = p.actuation._replace(delta_mean=np.full(len(p.fin_bank.fins), 0.1))
+    assert not p.fresh and not fastloop.applies(p, g, c, alloc)
+
+
 def test_a_plant_takes_the_state_it_reports():
     """Plant.state: a PlantState of the plant's own time, state, current and counters, and set, the plant's."""
     p = Scenario.from_params_file(config_dir() / "paper_6dof_current.yaml").build()[0]

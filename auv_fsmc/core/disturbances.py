@@ -68,6 +68,11 @@ class _NormalStream:
         self._i += 1
         return row
 
+    @property
+    def drawn(self):
+        """Whether a row has been drawn from the generator yet (False: it is where it was given)."""
+        return bool(self._rows)
+
 
 class _BatchNormalStream:
     """The rows of many _NormalStreams at once, as `width` arrays (N,): each vehicle's numbers
@@ -78,9 +83,11 @@ class _BatchNormalStream:
         self.rngs, self.width, self.block = [s.rng for s in streams], streams[0].width, block
         self._draw = np.empty((len(self.rngs), self.block, self.width))     # reused: no page faults
         self._rows, self._i = np.empty((self.block, self.width, len(self.rngs))), self.block
+        self.drawn = False      # whether a block has been drawn from the generators yet
 
     def next(self):
         if self._i >= self.block:
+            self.drawn = True
             for j, r in enumerate(self.rngs):
                 r.standard_normal(out=self._draw[j])
             np.copyto(self._rows, self._draw.transpose(1, 2, 0))   # vehicle index fastest
@@ -140,6 +147,11 @@ class Current:
         K = _PY if self.xp is ScalarOps else _NP
         self.velocity = K.current_step(self.velocity, self.mean, self.mu, self.sigma, dt, on, n0, n1)
 
+    @property
+    def drawn(self):
+        """Whether the Gauss-Markov process has drawn from its generator yet."""
+        return self._normals.drawn
+
 
 @dataclass
 class OdometryNoise:
@@ -171,3 +183,8 @@ class OdometryNoise:
             return nav
         K = _PY if isinstance(nav.x, float) else _NP
         return NavState(*K.noisy_odometry(nav, self._sd, self._normals.next()))
+
+    @property
+    def drawn(self):
+        """Whether the noise has drawn from its generator yet."""
+        return self._normals.drawn

@@ -40,8 +40,10 @@ def _model(model):
     return None
 
 
-def _fresh(stream):
-    return stream._i >= len(stream._rows) and not stream._rows
+def _overridden(obj, *methods):
+    """Whether one of obj's methods was replaced on the object itself (a test's or a benchmark's stand-in): the
+    loop would not call it."""
+    return any(m in vars(obj) for m in methods)
 
 
 def _actuated(plant, alloc):
@@ -53,21 +55,19 @@ def _actuated(plant, alloc):
     return (type(alloc) is Allocator and plant.bank is not None and not alloc.params.redundant
             and alloc.thrusters == plant.bank.thrusters and alloc.fins == fins
             and tuple(plant.model.fins if _model(plant.model) == "six" else ()) == fins
-            and not ({"step_thrust"} & set(vars(plant))))
+            and not _overridden(plant, "step_thrust"))
 
 
 def applies(plant, guidance, controller, alloc=None):
     """Whether kernels/loop.py flies this triple (behind the allocator alloc, if the plant has thrusters) exactly
     as the objects would."""
     return (type(plant) is Plant and type(guidance) is LOSGuidance and type(controller) is SlidingModeController
-            and not ({"measure", "step", "true_nav"} & set(vars(plant)))
-            and not ({"update"} & set(vars(guidance))) and not ({"step"} & set(vars(controller)))
-            and _model(plant.model) is not None and _actuated(plant, alloc)
-            and plant.k == 0 and plant._delta is None
+            and not _overridden(plant, "measure", "step", "true_nav") and not _overridden(guidance, "update")
+            and not _overridden(controller, "step")
+            and _model(plant.model) is not None and _actuated(plant, alloc) and plant.fresh
             and type(plant.disturbance) in (SinusoidDisturbance, ConstantDisturbance)
             and guidance.n is None and not guidance.started and guidance.k == 0
             and not controller.state.started
-            and _fresh(plant.current._normals) and _fresh(plant.noise._normals)
             and all(isinstance(v, float) for v in plant.x))
 
 

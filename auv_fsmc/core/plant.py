@@ -81,6 +81,12 @@ class Plant:
         return b
 
     @property
+    def fresh(self):
+        """Whether the plant is as made: no step taken, its fins' angles not set (Plant.actuation), its current's
+        and its noise's generators not drawn from."""
+        return self.k == 0 and self._delta is None and not self.current.drawn and not self.noise.drawn
+
+    @property
     def state(self):
         """The plant's state as kernels/loop.py's PlantState (one vehicle): t0, step count k, t [s], x, the
         current's velocity [m/s, NED] and whether it is still water, the clipped steps and extra sub-steps.
