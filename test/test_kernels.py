@@ -400,9 +400,9 @@ def test_a_control_step_agrees_on_all_three_bindings(seed, mode, case, level):
 
 @pytest.mark.parametrize("case", range(len(CONTROL_CASES)))
 def test_a_controller_object_on_the_numba_binding_steps_as_on_cpython(case):
-    """SlidingModeController(binding="numba") (the bench's per-message row) hands its tuples to the compiled
-    control_step as numba_args makes them and takes the state back as lists: every output and the whole state
-    after a run equal the CPython object's, bit for bit."""
+    """SlidingModeController(binding="numba") (the controller node's, with numba installed) steps on flat
+    buffers (core/control.py's FlatControlStep, kernels/flat.py): every output and the whole state after a run
+    equal the CPython object's, bit for bit, a step refused as non-finite leaving the state as it was."""
     from auv_fsmc.core.control import NonFiniteLaw, SlidingModeController
     from auv_fsmc.core.guidance import Reference
     from auv_fsmc.core.nav import NavState
@@ -426,6 +426,41 @@ def test_a_controller_object_on_the_numba_binding_steps_as_on_cpython(case):
         assert (a is None) == (b is None)
         assert a is None or (a.tau == b.tau and a.dofs == b.dofs)
         assert py.state == nb.state
+
+
+def test_a_numba_controller_takes_new_gains_and_a_given_state_as_the_cpython_one():
+    """The flat buffers follow the object: gains changed at run time (cfg, as the node's parameter callback sets
+    them) and a state set from outside (fastloop writes a compiled run's back) are what the next steps use."""
+    import dataclasses
+
+    from auv_fsmc.core.control import SlidingModeController
+    from auv_fsmc.core.guidance import Reference
+    from auv_fsmc.core.nav import NavState
+    from auv_fsmc.core.scenario import Scenario
+    cfg = Scenario.from_params_file().build()[2].cfg
+    py, nb = SlidingModeController(cfg), SlidingModeController(cfg, binding="numba")
+    inputs = [(NavState(0.1 * k, 0.3 * k, 0.0, 1.5, 0.0, 0.0, 0.05 * k, 0.8, 0.01, 0.0, 0.0, 0.0, 0.02),
+               Reference(0.1 * k, 0.2, 0.0, 2.0, 0.0, 1.0)) for k in range(30)]
+    for nav, ref in inputs[:10]:
+        assert py.step(nav, ref) == nb.step(nav, ref)
+    gains = {d: dataclasses.replace(g, k=3.0 * g.k, lam=0.5 * g.lam) for d, g in cfg.gains.items()}
+    for c in (py, nb):
+        c.cfg = dataclasses.replace(cfg, gains=gains)
+    moved = []
+    for nav, ref in inputs[10:20]:
+        a, b = py.step(nav, ref), nb.step(nav, ref)
+        assert a == b
+        moved.append(a.tau)
+    fresh = SlidingModeController(cfg, binding="numba")       # the old gains, the same state: another command
+    fresh.state = py.state
+    assert fresh.state == py.state
+    nav, ref = inputs[20]
+    assert fresh.step(nav, ref).tau != py.step(nav, ref).tau
+    nb.state = fresh.state = py.state
+    for nav, ref in inputs[21:]:
+        assert py.step(nav, ref) == nb.step(nav, ref)
+    assert py.state == nb.state
+
 
 def _of(v, j):
     """Vehicle j's value of a batch quantity (an array (N,), or a float all vehicles share)."""

@@ -160,6 +160,53 @@ def state_lists(cs):
     return cs._replace(**{f: v.tolist() for f, v in zip(cs._fields, cs) if isinstance(v, np.ndarray)})
 
 
+_FLAT_ENTRY = '''
+from auv_fsmc.core.kernels.bound_numba import control_step
+from auv_fsmc.core.nav import NavState
+{imports}
+
+{params}
+
+{state}
+
+def step(pb, sb, s2, x):
+    """s2: the state one control_step (kernels/controller.py) takes sb to, for the inputs x: the odometry's 13
+    fields, level (1.0 or 0.0) and the reference's psi_d, r_d, z_d, z_dot_d, u_d, r_dot_d, z_ddot_d, u_dot_d."""
+    s2[:] = sb
+    cs, tau, out = control_step(unpack_p(pb), unpack_s(s2), NavState({nav}), x[13] != 0.0, {ref})
+    pack_s(cs, s2)
+'''
+
+
+class FlatControlStep:
+    """The numba binding's control_step as one compiled call on flat buffers (kernels/flat.py): the parameters
+    (numba_args' padded ControlParams) in `pb`, the state in `sb`; a step writes the new state into a second
+    buffer, which becomes the state only once the controller has found its output finite. Entering it costs
+    about a microsecond, where passing the named tuples cost 12 (docs/benchmarks.md)."""
+
+    def __init__(self, cp, cs):
+        from .kernels import flat
+        self.lp, self.ls = flat.Layout(cp), flat.Layout(cs)
+        src = _FLAT_ENTRY.format(imports=flat.imports(self.lp, self.ls), params=self.lp.source("p"),
+                                 state=self.ls.source("s"), nav=", ".join(f"x[{i}]" for i in range(13)),
+                                 ref=", ".join(f"x[{i}]" for i in range(14, 22)))
+        self.module = flat.compiled_module("control", src, ("unpack_p", "unpack_s", "pack_s", "step"))
+        self.pb, self.sb = self.lp.flatten(cp), self.ls.flatten(cs)
+        self.s2 = np.empty_like(self.sb)
+        self.read = {f: self.ls.reader(f) for f in ("tau", "out", "B", "sat")}
+
+    def step(self, nav, lv, ref):
+        """The new state's values (s2.tolist()) after a step; the state itself is unchanged until commit()."""
+        self.module.step(self.pb, self.sb, self.s2, np.array((*nav, 1.0 if lv else 0.0, ref.psi_d, ref.r_d, ref.z_d,
+                                                              ref.z_dot_d, ref.u_d, ref.r_dot_d, ref.z_ddot_d,
+                                                              ref.u_dot_d)))
+        return self.s2.tolist()
+
+    def commit(self):
+        """The last step's state becomes the state."""
+        self.sb, self.s2 = self.s2, self.sb
+
+
 class SlidingModeController:
     """The law of eq. 13 for one vehicle (floats), or for a batch of vehicles stepped together:
     pass NavState and Reference fields as arrays (N,) and `xp=ArrayOps`; model estimates and
@@ -177,8 +224,11 @@ class SlidingModeController:
             raise ValueError("the current observer and fin-limited moments run for one vehicle, not a batch")
         self._fuzzy = FuzzyEstimator(config.centres, config.sigma)      # the sets' exponent lines, band, B0
         self._observer = None if config.observer is None else CurrentObserver(*config.observer)
+        self._flat = None
         self.cfg = config
         self.reset()
+        if self._compiled:      # one compiled call per step on flat buffers (FlatControlStep)
+            self._flat = FlatControlStep(*numba_args(self.params, self.state))
 
     def reset(self):
         """The state before the first step: weights zero (B0), no memory, the observer not started."""
@@ -186,6 +236,20 @@ class SlidingModeController:
         self.state = ControlState(False, 0.0, [False] * n, [False] * n, [[0.0] * n_sets for _ in range(n)],
                                   [list(self._fuzzy.B) for _ in range(n)], [0.0] * n, [[0.0] * 4 for _ in range(n)],
                                   (0.0,) * 6, CurrentObserver.START)
+
+    @property
+    def state(self):
+        """The controller's ControlState (kernels/controller.py), its per-DOF containers as lists. Set: the
+        controller takes it as its own."""
+        if self._state is None:         # the flat step's buffer, read back
+            self._state = state_lists(self._flat.ls.unflatten(self._flat.sb))
+        return self._state
+
+    @state.setter
+    def state(self, cs):
+        self._state = cs
+        if self._flat is not None:
+            self._flat.ls.flatten(numba_args(self.params, cs)[1], self._flat.sb)
 
     @property
     def cfg(self):
@@ -198,6 +262,8 @@ class SlidingModeController:
             raise ValueError(f"a controller flying {self._cfg.dofs} cannot be given a configuration for {config.dofs}")
         self._cfg = config
         self.params = control_params(config, self._fuzzy, self._observer, self.xp is ScalarOps)
+        if self._flat is not None:
+            self._flat.lp.flatten(numba_args(self.params, self.state)[0], self._flat.pb)
 
     @property
     def dofs(self):
@@ -227,19 +293,25 @@ class SlidingModeController:
         return (obs.u_r, obs.v_r) if self._observer is not None and obs.started else None
 
     def step(self, nav, ref):
-        """Command for the odometry `nav` and reference `ref` (both at time nav.t)."""
-        compiled = self._compiled
-        cp, cs = numba_args(self.params, self.state) if compiled else (self.params, self.state)
-        cs, tau, out = self._k.control_step(cp, cs, nav, level(nav.phi, nav.theta), ref.psi_d, ref.r_d, ref.z_d,
-                                            ref.z_dot_d, ref.u_d, ref.r_dot_d, ref.z_ddot_d,
-                                            ref.u_dot_d)           # kernels/controller.py
-        if compiled:
-            cs = state_lists(cs)
-        states = [DofState(o[0], o[1], o[2], tuple(B), o[3], sat) for o, B, sat in zip(out, cs.B, cs.sat)]
+        """Command for the odometry `nav` and reference `ref` (both at time nav.t): one control_step
+        (kernels/controller.py), on the flat buffers under numba (FlatControlStep)."""
+        lv, f = level(nav.phi, nav.theta), self._flat
+        if f is not None:
+            vals = f.step(nav, lv, ref)
+            tau, out, B, sat = (f.read[k](vals) for k in ("tau", "out", "B", "sat"))
+        else:
+            cs, tau, out = self._k.control_step(self.params, self.state, nav, lv, ref.psi_d, ref.r_d, ref.z_d,
+                                                ref.z_dot_d, ref.u_d, ref.r_dot_d, ref.z_ddot_d, ref.u_dot_d)
+            B, sat = cs.B, cs.sat
+        states = [DofState(o[0], o[1], o[2], tuple(b), o[3], s) for o, b, s in zip(out, B, sat)]
         if self.xp is ScalarOps and not self.xp.all_finite([v for st in states for v in (st.s, st.d_hat, st.tau,
                                                                                          *st.B)]):
             raise NonFiniteLaw(f"non-finite control law output at t = {nav.t}")   # the state is as before it
-        self.state = cs
+        if f is not None:
+            f.commit()
+            self._state = None
+        else:
+            self.state = cs
         return ControlOutput(nav.t, tau, dict(zip(self.dofs, states)))
 
     def pitch_limit(self, u):

@@ -13,6 +13,7 @@ from pathlib import Path
 import numba
 
 from . import prims_numba
+from .flat import clear_generated
 from .rebind import bind
 
 _HERE = Path(__file__).resolve().parent
@@ -33,6 +34,7 @@ def stamp_cache():
         cache.mkdir(exist_ok=True)
         for f in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
             f.unlink(missing_ok=True)
+        clear_generated()       # kernels/flat.py's entries, which inline the kernels
         stamp.write_text(digest)
     except OSError:       # a read-only install: numba then caches elsewhere or compiles in memory
         pass
