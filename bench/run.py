@@ -35,9 +35,12 @@ FINDINGS = """## Findings behind the figures
   (numba's differ from CPython's in the last bit in 0.5 % and 0.1 % of random inputs); numpy's
   own exp, tanh and atan2 differ from the C library's in the last bit, so the numpy batch agrees
   to rounding.
-- A numba call from Python costs about what the law costs: the controller step with the law in
-  numba, called per DOF as a node calls it, is slower than in CPython (the row above). Compiled
-  speed comes from one call per mission, not per message; the nodes stay on CPython.
+- A numba call from Python costs what it takes to pass its arguments: the controller's ControlParams and
+  ControlState (36 fields, tuples of tuples, eight arrays) took 8 us to pass in and 4 to hand back, against
+  3.5 us for the law itself, so a numba step called with them was slower than CPython's. The controller
+  node's law is one compiled call on two float64 buffers instead (core/control.py's FlatControlStep,
+  kernels/flat.py): about 2.4 us to enter and step; the step's outputs as objects and their checks in
+  Python take most of the rest (the row above).
 - The compiled loop takes about 1.1 us a step on the paper's FSMC mission (the kernel alone; the
   row includes the call's set-up and the SimResult). About 40 transcendental functions a step
   (RK4's four cos/sin pairs, the disturbance, five exp and a tanh per DOF, the guidance's
@@ -453,7 +456,7 @@ def skeleton(repeats, steps=1944):
     return statistics.median(rates)
 
 
-def controller_latency(n, raw=True, echo=False):
+def controller_latency(n, raw=True, echo=False, kernel=None):
     """(p50, p99) [ms] of odom published -> cmd_wrench received, one process, the controller node only and a
     probe. raw: the probe publishes the odometry as bytes serialized before the clock starts and takes the wrench
     as bytes (else typed: rclpy's serialization of the Odometry and deserialization of the wrench inside the
@@ -479,7 +482,15 @@ def controller_latency(n, raw=True, echo=False):
         ctrl.create_subscription(Odometry, "odom", lambda m: cmd.publish(answer), qos.DATA, raw=True)
         ctrl.create_subscription(Odometry, "guidance/reference", lambda m: None, qos.DATA, raw=True)
     else:
-        ctrl = FsmcControllerNode(context=ctx)
+        saved = os.environ.get(kernels.ENV)
+        os.environ[kernels.ENV] = kernel or saved or "auto"      # the binding the node's law takes
+        try:
+            ctrl = FsmcControllerNode(context=ctx)
+        finally:
+            if saved is None:
+                del os.environ[kernels.ENV]
+            else:
+                os.environ[kernels.ENV] = saved
     probe = rclpy.create_node("probe", context=ctx)
     got = []
     probe.create_subscription(WrenchStamped, "cmd_wrench", lambda m: got.append(time.perf_counter()), qos.DATA,
@@ -693,10 +704,10 @@ def main(argv=None):
            "(median of the paired differences)")
     if have_numba:
         lp, lnb = law_call("python"), law_call("numba")
-        record("controller step (FSMC, three DOFs) called once per message as the nodes call it: the law in the numba "
-               "binding", lnb, "us per step", "for information", None, lp, "naive: the CPython binding; the nodes use "
-               "CPython: one numba call of control_step from Python, its tuples converted each way, costs more "
-               "than the step in CPython")
+        record("controller step (FSMC, three DOFs) called once per message as the controller node calls it: the law "
+               "in the numba binding", lnb, "us per step", "for information", None, lp, "naive: the CPython binding; "
+               "one compiled call on flat buffers (core/control.py's FlatControlStep, about 2.4 us), the outputs' "
+               "objects and checks in Python the rest")
     us6_obj, _ = core_step("fossen6dof", R, fast=False)
     naive6 = naive_step("fossen6dof", max(3, R // 2))
     record("core step, 6-DOF model + guidance + FSMC: the objects' loop", us6_obj, "us per step", "for information",
@@ -804,7 +815,9 @@ def main(argv=None):
         p50, p99 = controller_latency(nl)
         t50, t99 = controller_latency(nl, raw=False)
         e50, e99 = controller_latency(nl, echo=True)
-        floor = f"the floor, a raw-byte echo node in the controller's place: p50 {e50:.3f}, p99 {e99:.3f} ms"
+        c50, c99 = controller_latency(nl, kernel="python")
+        floor = (f"the floor, a raw-byte echo node in the controller's place: p50 {e50:.3f}, p99 {e99:.3f} ms; the "
+                 f"law on CPython (AUV_FSMC_KERNELS=python): p50 {c50:.3f}, p99 {c99:.3f} ms")
         record("controller latency odom -> cmd_wrench, p50", p50, "ms", "<= 0.06 (#16)", p50 <= 0.06, t50,
                note="the probe sends and takes bytes; naive: the probe typed (its rclpy serialization inside the "
                f"timing, as before 2026-12-25); {floor}")

@@ -169,7 +169,7 @@ def test_the_kernels_import_nothing_of_the_project_but_each_other():
     """A leaf package: what a binding compiles can only be kernels and their primitives."""
     import ast
     from pathlib import Path
-    allowed = {"math", "types", "typing", "importlib", "os", "hashlib", "pathlib", "numpy", "numba"}
+    allowed = {"math", "types", "typing", "importlib", "os", "hashlib", "pathlib", "numpy", "numba", "sys", "shutil"}
     folder = Path(kernels.__file__).parent
     for f in folder.glob("*.py"):
         for node in ast.walk(ast.parse(f.read_text())):

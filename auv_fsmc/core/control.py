@@ -186,6 +186,8 @@ class FlatControlStep:
 
     def __init__(self, cp, cs):
         from .kernels import flat
+        self.n = cp.n_dof
+        cs = self.padded(cs)
         self.lp, self.ls = flat.Layout(cp), flat.Layout(cs)
         src = _FLAT_ENTRY.format(imports=flat.imports(self.lp, self.ls), params=self.lp.source("p"),
                                  state=self.ls.source("s"), nav=", ".join(f"x[{i}]" for i in range(13)),
@@ -193,7 +195,26 @@ class FlatControlStep:
         self.module = flat.compiled_module("control", src, ("unpack_p", "unpack_s", "pack_s", "step"))
         self.pb, self.sb = self.lp.flatten(cp), self.ls.flatten(cs)
         self.s2 = np.empty_like(self.sb)
-        self.read = {f: self.ls.reader(f) for f in ("tau", "out", "B", "sat")}
+        n, read = self.n, {f: self.ls.reader(f) for f in ("tau", "out", "B", "sat")}
+        self.read = {"tau": read["tau"], **{f: (lambda vals, r=read[f]: r(vals)[:n]) for f in ("out", "B", "sat")}}
+        self.module.step(self.pb, self.sb, self.s2, np.zeros(22))   # compiled (or loaded) now, not at a message
+
+    @staticmethod
+    def padded(cs):
+        """numba_args' ControlState with its per-DOF arrays padded to MAX_DOFS rows (zeros, False; the step reads
+        the first n_dof): one layout, so one compiled entry, for three, four and five DOFs."""
+        def pad(a):
+            return np.concatenate([a, np.zeros((MAX_DOFS - len(a),) + a.shape[1:], dtype=a.dtype)])
+        return cs._replace(**{f: pad(v) for f, v in zip(cs._fields, cs) if isinstance(v, np.ndarray)})
+
+    def state(self):
+        """The state in the buffer, its per-DOF arrays cut to the controller's DOFs (numba_args' form)."""
+        cs = self.ls.unflatten(self.sb)
+        return cs._replace(**{f: v[:self.n] for f, v in zip(cs._fields, cs) if isinstance(v, np.ndarray)})
+
+    def set_state(self, cs):
+        """numba_args' ControlState into the buffer."""
+        self.ls.flatten(self.padded(cs), self.sb)
 
     def step(self, nav, lv, ref):
         """The new state's values (s2.tolist()) after a step; the state itself is unchanged until commit()."""
@@ -242,14 +263,14 @@ class SlidingModeController:
         """The controller's ControlState (kernels/controller.py), its per-DOF containers as lists. Set: the
         controller takes it as its own."""
         if self._state is None:         # the flat step's buffer, read back
-            self._state = state_lists(self._flat.ls.unflatten(self._flat.sb))
+            self._state = state_lists(self._flat.state())
         return self._state
 
     @state.setter
     def state(self, cs):
         self._state = cs
         if self._flat is not None:
-            self._flat.ls.flatten(numba_args(self.params, cs)[1], self._flat.sb)
+            self._flat.set_state(numba_args(self.params, cs)[1])
 
     @property
     def cfg(self):

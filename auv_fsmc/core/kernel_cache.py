@@ -25,6 +25,8 @@ def main(argv=None):
     simulate(Scenario.from_params_file(config_dir() / "remus_survey.yaml"), t_max=1.0)   # behind the allocator
     from .guidance_check import reference_misses
     reference_misses([Scenario.from_params_file()], t_max=1.0)        # the ideal vehicle's loop
+    from .control import SlidingModeController
+    SlidingModeController(Scenario.from_params_file().build()[2].cfg, binding="numba")   # the controller node's
     hits = sum(bound_numba.mission_loop.stats.cache_hits.values())
     print(f"numba kernels {'loaded from the cache' if hits else 'compiled and cached'} in "
           f"{time.perf_counter() - t0:.1f} s ({bound_numba.mission_loop.stats.cache_path})")

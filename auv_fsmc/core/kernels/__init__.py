@@ -8,8 +8,9 @@ code objects (kernels/rebind.py):
 
 `scalar()` is the binding that a whole run in one call uses (core/fastloop.py): numba when it is
 installed, else python, unless the environment variable AUV_FSMC_KERNELS says ``python`` or
-``numba``. Objects that step once per message (the nodes) use python: a numba call from Python
-costs about what the kernel does. The bindings agree bit for bit on this machine, bar numpy's
+``numba``. The controller node's law is numba too where installed, one compiled call per message on flat
+buffers (core/control.py's FlatControlStep, kernels/flat.py): the named tuples passed as they are cost more
+to hand to numba than the law costs. The bindings agree bit for bit on this machine, bar numpy's
 transcendental functions (test/test_kernels.py states the bound per pair).
 """
 import importlib
