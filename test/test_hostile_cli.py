@@ -31,10 +31,15 @@ def test_a_kernel_binding_typo_is_named(exe, tmp_path):
 
 @pytest.mark.ros
 def test_a_kernel_binding_typo_is_named_by_a_node_that_builds_the_6dof_model(tmp_path):
-    """plant_sim (and mission_runner) on the 6-DOF model resolve the kernel binding at start-up: a typo exits 2
-    with its name."""
+    """plant_sim (and mission_runner) on the 6-DOF model and fsmc_controller (its law) resolve the kernel binding
+    at start-up: a typo exits 2 with its name."""
     from rosutil import fresh_domain_id
     p = _run("plant_sim", "--ros-args", "-p", "model:=fossen6dof", env={
+        "AUV_FSMC_KERNELS": "numbaa", "ROS_DOMAIN_ID": str(fresh_domain_id()),
+        "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"})
+    assert p.returncode == 2 and "AUV_FSMC_KERNELS = 'numbaa' is not allowed" in p.stderr, p.stderr[-1500:]
+    assert "Traceback" not in p.stderr
+    p = _run("fsmc_controller", env={      # its law's binding, whatever the model
         "AUV_FSMC_KERNELS": "numbaa", "ROS_DOMAIN_ID": str(fresh_domain_id()),
         "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"})
     assert p.returncode == 2 and "AUV_FSMC_KERNELS = 'numbaa' is not allowed" in p.stderr, p.stderr[-1500:]
