@@ -181,8 +181,8 @@ def step(pb, sb, s2, x):
 class FlatControlStep:
     """The numba binding's control_step as one compiled call on flat buffers (kernels/flat.py): the parameters
     (numba_args' padded ControlParams) in `pb`, the state in `sb`; a step writes the new state into a second
-    buffer, which becomes the state only once the controller has found its output finite. Entering it costs
-    about a microsecond, where passing the named tuples cost 12 (docs/benchmarks.md)."""
+    buffer, which becomes the state only once the controller has found its output finite. Entering and stepping
+    take about 2.4 us, where passing the named tuples alone took 12 (docs/kernels.md)."""
 
     def __init__(self, cp, cs):
         from .kernels import flat
@@ -197,7 +197,12 @@ class FlatControlStep:
         self.s2 = np.empty_like(self.sb)
         n, read = self.n, {f: self.ls.reader(f) for f in ("tau", "out", "B", "sat")}
         self.read = {"tau": read["tau"], **{f: (lambda vals, r=read[f]: r(vals)[:n]) for f in ("out", "B", "sat")}}
-        self.module.step(self.pb, self.sb, self.s2, np.zeros(22))   # compiled (or loaded) now, not at a message
+        x = np.zeros(22)
+        x[7] = 1.0          # 1 m/s of surge: no division by a zero speed
+        try:                # compiled (or loaded from the cache) now, not at the first message; s2 is discarded
+            self.module.step(self.pb, self.sb, self.s2, x)
+        except ArithmeticError:
+            pass
 
     @staticmethod
     def padded(cs):
