@@ -2,15 +2,16 @@
 
 numba unboxes a named tuple field by field on every call from Python: the controller's ControlParams and
 ControlState (36 fields, tuples of tuples, eight arrays) cost 8 us to pass in and 4 to hand back, about four
-times its law (docs/benchmarks.md). One float64 array costs a fraction of a microsecond. So a component that a
+times its law (docs/kernels.md). One float64 array costs a fraction of a microsecond. So a component that a
 node steps per message keeps its parameters and its state each in one buffer, laid out once from a template
 value (`Layout`), and its compiled entry unpacks them inside numba, steps and packs the new state back.
 
 Leaves: float, int and bool (stored as floats: exact for the integers a state holds), float and bool arrays
 (rows of the buffer; a float array is unpacked as a view, so a compiled step that writes its state in place
 writes the buffer). Containers: tuples and named tuples, nested. The layout is the value's structure, so a field
-added to a named tuple needs nothing here. `source` writes the numba functions that unpack and pack a layout;
-the binding that compiles them is the caller's (core/control.py's flat step).
+added to a named tuple needs nothing here. `source` writes the functions that unpack and pack a layout, the
+caller writes its entry around them (core/control.py's FlatControlStep), and `compiled_module` compiles the
+whole with numba, cached on disk like the kernels.
 """
 import os
 from pathlib import Path
