@@ -46,7 +46,7 @@ def test_a_value_flattened_and_rebuilt_is_the_value_with_its_types():
         assert _equal(lay.unflatten(lay.flatten(v)), v)
 
 
-def test_the_generated_numba_code_unpacks_and_packs_the_layout_python_writes():
+def test_the_generated_numba_code_unpacks_and_packs_the_layout_python_writes(tmp_path):
     """unpack (numba) then pack (numba) gives the buffer back; a field read inside numba is the Python side's."""
     rng = np.random.default_rng(2)
     lay = Layout(_value(rng))
@@ -58,8 +58,7 @@ def roundtrip(b, out):
     pack_o(v, out)
     return v.rows[1, 2] + v.inner.gain + v.n
 '''
-    mod = compiled_module("test_flat", imports(lay) + src,
-                          ("unpack_o", "pack_o", "roundtrip"))
+    mod = compiled_module("test_flat", imports(lay) + src, ("unpack_o", "pack_o", "roundtrip"), tmp_path)
     for _ in range(20):
         v = _value(rng)
         b = lay.flatten(v)

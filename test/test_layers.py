@@ -9,6 +9,12 @@ ROOT = Path(auv_fsmc.__file__).parent
 FLOORS = {"core": 0, "wire": 1, "nodes": 2, "recording": 3, "contracts": 3, "apps": 4, "study": 5}
 
 
+def _sources(folder):
+    """The package's source files under folder: not what is generated under __pycache__ (kernels/flat.py's
+    compiled entries)."""
+    return [p for p in folder.rglob("*.py") if "__pycache__" not in p.parts]
+
+
 def _module(path):
     return ".".join(("auv_fsmc",) + path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
 
@@ -40,7 +46,7 @@ def _floor(mod):
 
 def test_every_import_points_down_the_floors():
     up = []
-    for path in ROOT.rglob("*.py"):
+    for path in _sources(ROOT):
         mod = _module(path)
         here = _floor(mod)
         if here is None:
@@ -54,14 +60,14 @@ def test_every_import_points_down_the_floors():
 
 
 def test_the_core_never_imports_rclpy_or_messages():
-    for path in (ROOT / "core").rglob("*.py"):
+    for path in _sources(ROOT / "core"):
         src = path.read_text()
         for name in ("rclpy", "nav_msgs", "geometry_msgs", "sensor_msgs"):
             assert f"import {name}" not in src and f"from {name}" not in src, (path, name)
 
 
 def test_no_import_cycles_between_modules():
-    mods = {_module(p): p for p in ROOT.rglob("*.py")}
+    mods = {_module(p): p for p in _sources(ROOT)}
     graph = {m: {t for t in _imports(p) if t in mods and t != m} for m, p in mods.items()}
     state = {}
 

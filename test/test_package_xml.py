@@ -19,6 +19,8 @@ OPTIONAL = {"numba", "dask"}      # extras (`fast`, `dask`): imported only where
 def _imports():
     mods = set()
     for f in (REPO / "auv_fsmc").rglob("*.py"):
+        if "__pycache__" in f.parts:        # generated (kernels/flat.py's compiled entries), not the package's source
+            continue
         for node in ast.walk(ast.parse(f.read_text())):
             if isinstance(node, ast.Import):
                 mods.update(a.name.split(".")[0] for a in node.names)

@@ -180,11 +180,11 @@ def imports(*layouts):
     return "".join(f"from {c.__module__} import {n}\n" for n, c in sorted(classes.items()))
 
 
-def compiled_module(name, source, jitted):
+def compiled_module(name, source, jitted, directory=None):
     """The module of generated `source` with the functions `jitted` compiled by numba: written as
-    GENERATED/<name>_<hash of source>.py and imported, so numba caches it on disk like the kernels (a cold
-    compile of the controller's step takes about 10 s, a start from the cache under one); where that directory
-    cannot be written (a read-only install), compiled in memory at every start."""
+    <directory>/<name>_<hash of source>.py (default GENERATED) and imported, so numba caches it on disk like the
+    kernels (a cold compile of the controller's step takes about 10 s, a start from the cache under one); where
+    that directory cannot be written (a read-only install), compiled in memory at every start."""
     import hashlib
     import importlib.util
     import sys
@@ -195,9 +195,10 @@ def compiled_module(name, source, jitted):
         return sys.modules[mod_name]
     text = ("import numba\n" + source + "\n\n" +
             "".join(f"{f} = numba.njit(cache={{cache}})({f})\n" for f in jitted))
-    path = GENERATED / f"{name}_{digest}.py"
+    directory = Path(directory) if directory is not None else GENERATED
+    path = directory / f"{name}_{digest}.py"
     try:
-        GENERATED.mkdir(parents=True, exist_ok=True)
+        directory.mkdir(parents=True, exist_ok=True)
         if not path.exists():
             tmp = path.with_suffix(f".{os.getpid()}.tmp")
             tmp.write_text(text.replace("{cache}", "True"))
