@@ -38,9 +38,12 @@ FINDINGS = """## Findings behind the figures
 - A numba call from Python costs what it takes to pass its arguments: the controller's ControlParams and
   ControlState (36 fields, tuples of tuples, eight arrays) took 8 us to pass in and 4 to hand back, against
   3.5 us for the law itself, so a numba step called with them was slower than CPython's. The controller
-  node's law is one compiled call on two float64 buffers instead (core/control.py's FlatControlStep,
+  object's law is one compiled call on two float64 buffers instead (core/control.py's FlatControlStep,
   kernels/flat.py): about 2.4 us to enter and step; the step's outputs as objects and their checks in
-  Python take most of the rest (the row above).
+  Python take most of the rest (the row above). The controller node stays on CPython unless
+  AUV_FSMC_KERNELS=numba: compiled, its latency fell from 0.173 to 0.160 ms p50 (three alternating pairs,
+  2026-12-25; the rest is the adapter's Python, rclpy and DDS) while its process grew from 76 to 268 MiB
+  resident (numba and the loaded entry) and a start without the cache compiles for about 10 s.
 - The compiled loop takes about 1.1 us a step on the paper's FSMC mission (the kernel alone; the
   row includes the call's set-up and the SimResult). About 40 transcendental functions a step
   (RK4's four cos/sin pairs, the disturbance, five exp and a tanh per DOF, the guidance's
@@ -705,9 +708,9 @@ def main(argv=None):
     if have_numba:
         lp, lnb = law_call("python"), law_call("numba")
         record("controller step (FSMC, three DOFs) called once per message as the controller node calls it: the law "
-               "in the numba binding", lnb, "us per step", "for information", None, lp, "naive: the CPython binding; "
-               "one compiled call on flat buffers (core/control.py's FlatControlStep, about 2.4 us), the outputs' "
-               "objects and checks in Python the rest")
+               "in the numba binding (AUV_FSMC_KERNELS=numba)", lnb, "us per step", "for information", None, lp,
+               "naive: the CPython binding, the node's default; one compiled call on flat buffers "
+               "(core/control.py's FlatControlStep, about 2.4 us), the outputs' objects and checks in Python the rest")
     us6_obj, _ = core_step("fossen6dof", R, fast=False)
     naive6 = naive_step("fossen6dof", max(3, R // 2))
     record("core step, 6-DOF model + guidance + FSMC: the objects' loop", us6_obj, "us per step", "for information",
@@ -815,9 +818,11 @@ def main(argv=None):
         p50, p99 = controller_latency(nl)
         t50, t99 = controller_latency(nl, raw=False)
         e50, e99 = controller_latency(nl, echo=True)
-        c50, c99 = controller_latency(nl, kernel="python")
-        floor = (f"the floor, a raw-byte echo node in the controller's place: p50 {e50:.3f}, p99 {e99:.3f} ms; the "
-                 f"law on CPython (AUV_FSMC_KERNELS=python): p50 {c50:.3f}, p99 {c99:.3f} ms")
+        floor = f"the floor, a raw-byte echo node in the controller's place: p50 {e50:.3f}, p99 {e99:.3f} ms"
+        if have_numba:
+            c50, c99 = controller_latency(nl, kernel="numba")
+            floor += (f"; the law compiled (AUV_FSMC_KERNELS=numba, one call on flat buffers): p50 {c50:.3f}, p99 "
+                      f"{c99:.3f} ms")
         record("controller latency odom -> cmd_wrench, p50", p50, "ms", "<= 0.06 (#16)", p50 <= 0.06, t50,
                note="the probe sends and takes bytes; naive: the probe typed (its rclpy serialization inside the "
                f"timing, as before 2026-12-25); {floor}")

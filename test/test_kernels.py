@@ -428,6 +428,21 @@ def test_a_controller_object_on_the_numba_binding_steps_as_on_cpython(case):
         assert py.state == nb.state
 
 
+def test_the_nodes_step_on_cpython_unless_the_environment_says_numba(monkeypatch):
+    """kernels.message_name: auto and python give python; numba gives numba where installed; a typo is refused
+    with the allowed values."""
+    for value, want in (("auto", "python"), ("", "python"), ("python", "python"), (" Numba ", "numba")):
+        monkeypatch.setenv(kernels.ENV, value)
+        if want == "numba" and not kernels.numba_available():
+            with pytest.raises(kernels.KernelChoiceError):
+                kernels.message_name()
+            continue
+        assert kernels.message_name() == want, value
+    monkeypatch.setenv(kernels.ENV, "numbaa")
+    with pytest.raises(kernels.KernelChoiceError, match="'auto', 'python' or 'numba'"):
+        kernels.message_name()
+
+
 def test_a_numba_controller_takes_new_gains_and_a_given_state_as_the_cpython_one():
     """The flat buffers follow the object: gains changed at run time (cfg, as the node's parameter callback sets
     them) and a state set from outside (fastloop writes a compiled run's back) are what the next steps use."""

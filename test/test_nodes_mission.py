@@ -68,6 +68,24 @@ def test_disturbed_mismatched_case_equals_the_core_too(ros, mode):
     np.testing.assert_allclose(res.nav, core.nav, rtol=0, atol=1e-8)
 
 
+def test_with_the_controllers_law_compiled_the_nodes_fly_the_same_mission_bit_for_bit(ros, paper_pair, monkeypatch):
+    """AUV_FSMC_KERNELS=numba: the controller node steps its law in one compiled call per message on flat
+    buffers (core/control.py's FlatControlStep); the run is the CPython node's, bit for bit."""
+    from auv_fsmc.core import kernels
+    if not kernels.numba_available():
+        pytest.skip("numba (the fast extra) is not installed")
+    monkeypatch.setenv(kernels.ENV, "numba")
+    m = Mission(config_dir() / "paper.yaml", None, context=ros.context)
+    try:
+        assert m.controller.ctrl._flat is not None         # the law did run compiled
+        res = m.run(wall_limit=120.0)
+    finally:
+        m.destroy()
+    (first, _), _ = paper_pair
+    np.testing.assert_array_equal(res.nav, first.nav)
+    np.testing.assert_array_equal(res.tau, first.tau)
+
+
 def test_two_lockstep_runs_are_identical(ros, paper_pair):
     (first, _), _ = paper_pair
     second, _ = ros_run(ros)

@@ -69,9 +69,9 @@ class FsmcControllerNode(Node):
         self.p = declare_schema(self, CONTROLLER, kwargs.get("cli_args"))
         self.conv = F.CONVENTIONS[self.p["frame_convention"]]
         self.vehicle = load_vehicle(resolve_config(self.p["vehicle_file"]))
-        # the law in one compiled call per message where numba is installed (core/control.py's FlatControlStep;
-        # AUV_FSMC_KERNELS=python: CPython), bit for bit the same commands
-        self.ctrl = SlidingModeController(controller_config(self.p, self.vehicle), binding=kernels.scalar_name())
+        # CPython, or with AUV_FSMC_KERNELS=numba one compiled call per message (core/control.py's FlatControlStep),
+        # bit for bit the same commands (kernels.message_name)
+        self.ctrl = SlidingModeController(controller_config(self.p, self.vehicle), binding=kernels.message_name())
         self.pub_cmd = self.create_publisher(WrenchStamped, "cmd_wrench", qos.DATA)
         self.pub_state = self.create_publisher(JointState, "controller/state", qos.DATA)
         q = self.p["input_qos"]

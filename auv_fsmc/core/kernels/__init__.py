@@ -8,9 +8,10 @@ code objects (kernels/rebind.py):
 
 `scalar()` is the binding that a whole run in one call uses (core/fastloop.py): numba when it is
 installed, else python, unless the environment variable AUV_FSMC_KERNELS says ``python`` or
-``numba``. The controller node's law is numba too where installed, one compiled call per message on flat
-buffers (core/control.py's FlatControlStep, kernels/flat.py): the named tuples passed as they are cost more
-to hand to numba than the law costs. The bindings agree bit for bit on this machine, bar numpy's
+``numba``. Objects stepped once per message (the nodes) use python unless AUV_FSMC_KERNELS says numba
+(`message_name`): the controller's law then runs as one compiled call on flat buffers (core/control.py's
+FlatControlStep, kernels/flat.py), which took its latency from 0.173 to 0.160 ms (p50) and its process from
+76 to 268 MiB resident (docs/kernels.md). The bindings agree bit for bit on this machine, bar numpy's
 transcendental functions (test/test_kernels.py states the bound per pair).
 """
 import importlib
@@ -54,6 +55,13 @@ def scalar_name():
         raise KernelChoiceError(f"{ENV} = 'numba' needs numba, which is not installed: install the fast extra "
                          "(pip install -e '.[fast]'), or use 'auto' or 'python'")
     return want
+
+
+def message_name():
+    """The binding of an object a node steps once per message: numba only where AUV_FSMC_KERNELS says so (auto:
+    python, the per-message gain being small against numba's memory and start-up); a value that names no
+    binding is refused as by scalar_name."""
+    return "numba" if scalar_name() == "numba" and os.environ.get(ENV, "").strip().lower() == "numba" else "python"
 
 
 def scalar():
