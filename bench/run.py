@@ -123,8 +123,9 @@ FINDINGS = """## Findings behind the figures
   the floor on this machine: 277x, 361 us a step, against the nodes' 102x, 980 us (an earlier run on
   2026-12-25; 273x against 107x at 04:30); so the nodes' adapters and core take about 600 us of a step
   (63 %), and the 1,000x and 450x targets lie beyond the floor itself. Earlier runs gave 213-294x for the
-  three nodes (2026-12-12/13) and 61-121x since 2026-12-20: the machine, not the code; the commit of the 222x run (8954cc6), run beside today's code, alternating three
-  times on 2026-12-25, gave 97, 74, 115x against 107, 89, 116x. Of the callbacks' time in a cProfile of one
+  three nodes (2026-12-12/13) and 61-121x since 2026-12-20: the machine, not the code; the commit of the
+  222x run (8954cc6), run beside today's code, alternating three times on 2026-12-25, gave 97, 74, 115x
+  against 107, 89, 116x. Of the callbacks' time in a cProfile of one
   recorded run (which inflates Python): the three cores' steps (guidance update, control step, plant step) a
   quarter, the recorder's MCAP writes a fifth (the skeleton pays those too), the rest the adapters: the CDR
   packing and unpacking, the ENU/NED conversion, stamps, health and the publishes, no one of them over a
