@@ -135,3 +135,52 @@ def test_missing_reference_gives_the_safe_action_then_recovers(action):
     finally:
         c.destroy_node()
         ctx.shutdown()
+
+
+def test_a_guidance_back_far_behind_the_loop_brings_tracking_back_and_a_stale_one_does_not():
+    """In the safe action the controller answers each odometry at once, so in lock-step the loop races ahead of a
+    guidance restarted on a busy machine: its first references answer odometry seconds (of sim time) old. A
+    reference stamped later than the last one brings tracking back however far behind it is (bounded by
+    input_timeout, the guidance never caught up beside two CPU hogs); the next odometry then waits for its own
+    reference. A reference repeating the last stamp (a stale set-point) does not."""
+    import time
+
+    from rclpy.parameter import Parameter
+    ctx = RosContext()
+    c = FsmcControllerNode(context=ctx.context, parameter_overrides=[Parameter("input_timeout", value=0.2)])
+    sent = []
+    c._send = lambda pub, data: sent.append(pub.topic_name)
+    ser = serialize_message
+
+    def ref(k):
+        return ser(fill_reference(Odometry(), Reference(0.1 * k, 0.0, 0.0, 1.0, 0.0, 1.0), k * 100_000_000,
+                                  "world", "base_link"))
+
+    def odom(k):
+        nav = NavState(0.1 * k, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return ser(fill_odometry(Odometry(), nav, k * 100_000_000, "world", "base_link"))
+
+    def commands():
+        return sum(1 for t in sent if t.endswith("cmd_wrench"))
+    try:
+        c._on_ref(ref(1))
+        c._on_odom(odom(1))
+        assert c.mode_state == "tracking"
+        c._on_odom(odom(2))             # no reference for it: the guidance is gone
+        time.sleep(0.25)
+        c._check_stale()
+        assert c.mode_state == "safe"
+        for k in range(3, 60):          # the safe action answers each odometry at once: the loop races on
+            c._on_odom(odom(k))
+        assert c.mode_state == "safe" and commands() == 59
+        c._on_ref(ref(1))               # the last stamp again: stale, no way back
+        assert c.mode_state == "safe"
+        c._on_ref(ref(3))               # a guidance back, 5.6 s of sim time behind the latest odometry
+        assert c.mode_state == "tracking"
+        c._on_odom(odom(60))            # waits for its own reference
+        assert commands() == 59
+        c._on_ref(ref(60))
+        assert commands() == 60 and c.mode_state == "tracking"
+    finally:
+        c.destroy_node()
+        ctx.shutdown()

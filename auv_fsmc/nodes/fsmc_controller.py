@@ -183,12 +183,13 @@ class FsmcControllerNode(Node):
         prev = self._ref
         self._ref = (ns, ref, self._now())
         if self.mode is Mode.SAFE and self._odom is not None and (
-                ns >= self._odom[0] or (prev is not None and ns > prev[0]
-                                        and self._odom[0] - ns <= self.p["input_timeout"] * 1e9)):
-            # the guidance answers again: track from the next odometry on (this one has its answer). A reference
-            # for an odometry a little older than the latest counts too: in lock-step the safe action answers
-            # each odometry at once, so a guidance that restarted on a busy machine is always a step or more
-            # behind, and would never catch up with the loop if it had to answer the latest one first
+                prev is None or ns > prev[0] or ns >= self._odom[0]):
+            # the reference source answers again (a stamp newer than any before; a repeated one is a stale
+            # set-point): track from the next odometry on (this one has its answer), which waits for its own
+            # reference, so lock-step goes at the guidance's pace again. How far behind the latest odometry it
+            # is does not count: in lock-step the safe action answers each odometry at once, so a guidance
+            # restarted on a busy machine falls further behind the faster the loop runs (bounded by
+            # input_timeout, it never caught up beside two CPU hogs in a CI run)
             self._hold = None
             self._event(Event.REFERENCE_BACK, OK, "reference back: tracking")
         self._try_compute()
