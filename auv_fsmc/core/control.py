@@ -245,7 +245,7 @@ class SlidingModeController:
         self.xp = xp
         self.binding = binding or ("python" if xp is ScalarOps else "numpy")
         self._k = kernels.load(self.binding)
-        self._compiled = ".bound_numba" in self._k.__name__      # step hands numba its tuples as numba_args makes them
+        self._compiled = ".bound_numba" in self._k.__name__      # numba: step on flat buffers (FlatControlStep)
         if xp is not ScalarOps and (config.observer is not None or config.fin_moment is not None):
             raise ValueError("the current observer and fin-limited moments run for one vehicle, not a batch")
         self._fuzzy = FuzzyEstimator(config.centres, config.sigma)      # the sets' exponent lines, band, B0
