@@ -154,3 +154,45 @@ def test_the_numba_binding_equals_cpython_bit_for_bit():
     assert len(py) == len(nb)
     differ = [i for i, (a, b) in enumerate(zip(py, nb)) if a != b]
     assert not differ, (len(differ), differ[:5], py[differ[0]], nb[differ[0]])
+
+
+@pytest.mark.skipif(not COMPILED, reason="numba is not installed: only the CPython binding exists here")
+def test_a_compiled_kernel_compiles_the_kernels_it_calls_at_its_first_call(tmp_path):
+    """kernels/jit.py compiles at the first call, with an empty cache here: allocate is compiled then, and the
+    bounded solver it calls is typed and compiled from inside it (a Kernel seen by numba as its dispatcher), not
+    run in CPython; the outputs are the cached binding's (which test_the_numba_binding_equals_cpython... holds to
+    CPython's)."""
+    code = """if True:
+        import json, test_actuation_kernels as t
+        from auv_fsmc.core.kernels import box_lsq
+        out = t._outputs()
+        assert t.K.allocate.dispatcher.signatures and box_lsq.box_lsq.dispatcher.signatures
+        print(json.dumps(out))
+    """
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path), PYTHONPATH=os.path.dirname(__file__))
+    env.pop("AUV_FSMC_KERNELS", None)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert json.loads(r.stdout) == _outputs()
+    assert list(tmp_path.rglob("*.nbi")), "nothing was compiled into the empty cache"
+
+
+def test_a_process_that_calls_no_compiled_kernel_does_not_import_numba():
+    """numba costs a process about 65 MiB: the nodes whose per-message objects run on CPython (every node's
+    module, a guidance and a controller built from the paper's scenario and stepped) never import it."""
+    code = """if True:
+        import sys
+        from auv_fsmc.nodes import fsmc_controller, los_guidance, nav_filter, nav_sensors, plant_sim
+        from auv_fsmc.nodes import thruster_allocator
+        from auv_fsmc.recording import recorder_node
+        from auv_fsmc.core.scenario import Scenario
+        sc = Scenario.from_params_file(None)
+        p, g, c = sc.build()
+        nav = p.measure()
+        c.step(nav, g.update(nav))
+        print(sorted(m for m in sys.modules if m.split(".")[0] == "numba"))
+    """
+    env = {k: v for k, v in os.environ.items() if k != "AUV_FSMC_KERNELS"}    # auto: numba where installed
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.strip() == "[]", r.stdout[:500]

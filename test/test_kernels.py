@@ -36,7 +36,7 @@ def test_every_binding_runs_the_source_code_objects(name):
         for fn in rebind.kernel_names(module):
             bound = getattr(K, fn)
             code = bound.py_func.__code__ if name == "numba" else bound.__code__
-            assert code is getattr(module, fn).__code__, fn
+            assert code is rebind._source(getattr(module, fn)).__code__, fn
 
 
 def _close(a, b, tol=TOL):
@@ -169,7 +169,8 @@ def test_the_kernels_import_nothing_of_the_project_but_each_other():
     """A leaf package: what a binding compiles can only be kernels and their primitives."""
     import ast
     from pathlib import Path
-    allowed = {"math", "types", "typing", "importlib", "os", "hashlib", "pathlib", "numpy", "numba", "sys", "shutil"}
+    allowed = {"math", "types", "typing", "importlib", "os", "hashlib", "pathlib", "numpy", "numba", "sys", "shutil",
+               "functools"}
     folder = Path(kernels.__file__).parent
     for f in folder.glob("*.py"):
         for node in ast.walk(ast.parse(f.read_text())):

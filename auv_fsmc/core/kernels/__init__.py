@@ -15,6 +15,7 @@ FlatControlStep, kernels/flat.py), which took its latency from 0.173 to 0.160 ms
 transcendental functions (test/test_kernels.py states the bound per pair).
 """
 import importlib
+import importlib.util
 import os
 
 BINDINGS = ("python", "numpy", "numba")
@@ -33,11 +34,9 @@ def load(name, model="paper"):
 
 
 def numba_available():
-    try:
-        import numba  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    """Whether numba is installed, found without importing it (an import costs about 65 MiB and a second: a node
+    whose kernels all run on CPython never pays it)."""
+    return importlib.util.find_spec("numba") is not None
 
 
 class KernelChoiceError(ValueError):
