@@ -58,6 +58,27 @@ def test_sphere_margins_path_error_and_energy_by_hand():
     assert r["energy_per_km"] == pytest.approx(20.5 * 6.0 / (dist / 1000.0))
 
 
+def test_the_energy_holds_each_command_over_its_interval_and_the_legs_keep_their_own_path_error():
+    """Uneven intervals and a power that changes every step: energy = sum_k P_k (t_{k+1} - t_k), the last step
+    held over the interval before it (the command held, not the next one's); the path error per leg by hand."""
+    t = np.array([0.0, 0.5, 2.0, 2.5, 4.5])
+    p = np.array([[2.0, 0.3, 0.0], [5.0, -0.4, 0.0], [9.6, 0.2, 0.0], [10.5, 3.0, 0.0], [10.2, 7.0, 0.0]])
+    target = np.array([1, 1, 1, 2, 2])
+    nu, tau = np.zeros((5, 6)), np.zeros((5, 6))
+    nu[:, 0], nu[:, 2] = [1.0, 1.5, 2.0, 1.0, 0.5], [0.1, -0.2, 0.0, 0.3, 0.1]
+    tau[:, 0], tau[:, 2] = [4.0, -6.0, 8.0, 2.0, 10.0], [20.0, 10.0, -5.0, 1.0, 0.0]
+    j = TrackJudge(*ROUTE)
+    j.add(t, p, nu, tau, target, np.ones(5, bool))
+    r = j.result()
+    power = [abs(a * b) + abs(c * d) for a, b, c, d in zip(tau[:, 0], nu[:, 0], tau[:, 2], nu[:, 2])]
+    energy = sum(power[k] * (t[k + 1] - t[k]) for k in range(4)) + power[4] * (t[4] - t[3])
+    assert r["energy"] == pytest.approx(energy, rel=1e-12)
+    e1, e2 = [0.3, 0.4, 0.2], [0.5, 0.2]          # |y| on leg 1 (y = 0), |x - 10| on leg 2 (x = 10)
+    assert j.path_error_rms_over([1]) == pytest.approx(math.sqrt(np.mean(np.square(e1))), rel=1e-12)
+    assert j.path_error_rms_over([2]) == pytest.approx(math.sqrt(np.mean(np.square(e2))), rel=1e-12)
+    assert r["path_error_rms"] == pytest.approx(math.sqrt(np.mean(np.square(e1 + e2))), rel=1e-12)
+
+
 def test_a_waypoint_passed_outside_its_sphere_is_missed_by_its_closest_approach():
     t = np.arange(5.0)
     p = np.array([[8.0, 1.5, 0.0], [9.5, 1.5, 0.0], [10.5, 1.5, 0.0], [10.5, 3.0, 0.0], [10.5, 5.0, 0.0]])

@@ -92,19 +92,19 @@ class MetricsAccumulator:
                 att = truth[:, [4, 5, 3]]
         elif self.measured is not None:
             raise ValueError("the true state was given with the first block: give it with every block")
-        e, tau, sat = (np.asarray(a, dtype=float).reshape(m, 3) for a in (e, tau, sat))
+        # per DOF in rows (3, m): numpy reduces along a row several times faster than down a column of (m, 3)
+        e, tau, sat = (np.ascontiguousarray(np.asarray(a, dtype=float).reshape(m, 3).T) for a in (e, tau, sat))
         ct = np.asarray(ct, dtype=float).reshape(m)
         target = np.zeros(m) if target is None else np.asarray(target, dtype=float).reshape(m)
         done = np.zeros(m, bool) if done is None else np.asarray(done, dtype=bool).reshape(m)
         if self.t0 is None:
             self.t0 = float(t[0])
         self.n += m
-        finite = np.isfinite(e).all(axis=1) & np.isfinite(tau).all(axis=1) & np.isfinite(ct)
+        finite = np.isfinite(e).all(axis=0) & np.isfinite(tau).all(axis=0) & np.isfinite(ct)
         self.non_finite += int(np.count_nonzero(~finite))
         live = finite & ~done                     # the samples that enter the figures
-        L = live[:, None]
-        e, tau, ct = np.where(L, e, 0.0), np.where(L, tau, 0.0), np.where(live, ct, 0.0)
-        sat = np.where(L, sat, 0.0)
+        e, tau, ct = np.where(live, e, 0.0), np.where(live, tau, 0.0), np.where(live, ct, 0.0)
+        sat = np.where(live, sat, 0.0)
         ae = np.abs(e)
         # the latest waypoint switch at or before each step
         prev = np.concatenate(([target[0] if self._target is None else self._target], target[:-1]))
@@ -116,25 +116,26 @@ class MetricsAccumulator:
         if self.judge is not None and track is not None and wrench is not None:
             self.judge.add(t, track[:, 1:4], track[:, 7:13], np.asarray(wrench, dtype=float).reshape(m, 6), target,
                            live, done, after)
-        self.n_use += int(live.sum())
-        self.sum_e2 += np.sum(e * e, axis=0)
-        self.max_abs = np.maximum(self.max_abs, ae.max(axis=0))
-        self.max_tau = np.maximum(self.max_tau, np.abs(tau).max(axis=0))
-        self.ct_sum2 += float(np.sum(ct * ct))
+        self.n_use += int(np.count_nonzero(live))
+        self.sum_e2 += np.sum(e * e, axis=1)
+        self.max_abs = np.maximum(self.max_abs, ae.max(axis=1))
+        self.max_tau = np.maximum(self.max_tau, np.abs(tau).max(axis=1))
+        self.ct_sum2 += float(np.dot(ct, ct))
         if after.any():
-            self.n_after += int(after.sum())
-            self.sum_e2_after += np.sum(e[after] ** 2, axis=0)
-            self.max_after = np.maximum(self.max_after, ae[after].max(axis=0))
+            ea = e[:, after]
+            self.n_after += ea.shape[1]
+            self.sum_e2_after += np.sum(ea * ea, axis=1)
+            self.max_after = np.maximum(self.max_after, np.abs(ea).max(axis=1))
         if steady.any():
-            es = e[steady]
-            self.n_steady += int(steady.sum())
-            self.sum_e2_steady += np.sum(es ** 2, axis=0)
-            self.max_steady = np.maximum(self.max_steady, np.abs(es).max(axis=0))
+            es = e[:, steady]
+            self.n_steady += es.shape[1]
+            self.sum_e2_steady += np.sum(es * es, axis=1)
+            self.max_steady = np.maximum(self.max_steady, np.abs(es).max(axis=1))
             for k in np.unique(target[steady]):
-                sel = steady & (target == k)
+                el = e[:, steady & (target == k)]
                 leg = self.legs.setdefault(int(k), [0, np.zeros(3)])
-                leg[0] += int(sel.sum())
-                leg[1] += np.sum(e[sel] ** 2, axis=0)
+                leg[0] += el.shape[1]
+                leg[1] += np.sum(el * el, axis=1)
         if att is not None:
             a = np.asarray(att, dtype=float).reshape(m, 3)[finite]
             if a.size:
@@ -145,32 +146,34 @@ class MetricsAccumulator:
         if self._last is not None:
             lt, lae, ltau, lsat, llive, lafter = self._last
             T = np.concatenate(([lt], t))
-            AE, TAU, SAT = np.vstack((lae, ae)), np.vstack((ltau, tau)), np.vstack((lsat, sat))
+            AE, TAU, SAT = (np.concatenate((last[:, None], a), axis=1) for last, a in ((lae, ae), (ltau, tau),
+                                                                                       (lsat, sat)))
             LIVE, AFTER = np.concatenate(([llive], live)), np.concatenate(([lafter], after))
         else:
             T, AE, TAU, SAT, LIVE, AFTER = t, ae, tau, sat, live, after
         dt = np.diff(T)
-        self._close(dt, AE[:-1], TAU[:-1], SAT[:-1], LIVE[:-1], AFTER[:-1])
+        self._close(dt, AE[:, :-1], TAU[:, :-1], SAT[:, :-1], LIVE[:-1], AFTER[:-1])
         # chattering: sum |tau_{k+1} - tau_k| over consecutive samples that both count
-        dtau = np.abs(np.diff(TAU, axis=0))
-        both = (LIVE[1:] & LIVE[:-1])[:, None]
-        self.tv += np.sum(np.where(both, dtau, 0.0), axis=0)
-        self.tv_after += np.sum(np.where(both & (AFTER[1:] & AFTER[:-1])[:, None], dtau, 0.0), axis=0)
+        dtau = np.abs(np.diff(TAU, axis=1))
+        both = LIVE[1:] & LIVE[:-1]
+        self.tv += np.sum(np.where(both, dtau, 0.0), axis=1)
+        self.tv_after += np.sum(np.where(both & AFTER[1:] & AFTER[:-1], dtau, 0.0), axis=1)
         if dt.size:
             self._last_dt = float(dt[-1])
-        self._last = (float(t[-1]), ae[-1], tau[-1], sat[-1], bool(live[-1]), bool(after[-1]))
+        self._last = (float(t[-1]), ae[:, -1], tau[:, -1], sat[:, -1], bool(live[-1]), bool(after[-1]))
 
     def _close(self, dt, ae, tau, sat, live, after):
-        """Rectangle rule over intervals that start at a counted sample."""
+        """Rectangle rule over intervals that start at a counted sample (ae, tau, sat: (3, intervals))."""
         if dt.size == 0:
             return
-        d = np.where(live, dt, 0.0)[:, None]
-        self.iae += np.sum(ae * d, axis=0)
-        self.effort += np.sum(tau * tau * d, axis=0)              # integral of tau^2 dt
-        self.effort_after += np.sum(np.where(after[:, None], tau * tau * d, 0.0), axis=0)
+        d = np.where(live, dt, 0.0)
+        self.iae += ae @ d
+        tau2d = tau * tau * d
+        self.effort += np.sum(tau2d, axis=1)              # integral of tau^2 dt
+        self.effort_after += np.sum(np.where(after, tau2d, 0.0), axis=1)
         s = sat > 0.5
-        self.t_sat += np.sum(np.where(s, d, 0.0), axis=0)
-        self.t_sat_any += float(np.sum(np.where(s.any(axis=1), d[:, 0], 0.0)))
+        self.t_sat += np.sum(np.where(s, d, 0.0), axis=1)
+        self.t_sat_any += float(np.sum(np.where(s.any(axis=0), d, 0.0)))
         self.t_live += float(d.sum())
 
     def result(self, arrivals=(), complete=False, duration=None, misses=(), outliers=0, circling=False,

@@ -55,17 +55,18 @@ class TrackJudge:
         if m == 0:
             return
         self.steps += m
-        p = np.asarray(p, dtype=float).reshape(m, 3)
-        nu, tau = (np.asarray(a, dtype=float).reshape(m, 6) for a in (nu, tau))
+        # per component in rows (3, m), (6, m): numpy reduces along a row several times faster than down a column
+        p = np.ascontiguousarray(np.asarray(p, dtype=float).reshape(m, 3).T)
+        nu, tau = (np.ascontiguousarray(np.asarray(a, dtype=float).reshape(m, 6).T) for a in (nu, tau))
         target = np.rint(np.asarray(target, dtype=float).reshape(m)).astype(int)
-        seen = np.isfinite(p).all(axis=1)
+        seen = np.isfinite(p).all(axis=0)
         live = np.asarray(live, dtype=bool).reshape(m) & seen
         n = len(self.wps)
         done = np.zeros(m, bool) if done is None else np.asarray(done, dtype=bool).reshape(m)
         # sphere margins: the window of each waypoint
         beyond = np.where(done, n, target)
         for k in range(1, n):
-            d = np.where(seen, np.linalg.norm(p - self.wps[k], axis=1), math.inf)
+            d = np.where(seen, _norm(p - self.wps[k][:, None]), math.inf)
             on = seen & (beyond == k)
             if on.any():
                 self.d_min[k] = min(self.d_min[k], float(d[on].min()))
@@ -85,37 +86,39 @@ class TrackJudge:
                 self.tail[k] = ds[end - 1] if end == ds.size else math.nan
         # path error: distance to the leg's segment
         k = np.clip(target, 1, n - 1)
-        a, b = self.wps[k - 1], self.wps[k]
+        w = self.wps.T
+        a, b = w[:, k - 1], w[:, k]
         ab = b - a
-        L2 = np.einsum("ij,ij->i", ab, ab)
-        s = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.where(L2 > 0.0, L2, 1.0), 0.0, 1.0)
-        e = np.linalg.norm(p - (a + s[:, None] * ab), axis=1)
+        L2 = np.sum(ab * ab, axis=0)
+        s = np.clip(np.sum((p - a) * ab, axis=0) / np.where(L2 > 0.0, L2, 1.0), 0.0, 1.0)
+        e = _norm(p - (a + s * ab))
         use = live if after is None else live & np.asarray(after, dtype=bool).reshape(m)
         if use.any():
-            self.path_n += int(use.sum())
-            self.path_sum2 += float(np.sum(e[use] ** 2))
-            self.path_max = max(self.path_max, float(e[use].max()))
+            eu = e[use]
+            self.path_n += eu.size
+            self.path_sum2 += float(np.dot(eu, eu))
+            self.path_max = max(self.path_max, float(eu.max()))
             for leg in np.unique(target[use]):
-                sel = use & (target == leg)
+                el = e[use & (target == leg)]
                 acc = self.legs.setdefault(int(leg), [0, 0.0])
-                acc[0] += int(sel.sum())
-                acc[1] += float(np.sum(e[sel] ** 2))
+                acc[0] += el.size
+                acc[1] += float(np.dot(el, el))
         # energy and distance, the command held over each interval that starts at a counted step
-        power = np.where(live, np.sum(np.abs(tau * nu), axis=1), 0.0)
+        power = np.where(live, np.sum(np.abs(tau * nu), axis=0), 0.0)
         if self._last is not None:
             T = np.concatenate(([self._last[0]], t))
-            P = np.vstack((self._last[1], p))
+            P = np.concatenate((self._last[1][:, None], p), axis=1)
             W = np.concatenate(([self._last[2]], power))
             ok = np.concatenate(([self._last[3]], live))
         else:
             T, P, W, ok = t, p, power, live
         dt = np.diff(T)
-        self.energy += float(np.sum(W[:-1] * dt))
-        step = np.linalg.norm(np.diff(P, axis=0), axis=1)
+        self.energy += float(np.dot(W[:-1], dt))
+        step = _norm(np.diff(P, axis=1))
         self.distance += float(np.sum(np.where(ok[:-1] & ok[1:], step, 0.0)))
         if dt.size:
             self._last_dt = float(dt[-1])
-        self._last = (float(t[-1]), p[-1], float(power[-1]), bool(live[-1]))
+        self._last = (float(t[-1]), p[:, -1], float(power[-1]), bool(live[-1]))
 
     def path_error_rms_over(self, legs):
         """The path error RMS over the counted steps of the legs to these waypoints (nan: none)."""
@@ -142,6 +145,11 @@ class TrackJudge:
                 "path_error_max": self.path_max if self.path_n else math.nan,
                 "energy": energy, "distance": self.distance,
                 "energy_per_km": energy / (self.distance / 1000.0) if self.distance > 0.0 else math.nan}
+
+
+def _norm(v):
+    """The Euclidean norm of each column of v (3, m)."""
+    return np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
 
 
 def route_of_params(p):
