@@ -38,8 +38,9 @@ class Spec:
     items: str = "float"           # element type of an array default: float, str or bool
     inf_ok: bool = False           # a float may be +inf (a gate that never closes)
 
-    @property
+    @functools.cached_property
     def kind(self):
+        """The value's type: bool, int, float, str, str_array, bool_array or float_array (from the default)."""
         d = self.default
         if isinstance(d, bool):
             return "bool"
@@ -77,46 +78,48 @@ class Spec:
 
     def check(self, value):
         """The value converted to the spec's type, or ConfigError."""
-        bad = ConfigError(f"parameter {self.name} = {value!r} is not allowed: must be {self.allowed()}")
+        def bad():      # the message only for a value refused (a campaign checks about 180 values a draw)
+            return ConfigError(f"parameter {self.name} = {value!r} is not allowed: must be {self.allowed()}")
+
         kind = self.kind
         if kind == "str":
             if not isinstance(value, str) or (self.choices and value not in self.choices):
-                raise bad
+                raise bad()
             return value
         if kind == "bool":
             if not isinstance(value, bool):
-                raise bad
+                raise bad()
             return value
         if kind == "str_array":
             if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
-                raise bad
+                raise bad()
             return [str(v) for v in value]
         if kind == "bool_array":
             if not isinstance(value, (list, tuple)) or not all(isinstance(v, bool) for v in value) or (
                     self.length is not None and len(value) != self.length):
-                raise bad
+                raise bad()
             return [bool(v) for v in value]
         if kind == "float_array":
             if not isinstance(value, (list, tuple)) or not all(
                     isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value):
-                raise bad
+                raise bad()
             if self.length is not None and len(value) != self.length:
-                raise bad
+                raise bad()
             if (self.lo is not None and min(value, default=0.0) < self.lo) or (
                     self.hi is not None and max(value, default=0.0) > self.hi):
-                raise bad
+                raise bad()
             return [float(v) for v in value]
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise bad
+            raise bad()
         if kind == "int" and (not float(value).is_integer()):
-            raise bad
+            raise bad()
         v = int(value) if kind == "int" else float(value)
         if not math.isfinite(v) and not (self.inf_ok and v == INF):
-            raise bad
+            raise bad()
         if self.lo is not None and (v < self.lo or (self.lo_open and v == self.lo)):
-            raise bad
+            raise bad()
         if self.hi is not None and v > self.hi:
-            raise bad
+            raise bad()
         return v
 
 
