@@ -6,6 +6,7 @@ import math
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -196,3 +197,42 @@ def test_a_process_that_calls_no_compiled_kernel_does_not_import_numba():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
     assert r.returncode == 0, r.stderr[-2000:]
     assert r.stdout.strip() == "[]", r.stdout[:500]
+
+
+@pytest.mark.skipif(not COMPILED, reason="numba is not installed: only the CPython binding exists here")
+def test_an_edit_to_a_kernel_that_a_cached_kernel_calls_is_compiled_in(tmp_path):
+    """numba checks a cached kernel against its own file only: after box_lsq.py changes, the cached allocate
+    (actuation.py unchanged) must not keep the old solver (kernels/numba_cache.py's stamp, checked at a Kernel's
+    first call). A copy of the package, run, its solver edited to halve its answer, run again."""
+    import shutil
+    root = Path(__file__).resolve().parents[1]
+    for d in ("auv_fsmc", "config"):
+        shutil.copytree(root / d, tmp_path / d, ignore=shutil.ignore_patterns("__pycache__"))
+    code = """if True:
+        import numpy as np
+        from auv_fsmc.core.kernels import actuation as K
+        from auv_fsmc.core.paths import config_dir
+        from auv_fsmc.core.thrusters import Allocator
+        from auv_fsmc.core.vehicle import load_vehicle
+        v = load_vehicle(config_dir() / "vehicles/remus100.yaml")
+        a = Allocator(v.thrusters, (1.0,) * 6, v.fins)
+        f, made, saturated = K.allocate(a.params, np.array((200.0, 0.0, 50.0, 0.0, 0.0, 40.0)), 1.5)
+        assert saturated
+        print(repr(float(f[0])))
+    """
+    env = dict(os.environ, PYTHONPATH=str(tmp_path))
+    for k in ("AUV_FSMC_KERNELS", "NUMBA_CACHE_DIR"):
+        env.pop(k, None)
+
+    def first_thrust():
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env,
+                           cwd=tmp_path)
+        assert r.returncode == 0, r.stderr[-2000:]
+        return float(r.stdout)
+
+    before = first_thrust()
+    src = tmp_path / "auv_fsmc/core/kernels/box_lsq.py"
+    text = src.read_text()
+    assert text.count("            return x, iterations\n") == 1
+    src.write_text(text.replace("            return x, iterations\n", "            return x * 0.5, iterations\n"))
+    assert first_thrust() == 0.5 * before != 0.0

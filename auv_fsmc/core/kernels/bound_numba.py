@@ -1,44 +1,12 @@
 """The kernels compiled by numba (kernels/rebind.py), the loop on the paper model; cached on disk
-(kernels/__pycache__): a cold compile takes several seconds, a start from the cache about half a
-second. Importing this module needs numba (the `fast` extra).
-
-numba checks a cached kernel against its own source file only, not against the kernels it
-calls in other files, so a cached mission_loop would keep an edited los.py's old code. The cache
-is therefore stamped with a hash of every file of this package (the sources, the primitives,
-the bindings' njit options) and cleared when that changes.
+(kernels/__pycache__, stamped with its sources: kernels/numba_cache.py): a cold compile takes several seconds,
+a start from the cache about half a second. Importing this module needs numba (the `fast` extra).
 """
-import hashlib
-from pathlib import Path
-
 import numba
 
 from . import prims_numba
-from .flat import clear_generated
+from .numba_cache import stamp_cache
 from .rebind import bind
-
-_HERE = Path(__file__).resolve().parent
-
-
-def stamp_cache():
-    """Clear the compiled kernels' cache unless it was made from these very files."""
-    files = sorted(_HERE.glob("*.py"))
-    digest = hashlib.sha256(b"".join(f.read_bytes() for f in files) + numba.__version__.encode()).hexdigest()
-    cache = _HERE / "__pycache__"
-    stamp = cache / "numba-sources.sha256"
-    try:
-        if stamp.read_text() == digest:
-            return
-    except OSError:
-        pass
-    try:
-        cache.mkdir(exist_ok=True)
-        for f in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
-            f.unlink(missing_ok=True)
-        clear_generated()       # kernels/flat.py's entries, which inline the kernels
-        stamp.write_text(digest)
-    except OSError:       # a read-only install: numba then caches elsewhere or compiles in memory
-        pass
-
 
 JIT = numba.njit(cache=True)
 # the components' steps on named state are inlined into their caller (the mission loop): called as functions

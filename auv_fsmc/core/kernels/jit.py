@@ -33,8 +33,11 @@ class Kernel:
 
     @functools.cached_property
     def dispatcher(self):
-        """The numba dispatcher of py_func (numba imported here, once)."""
+        """The numba dispatcher of py_func (numba imported here, once; the cache checked against the sources)."""
         import numba
+
+        from .numba_cache import stamp_cache
+        stamp_cache()
         return numba.njit(cache=True)(self.py_func)
 
     @property
