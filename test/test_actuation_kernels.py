@@ -200,10 +200,12 @@ def test_a_process_that_calls_no_compiled_kernel_does_not_import_numba():
 
 
 @pytest.mark.skipif(not COMPILED, reason="numba is not installed: only the CPython binding exists here")
-def test_an_edit_to_a_kernel_that_a_cached_kernel_calls_is_compiled_in(tmp_path):
+@pytest.mark.parametrize("cache_dir", [False, True], ids=["in the package", "NUMBA_CACHE_DIR"])
+def test_an_edit_to_a_kernel_that_a_cached_kernel_calls_is_compiled_in(tmp_path, cache_dir):
     """numba checks a cached kernel against its own file only: after box_lsq.py changes, the cached allocate
     (actuation.py unchanged) must not keep the old solver (kernels/numba_cache.py's stamp, checked at a Kernel's
-    first call). A copy of the package, run, its solver edited to halve its answer, run again."""
+    first call), wherever numba caches. A copy of the package, run, its solver edited to halve its answer, run
+    again."""
     import shutil
     root = Path(__file__).resolve().parents[1]
     for d in ("auv_fsmc", "config"):
@@ -223,6 +225,8 @@ def test_an_edit_to_a_kernel_that_a_cached_kernel_calls_is_compiled_in(tmp_path)
     env = dict(os.environ, PYTHONPATH=str(tmp_path))
     for k in ("AUV_FSMC_KERNELS", "NUMBA_CACHE_DIR"):
         env.pop(k, None)
+    if cache_dir:
+        env["NUMBA_CACHE_DIR"] = str(tmp_path / "numba-cache")
 
     def first_thrust():
         r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env,
@@ -236,3 +240,5 @@ def test_an_edit_to_a_kernel_that_a_cached_kernel_calls_is_compiled_in(tmp_path)
     assert text.count("            return x, iterations\n") == 1
     src.write_text(text.replace("            return x, iterations\n", "            return x * 0.5, iterations\n"))
     assert first_thrust() == 0.5 * before != 0.0
+    if cache_dir:
+        assert list((tmp_path / "numba-cache").rglob("*.nbi")), "numba did not cache in NUMBA_CACHE_DIR"

@@ -215,7 +215,7 @@ def compiled_module(name, source, jitted, directory=None):
 
 
 def clear_generated():
-    """Remove the generated modules and their compiled caches (bound_numba.py's stamp, when the kernels change:
+    """Remove the generated modules and their compiled caches (kernels/numba_cache.py's stamp, when the kernels change:
     a cached entry holds the steps it inlined)."""
     import shutil
     shutil.rmtree(GENERATED, ignore_errors=True)
