@@ -128,11 +128,11 @@ wrench = st.tuples(*[st.floats(-500.0, 500.0)] * 6)
 def test_the_paper_rk4_step_agrees_on_all_three_bindings(x, tau, A, phase, sinusoid, vc, still, t):
     dist = (A, 0.1, phase, sinusoid)
     vc = (0.0, 0.0, 0.0) if still else vc
-    ref = kernels.load("python").paper_rk4(t, x, 0.1, tau, dist, vc, still, P_PAPER)
-    _same(kernels.load("numba").paper_rk4(t, x, 0.1, tau, dist, vc, still, P_PAPER), ref)
+    ref = kernels.load("python").rk4(t, x, 0.1, (tau, dist, vc, still, P_PAPER))
+    _same(kernels.load("numba").rk4(t, x, 0.1, (tau, dist, vc, still, P_PAPER)), ref)
     vec = lambda c: tuple(np.full(2, v) for v in c)    # noqa: E731
-    out = kernels.load("numpy").paper_rk4(t, vec(x), 0.1, vec(tau), (vec(A), 0.1, phase, sinusoid), vec(vc), still,
-                                          P_PAPER)
+    out = kernels.load("numpy").rk4(t, vec(x), 0.1, (vec(tau), (vec(A), 0.1, phase, sinusoid), vec(vc), still,
+                                                      P_PAPER))
     _close([o[0] for o in out], ref)
 
 

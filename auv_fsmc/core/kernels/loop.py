@@ -1,8 +1,9 @@
 """The closed loop of one vehicle (core/simulator.py's closed_loop, with
 plant, guidance and controller as the kernels they call), for a compiled run: the same per-step
 order (odometry at t_k, reference, wrench, RK4 to t_{k+1}) and the same equations, held in
-explicit state instead of objects. The model is the binding's (kernels/rebind.py: `deriv`,
-`odometry`, `stiffness_bound`, `surface_angles`): the paper model, or the 6-DOF model with its lifting
+explicit state instead of objects. The model is kernels/model.py's names (`deriv`, `odometry`,
+`stiffness_bound`, `surface_angles`) as the binding holds them (kernels/rebind.py's MODELS): the paper model, or
+the 6-DOF model with its lifting
 surfaces, if any (its bound the cheap one, then the tight one where the cheap one asks for sub-steps, as the
 plant does). core/fastloop.py builds the arguments from a Scenario's objects and turns the logs
 into a SimResult (fastloop.applies says when).
@@ -25,6 +26,7 @@ from .actuation import AllocParams, LagParams, actuators_step, allocate_into
 from .controller import control_step
 from .integrate import rk4
 from .los import guidance_step
+from .model import odometry, stiffness_bound, surface_angles
 from .paper import current_step, disturbance_at, noisy_odometry, substeps_for
 from .prims import clip, cos, isfinite, put, put_rows, rows, sin
 
@@ -37,7 +39,7 @@ def plant_advance(t, x, dt, tc, dist, vc, still, p, max_substeps):
     d0 = disturbance_at(dist, t)
     force = (abs(tc[0]) + abs(d0[0]), abs(tc[1]) + abs(d0[1]), abs(tc[2]) + abs(d0[2]),
              abs(tc[3]) + abs(d0[3]), abs(tc[4]) + abs(d0[4]), abs(tc[5]) + abs(d0[5]))
-    nsub = int(substeps_for(stiffness_bound(x, vc, force, p) * dt, max_substeps))  # noqa: F821  (the model's)
+    nsub = int(substeps_for(stiffness_bound(x, vc, force, p) * dt, max_substeps))
     h = dt / nsub
     for j in range(nsub):
         x = rk4(t + j * h, x, h, (tc, dist, vc, still, p))
@@ -78,7 +80,7 @@ class PlantState(NamedTuple):
 def plant_measure(pp, ps, normals):
     """(true, measured) odometry 13-tuples at ps.t (core/plant.py's true_nav and measure; normals: this step's
     12 draws of the noise, core/disturbances.py's OdometryNoise)."""
-    true = odometry(ps.t, ps.x)  # noqa: F821  (the binding's model)
+    true = odometry(ps.t, ps.x)
     if pp.noise_on:
         return true, noisy_odometry(true, pp.sd, normals)
     return true, true
@@ -181,7 +183,7 @@ def mission_loop(n, pp, ps, normals_c, normals_n, guid, ctrl, act, logs):
         nc = normals_c[k] if pp.gm_on else normals_c[0]
         if pa.on:
             actuators_step(pa.thrusters, pa.fins, pa.alloc.B, ast.f, ast.delta, cmd, pp.dt, f_mean, w, d_mean)
-            p = surface_angles(pp.p, pa.half_fin, d_mean) if nf > 0 else pp.p  # noqa: F821  (the model's)
+            p = surface_angles(pp.p, pa.half_fin, d_mean) if nf > 0 else pp.p
             # floats, not numpy's scalars: the CPython binding's RK4 would run on those at a third of the speed
             ps, ok = plant_step(pp, ps, (float(w[0]), float(w[1]), float(w[2]), float(w[3]), float(w[4]),
                                          float(w[5])), nc, p)

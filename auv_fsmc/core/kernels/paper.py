@@ -52,11 +52,6 @@ def paper_deriv(t, x, args):
     return paper_rates(x, tau, disturbance_at(dist, t), vc, still, p)
 
 
-def paper_rk4(t, x, h, tau, dist, vc, still, p):
-    """One RK4 step of the model from t to t + h (kernels/integrate.py, with deriv = paper_deriv)."""
-    return rk4(t, x, h, (tau, dist, vc, still, p))  # noqa: F821  (the binding's)
-
-
 def reach(speed, force, d_quad, d_lin):
     """The larger of |speed| and the terminal speed that a held |force| drives a DOF to against its
     drag: sqrt(|force| / d_quad), or |force| / d_lin without quadratic drag."""

@@ -1,13 +1,20 @@
 """Bind the kernels' source to other primitives: the same code objects, with the primitive
 names (and each other) resolved in the binding module's own globals.
 
-The python binding (bound_python.py) is made the same way with prims.py, so the source
-modules are never called directly on a hot path. A binding module calls `bind(globals(), prims_module, wrap)`: every public function of the
-source modules (SOURCES) is re-created on its code object with that module's globals, after
-the primitives of `prims_module` are put there, and passed through `wrap` (bound_numba.py's: numba.njit,
-inlined into its callers for guidance_step); the NamedTuple classes of named state (los.py's GuidanceParams, GuidanceState) go there as
-they are. So an equation exists once, in its source module; a kernel that calls
-another finds the bound one. The globals are a real module's (numba caches only those).
+A binding module calls `bind(globals(), prims_module, wrap, model)`: every public function of the source
+modules (SOURCES) is re-created on its code object with that module's globals, after the primitives of
+`prims_module` are put there, and passed through `wrap` (bound_numba.py's: numba.njit, some inlined into their
+callers); the NamedTuple classes of named state go there as they are, and the model's functions under
+kernels/model.py's names (MODELS). So an equation exists once, in its source module, and a kernel that calls
+another finds the bound one. The python binding (bound_python.py) is made the same way with prims.py, so the
+source modules are never called directly on a hot path. The globals are a real module's (numba caches only
+those).
+
+Why a re-binding and not a decorator (kernels/jit.py's `kernel`, which the actuators use): the numpy batch
+binds the same kernels to arrays (prims_numpy.py), what keeps campaigns fast without numba (200 paper
+missions: 98,760 vehicle-steps/s against 10,889 for the same kernels in CPython one vehicle after another,
+2026-12-25), and the 6-DOF model's loop is the paper model's loop with other model functions, which numba can
+cache only as globals, not as arguments.
 """
 import types
 
