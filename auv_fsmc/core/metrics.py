@@ -160,7 +160,8 @@ class MetricsAccumulator:
         self.tv_after += np.sum(np.where(both & AFTER[1:] & AFTER[:-1], dtau, 0.0), axis=1)
         if dt.size:
             self._last_dt = float(dt[-1])
-        self._last = (float(t[-1]), ae[:, -1], tau[:, -1], sat[:, -1], bool(live[-1]), bool(after[-1]))
+        self._last = (float(t[-1]), ae[:, -1].copy(), tau[:, -1].copy(), sat[:, -1].copy(), bool(live[-1]),
+                      bool(after[-1]))    # copies: a view would keep the block's arrays
 
     def _close(self, dt, ae, tau, sat, live, after):
         """Rectangle rule over intervals that start at a counted sample (ae, tau, sat: (3, intervals))."""

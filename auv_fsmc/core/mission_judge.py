@@ -118,7 +118,7 @@ class TrackJudge:
         self.distance += float(np.sum(np.where(ok[:-1] & ok[1:], step, 0.0)))
         if dt.size:
             self._last_dt = float(dt[-1])
-        self._last = (float(t[-1]), p[:, -1], float(power[-1]), bool(live[-1]))
+        self._last = (float(t[-1]), p[:, -1].copy(), float(power[-1]), bool(live[-1]))
 
     def path_error_rms_over(self, legs):
         """The path error RMS over the counted steps of the legs to these waypoints (nan: none)."""
