@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from auv_fsmc.core import kernels  # noqa: E402
-from auv_fsmc.core.batch import build_batch, simulate_batch  # noqa: E402
+from auv_fsmc.core.batch import build_batch, simulate_batch, workers_for  # noqa: E402
 from auv_fsmc.core.scenario import Scenario  # noqa: E402
 from auv_fsmc.core.simulator import simulate  # noqa: E402
 from auv_fsmc.study import campaign  # noqa: E402
@@ -397,10 +397,10 @@ def batch_scenarios(n, kind):
                             "estimate_scale.damping": float(rng.uniform(0.7, 1.3))}}) for _ in range(n)]
 
 
-def batch(n_vehicles, kind, repeats, compiled=False):
+def batch(n_vehicles, kind, repeats, compiled=False, workers=1):
     """The full closed loop (plant, guidance, FSMC, logs) of n vehicles stepped together by the
-    batch engine, beside the same missions run one by one by the single-vehicle simulator:
-    vehicle-steps per second, each vehicle counted until its mission completes."""
+    batch engine (compiled: one by one on `workers` processes), beside the same missions run one by one by the
+    single-vehicle simulator: vehicle-steps per second, each vehicle counted until its mission completes."""
     scs = batch_scenarios(n_vehicles, kind)
     objs = [build_batch(scs) for _ in range(repeats)] if not compiled else None
     res = {}
@@ -408,7 +408,7 @@ def batch(n_vehicles, kind, repeats, compiled=False):
     def run():
         if compiled:
             with binding("numba"):
-                res["r"] = simulate_batch(scs, compiled=True)
+                res["r"] = simulate_batch(scs, compiled=True, workers=workers)
         else:
             res["r"] = simulate_batch(scs, objects=objs.pop(), compiled=False)
     t = median_time(run, repeats)
@@ -771,9 +771,15 @@ def main(argv=None):
            note="naive: the same missions one by one through the objects' loop (20 of them)")
     if have_numba:
         vps_nb, _ = batch(1000, "paper", max(3, R // 2), compiled=True)
-        record("batch core, the same 1,000 vehicles one by one through the compiled loop (numba)", vps_nb,
-               "vehicle-steps per s", ">= 5,000,000 (#16)", vps_nb >= 5e6, vps, note="naive: the numpy batch; here "
-               "each vehicle's objects are built inside the timing (about 0.5 ms a vehicle), the numpy batch's outside")
+        record("batch core, the same 1,000 vehicles one by one through the compiled loop (numba), one process",
+               vps_nb, "vehicle-steps per s", ">= 5,000,000 (#16)", vps_nb >= 5e6, vps, note="naive: the numpy batch; "
+               "here each vehicle's objects are built inside the timing (about 0.5 ms a vehicle), the numpy batch's "
+               "outside")
+        cpus = workers_for(None, 1000)
+        vps_par, _ = batch(1000, "paper", max(3, R // 2), compiled=True, workers=cpus)
+        record(f"batch core, the same 1,000 vehicles through the compiled loop on {cpus} processes (forked, shared "
+               "memory; simulate_batch's default)", vps_par, "vehicle-steps per s", ">= 1,500,000 on 2 cores (#30)",
+               vps_par >= 1.5e6, vps_nb, note="naive: the same in one process")
     vps_c, one_c = batch(1000, "campaign", max(3, R // 2), compiled=False)
     record("batch core, 1,000 vehicles by the numpy batch: the campaign's draws (adds current and odometry noise)",
            vps_c, "vehicle-steps per s", "for information", None, one_c,

@@ -106,3 +106,52 @@ def test_the_batch_noise_stream_gives_each_vehicle_its_own_numbers(width, n, row
         got = together.next()
         assert got.shape == (width, n)
         np.testing.assert_array_equal(got.T, [s.next() for s in singles])
+
+
+def test_a_compiled_batch_on_several_processes_is_the_batch_on_one():
+    """The vehicles shared among forked workers (shared memory) give the same arrays, bit for bit, and the same
+    records, as one process flying them all; each is its own single run."""
+    scs = scenarios("fsmc", n=6)
+    one = simulate_batch(scs, full=True, compiled=True, workers=1)
+    many = simulate_batch(scs, full=True, compiled=True, workers=3)
+    assert np.array_equal(one.steps, many.steps) and np.array_equal(one.t, many.t)
+    for name in ("error", "tau", "saturated", "cross_track", "target", "nav", "nav_true", "tau6"):
+        assert np.array_equal(getattr(one, name), getattr(many, name)), name
+    for key in one.full:
+        assert np.array_equal(one.full[key], many.full[key]), key
+    assert (one.arrivals, one.misses, one.arrival_distances) == (many.arrivals, many.misses, many.arrival_distances)
+    assert np.array_equal(one.complete, many.complete) and np.array_equal(one.circling, many.circling)
+    single = simulate(scs[5])
+    assert np.array_equal(many.result(5).nav, single.nav) and many.result(5).arrivals == single.arrivals
+
+
+def test_a_failing_batch_worker_is_reported_not_lost(monkeypatch):
+    """A worker's exception comes back with its traceback; a worker's non-finite run sends the vehicle to the
+    objects, which say what happened (here they fly it, so the compiled run's failure is named)."""
+    from auv_fsmc.core import fastloop
+    real, calls = fastloop.run, [0]
+
+    def failing(kind):
+        def run(*args, **kw):
+            calls[0] += 1
+            if calls[0] >= 2:        # the parent flies vehicle 0 (call 1); each worker fails on its first
+                if kind == "raise":
+                    raise RuntimeError("boom in a worker")
+                return None          # what a non-finite compiled run returns
+            return real(*args, **kw)
+        return run
+
+    scs = scenarios("fsmc", n=4)
+    monkeypatch.setattr(fastloop, "run", failing("raise"))
+    with pytest.raises(RuntimeError, match="(?s)a batch worker failed.*boom in a worker"):
+        simulate_batch(scs, compiled=True, workers=2)
+    calls[0] = 0
+    monkeypatch.setattr(fastloop, "run", failing("nonfinite"))
+    with pytest.raises(ArithmeticError, match="scenario 1: the compiled run went non-finite, the objects' did not"):
+        simulate_batch(scs, compiled=True, workers=2)
+
+
+@pytest.mark.parametrize("workers", [0, -1, 1.5, True, "2"])
+def test_a_batch_refuses_a_worker_count_that_is_not_one_or_more(workers):
+    with pytest.raises(ValueError, match=f"workers = {workers!r} is not allowed: must be an integer >= 1"):
+        simulate_batch(scenarios("fsmc", n=2), t_max=1.0, workers=workers)

@@ -9,9 +9,14 @@ differ in the last bit, and the discontinuous sgn law can amplify that). Each ve
 at the step where its mission completes, as in `simulate`; the batch runs until all are done.
 With numba installed (core/kernels) the vehicles run one by one through the compiled loop
 instead (core/fastloop.py, faster than the numpy batch), so vehicle j's run is exactly
-`simulate(scenarios[j])`; `compiled=False` steps the numpy batch.
+`simulate(scenarios[j])`, shared among forked processes (`workers`: every CPU by default) that write
+into the batch's arrays in shared memory; `compiled=False` steps the numpy batch.
 """
 import math
+import mmap
+import multiprocessing
+import os
+import traceback
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -130,18 +135,20 @@ class BatchResult:
                          route=self.route)
 
 
-def simulate_batch(scenarios, t_max=None, full=False, objects=None, compiled=None):
+def simulate_batch(scenarios, t_max=None, full=False, objects=None, compiled=None, workers=None):
     """Run `scenarios` (a list of Scenario) as one batch; see the module docstring. compiled
     (default: when numba is the kernels' binding, core/kernels): each vehicle through the
-    compiled loop of core/fastloop.py instead, so vehicle j is exactly simulate(scenarios[j]).
+    compiled loop of core/fastloop.py instead, so vehicle j is exactly simulate(scenarios[j]), on `workers`
+    processes (workers_for: default every CPU; 1 in a process that is one of many already, as a campaign's).
     Navigation in the loop (nav_sensors.enabled) is not batched: a ConfigError says so."""
+    workers_for(workers, max(len(scenarios), 1))        # a bad value is refused whichever engine runs
     if any(s.navigation for s in scenarios):
         raise ConfigError("nav_sensors.enabled = true is not allowed in a batch: run each scenario through "
                           "core.simulator.simulate (the filter runs per vehicle)")
     if compiled is None:
         compiled = objects is None and kernels.scalar_name() == "numba"
     if compiled:
-        res = _one_by_one(scenarios, t_max, full)
+        res = _one_by_one(scenarios, t_max, full, workers)
         if res is not None:
             return res
     plant, guidance, controller = objects or build_batch(scenarios)
@@ -183,37 +190,108 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None, compiled=Non
                        route=route_of(guidance), full={key: v[:K] for key, v in logs.items()} if full else None)
 
 
-def _one_by_one(scenarios, t_max, full):
+def workers_for(workers, n_vehicles):
+    """The processes a compiled batch of n_vehicles runs on: `workers`, or (None) every CPU this process may
+    use; at most one per vehicle; 1: this process alone."""
+    if workers is None:
+        workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
+        raise ValueError(f"workers = {workers!r} is not allowed: must be an integer >= 1, or None (every CPU)")
+    return max(1, min(workers, n_vehicles))
+
+
+def _shared_zeros(shape, dtype=float):
+    """np.zeros(shape, dtype) in an anonymous shared mapping: what a forked worker writes, its parent reads."""
+    dtype, count = np.dtype(dtype), int(np.prod(shape))
+    return np.frombuffer(mmap.mmap(-1, max(count, 1) * dtype.itemsize), dtype=dtype, count=count).reshape(shape)
+
+
+class _Unfit(Exception):
+    """A vehicle whose objects the compiled loop does not fly (fastloop.applies): the numpy batch runs."""
+
+
+class _NonFinite(Exception):
+    def __init__(self, j):
+        super().__init__(j)
+        self.j = j
+
+
+def _one_by_one(scenarios, t_max, full, workers=1):
     """The batch's logs from each vehicle's compiled run (core/fastloop.py), written into the
-    batch's arrays through one reused set of log buffers (None where a vehicle's objects do not
-    fit the compiled loop: then the numpy batch runs)."""
+    batch's arrays through one reused set of log buffers per process (None where a vehicle's objects do not
+    fit the compiled loop: then the numpy batch runs). With more than one worker (workers_for) the vehicles
+    after the first are shared among forked processes, which write into the same arrays (shared memory):
+    each vehicle's run is the same whichever process flies it."""
     check_batch(scenarios)
-    objs = [sc.build() for sc in scenarios]
-    if not all(fastloop.applies(*o) for o in objs):
+    first = scenarios[0].build()
+    if not fastloop.applies(*first):
         return None
     N = len(scenarios)
     t_max = scenarios[0].plant["t_max"] if t_max is None else t_max
-    n = int(math.floor(t_max / objs[0][0].dt + 1e-9)) + 1
-    nsets = len(objs[0][2].cfg.centres)
-    buffers = fastloop.log_buffers(n, nsets)
-    t = np.zeros(n)
-    error, tau, sat = np.zeros((n, 3, N)), np.zeros((n, 3, N)), np.zeros((n, 3, N), dtype=bool)
-    cross, target = np.zeros((n, N)), np.zeros((n, N))
-    fl = {"nav": np.zeros((n, 13, N)), "nav_true": np.zeros((n, 13, N)), "tau6": np.zeros((n, 6, N))}
+    n = int(math.floor(t_max / first[0].dt + 1e-9)) + 1
+    nsets = len(first[2].cfg.centres)
+    w = workers_for(workers, N)
+
+    def zeros(shape, dtype=float):
+        """Zeros of shape (..., N) laid out vehicle by vehicle (a view of (N, ...)): a vehicle's logs are one block
+        of memory, which its process alone touches (shared memory where there are workers)."""
+        store = (_shared_zeros if w > 1 else np.zeros)((shape[-1],) + tuple(shape[:-1]), dtype)
+        return np.moveaxis(store, 0, -1)
+
+    error, tau, sat = zeros((n, 3, N)), zeros((n, 3, N)), zeros((n, 3, N), dtype=bool)
+    cross, target = zeros((n, N)), zeros((n, N))
+    fl = {"nav": zeros((n, 13, N)), "nav_true": zeros((n, 13, N)), "tau6": zeros((n, 6, N))}
     if full:
-        fl.update({"ref": np.zeros((n, len(REF_FIELDS), N)), "s": np.zeros((n, 3, N)), "d_hat": np.zeros((n, 3, N)),
-                   "B": np.zeros((n, 3, nsets, N))})
-    steps, records, longest = np.zeros(N, dtype=int), [], 0
+        fl.update({"ref": zeros((n, len(REF_FIELDS), N)), "s": zeros((n, 3, N)), "d_hat": zeros((n, 3, N)),
+                   "B": zeros((n, 3, nsets, N))})
+    out = (error, tau, sat, cross, target, fl)
+    done = {}
+    try:
+        # the first vehicle here: the compiled loop is loaded before any fork, and the workers inherit it
+        done.update(_fly(scenarios, [0], n, nsets, full, out, first))
+        rest = np.arange(1, N)
+        if w == 1 or rest.size < 2:
+            done.update(_fly(scenarios, rest, n, nsets, full, out))
+        else:
+            done.update(_fly_forked(scenarios, np.array_split(rest, min(w, rest.size)), n, nsets, full, out))
+    except _Unfit:
+        return None
+    except _NonFinite as exc:       # the objects' run raises what it always raised
+        simulate(scenarios[exc.j], t_max, objects=scenarios[exc.j].build(), fast=False)
+        raise ArithmeticError(f"scenario {exc.j}: the compiled run went non-finite, the objects' did not") from None
+    steps = np.array([done[j][0] for j in range(N)], dtype=int)
+    records = [done[j][1] for j in range(N)]
+    longest = int(np.argmax(steps))
+    Kmax = int(steps[longest])
+    t = fl["nav"][:Kmax, 0, longest].copy()     # every vehicle's clock is the same: the longest run's is the batch's
+    return BatchResult(t=t, steps=steps, error=error[:Kmax], tau=tau[:Kmax], saturated=sat[:Kmax],
+                       cross_track=cross[:Kmax], target=target[:Kmax], arrivals=[r[0] for r in records],
+                       complete=np.array([r[3] for r in records]), misses=[r[1] for r in records],
+                       outliers=np.array([r[4] for r in records]), circling=np.array([r[5] for r in records]),
+                       arrival_distances=[r[2] for r in records], nav=fl["nav"][:Kmax], nav_true=fl["nav_true"][:Kmax],
+                       tau6=fl["tau6"][:Kmax], route=route_of(first[1]),
+                       full={key: v[:Kmax] for key, v in fl.items()} if full else None)
+
+
+def _fly(scenarios, indices, n, nsets, full, out, objects=None):
+    """Fly vehicles `indices` through the compiled loop into the batch's arrays `out`, each from its scenario's
+    objects (built here, or `objects` for a single vehicle): {j: (steps, the route's record)}; _Unfit where a
+    vehicle's objects do not fit the compiled loop, _NonFinite(j) where vehicle j's compiled run went
+    non-finite."""
+    error, tau, sat, cross, target, fl = out
+    buffers = fastloop.log_buffers(n, nsets)
     cols = list(EFFORT_COLUMNS["heave"])
-    for j, (sc, (plant, guidance, controller)) in enumerate(zip(scenarios, objs)):
+    done = {}
+    for j in indices:
+        j = int(j)
+        plant, guidance, controller = objects or scenarios[j].build()
+        if not fastloop.applies(plant, guidance, controller):
+            raise _Unfit(j)
         logs = fastloop.run(plant, guidance, controller, n, "numba", buffers)
-        if logs is None:            # non-finite: the objects' run raises what it always raised
-            simulate(sc, t_max, objects=sc.build(), fast=False)
-            raise ArithmeticError(f"scenario {j}: the compiled run went non-finite, the objects' did not")
+        if logs is None:
+            raise _NonFinite(j)
         nav, nav_true, ref, tau6, dof, B = logs[:6]
-        K = steps[j] = len(nav)
-        if K > longest:                 # every vehicle's clock is the same: the longest run's is the batch's
-            t[:K], longest = nav[:, 0], K
+        K = len(nav)
         error[:K, :, j], tau[:K, :, j] = dof[:, 0::4], tau6[:, cols]
         sat[:K, :, j] = dof[:, 3::4] > 0.5
         cross[:K, j], target[:K, j] = ref[:, 7], ref[:, 9]
@@ -222,16 +300,57 @@ def _one_by_one(scenarios, t_max, full):
             fl[key][:K, ..., j] = v
         if full:
             fl["s"][:K, :, j], fl["d_hat"][:K, :, j] = dof[:, 1::4], dof[:, 2::4]
-        records.append((guidance.arrivals, guidance.misses, guidance.arrival_distances, guidance.complete,
-                        guidance.outliers, guidance.circling))
-    Kmax = longest
-    return BatchResult(t=t[:Kmax].copy(), steps=steps, error=error[:Kmax], tau=tau[:Kmax], saturated=sat[:Kmax],
-                       cross_track=cross[:Kmax], target=target[:Kmax], arrivals=[r[0] for r in records],
-                       complete=np.array([r[3] for r in records]), misses=[r[1] for r in records],
-                       outliers=np.array([r[4] for r in records]), circling=np.array([r[5] for r in records]),
-                       arrival_distances=[r[2] for r in records], nav=fl["nav"][:Kmax], nav_true=fl["nav_true"][:Kmax],
-                       tau6=fl["tau6"][:Kmax], route=route_of(objs[0][1]),
-                       full={key: v[:Kmax] for key, v in fl.items()} if full else None)
+        done[j] = (K, (guidance.arrivals, guidance.misses, guidance.arrival_distances, guidance.complete,
+                       guidance.outliers, guidance.circling))
+    return done
+
+
+def _fly_forked(scenarios, chunks, n, nsets, full, out):
+    """_fly on each chunk in a forked process (the scenarios and the shared arrays inherited, not pickled); the
+    route's records come back through a pipe. A worker that fails raises here with its traceback."""
+    ctx = multiprocessing.get_context("fork")
+    procs = []
+    for chunk in chunks:
+        recv, send = ctx.Pipe(duplex=False)
+        p = ctx.Process(target=_worker, args=(send, scenarios, chunk, n, nsets, full, out), daemon=True)
+        p.start()
+        send.close()
+        procs.append((p, recv))
+    done, failed = {}, []
+    for p, recv in procs:
+        try:
+            kind, value = recv.recv()
+        except EOFError:
+            kind, value = "error", "the worker died without a word"
+        recv.close()
+        p.join()
+        if kind == "ok":
+            done.update(value)
+        else:
+            failed.append((kind, value, p.exitcode))
+    for kind, value, _ in failed:
+        if kind == "unfit":
+            raise _Unfit(value)
+    for kind, value, _ in failed:
+        if kind == "nonfinite":
+            raise _NonFinite(value)
+    if failed:
+        _, value, code = failed[0]
+        raise RuntimeError(f"a batch worker failed (exit code {code}):\n{value}")
+    return done
+
+
+def _worker(send, scenarios, chunk, n, nsets, full, out):
+    try:
+        send.send(("ok", _fly(scenarios, chunk, n, nsets, full, out)))
+    except _Unfit as exc:
+        send.send(("unfit", exc.args[0]))
+    except _NonFinite as exc:
+        send.send(("nonfinite", exc.j))
+    except BaseException:
+        send.send(("error", traceback.format_exc()))
+    finally:
+        send.close()
 
 
 def _log(logs, k, nav, nav_true, ref, out, full):

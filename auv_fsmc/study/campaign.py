@@ -146,7 +146,7 @@ def run_batch(task):
     scs = [scenario(params_file, seed, i, mode, ov, base) for i in indices]
     gmiss = reference_misses(scs)[0]       # the guidance's geometry, the same for every mode
     if scs[0].plant["model"] == "paper" and not scs[0].navigation:    # a filter runs per vehicle
-        res = simulate_batch(scs)
+        res = simulate_batch(scs, workers=1)      # a campaign's batches are its processes already
         return [_row(i, mode, res.metrics(j), gmiss[j]) for j, i in enumerate(indices)]
     return [_row(i, mode, simulate(sc).metrics(), gm) for i, sc, gm in zip(indices, scs, gmiss)]
 
