@@ -155,3 +155,15 @@ def test_a_failing_batch_worker_is_reported_not_lost(monkeypatch):
 def test_a_batch_refuses_a_worker_count_that_is_not_one_or_more(workers):
     with pytest.raises(ValueError, match=f"workers = {workers!r} is not allowed: must be an integer >= 1"):
         simulate_batch(scenarios("fsmc", n=2), t_max=1.0, workers=workers)
+
+
+def _batch_steps(n):
+    return simulate_batch(scenarios("fsmc", n=n), t_max=3.0, compiled=True).steps.tolist()
+
+
+def test_a_batch_in_a_process_pools_worker_runs_there():
+    """A multiprocessing.Pool's worker is daemonic and may not fork workers of its own: the batch runs in it
+    (the default workers)."""
+    import multiprocessing
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        assert pool.apply_async(_batch_steps, (3,)).get(timeout=300) == [31, 31, 31]

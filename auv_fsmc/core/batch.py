@@ -192,11 +192,14 @@ def simulate_batch(scenarios, t_max=None, full=False, objects=None, compiled=Non
 
 def workers_for(workers, n_vehicles):
     """The processes a compiled batch of n_vehicles runs on: `workers`, or (None) every CPU this process may
-    use; at most one per vehicle; 1: this process alone."""
+    use; at most one per vehicle; 1: this process alone, as in a daemonic process (a process pool's worker),
+    which multiprocessing does not let have children."""
     if workers is None:
         workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
         raise ValueError(f"workers = {workers!r} is not allowed: must be an integer >= 1, or None (every CPU)")
+    if multiprocessing.current_process().daemon:
+        return 1
     return max(1, min(workers, n_vehicles))
 
 
