@@ -99,10 +99,13 @@ FINDINGS = """## Findings behind the figures
 - In CPython the same kernels as one call take about 45 us a step, against 70 for the objects
   calling them: the rest is function calls (about 25 a step) and masks (about 100 `where` and
   `clip` calls). 15 us would need the equations inlined by hand into one function.
-- numba's on-disk cache refuses a kernel that takes a function as a value (RK4's derivative is therefore a
-  global of the binding, not an argument), and it does not notice that a kernel called from another file
-  changed: a cached loop kept an edited guidance kernel's old code (found as a 1-ulp difference). The cache is
-  stamped with a hash of every kernel source and cleared when it changes. A cold compile of the loops on both
+- numba's on-disk cache refuses a kernel that takes a function as a value (RK4's derivative is therefore
+  kernels/model.py's name, which a binding on another model fills, not an argument), and it does not notice
+  that a kernel called from another file changed: a cached loop kept an edited guidance kernel's old code
+  (found as a 1-ulp difference), a cached allocate an edited box_lsq.py's solver (in a process that never
+  imported the bindings, so never ran the stamp). The cache is stamped with a hash of every kernel source and
+  cleared when it changes, before a process's first compiled kernel, in kernels/__pycache__ and under
+  NUMBA_CACHE_DIR. A cold compile of the loops on both
   models took about 16 s; with the REMUS's and the actuators' kernels in them about 60 s (58 s at 387b982,
   62 with the actuators' steps inlined, 2026-12-25, idle), a start from the cache 0.4 s; `make` warms it at
   install.
