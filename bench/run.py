@@ -35,6 +35,10 @@ FINDINGS = """## Findings behind the figures
   (numba's differ from CPython's in the last bit in 0.5 % and 0.1 % of random inputs); numpy's
   own exp, tanh and atan2 differ from the C library's in the last bit, so the numpy batch agrees
   to rounding.
+- A node imports numba only if it calls a compiled kernel (kernels/jit.py compiles at a kernel's first call;
+  kernels.numba_available asks importlib without importing): measured as processes, the paper's plant_sim,
+  los_guidance and fsmc_controller 76 MiB resident each, against 141-143 MiB when every module that defines
+  kernels imported numba; the REMUS's plant_sim and thruster_allocator, which call compiled steps, about 200.
 - A numba call from Python costs what it takes to pass its arguments: the controller's ControlParams and
   ControlState (36 fields, tuples of tuples, eight arrays) took 8 us to pass in and 4 to hand back, against
   3.5 us for the law itself, so a numba step called with them was slower than CPython's. The controller
@@ -109,13 +113,25 @@ FINDINGS = """## Findings behind the figures
   models took about 16 s; with the REMUS's and the actuators' kernels in them about 60 s (58 s at 387b982,
   62 with the actuators' steps inlined, 2026-12-25, idle), a start from the cache 0.4 s; `make` warms it at
   install.
-- The compiled batch runs the vehicles one by one. Fresh log pages cost as much as the steps on
-  this VM (the first write to a page costs 2-9 us): with one set of log buffers reused from
-  vehicle to vehicle it went from 0.39 to 0.66 million vehicle-steps per second on 200 vehicles.
-  5 million would need about 0.2 us a vehicle-step; the loop's arithmetic alone is 1.1 us.
-- A campaign mission costs about 1 ms to build its Scenario (the parameter validation), 0.4 ms
-  to build the objects, 3.5 ms of compiled loop (odometry noise turns the roll and pitch laws
-  on: five DOFs) and 0.9 ms of metrics; 1,336 missions on two cores cannot take 1 s.
+- The compiled batch runs each vehicle through the compiled loop: vehicle 0 in the calling process (so the
+  loop is loaded before any fork), the rest shared among forked workers, one per CPU, that build their own
+  objects and write into the batch's arrays in shared memory. The arrays are laid out vehicle by vehicle: in
+  the step-major layout (n, 13, N) one vehicle's column touched every page of every array (the first vehicle
+  alone took 0.3-0.8 s of page faults, and every process faulted them again) and the metrics read columns 8 kB
+  apart; vehicle-major, 1,000 paper vehicles took 2.6-3.3 s on two processes against 3.9-4.2 s step-major
+  (one process: 5.2-6.1 s), and a vehicle's metrics 1.8 against 3.7 ms (by hand, alternating, 2026-12-25).
+  Fresh log pages cost as much as the steps on this VM (the first write to a page costs 2-9 us): one set of
+  log buffers is reused from vehicle to vehicle in each process. 1.5 million vehicle-steps per second on two
+  cores needs 1.3 us a vehicle-step all in; the loop alone takes 1.6 us a step on these missions (1,950
+  steps), the objects' build about 0.5 ms a vehicle and the copy into the batch's arrays about as much.
+- A campaign mission, by stage (one process, medians of three passes over 200 paper FSMC draws, 2026-12-25):
+  0.5 ms to draw its Scenario (0.65 before Spec.check stopped formatting its error message for every value it
+  accepted), 0.75 ms for the guidance geometry check, 0.6 ms to build the objects, about 4 ms of compiled loop
+  (odometry noise turns the roll and pitch laws on: five DOFs, 2.1 us a step) with 0.9 ms of set-up around
+  it (the run's random rows and arguments), and 2.9 ms of metrics and the row (5.8 before the metrics reduced
+  along rows: numpy reduces down a column of a (2000, 3) array 5-30x slower). About 10 ms a mission, so 1,336
+  missions on two processes take 7-10 s (alternating with the code of the morning: 9.3-9.9 s against
+  12.0-14.3); 2.5 s would need the whole mission under 3.7 ms, less than its loop alone.
 - A batch of 1,000 vehicles in numpy costs several hundred numpy calls per step, each about
   0.5-1.5 us whatever it computes: the call count, not the arithmetic, sets the rate. Per-vehicle
   random streams add about 0.2 us per vehicle-step in the campaign (14 normals, drawn in blocks
@@ -157,9 +173,12 @@ FINDINGS = """## Findings behind the figures
   odometry gap was 43 ms: the miss followed a stall of the plant process itself, not a slow
   chain. This machine's speed swings from one hour to the next: ratios within one run hold;
   absolute figures move.
-- This run (2026-12-25, morning) moved with the machine as the others did: the REMUS row 11.2 us and 6.4-11.3
-  in re-runs minutes later, the allocation row 10.7 us a call against 6.1 the evening before, the 20,000 s
-  mission 259 s wall against 297. Ratios within a run hold; absolute figures move.
+- This run (2026-12-25, 07:15-07:28, nothing else running) found the machine slower than the run before it
+  (04:26): the three nodes 98x against 107x and the skeleton 264x against 273x, the recorder 7,753 against
+  10,651 messages a second, the campaign of the morning's code 12.0-14.3 s by hand an hour later against its
+  row's 8.5. The REMUS's compiled step, 10.1 us in a run of 06:40 while tests ran beside it, is 5.9 here, and
+  5.5-5.8 us for both this code and the morning's, alternating by hand. Ratios within a run hold; absolute
+  figures move.
 """
 
 
