@@ -2,10 +2,9 @@
 plant, guidance and controller as the kernels they call), for a compiled run: the same per-step
 order (odometry at t_k, reference, wrench, RK4 to t_{k+1}) and the same equations, held in
 explicit state instead of objects. The model is kernels/model.py's names (`deriv`, `odometry`,
-`stiffness_bound`, `surface_angles`) as the binding holds them (kernels/rebind.py's MODELS): the paper model, or
-the 6-DOF model with its lifting
-surfaces, if any (its bound the cheap one, then the tight one where the cheap one asks for sub-steps, as the
-plant does). core/fastloop.py builds the arguments from a Scenario's objects and turns the logs
+`stiffness_bound`, `surface_angles`) as the binding holds them (kernels/rebind.py's MODELS): the paper model,
+or the 6-DOF model with its lifting surfaces, if any (its bound the cheap one, then the tight one where the
+cheap one asks for sub-steps, as the plant does). core/fastloop.py builds the arguments from a Scenario's objects and turns the logs
 into a SimResult (fastloop.applies says when).
 
 The mission loop is a composition of the components' steps on named state: plant_measure and plant_step
