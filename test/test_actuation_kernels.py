@@ -178,6 +178,13 @@ def test_a_compiled_kernel_compiles_the_kernels_it_calls_at_its_first_call(tmp_p
     assert list(tmp_path.rglob("*.nbi")), "nothing was compiled into the empty cache"
 
 
+def test_a_kernel_takes_its_arguments_by_name_as_the_plain_function_does():
+    """A Kernel (compiled at its first call) passes keywords on as the CPython function takes them."""
+    args = dict(x0=1.0, xc=2.0, T=0.5, rate=10.0, dt=0.1)
+    assert K.lag_step(**args) == K.lag_step(1.0, 2.0, 0.5, 10.0, 0.1) == getattr(K.lag_step, "py_func",
+                                                                                 K.lag_step)(**args)
+
+
 def test_a_process_that_calls_no_compiled_kernel_does_not_import_numba():
     """numba costs a process about 65 MiB: the nodes whose per-message objects run on CPython (every node's
     module, a guidance and a controller built from the paper's scenario and stepped) never import it."""

@@ -44,8 +44,8 @@ class Kernel:
     def _numba_type_(self):     # what numba's typeof reads: a compiled caller calls the dispatcher
         return self.dispatcher._numba_type_
 
-    def __call__(self, *args):
-        return self.dispatcher(*args)
+    def __call__(self, *args, **kwargs):
+        return self.dispatcher(*args, **kwargs)
 
 
 def kernel(f):
