@@ -100,6 +100,12 @@ FINDINGS = """## Findings behind the figures
   nodes' callbacks about half of the loop (adapters and core alike: the plant, guidance, controller and
   allocator callbacks each about a tenth, the recorder another), the core's objects about a sixth, and
   rclpy and DDS the rest. The 300x target needs the core compiled per message and fewer hops per step.
+- The REMUS survey's step in CPython (349 us in this run's row, target 150) is three quarters the plant's:
+  a cProfile of 100 s of the disturbed survey (AUV_FSMC_KERNELS=python, 2026-12-25) has the stiffness bound
+  ask for 2.7 RK4 sub-steps a step on average, each stage one 6-DOF rate evaluation with the fins' and hull's
+  lift (10,824 for 1,000 steps: the rigid-body and added-mass products, Coriolis, the lift), then the tight
+  stiffness bound itself; the controller, guidance and allocation together about a fifth. 150 us would need
+  the 6-DOF rates in about 10 us each in CPython, or fewer sub-steps than the bound asks for.
 - In CPython the same kernels as one call take about 45 us a step, against 70 for the objects
   calling them: the rest is function calls (about 25 a step) and masks (about 100 `where` and
   `clip` calls). 15 us would need the equations inlined by hand into one function.
