@@ -103,39 +103,58 @@ def test_an_empty_route_stops_the_mission_with_the_safe_action():
 
 
 def test_hand_started_nodes_fly_a_route_sent_on_the_topic(tmp_path):
+    """A route on guidance/route, sent by a planner in this process to the three nodes as processes, is flown to
+    completion. Sent when a status says waypoint 3 is the target: in lock-step the nodes run at 100-300x real
+    time while this process reads their statuses, so on a busy machine the status it acts on is seconds of
+    simulated time old and the route can come after the first route's end; both must be flown, so the plant
+    runs long enough for the route after any lag of this process (a t_max of 400 s ran out in CI with the route
+    taken at 300 s). The route taken mid-mission at a set time is test_a_route_sent_mid_mission_is_flown_to_
+    completion's, in one process."""
     domain = fresh_domain_id()
+    longer = tmp_path / "longer.yaml"
+    longer.write_text("plant_sim:\n  ros__parameters:\n    t_max: 5000.0\n")
     procs = start_nodes(("fsmc_controller", "los_guidance", "plant_sim"), domain, "--params-file",
-                        config_dir() / "paper.yaml")
+                        config_dir() / "paper.yaml", "--params-file", longer)
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
     node = rclpy.create_node("planner", context=ctx)
     pub = node.create_publisher(Path, "guidance/route", qos.DATA)
-    seen = []
-    node.create_subscription(JointState, "guidance/status", lambda s: seen.append(list(s.position)), qos.DATA)
+    seen, seen_at = [], []
+    import time
+
+    def on_status(s):
+        seen.append(list(s.position))
+        seen_at.append(time.monotonic())
+    node.create_subscription(JointState, "guidance/status", on_status, qos.DATA)
     from rclpy.executors import SingleThreadedExecutor
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
-    import time
+    start = time.monotonic()
+    sent_at = None
     try:
-        end = time.monotonic() + 180.0
-        sent = False
+        end = start + 180.0
         while time.monotonic() < end:
             ex.spin_once(timeout_sec=0.1)
             assert all(p.poll() is None for p in procs.values()), {n: p.poll() for n, p in procs.items()}
-            if not sent and seen and seen[-1][ST["target_waypoint"]] >= 3:     # mid-mission
-                pub.publish(path_msg(NEW_ROUTE_NED))
-                sent = True
+            if sent_at is None and seen and (seen[-1][ST["target_waypoint"]] >= 3 or seen[-1][ST["complete"]] > 0.5):
+                pub.publish(path_msg(NEW_ROUTE_NED))      # mid-mission, or after it where this process lags
+                sent_at = time.monotonic() - start
             if seen and seen[-1][ST["route_id"]] == 1 and seen[-1][ST["complete"]] > 0.5:
                 break
-        last = seen[-1]
-        assert sent and last[ST["route_id"]] == 1 and last[ST["complete"]] > 0.5, last
-        assert last[ST["reached"]] == 3 and last[ST["missed"]] == 0 and last[ST["route_waypoints"]] == 3
-        assert math.isclose(last[ST["route_stamp"]], 7.0)
     finally:
         ex.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
-        stop_nodes(procs)
+        outs = stop_nodes(procs)
+    last = seen[-1]
+    # on a failure: whether the statuses stopped coming, and the nodes' own last words (their counts, the sim time)
+    why = (f"last status {dict(zip(STATUS_FIELDS, last))}; {len(seen)} statuses, the last "
+           f"{time.monotonic() - seen_at[-1]:.1f} s before the end; route sent {sent_at} s in\n"
+           + "\n".join(f"--- {n}:\n{o[-2500:]}" for n, o in outs.items()))
+    if not (sent_at is not None and last[ST["route_id"]] == 1 and last[ST["complete"]] > 0.5):
+        pytest.fail(why)
+    assert last[ST["reached"]] == 3 and last[ST["missed"]] == 0 and last[ST["route_waypoints"]] == 3, why
+    assert math.isclose(last[ST["route_stamp"]], 7.0)
 
 
 def test_a_guidance_started_with_start_waypoint_resumes_the_route_there():
